@@ -1,0 +1,68 @@
+// hjzones command line: solve shipped examples, run the demo.
+#include <cstdio>
+#include <exception>
+
+#include <fmt/format.h>
+#include <CLI/CLI.hpp>
+
+#include "solve_command.hpp"
+
+int main(int argc, char** argv) {
+  using namespace hjzones;
+  CLI::App app{"hjzones: Hamilton-Jacobi reachability for perception safety zones"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "hjzones " HJZONES_VERSION);
+
+  cli::SolveRequest req;
+  std::string scheme, accuracy, mode, dissipation = "global";
+  std::optional<int> rk;
+  std::optional<double> cfl, horizon;
+  CLI::App* solve = app.add_subcommand("solve", "solve a shipped example and write its value");
+  solve
+      ->add_option("EXAMPLE", req.example,
+                   "advection1d|advection2d|single_integrator|dubins3d|air3d")
+      ->required();
+  solve->add_option("--points", req.points, "points per axis, comma separated")->delimiter(',');
+  solve->add_option("--lower", req.lower, "lower bound per axis")->delimiter(',');
+  solve->add_option("--upper", req.upper, "upper bound per axis (periodic: end of period)")
+      ->delimiter(',');
+  solve->add_option("--horizon", horizon, "final time-to-go T [s]");
+  solve->add_option("--accuracy", accuracy,
+                    "preset: low (upwind1+RK1) | medium (eno2+RK2, default) | high (weno5+RK3) "
+                    "| very_high (weno5+RK3, CFL 0.5)");
+  solve->add_option("--scheme", scheme, "upwind1|eno2|weno5 (overrides --accuracy)");
+  solve->add_option("--rk", rk, "Runge-Kutta order 1|2|3 (overrides --accuracy)");
+  solve->add_option("--cfl", cfl, "CFL number in (0, 1] (default 0.75)");
+  solve->add_option("--dissipation", dissipation, "global|local Lax-Friedrichs");
+  solve->add_option("--mode", mode, "set|tube (default: the example's)");
+  solve->add_option("--threads", req.options.threads, "OpenMP threads (0: all)")
+      ->check(CLI::NonNegativeNumber);
+  solve->add_flag("--quiet", req.quiet, "no progress bar");
+  solve->add_option("--out", req.out, "value file to write (HDF5)")->required();
+
+  std::string demo_out = "out";
+  int demo_threads = 0;
+  bool demo_quiet = false;
+  CLI::App* demo = app.add_subcommand("demo", "the solver demo: single integrator and air3D");
+  demo->add_option("--out-dir", demo_out, "folder for the value files");
+  demo->add_option("--threads", demo_threads, "OpenMP threads (0: all)");
+  demo->add_flag("--quiet", demo_quiet, "no progress bar");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (solve->parsed()) {
+      req.options.apply(accuracy.empty() ? Accuracy::Medium : parse_accuracy(accuracy));
+      if (!scheme.empty()) req.options.scheme = parse_scheme(scheme);
+      if (rk) req.options.rk_order = *rk;
+      if (cfl) req.options.cfl = *cfl;
+      req.options.dissipation = parse_dissipation(dissipation);
+      if (!mode.empty()) req.mode = parse_mode(mode);
+      req.horizon = horizon;
+      return cli::run_solve(req);
+    }
+    return cli::run_demo(demo_out, demo_threads, demo_quiet);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "hjzones: error: {}\n", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,161 @@
+#include "solve_command.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "examples.hpp"
+#include "hjzones/progress.hpp"
+#include "hjzones/solve.hpp"
+#include "hjzones/value_file.hpp"
+
+namespace hjzones::cli {
+namespace {
+
+template <class Sys>
+void override_axes(examples::Example<Sys>& ex, const SolveRequest& req) {
+  const std::size_t n = ex.axes.size();
+  auto check = [&](std::size_t got, const char* flag) {
+    if (got != 0 && got != n)
+      throw std::invalid_argument(
+          fmt::format("--{}: example '{}' has {} axes, got {} values", flag, req.example, n, got));
+  };
+  check(req.points.size(), "points");
+  check(req.lower.size(), "lower");
+  check(req.upper.size(), "upper");
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!req.points.empty()) ex.axes[k].points = req.points[k];
+    if (!req.lower.empty()) ex.axes[k].lower = req.lower[k];
+    if (!req.upper.empty()) ex.axes[k].upper = req.upper[k];
+  }
+  validate_axes(ex.axes, "--points/--lower/--upper");
+  if (req.horizon) ex.horizon = *req.horizon;
+  if (req.mode) ex.tube = *req.mode == ReachMode::Tube;
+}
+
+template <int N>
+std::array<double, N> coordinates(const Grid<N>& grid, std::int64_t f) {
+  const auto idx = grid.multi_index(f);
+  std::array<double, N> x;
+  for (int k = 0; k < N; ++k) x[k] = grid.coordinate(k, idx[k]);
+  return x;
+}
+
+struct SolvedExample {
+  std::vector<Axis> axes;
+  std::vector<float> values;
+  SolveSummary summary;
+  SolverOptions options;
+};
+
+template <class Sys>
+SolvedExample solve_example(examples::Example<Sys> ex, const SolveRequest& req) {
+  constexpr int N = Sys::dimension;
+  override_axes(ex, req);
+  const Grid<N> grid(ex.axes);
+  SolverOptions opt = req.options;
+  opt.horizon = ex.horizon;
+  opt.mode = ex.tube ? ReachMode::Tube : ReachMode::Set;
+  opt.validate();
+
+  std::vector<float> v(grid.size());
+  for (std::int64_t f = 0; f < grid.size(); ++f) v[f] = float(ex.target(coordinates(grid, f)));
+
+  ProgressBar bar(req.example, !req.quiet);
+  SolveHooks<float> hooks;
+  hooks.on_step = [&](const StepInfo& s) { bar.update(s); };
+  hooks.stop_requested = install_interrupt_handler();
+  const SolveSummary sum = solve(grid, ex.system, opt, std::span<float>(v), hooks);
+  bar.finish();
+  return {ex.axes, std::move(v), sum, opt};
+}
+
+SolvedExample solve_by_name(const SolveRequest& req) {
+  const std::string& e = req.example;
+  if (e == "advection1d") return solve_example(examples::advection1d(), req);
+  if (e == "advection2d") return solve_example(examples::advection2d(), req);
+  if (e == "single_integrator") return solve_example(examples::single_integrator(), req);
+  if (e == "dubins3d") return solve_example(examples::dubins3d(), req);
+  if (e == "air3d") return solve_example(examples::air3d(), req);
+  std::string list;
+  for (const auto& n : examples::names()) list += (list.empty() ? "" : "|") + n;
+  throw std::invalid_argument(fmt::format("EXAMPLE '{}' is not one of {}", e, list));
+}
+
+double zone_fraction(const std::vector<float>& v) {
+  const auto inside = std::count_if(v.begin(), v.end(), [](float x) { return x <= 0; });
+  return double(inside) / double(v.size());
+}
+
+void print_summary(const std::string& name, const SolvedExample& r) {
+  const auto& s = r.summary;
+  std::string grid;
+  for (const Axis& a : r.axes) grid += (grid.empty() ? "" : " x ") + std::to_string(a.points);
+  fmt::print("{}: grid {} ({} points), {} + RK{}, CFL {}, {} LF, {}\n", name, grid,
+             point_count(r.axes), to_string(r.options.scheme), r.options.rk_order, r.options.cfl,
+             to_string(r.options.dissipation), to_string(r.options.mode));
+  fmt::print(
+      "  {} after {} steps (dt {:.4g}) at s = {:.4g}; {:.3f} s wall; last max change {:.3g}\n",
+      to_string(s.reason), s.steps, s.dt, s.final_time, s.wall_seconds, s.last_max_change);
+  fmt::print("  zone (V <= 0): {:.2f} % of the grid; V in [{:.4g}, {:.4g}]\n",
+             100 * zone_fraction(r.values), *std::min_element(r.values.begin(), r.values.end()),
+             *std::max_element(r.values.begin(), r.values.end()));
+}
+
+void write(const std::string& path, const std::string& example, const SolvedExample& r) {
+  ValueFileContents h;
+  h.axes = r.axes;
+  h.time = r.summary.final_time;
+  h.attributes = {{"example", example},
+                  {"scheme", std::string(to_string(r.options.scheme))},
+                  {"rk_order", std::to_string(r.options.rk_order)},
+                  {"cfl", fmt::format("{}", r.options.cfl)},
+                  {"dissipation", std::string(to_string(r.options.dissipation))},
+                  {"mode", std::string(to_string(r.options.mode))},
+                  {"stop_reason", std::string(to_string(r.summary.reason))},
+                  {"program_version", "hjzones " HJZONES_VERSION}};
+  write_value_file(path, h, {{"value", std::span<const float>(r.values)}});
+  fmt::print("  wrote {}\n", path);
+}
+
+}  // namespace
+
+int run_solve(const SolveRequest& req) {
+  const SolvedExample r = solve_by_name(req);
+  print_summary(req.example, r);
+  if (!req.out.empty()) write(req.out, req.example, r);
+  return r.summary.reason == StopReason::Interrupted ? 130 : 0;
+}
+
+int run_demo(const std::string& out_dir, int threads, bool quiet) {
+  std::filesystem::create_directories(out_dir);
+  SolveRequest req;
+  req.quiet = quiet;
+  req.options.threads = threads;
+  req.options.apply(Accuracy::Medium);
+
+  // Single integrator: the tube of a disc is the disc grown by speed * s (analytic).
+  req.example = "single_integrator";
+  const SolvedExample si = solve_by_name(req);
+  print_summary(req.example, si);
+  const Grid<2> g2(si.axes);
+  double err = 0;
+  for (std::int64_t f = 0; f < g2.size(); ++f) {
+    const auto x = coordinates(g2, f);
+    const double exact = std::hypot(x[0], x[1]) - 0.5 - si.summary.final_time;
+    if (std::abs(exact) < 0.3) err = std::max(err, std::abs(si.values[f] - exact));
+  }
+  fmt::print("  max |V - (|x| - 0.5 - s)| within 0.3 of the front: {:.4f} (grid spacing {:.4f})\n",
+             err, g2.spacing(0));
+
+  req.example = "air3d";
+  const SolvedExample air = solve_by_name(req);
+  print_summary(req.example, air);
+  if (air.summary.reason == StopReason::ReachedHorizon)
+    write((std::filesystem::path(out_dir) / "air3d.h5").string(), "air3d", air);
+  return air.summary.reason == StopReason::Interrupted ? 130 : 0;
+}
+
+}  // namespace hjzones::cli

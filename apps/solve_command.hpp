@@ -1,0 +1,28 @@
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "hjzones/solver_options.hpp"
+
+namespace hjzones::cli {
+
+struct SolveRequest {
+  std::string example;
+  std::vector<int> points;    // empty: the example's default
+  std::vector<double> lower;  // empty: default
+  std::vector<double> upper;  // empty: default; for a periodic axis the end of the period
+  std::optional<double> horizon;
+  std::optional<ReachMode> mode;
+  SolverOptions options;  // scheme, rk, cfl, dissipation, threads already applied
+  bool quiet = false;
+  std::string out;  // empty: write nothing
+};
+
+// Solves one shipped example, prints the summary, writes the value file. Returns an exit code.
+int run_solve(const SolveRequest& req);
+// The main job's demo: air3D and the single integrator against its analytic solution.
+int run_demo(const std::string& out_dir, int threads, bool quiet);
+
+}  // namespace hjzones::cli

@@ -1,0 +1,5 @@
+find_package(benchmark REQUIRED)
+add_executable(solver_benchmark solver_benchmark.cpp)
+target_link_libraries(solver_benchmark PRIVATE hjzones benchmark::benchmark)
+add_executable(stream_benchmark stream_benchmark.cpp)
+target_link_libraries(stream_benchmark PRIVATE hjzones benchmark::benchmark)

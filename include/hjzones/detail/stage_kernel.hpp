@@ -1,0 +1,167 @@
+// One Runge-Kutta stage of the Lax-Friedrichs scheme, line by line along the contiguous axis:
+//   out = c0 * base + c1 * (in + dt * F(in)),
+//   F = H(x, (Dm + Dp) / 2) + sum_i alpha_i (Dp_i - Dm_i) / 2        (numerics.md)
+// clamped to min(F, 0) for a tube. Every grid line needs only its own 2g + 1 neighbour lines per
+// axis; ghost values beyond non-periodic boundaries are computed for the line being processed
+// (never for the whole array). Scratch per thread: (2 N + 2 g) lines + one extended line.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "hjzones/derivatives.hpp"
+#include "hjzones/grid.hpp"
+#include "hjzones/system.hpp"
+
+namespace hjzones::detail {
+
+// Per-axis coordinate, sin and cos tables in the solve's scalar type.
+template <class T, int N>
+struct AxisTables {
+  std::array<std::vector<T>, N> x, sin, cos;
+  explicit AxisTables(const Grid<N>& grid) {
+    for (int k = 0; k < N; ++k)
+      for (int i = 0; i < grid.points(k); ++i) {
+        const double c = grid.coordinate(k, i);
+        x[k].push_back(T(c));
+        sin[k].push_back(T(std::sin(c)));
+        cos[k].push_back(T(std::cos(c)));
+      }
+  }
+  void fill(Point<T, N>& p, int k, int i) const {
+    p.x[k] = x[k][i];
+    p.sin[k] = sin[k][i];
+    p.cos[k] = cos[k][i];
+  }
+};
+
+// Visits every grid line (all axes but the last fixed) as (line number, indices of axes 0..N-2).
+template <int N, class F>
+inline void for_line_indices(const Grid<N>& grid, std::int64_t line, F&& f) {
+  std::array<int, N> idx{};
+  std::int64_t rest = line;
+  for (int k = N - 2; k >= 0; --k) {
+    idx[k] = static_cast<int>(rest % grid.points(k));
+    rest /= grid.points(k);
+  }
+  f(idx);
+}
+
+template <class T>
+struct StageCoefficients {
+  T c0 = 0, c1 = 1, dt = 0;
+};
+
+template <SpatialScheme S, Dissipation D, ReachMode M, class Sys, class T, int N>
+class StageKernel {
+  static constexpr int g = ghost_width(S);
+  static constexpr int w = 2 * g + 1;
+
+ public:
+  StageKernel(const Grid<N>& grid, const Sys& sys, const AxisTables<T, N>& tables,
+              const std::array<T, N>& alpha)
+      : grid_(grid), sys_(sys), tab_(tables), alpha_(alpha), n_(grid.points(N - 1)) {
+    for (int k = 0; k < N; ++k) inv_h_[k] = T(1.0 / grid.spacing(k));
+  }
+
+  // Returns max |out - old| over the grid if `old` is given (the step's change), else 0.
+  T run(const T* in, const T* base, T* out, const T* old, StageCoefficients<T> c,
+        int threads) const {
+    const std::int64_t lines = grid_.size() / n_;
+    T change = 0;
+#pragma omp parallel num_threads(threads) reduction(max : change)
+    {
+      std::vector<T> scratch(static_cast<std::size_t>(n_) * (2 * N + 2 * g) + (n_ + 2 * g));
+#pragma omp for schedule(static)
+      for (std::int64_t line = 0; line < lines; ++line)
+        change = std::max(change, process_line(line, in, base, out, old, c, scratch.data()));
+    }
+    return change;
+  }
+
+ private:
+  T process_line(std::int64_t line, const T* in, const T* base, T* out, const T* old,
+                 StageCoefficients<T> c, T* scratch) const {
+    const int n = n_;
+    T* dm = scratch;                  // dm[k * n + i]
+    T* dp = scratch + N * n;          // dp[k * n + i]
+    T* ghosts = scratch + 2 * N * n;  // up to 2g ghost lines
+    T* ext = ghosts + 2 * g * n;      // the contiguous line with g ghosts at each end
+    const std::int64_t off = line * n;
+    Point<T, N> pt{};
+    const T* lines[w];
+
+    for_line_indices(grid_, line, [&](const std::array<int, N>& idx) {
+      for (int k = 0; k + 1 < N; ++k) {
+        tab_.fill(pt, k, idx[k]);
+        const int nk = grid_.points(k);
+        const std::int64_t sk = grid_.stride(k);
+        int used_ghosts = 0;
+        for (int j = 0; j < w; ++j) {
+          const int ii = idx[k] + j - g;
+          if (grid_.axis(k).periodic) {
+            const int wrapped = ((ii % nk) + nk) % nk;
+            lines[j] = in + off + (wrapped - idx[k]) * sk;
+          } else if (ii >= 0 && ii < nk) {
+            lines[j] = in + off + (ii - idx[k]) * sk;
+          } else {
+            const int edge = ii < 0 ? 0 : nk - 1, inner = ii < 0 ? 1 : nk - 2;
+            const int dist = ii < 0 ? -ii : ii - (nk - 1);
+            const T* e = in + off + (edge - idx[k]) * sk;
+            const T* q = in + off + (inner - idx[k]) * sk;
+            T* gl = ghosts + (used_ghosts++) * n;
+            for (int i = 0; i < n; ++i) gl[i] = extrapolate_away_from_zero(e[i], q[i], dist);
+            lines[j] = gl;
+          }
+        }
+        one_sided_derivatives<S>(lines, n, inv_h_[k], dm + k * n, dp + k * n);
+      }
+    });
+
+    // Contiguous axis: copy the line once into `ext` with its ghost values.
+    const T* u = in + off;
+    std::copy_n(u, n, ext + g);
+    for (int m = 1; m <= g; ++m) {
+      if (grid_.axis(N - 1).periodic) {
+        ext[g - m] = u[((-m % n) + n) % n];
+        ext[g + n - 1 + m] = u[(m - 1) % n];
+      } else {
+        ext[g - m] = extrapolate_away_from_zero(u[0], u[1], m);
+        ext[g + n - 1 + m] = extrapolate_away_from_zero(u[n - 1], u[n - 2], m);
+      }
+    }
+    for (int j = 0; j < w; ++j) lines[j] = ext + j;
+    one_sided_derivatives<S>(lines, n, inv_h_[N - 1], dm + (N - 1) * n, dp + (N - 1) * n);
+
+    T change = 0;
+    for (int i = 0; i < n; ++i) {
+      tab_.fill(pt, N - 1, i);
+      std::array<T, N> p;
+      for (int k = 0; k < N; ++k) p[k] = T(0.5) * (dm[k * n + i] + dp[k * n + i]);
+      T rhs = sys_.template hamiltonian<T>(pt, p);
+      if constexpr (D == Dissipation::GlobalLF) {
+        for (int k = 0; k < N; ++k) rhs += alpha_[k] * T(0.5) * (dp[k * n + i] - dm[k * n + i]);
+      } else {
+        const std::array<T, N> a = sys_.template partial_bounds<T>(pt);
+        for (int k = 0; k < N; ++k) rhs += a[k] * T(0.5) * (dp[k * n + i] - dm[k * n + i]);
+      }
+      if constexpr (M == ReachMode::Tube) rhs = std::min(rhs, T(0));
+      const T value = c.c0 * base[off + i] + c.c1 * (u[i] + c.dt * rhs);
+      if (old) change = std::max(change, std::abs(value - old[off + i]));
+      out[off + i] = value;
+    }
+    return change;
+  }
+
+  const Grid<N>& grid_;
+  const Sys& sys_;
+  const AxisTables<T, N>& tab_;
+  std::array<T, N> alpha_;
+  std::array<T, N> inv_h_{};
+  int n_;
+};
+
+}  // namespace hjzones::detail

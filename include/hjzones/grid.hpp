@@ -1,0 +1,81 @@
+// Cartesian grids of rank N = 1..7 with periodic and non-periodic axes.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace hjzones {
+
+// One grid axis. A non-periodic axis has nodes at both ends of [lower, upper];
+// a periodic axis (an angle) covers one period [lower, upper) without duplicating the end:
+//   x(i) = lower + i * h,  h = (upper - lower) / (points - 1)   (non-periodic)
+//                          h = (upper - lower) / points         (periodic)
+struct Axis {
+  std::string name;
+  std::string unit;
+  double lower = 0.0;
+  double upper = 1.0;
+  int points = 2;
+  bool periodic = false;
+
+  double spacing() const;
+  double coordinate(int i) const { return lower + i * spacing(); }
+  // Throws std::invalid_argument naming `context` and the violated constraint.
+  void validate(const std::string& context) const;
+};
+
+// Row-major (first axis slowest) index mapping of a grid with points n_0 .. n_{N-1}:
+//   flat(i_0, .., i_{N-1}) = sum_k i_k * stride_k,
+//   stride_{N-1} = 1,  stride_k = stride_{k+1} * n_{k+1}.
+// The last axis is contiguous; solver kernels run their inner loop along it.
+template <int N>
+class Grid {
+  static_assert(N >= 1 && N <= 7, "hjzones grids have rank 1 to 7");
+
+ public:
+  static constexpr int rank = N;
+  using Index = std::array<int, N>;
+
+  explicit Grid(const std::array<Axis, N>& axes);
+  // Throws std::invalid_argument if axes.size() != N.
+  explicit Grid(const std::vector<Axis>& axes);
+
+  const Axis& axis(int k) const { return axes_[k]; }
+  const std::array<Axis, N>& axes() const { return axes_; }
+  std::vector<Axis> axis_list() const { return {axes_.begin(), axes_.end()}; }
+  int points(int k) const { return axes_[k].points; }
+  double spacing(int k) const { return spacing_[k]; }
+  std::int64_t stride(int k) const { return stride_[k]; }
+  std::int64_t size() const { return size_; }
+  double coordinate(int k, int i) const { return axes_[k].lower + i * spacing_[k]; }
+
+  std::int64_t flat_index(const Index& idx) const {
+    std::int64_t f = 0;
+    for (int k = 0; k < N; ++k) f += idx[k] * stride_[k];
+    return f;
+  }
+  Index multi_index(std::int64_t flat) const {
+    Index idx{};
+    for (int k = N - 1; k >= 0; --k) {
+      idx[k] = static_cast<int>(flat % axes_[k].points);
+      flat /= axes_[k].points;
+    }
+    return idx;
+  }
+  // Cell volume (product of spacings); used for volumes of sub-level sets.
+  double cell_volume() const;
+
+ private:
+  std::array<Axis, N> axes_;
+  std::array<double, N> spacing_{};
+  std::array<std::int64_t, N> stride_{};
+  std::int64_t size_ = 0;
+};
+
+// Runtime-rank helpers shared by file I/O and the command line.
+std::int64_t point_count(const std::vector<Axis>& axes);
+void validate_axes(const std::vector<Axis>& axes, const std::string& context);
+
+}  // namespace hjzones

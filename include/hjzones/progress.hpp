@@ -1,0 +1,33 @@
+// A one-line progress bar on stderr for long solves: time reached, steps, elapsed, ETA.
+// Draws only when enabled and stderr is a terminal; redraws at most 10 times a second.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <string>
+
+#include "hjzones/solve.hpp"
+
+namespace hjzones {
+
+class ProgressBar {
+ public:
+  // `enabled` false (e.g. --quiet) silences it; it is also silent when stderr is not a tty.
+  ProgressBar(std::string label, bool enabled);
+  ~ProgressBar();
+  void update(const StepInfo& info);
+  void finish();
+  bool active() const { return active_; }
+
+ private:
+  std::string label_;
+  bool active_;
+  bool drawn_ = false;
+  std::chrono::steady_clock::time_point start_, last_;
+};
+
+// Installs a SIGINT handler that sets the returned flag (first Ctrl-C: stop cleanly at the end
+// of the current step; a second Ctrl-C restores the default action and terminates).
+const std::atomic<bool>* install_interrupt_handler();
+
+}  // namespace hjzones

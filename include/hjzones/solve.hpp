@@ -1,0 +1,189 @@
+// Backward reachability solve: integrate dV/ds = H(x, grad V) (or min(H, 0) for a tube) in the
+// time-to-go s from V(., 0) = target, over [0, horizon], with TVD Runge-Kutta time stepping.
+//
+// Memory: the caller's value array plus 1 work array (RK1, RK2) or 2 (RK3), each grid-sized;
+// per thread (2 N + 2 g + 1) lines of the contiguous axis. Nothing else is grid-sized.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <span>
+#include <stdexcept>
+#include <string>
+
+#include <omp.h>
+
+#include "hjzones/aligned_array.hpp"
+#include "hjzones/detail/stage_kernel.hpp"
+#include "hjzones/grid.hpp"
+#include "hjzones/solver_options.hpp"
+#include "hjzones/system.hpp"
+
+namespace hjzones {
+
+struct StepInfo {
+  int steps;
+  double time;  // time-to-go reached
+  double horizon;
+  double dt;
+};
+
+template <class T>
+struct SolveHooks {
+  // After every full step at time-to-go s, before snapshots: e.g. V <- min(V, g(., s)).
+  std::function<void(double s, std::span<T> values)> impose_target;
+  // When the solve lands on one of SolverOptions::snapshot_times.
+  std::function<void(double s, std::span<const T> values)> on_snapshot;
+  // After every step (progress display).
+  std::function<void(const StepInfo&)> on_step;
+  // Polled once per step; when it reads true the solve stops with StopReason::Interrupted.
+  const std::atomic<bool>* stop_requested = nullptr;
+};
+
+// Largest sum_k alpha_k(x) / h_k over the grid (local LF) or sum_k max_x alpha_k(x) / h_k
+// (global LF), and the per-axis maxima max_x alpha_k(x). One pass over the coordinates only.
+template <class Sys, class T, int N>
+std::pair<double, std::array<T, N>> dissipation_bounds(const Grid<N>& grid, const Sys& sys,
+                                                       const detail::AxisTables<T, N>& tab,
+                                                       Dissipation d, int threads) {
+  const int n = grid.points(N - 1);
+  const std::int64_t lines = grid.size() / n;
+  std::array<T, N> amax{};
+  double local_max = 0;
+#pragma omp parallel num_threads(threads)
+  {
+    std::array<T, N> mine{};
+    double local = 0;
+#pragma omp for schedule(static) nowait
+    for (std::int64_t line = 0; line < lines; ++line) {
+      Point<T, N> pt{};
+      detail::for_line_indices(grid, line, [&](const std::array<int, N>& idx) {
+        for (int k = 0; k + 1 < N; ++k) tab.fill(pt, k, idx[k]);
+      });
+      for (int i = 0; i < n; ++i) {
+        tab.fill(pt, N - 1, i);
+        const std::array<T, N> a = sys.template partial_bounds<T>(pt);
+        double s = 0;
+        for (int k = 0; k < N; ++k) {
+          mine[k] = std::max(mine[k], a[k]);
+          s += double(a[k]) / grid.spacing(k);
+        }
+        local = std::max(local, s);
+      }
+    }
+#pragma omp critical
+    {
+      for (int k = 0; k < N; ++k) amax[k] = std::max(amax[k], mine[k]);
+      local_max = std::max(local_max, local);
+    }
+  }
+  double global_sum = 0;
+  for (int k = 0; k < N; ++k) global_sum += double(amax[k]) / grid.spacing(k);
+  return {d == Dissipation::GlobalLF ? global_sum : local_max, amax};
+}
+
+namespace detail {
+
+template <SpatialScheme S, Dissipation D, ReachMode M, class Sys, class T, int N>
+SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SolverOptions& opt,
+                        std::span<T> values, const SolveHooks<T>& hooks) {
+  const auto start = std::chrono::steady_clock::now();
+  const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
+  const AxisTables<T, N> tab(grid);
+  const auto [rate, alpha] = dissipation_bounds(grid, sys, tab, D, threads);
+  const StageKernel<S, D, M, Sys, T, N> kernel(grid, sys, tab, alpha);
+
+  const std::size_t size = values.size();
+  AlignedArray<T> work1(size), work2(opt.rk_order == 3 ? size : 0);
+  T* u = values.data();
+  T* b = work1.data();
+  T* cbuf = work2.data();
+
+  SolveSummary sum;
+  sum.dt = rate > 0 ? opt.cfl / rate : opt.horizon;
+  double s = 0;
+  std::size_t next_snap = 0;
+  while (s < opt.horizon) {
+    if (sum.steps >= opt.max_steps) {
+      sum.reason = StopReason::MaxSteps;
+      break;
+    }
+    if (hooks.stop_requested && hooks.stop_requested->load()) {
+      sum.reason = StopReason::Interrupted;
+      break;
+    }
+    const double stop =
+        next_snap < opt.snapshot_times.size() ? opt.snapshot_times[next_snap] : opt.horizon;
+    // Land exactly on `stop`; avoid a sliver step when rounding leaves a tiny remainder.
+    const bool lands = stop - s <= sum.dt * (1 + 1e-9);
+    const double step = lands ? stop - s : sum.dt;
+    const T dt = T(step);
+    T change = 0;
+    switch (opt.rk_order) {
+      case 1:  // u_new = u + dt F(u); ping-pong between u and b
+        change = kernel.run(u, u, b, u, {0, 1, dt}, threads);
+        std::swap(u, b);
+        break;
+      case 2:  // b = u + dt F(u); u = (u + b + dt F(b)) / 2
+        kernel.run(u, u, b, nullptr, {0, 1, dt}, threads);
+        change = kernel.run(b, u, u, u, {T(0.5), T(0.5), dt}, threads);
+        break;
+      default:  // b = u + dt F(u); c = (3u + b + dt F(b)) / 4; u = (u + 2 (c + dt F(c))) / 3
+        kernel.run(u, u, b, nullptr, {0, 1, dt}, threads);
+        kernel.run(b, u, cbuf, nullptr, {T(0.75), T(0.25), dt}, threads);
+        change = kernel.run(cbuf, u, u, u, {T(1.0 / 3), T(2.0 / 3), dt}, threads);
+    }
+    sum.stages += opt.rk_order;
+    s = lands ? stop : s + step;
+    ++sum.steps;
+    sum.last_max_change = double(change);
+    std::span<T> current(u, size);
+    if (hooks.impose_target) hooks.impose_target(s, current);
+    if (lands && next_snap < opt.snapshot_times.size()) {
+      if (hooks.on_snapshot) hooks.on_snapshot(s, current);
+      ++next_snap;
+    }
+    if (hooks.on_step) hooks.on_step({sum.steps, s, opt.horizon, step});
+  }
+  if (u != values.data()) std::copy_n(u, size, values.data());
+  sum.final_time = s;
+  sum.wall_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return sum;
+}
+
+}  // namespace detail
+
+// Solves in place: `values` holds the target l on entry and V(., s_final) on return.
+// The schemes are dispatched here, once, to a compile-time kernel.
+template <class Sys, class T, int N>
+requires System<Sys, T> &&(Sys::dimension == N) SolveSummary
+    solve(const Grid<N>& grid, const Sys& sys, const SolverOptions& opt, std::span<T> values,
+          const SolveHooks<T>& hooks = {}) {
+  opt.validate();
+  if (values.size() != static_cast<std::size_t>(grid.size()))
+    throw std::invalid_argument("solve: values has " + std::to_string(values.size()) +
+                                " entries, the grid has " + std::to_string(grid.size()));
+  auto by_mode = [&]<SpatialScheme S, Dissipation D>() {
+    return opt.mode == ReachMode::Set
+               ? detail::solve_with<S, D, ReachMode::Set>(grid, sys, opt, values, hooks)
+               : detail::solve_with<S, D, ReachMode::Tube>(grid, sys, opt, values, hooks);
+  };
+  auto by_diss = [&]<SpatialScheme S>() {
+    return opt.dissipation == Dissipation::GlobalLF
+               ? by_mode.template operator()<S, Dissipation::GlobalLF>()
+               : by_mode.template operator()<S, Dissipation::LocalLF>();
+  };
+  switch (opt.scheme) {
+    case SpatialScheme::Upwind1:
+      return by_diss.template operator()<SpatialScheme::Upwind1>();
+    case SpatialScheme::ENO2:
+      return by_diss.template operator()<SpatialScheme::ENO2>();
+    default:
+      return by_diss.template operator()<SpatialScheme::WENO5>();
+  }
+}
+
+}  // namespace hjzones

@@ -1,0 +1,10 @@
+add_library(hjzones
+  grid.cpp
+  progress.cpp
+  value_file.cpp
+  solver_options.cpp
+)
+target_include_directories(hjzones PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(hjzones SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
+target_link_libraries(hjzones PUBLIC OpenMP::OpenMP_CXX fmt::fmt ${HDF5_C_LIBRARIES})
+target_compile_definitions(hjzones PUBLIC HJZONES_VERSION="${PROJECT_VERSION}")

@@ -1,0 +1,82 @@
+#include "hjzones/grid.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace hjzones {
+
+double Axis::spacing() const {
+  return periodic ? (upper - lower) / points : (upper - lower) / (points - 1);
+}
+
+void Axis::validate(const std::string& context) const {
+  const std::string where = fmt::format("{}: axis '{}'", context, name);
+  if (name.empty()) throw std::invalid_argument(context + ": axis name must not be empty");
+  if (!std::isfinite(lower) || !std::isfinite(upper))
+    throw std::invalid_argument(where + ": lower and upper must be finite");
+  if (!(upper > lower))
+    throw std::invalid_argument(
+        fmt::format("{}: upper ({}) must be greater than lower ({})", where, upper, lower));
+  if (points < 3)
+    throw std::invalid_argument(fmt::format("{}: points ({}) must be >= 3", where, points));
+}
+
+template <int N>
+Grid<N>::Grid(const std::array<Axis, N>& axes) : axes_(axes) {
+  std::int64_t s = 1;
+  for (int k = N - 1; k >= 0; --k) {
+    axes_[k].validate("grid");
+    spacing_[k] = axes_[k].spacing();
+    stride_[k] = s;
+    if (s > std::numeric_limits<std::int64_t>::max() / axes_[k].points)
+      throw std::invalid_argument("grid: point count overflows 64 bits");
+    s *= axes_[k].points;
+  }
+  size_ = s;
+}
+
+namespace {
+template <int N>
+std::array<Axis, N> to_array(const std::vector<Axis>& axes) {
+  if (axes.size() != static_cast<std::size_t>(N))
+    throw std::invalid_argument(fmt::format("grid: expected {} axes, got {}", N, axes.size()));
+  std::array<Axis, N> a;
+  for (int k = 0; k < N; ++k) a[k] = axes[k];
+  return a;
+}
+}  // namespace
+
+template <int N>
+Grid<N>::Grid(const std::vector<Axis>& axes) : Grid(to_array<N>(axes)) {}
+
+template <int N>
+double Grid<N>::cell_volume() const {
+  double v = 1.0;
+  for (double h : spacing_) v *= h;
+  return v;
+}
+
+template class Grid<1>;
+template class Grid<2>;
+template class Grid<3>;
+template class Grid<4>;
+template class Grid<5>;
+template class Grid<6>;
+template class Grid<7>;
+
+std::int64_t point_count(const std::vector<Axis>& axes) {
+  std::int64_t n = 1;
+  for (const Axis& a : axes) n *= a.points;
+  return n;
+}
+
+void validate_axes(const std::vector<Axis>& axes, const std::string& context) {
+  if (axes.empty() || axes.size() > 7)
+    throw std::invalid_argument(fmt::format("{}: rank {} is outside 1..7", context, axes.size()));
+  for (const Axis& a : axes) a.validate(context);
+}
+
+}  // namespace hjzones

@@ -1,0 +1,104 @@
+#include "hjzones/solver_options.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace hjzones {
+
+void SolverOptions::apply(Accuracy preset) {
+  switch (preset) {
+    case Accuracy::Low:
+      scheme = SpatialScheme::Upwind1, rk_order = 1, cfl = 0.75;
+      break;
+    case Accuracy::Medium:
+      scheme = SpatialScheme::ENO2, rk_order = 2, cfl = 0.75;
+      break;
+    case Accuracy::High:
+      scheme = SpatialScheme::WENO5, rk_order = 3, cfl = 0.75;
+      break;
+    case Accuracy::VeryHigh:
+      scheme = SpatialScheme::WENO5, rk_order = 3, cfl = 0.5;
+      break;
+  }
+}
+
+void SolverOptions::validate() const {
+  auto fail = [](const std::string& msg) { throw std::invalid_argument("solver options: " + msg); };
+  if (rk_order < 1 || rk_order > 3) fail(fmt::format("rk_order = {} must be 1, 2 or 3", rk_order));
+  if (!(cfl > 0.0 && cfl <= 1.0)) fail(fmt::format("cfl = {} must be in (0, 1]", cfl));
+  if (!(horizon > 0.0) || !std::isfinite(horizon))
+    fail(fmt::format("horizon = {} must be a finite number > 0", horizon));
+  if (threads < 0) fail(fmt::format("threads = {} must be >= 0", threads));
+  if (max_steps < 1) fail(fmt::format("max_steps = {} must be >= 1", max_steps));
+  double prev = 0.0;
+  for (std::size_t i = 0; i < snapshot_times.size(); ++i) {
+    const double t = snapshot_times[i];
+    if (!(t > prev) || t > horizon)
+      fail(fmt::format("snapshot_times[{}] = {} must be increasing and in (0, horizon = {}]", i, t,
+                       horizon));
+    prev = t;
+  }
+}
+
+std::string_view to_string(SpatialScheme s) {
+  switch (s) {
+    case SpatialScheme::Upwind1:
+      return "upwind1";
+    case SpatialScheme::ENO2:
+      return "eno2";
+    case SpatialScheme::WENO5:
+      return "weno5";
+  }
+  return "?";
+}
+std::string_view to_string(Dissipation d) {
+  return d == Dissipation::GlobalLF ? "global" : "local";
+}
+std::string_view to_string(ReachMode m) {
+  return m == ReachMode::Set ? "set" : "tube";
+}
+std::string_view to_string(StopReason r) {
+  switch (r) {
+    case StopReason::ReachedHorizon:
+      return "reached horizon";
+    case StopReason::Interrupted:
+      return "interrupted";
+    case StopReason::MaxSteps:
+      return "max_steps reached";
+  }
+  return "?";
+}
+
+namespace {
+[[noreturn]] void bad(std::string_view what, std::string_view got, std::string_view allowed) {
+  throw std::invalid_argument(fmt::format("{} '{}' is not one of {}", what, got, allowed));
+}
+}  // namespace
+
+SpatialScheme parse_scheme(std::string_view s) {
+  if (s == "upwind1") return SpatialScheme::Upwind1;
+  if (s == "eno2") return SpatialScheme::ENO2;
+  if (s == "weno5") return SpatialScheme::WENO5;
+  bad("scheme", s, "upwind1|eno2|weno5");
+}
+Dissipation parse_dissipation(std::string_view s) {
+  if (s == "global") return Dissipation::GlobalLF;
+  if (s == "local") return Dissipation::LocalLF;
+  bad("dissipation", s, "global|local");
+}
+ReachMode parse_mode(std::string_view s) {
+  if (s == "set") return ReachMode::Set;
+  if (s == "tube") return ReachMode::Tube;
+  bad("mode", s, "set|tube");
+}
+Accuracy parse_accuracy(std::string_view s) {
+  if (s == "low") return Accuracy::Low;
+  if (s == "medium") return Accuracy::Medium;
+  if (s == "high") return Accuracy::High;
+  if (s == "very_high") return Accuracy::VeryHigh;
+  bad("accuracy", s, "low|medium|high|very_high");
+}
+
+}  // namespace hjzones

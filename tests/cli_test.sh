@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# End-to-end: the command line solves an example, writes a value file, and rejects bad input
+# with a message naming the argument.
+set -euo pipefail
+cli="$1"
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+"$cli" solve single_integrator --points 41,41 --horizon 0.5 --quiet --out "$dir/si.h5" | tee "$dir/log"
+grep -q "reached horizon" "$dir/log"
+test -s "$dir/si.h5"
+test ! -e "$dir/si.h5.tmp"
+if "$cli" solve dubins3d --points 10,10 --out "$dir/x.h5" 2>"$dir/err"; then
+  echo "expected failure for a wrong number of --points"; exit 1
+fi
+grep -q -- "--points" "$dir/err"
+if "$cli" solve air3d --scheme eno9 --out "$dir/x.h5" 2>"$dir/err"; then
+  echo "expected failure for an unknown scheme"; exit 1
+fi
+grep -q "eno9" "$dir/err"
+test ! -e "$dir/x.h5"
+echo "cli_test: ok"

@@ -1,0 +1,269 @@
+// The solver against analytic solutions, the plain reference loop, and its own invariants.
+#include <atomic>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "hjzones/reference_solver.hpp"
+#include "hjzones/solve.hpp"
+#include "hjzones/systems/advection.hpp"
+#include "hjzones/systems/air3d.hpp"
+#include "hjzones/systems/dubins_car.hpp"
+#include "hjzones/systems/single_integrator.hpp"
+
+namespace hjzones {
+namespace {
+
+constexpr double pi = std::numbers::pi;
+
+template <class T, int N, class F>
+std::vector<T> sample(const Grid<N>& grid, F&& f) {
+  std::vector<T> v(grid.size());
+  for (std::int64_t i = 0; i < grid.size(); ++i) {
+    const auto idx = grid.multi_index(i);
+    std::array<double, N> x;
+    for (int k = 0; k < N; ++k) x[k] = grid.coordinate(k, idx[k]);
+    v[i] = T(f(x));
+  }
+  return v;
+}
+
+Grid<2> square(int n, double half) {
+  return Grid<2>(std::array<Axis, 2>{Axis{"x", "m", -half, half, n, false},
+                                     Axis{"y", "m", -half, half, n, false}});
+}
+Grid<3> air3d_grid(int n) {
+  return Grid<3>(std::array<Axis, 3>{Axis{"x", "m", -6, 20, n, false},
+                                     Axis{"y", "m", -10, 10, n, false},
+                                     Axis{"psi", "rad", 0, 2 * pi, n, true}});
+}
+
+// Tube of a disc under x' = u, |u| <= v: the signed distance shrinks by v s.
+double single_integrator_error(int n, SpatialScheme s, int rk) {
+  const Grid<2> grid = square(n, 2.0);
+  auto v = sample<double>(grid, [](auto x) { return std::hypot(x[0], x[1]) - 0.5; });
+  SolverOptions opt;
+  opt.scheme = s;
+  opt.rk_order = rk;
+  opt.mode = ReachMode::Tube;
+  opt.horizon = 0.8;
+  const SolveSummary sum = solve(grid, systems::SingleIntegrator{1.0}, opt, std::span<double>(v));
+  EXPECT_EQ(sum.reason, StopReason::ReachedHorizon);
+  EXPECT_DOUBLE_EQ(sum.final_time, 0.8);
+  const auto exact = sample<double>(grid, [](auto x) { return std::hypot(x[0], x[1]) - 1.3; });
+  double err = 0;
+  for (std::size_t i = 0; i < v.size(); ++i)
+    if (std::abs(exact[i]) < 0.4) err = std::max(err, std::abs(v[i] - exact[i]));
+  return err;
+}
+
+TEST(Solver, SingleIntegratorTubeMatchesAnalyticDistance) {
+  const double h = 4.0 / 80;
+  const double coarse = single_integrator_error(81, SpatialScheme::ENO2, 2);
+  const double fine = single_integrator_error(161, SpatialScheme::ENO2, 2);
+  EXPECT_LT(coarse, h);
+  EXPECT_LT(fine, coarse * 0.6);  // converges under refinement
+  EXPECT_LT(single_integrator_error(81, SpatialScheme::WENO5, 3), coarse);
+  EXPECT_LT(single_integrator_error(81, SpatialScheme::Upwind1, 1), 2 * h);
+}
+
+// Tube <= set: exact for a monotone scheme (upwind + RK1 at CFL <= 1: the tube step is
+// min(u, S u) and S is monotone), and within a tenth of the spacing for ENO2 + RK2 (the worst
+// case is at the grid boundary, far from the zero level set).
+TEST(Solver, DubinsTubeBelowSetAndMonotoneInTime) {
+  const Grid<3> grid(std::array<Axis, 3>{Axis{"x", "m", -3, 3, 31, false},
+                                         Axis{"y", "m", -3, 3, 31, false},
+                                         Axis{"theta", "rad", -pi, pi, 24, true}});
+  const auto l = sample<float>(grid, [](auto x) { return std::hypot(x[0], x[1]) - 1.0; });
+  for (const auto scheme : {SpatialScheme::Upwind1, SpatialScheme::ENO2}) {
+    SolverOptions opt;
+    opt.scheme = scheme;
+    opt.rk_order = scheme == SpatialScheme::Upwind1 ? 1 : 2;
+    opt.horizon = 1.5;
+    opt.snapshot_times = {0.5, 1.0, 1.5};
+    auto set = l, tube = l;
+    solve(grid, systems::DubinsCar{}, opt, std::span<float>(set));
+    opt.mode = ReachMode::Tube;
+    std::vector<std::vector<float>> snaps;
+    SolveHooks<float> hooks;
+    hooks.on_snapshot = [&](double, std::span<const float> v) {
+      snaps.emplace_back(v.begin(), v.end());
+    };
+    solve(grid, systems::DubinsCar{}, opt, std::span<float>(tube), hooks);
+    ASSERT_EQ(snaps.size(), 3u);
+    const float tol = scheme == SpatialScheme::Upwind1 ? 1e-5f : float(0.1 * grid.spacing(0));
+    std::size_t strictly_below = 0;
+    for (std::size_t i = 0; i < l.size(); ++i) {
+      ASSERT_LE(tube[i], set[i] + tol) << to_string(scheme) << " " << i;
+      ASSERT_LE(tube[i], l[i]) << i;  // a tube only ever grows
+      ASSERT_LE(snaps[1][i], snaps[0][i]) << i;
+      ASSERT_LE(snaps[2][i], snaps[1][i]) << i;
+      strictly_below += tube[i] < set[i] - 0.1f;
+    }
+    // The set really differs: states that pass through the target and leave it by s = 1.5.
+    EXPECT_GT(strictly_below, 1000u);
+  }
+}
+
+// The fused time-varying target against a brute-force sweep of separate solves, one per step.
+TEST(Solver, TimeVaryingTargetMatchesSweepOfSeparateSolves) {
+  const Grid<2> grid = square(31, 2.0);
+  auto g = [&](double s) {  // a disc moving right at speed 0.6
+    return sample<double>(grid,
+                          [s](auto x) { return std::hypot(x[0] + 0.8 - 0.6 * s, x[1]) - 0.4; });
+  };
+  const systems::SingleIntegrator sys{0.5};
+  for (const auto scheme : {SpatialScheme::Upwind1, SpatialScheme::ENO2}) {
+    SolverOptions opt;
+    opt.scheme = scheme;
+    opt.rk_order = scheme == SpatialScheme::Upwind1 ? 1 : 2;
+    opt.horizon = 1.0;
+    auto probe = g(0);
+    const double dt = solve(grid, sys, opt, std::span<double>(probe)).dt;
+    const int steps = 12;
+    opt.horizon = steps * dt;
+
+    auto fused = g(0);
+    SolveHooks<double> hooks;
+    hooks.impose_target = [&](double s, std::span<double> v) {
+      const auto gs = g(s);
+      for (std::size_t i = 0; i < v.size(); ++i) v[i] = std::min(v[i], gs[i]);
+    };
+    const SolveSummary fs = solve(grid, sys, opt, std::span<double>(fused), hooks);
+    ASSERT_EQ(fs.steps, steps);
+
+    std::vector<double> sweep = g(opt.horizon);
+    for (int k = 0; k < steps; ++k) {
+      auto v = g(k * dt);
+      SolverOptions o = opt;
+      o.horizon = (steps - k) * dt;
+      solve(grid, sys, o, std::span<double>(v));
+      for (std::size_t i = 0; i < v.size(); ++i) sweep[i] = std::min(sweep[i], v[i]);
+    }
+    double diff = 0;
+    for (std::size_t i = 0; i < sweep.size(); ++i) {
+      diff = std::max(diff, std::abs(fused[i] - sweep[i]));
+      // A monotone scheme gives S(min(a, b)) <= min(S a, S b): fused never less complete.
+      if (scheme == SpatialScheme::Upwind1) {
+        ASSERT_LE(fused[i], sweep[i] + 1e-12) << i;
+      }
+    }
+    EXPECT_LT(diff, grid.spacing(0)) << to_string(scheme);
+  }
+}
+
+TEST(Solver, PeriodicAxisWrapsIndependentlyOfItsOrigin) {
+  // The same nodes, theta = j * 2 pi / 32, once as [-pi, pi) and once as [0, 2 pi): the wrap
+  // joins different nodes in each, so any wrap error shows as a mismatch.
+  auto run = [](double lo) {
+    const Grid<3> grid(std::array<Axis, 3>{Axis{"x", "m", -3, 3, 21, false},
+                                           Axis{"y", "m", -3, 3, 21, false},
+                                           Axis{"theta", "rad", lo, lo + 2 * pi, 32, true}});
+    auto v = sample<double>(
+        grid, [](auto x) { return std::hypot(x[0] - 1, x[1]) - 0.8 + 0.3 * std::cos(x[2]); });
+    SolverOptions opt;
+    opt.scheme = SpatialScheme::WENO5;
+    opt.rk_order = 3;
+    opt.horizon = 0.7;
+    solve(grid, systems::DubinsCar{}, opt, std::span<double>(v));
+    return v;
+  };
+  const auto a = run(-pi), b = run(0.0);
+  for (int i = 0; i < 21 * 21; ++i)
+    for (int j = 0; j < 32; ++j)
+      ASSERT_NEAR(a[i * 32 + j], b[i * 32 + (j + 16) % 32], 1e-9) << i << " " << j;
+}
+
+TEST(Solver, ResultsIdenticalForAnyThreadCount) {
+  const Grid<3> grid = air3d_grid(21);
+  const systems::Air3D sys;
+  const auto l = sample<float>(grid, [&](auto x) { return sys.target(x[0], x[1]); });
+  for (const auto d : {Dissipation::GlobalLF, Dissipation::LocalLF}) {
+    SolverOptions opt;
+    opt.dissipation = d;
+    opt.horizon = 0.5;
+    auto one = l, two = l;
+    opt.threads = 1;
+    solve(grid, sys, opt, std::span<float>(one));
+    opt.threads = 2;
+    solve(grid, sys, opt, std::span<float>(two));
+    ASSERT_EQ(one, two);
+  }
+}
+
+// One Euler step of the fast kernel against the plain reference loop, for every combination.
+template <class Sys, int N>
+void expect_matches_reference(const Grid<N>& grid, const Sys& sys, const std::vector<double>& u0) {
+  const detail::AxisTables<double, N> tab(grid);
+  for (auto scheme : {SpatialScheme::Upwind1, SpatialScheme::ENO2, SpatialScheme::WENO5})
+    for (auto diss : {Dissipation::GlobalLF, Dissipation::LocalLF})
+      for (auto mode : {ReachMode::Set, ReachMode::Tube}) {
+        SolverOptions opt;
+        opt.scheme = scheme;
+        opt.dissipation = diss;
+        opt.mode = mode;
+        opt.rk_order = 1;
+        const auto [rate, alpha] = dissipation_bounds(grid, sys, tab, diss, 1);
+        opt.horizon = 0.9 * opt.cfl / rate;  // exactly one (shortened) step
+        auto fast = u0;
+        ASSERT_EQ(solve(grid, sys, opt, std::span<double>(fast)).steps, 1);
+        const auto ref = reference::euler_stage<Sys, double, N>(grid, sys, scheme, diss, mode,
+                                                                alpha, u0, opt.horizon);
+        for (std::size_t i = 0; i < ref.size(); ++i)
+          ASSERT_NEAR(fast[i], ref[i], 1e-12 * (1 + std::abs(ref[i])))
+              << to_string(scheme) << " " << to_string(diss) << " " << to_string(mode) << " " << i;
+      }
+}
+
+TEST(Solver, FastKernelMatchesPlainReferenceLoop) {
+  const Grid<3> grid = air3d_grid(9);  // small: every node is near a boundary or the wrap
+  const systems::Air3D sys;
+  expect_matches_reference(grid, sys, sample<double>(grid, [&](auto x) {
+                             return sys.target(x[0], x[1]) + std::sin(3 * x[2]) * 0.5;
+                           }));
+  const Grid<4> g4(
+      std::array<Axis, 4>{Axis{"a", "m", -1, 1, 5, false}, Axis{"b", "m", -1, 1, 4, true},
+                          Axis{"c", "m", -1, 1, 6, false}, Axis{"d", "m", -1, 1, 7, false}});
+  systems::Advection<4> adv{{0.3, -1.0, 0.7, -0.2}};
+  expect_matches_reference(g4, adv, sample<double>(g4, [](auto x) {
+                             return std::cos(2 * x[0]) - x[1] * x[2] + std::sin(3 * x[3]);
+                           }));
+}
+
+TEST(Solver, StopFlagInterruptsBeforeTheNextStep) {
+  const Grid<2> grid = square(21, 1.0);
+  auto v = sample<float>(grid, [](auto x) { return std::hypot(x[0], x[1]) - 0.3; });
+  std::atomic<bool> stop{false};
+  SolveHooks<float> hooks;
+  hooks.stop_requested = &stop;
+  hooks.on_step = [&](const StepInfo& s) { stop = s.steps == 3; };
+  SolverOptions opt;
+  const SolveSummary sum =
+      solve(grid, systems::SingleIntegrator{}, opt, std::span<float>(v), hooks);
+  EXPECT_EQ(sum.reason, StopReason::Interrupted);
+  EXPECT_EQ(sum.steps, 3);
+  EXPECT_NEAR(sum.final_time, 3 * sum.dt, 1e-12);
+}
+
+TEST(Solver, OptionsValidateNamesTheField) {
+  SolverOptions opt;
+  opt.cfl = 1.5;
+  try {
+    opt.validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("cfl"), std::string::npos);
+  }
+  opt = {};
+  opt.snapshot_times = {0.5, 0.2};
+  EXPECT_THROW(opt.validate(), std::invalid_argument);
+  const Grid<2> grid = square(5, 1.0);
+  std::vector<float> wrong(7);
+  EXPECT_THROW(solve(grid, systems::SingleIntegrator{}, SolverOptions{}, std::span<float>(wrong)),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hjzones

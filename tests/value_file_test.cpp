@@ -1,0 +1,455 @@
+#include "hjzones/value_file.hpp"
+
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+namespace fs = std::filesystem;
+using hjzones::Axis;
+using hjzones::ValueFileContents;
+
+namespace {
+
+// A fresh directory per test, removed afterwards.
+class ValueFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    static std::atomic<int> counter{0};
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() /
+           fmt::format("hjzones_value_file_{}_{}_{}", ::getpid(), counter++, info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    // Every HDF5 file and object opened by the module (also on error paths) has been closed.
+    EXPECT_EQ(H5Fget_obj_count(static_cast<hid_t>(H5F_OBJ_ALL), H5F_OBJ_ALL), 0);
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  std::string file(const std::string& name) const { return (dir_ / name).string(); }
+
+  fs::path dir_;
+};
+
+// x: 11 nodes on [-1, 1]; y: 7 nodes on [0, 3]; theta: 8 nodes on [-pi, pi), periodic.
+ValueFileContents header_3d() {
+  ValueFileContents h;
+  h.axes = {Axis{"x", "m", -1.0, 1.0, 11, false}, Axis{"y", "m", 0.0, 3.0, 7, false},
+            Axis{"theta", "rad", -std::numbers::pi, std::numbers::pi, 8, true}};
+  h.time = 1.25;
+  h.attributes = {{"scheme", "weno5"},
+                  {"rk", "3"},
+                  {"cfl", "0.8"},
+                  {"scenario", "name = \"dubins\"\n# speed in m/s, angle θ\nspeed = 1.0\n"}};
+  return h;
+}
+
+// Independent truth for the element at (i, j, k) of the 11 x 7 x 8 grid.
+float value_at(int i, int j, int k) {
+  return 100.0f * i + 10.0f * j + k + 0.25f;
+}
+
+std::vector<float> values_3d() {
+  std::vector<float> v;
+  for (int i = 0; i < 11; ++i)
+    for (int j = 0; j < 7; ++j)
+      for (int k = 0; k < 8; ++k) v.push_back(value_at(i, j, k));
+  return v;
+}
+
+using FloatArrays = std::vector<std::pair<std::string, std::span<const float>>>;
+using DoubleArrays = std::vector<std::pair<std::string, std::span<const double>>>;
+
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "(no exception)";
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// Runs a shell command and returns its standard output.
+std::string run(const std::string& command) {
+  std::string out;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) return out;
+  char buffer[4096];
+  std::size_t n;
+  while ((n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0) out.append(buffer, n);
+  ::pclose(pipe);
+  return out;
+}
+
+bool have_h5py() {
+  return fs::exists("/usr/bin/python3") &&
+         std::system("/usr/bin/python3 -c 'import h5py, numpy' >/dev/null 2>&1") == 0;
+}
+
+void expect_same_axes(const std::vector<Axis>& got, const std::vector<Axis>& want) {
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t k = 0; k < want.size(); ++k) {
+    EXPECT_EQ(got[k].name, want[k].name) << k;
+    EXPECT_EQ(got[k].unit, want[k].unit) << k;
+    EXPECT_EQ(got[k].lower, want[k].lower) << k;
+    EXPECT_EQ(got[k].upper, want[k].upper) << k;
+    EXPECT_EQ(got[k].points, want[k].points) << k;
+    EXPECT_EQ(got[k].periodic, want[k].periodic) << k;
+  }
+}
+
+TEST_F(ValueFileTest, RoundTrip3DPeriodicFloatAndDouble) {
+  const ValueFileContents h = header_3d();
+  const std::vector<float> value = values_3d();
+  std::vector<double> baseline;  // not representable in float32: must round to nearest
+  for (float v : value) baseline.push_back(v / 3.0);
+
+  const std::string pf = file("float.h5");
+  hjzones::write_value_file(pf, h, FloatArrays{{"value", value}});
+  const std::string pd = file("double.h5");
+  hjzones::write_value_file(pd, h, DoubleArrays{{"value", baseline}, {"baseline", baseline}});
+  EXPECT_FALSE(fs::exists(pf + ".tmp"));
+  EXPECT_FALSE(fs::exists(pd + ".tmp"));
+
+  const ValueFileContents rf = hjzones::read_value_file_header(pf);
+  expect_same_axes(rf.axes, h.axes);
+  EXPECT_EQ(rf.time, 1.25);
+  EXPECT_EQ(rf.attributes, h.attributes);
+  EXPECT_EQ(rf.datasets, (std::vector<std::string>{"value"}));
+  EXPECT_EQ(hjzones::read_value_dataset(pf, "value"), value);
+
+  const ValueFileContents rd = hjzones::read_value_file_header(pd);
+  expect_same_axes(rd.axes, h.axes);
+  EXPECT_EQ(rd.datasets, (std::vector<std::string>{"baseline", "value"}));
+  std::vector<float> rounded;
+  for (double d : baseline) rounded.push_back(static_cast<float>(d));
+  EXPECT_EQ(hjzones::read_value_dataset(pd, "baseline"), rounded);
+  EXPECT_EQ(hjzones::read_value_dataset(pd, "value"), rounded);
+}
+
+TEST_F(ValueFileTest, InfinitiesAndNanSurvive) {
+  ValueFileContents h;
+  h.axes = {Axis{"x", "", 0.0, 1.0, 5, false}};
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::vector<double> d = {inf, -inf, std::nan(""), 1e300, -1e300};
+  const std::vector<float> f = {static_cast<float>(inf), static_cast<float>(-inf), std::nanf(""),
+                                3.0e38f, -1.5f};
+  const std::string path = file("inf.h5");
+  hjzones::write_value_file(path, h, DoubleArrays{{"value", d}});
+  std::vector<float> r = hjzones::read_value_dataset(path, "value");
+  ASSERT_EQ(r.size(), 5u);
+  EXPECT_EQ(r[0], std::numeric_limits<float>::infinity());
+  EXPECT_EQ(r[1], -std::numeric_limits<float>::infinity());
+  EXPECT_TRUE(std::isnan(r[2]));
+  EXPECT_EQ(r[3], std::numeric_limits<float>::infinity());  // overflow rounds to infinity
+  EXPECT_EQ(r[4], -std::numeric_limits<float>::infinity());
+
+  hjzones::write_value_file(path, h, FloatArrays{{"value", f}});
+  r = hjzones::read_value_dataset(path, "value");
+  EXPECT_EQ(r[0], f[0]);
+  EXPECT_EQ(r[1], f[1]);
+  EXPECT_TRUE(std::isnan(r[2]));
+  EXPECT_EQ(r[3], f[3]);
+  EXPECT_EQ(r[4], f[4]);
+}
+
+TEST_F(ValueFileTest, Rank1And7RoundTrip) {
+  for (int rank : {1, 7}) {
+    ValueFileContents h;
+    for (int k = 0; k < rank; ++k)
+      h.axes.push_back(Axis{fmt::format("a{}", k), "u", -k - 1.0, k + 1.0, 3 + k % 2, k % 2 == 1});
+    std::vector<float> v(static_cast<std::size_t>(hjzones::point_count(h.axes)));
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = static_cast<float>(i) - 7.5f;
+    const std::string path = file(fmt::format("rank{}.h5", rank));
+    hjzones::write_value_file(path, h, FloatArrays{{"value", v}});
+    const ValueFileContents r = hjzones::read_value_file_header(path);
+    expect_same_axes(r.axes, h.axes);
+    EXPECT_TRUE(r.attributes.empty());
+    EXPECT_EQ(hjzones::read_value_dataset(path, "value"), v);
+  }
+}
+
+// A 3 x 300 x 1000 grid (3.6 MB of float32) must be chunked into pieces of at most 1 MiB.
+TEST_F(ValueFileTest, LargeArrayIsChunkedAndCompressed) {
+  ValueFileContents h;
+  h.axes = {Axis{"a", "", 0, 1, 3, false}, Axis{"b", "", 0, 1, 300, false},
+            Axis{"c", "", 0, 1, 1000, true}};
+  std::vector<float> v(900000);
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = std::sin(0.001f * static_cast<float>(i));
+  const std::string path = file("large.h5");
+  hjzones::write_value_file(path, h, FloatArrays{{"value", v}});
+  EXPECT_EQ(hjzones::read_value_dataset(path, "value"), v);
+
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  hid_t d = H5Dopen2(f, "value", H5P_DEFAULT);
+  ASSERT_GE(d, 0);
+  hid_t dcpl = H5Dget_create_plist(d);
+  ASSERT_EQ(H5Pget_layout(dcpl), H5D_CHUNKED);
+  hsize_t chunk[3] = {0, 0, 0};
+  ASSERT_EQ(H5Pget_chunk(dcpl, 3, chunk), 3);
+  EXPECT_LE(chunk[0] * chunk[1] * chunk[2] * 4, hsize_t{1} << 20);
+  EXPECT_EQ(chunk[2], 1000u);  // the contiguous axis stays whole
+  if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
+    ASSERT_EQ(H5Pget_nfilters(dcpl), 1);
+    unsigned flags = 0;
+    std::size_t nelem = 1;
+    unsigned level = 0;
+    EXPECT_EQ(H5Pget_filter2(dcpl, 0, &flags, &nelem, &level, 0, nullptr, nullptr),
+              H5Z_FILTER_DEFLATE);
+    EXPECT_EQ(level, 1u);
+  }
+  H5Pclose(dcpl);
+  H5Dclose(d);
+  H5Fclose(f);
+}
+
+TEST_F(ValueFileTest, ReadableWithH5py) {
+  if (!have_h5py()) GTEST_SKIP() << "/usr/bin/python3 with h5py is not available";
+  const std::string path = file("h5py.h5");
+  const std::vector<float> v = values_3d();
+  hjzones::write_value_file(path, header_3d(), FloatArrays{{"value", v}});
+  const std::string script =
+      "import sys, h5py\n"
+      "f = h5py.File(sys.argv[1], 'r')\n"
+      "d = f['value']\n"
+      "print(d.shape, d.dtype)\n"
+      "print('%.9g' % float(d[4, 3, 5]))\n"
+      "print(','.join(f.attrs['axis_names']), type(f.attrs['axis_names'][0]).__name__)\n"
+      "print(f.attrs['format'], int(f.attrs['format_version']), int(f.attrs['rank']))\n"
+      "print(list(f.attrs['points']), list(f.attrs['periodic']), float(f.attrs['time']))\n"
+      "print(repr(f.attrs['upper'][2]), f.attrs['scheme'])\n";
+  const std::string out = run("/usr/bin/python3 -c \"" + script + "\" '" + path + "' 2>&1");
+  const std::string expected =
+      "(11, 7, 8) float32\n"
+      "435.25\n"  // value_at(4, 3, 5)
+      "x,y,theta str\n"
+      "hjzones-value 1 3\n"
+      "[11, 7, 8] [0, 0, 1] 1.25\n"
+      "3.141592653589793 weno5\n";
+  EXPECT_EQ(out, expected);
+  EXPECT_EQ(v[4 * 7 * 8 + 3 * 8 + 5], 435.25f);  // the documented index formula
+}
+
+// Files written by other tools with fixed-length strings, int32 points and float64 data.
+TEST_F(ValueFileTest, ReadsFixedLengthStringsAndDoubleData) {
+  if (!have_h5py()) GTEST_SKIP() << "/usr/bin/python3 with h5py is not available";
+  const std::string path = file("foreign.h5");
+  const std::string script =
+      "import sys, h5py, numpy as np\n"
+      "f = h5py.File(sys.argv[1], 'w')\n"
+      "a = f.attrs\n"
+      "a['format'] = np.bytes_('hjzones-value')\n"
+      "a['format_version'] = np.int32(1)\n"
+      "a['rank'] = np.int64(2)\n"
+      "a['axis_names'] = np.array([b'px', b'vx'])\n"
+      "a['axis_units'] = np.array([b'm', b'm/s'])\n"
+      "a['lower'] = np.array([-2.0, -1.0])\n"
+      "a['upper'] = np.array([2.0, 1.0])\n"
+      "a['points'] = np.array([5, 4], dtype=np.int32)\n"
+      "a['periodic'] = np.array([0, 0], dtype=np.int8)\n"
+      "a['time'] = 0.5\n"
+      "a['note'] = np.bytes_('fixed')\n"
+      "a['count'] = 3\n"
+      "f['value'] = np.arange(20, dtype=np.float64).reshape(5, 4) / 4\n"
+      "f['mask'] = np.zeros((5, 4), dtype=np.int8)\n";
+  ASSERT_EQ(std::system(("/usr/bin/python3 -c \"" + script + "\" '" + path + "'").c_str()), 0);
+  const ValueFileContents h = hjzones::read_value_file_header(path);
+  expect_same_axes(h.axes,
+                   {Axis{"px", "m", -2.0, 2.0, 5, false}, Axis{"vx", "m/s", -1.0, 1.0, 4, false}});
+  EXPECT_EQ(h.time, 0.5);
+  EXPECT_EQ(h.attributes, (std::map<std::string, std::string>{{"note", "fixed"}}));
+  EXPECT_EQ(h.datasets, (std::vector<std::string>{"value"}));  // the int8 'mask' is not listed
+  const std::vector<float> v = hjzones::read_value_dataset(path, "value");
+  ASSERT_EQ(v.size(), 20u);
+  for (int i = 0; i < 20; ++i) EXPECT_EQ(v[i], i / 4.0f);
+}
+
+TEST_F(ValueFileTest, WrongArraySizeNamesDatasetAndCount) {
+  const std::string path = file("wrong.h5");
+  const std::vector<float> good = values_3d();
+  const std::vector<float> bad(615);
+  const std::string msg = message_of([&] {
+    hjzones::write_value_file(path, header_3d(), FloatArrays{{"value", good}, {"baseline", bad}});
+  });
+  EXPECT_NE(msg.find("'baseline'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("615"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("616"), std::string::npos) << msg;  // 11 * 7 * 8
+  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  EXPECT_THROW(hjzones::write_value_file(path, header_3d(), FloatArrays{{"value", bad}}),
+               std::invalid_argument);
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+}
+
+TEST_F(ValueFileTest, InvalidArgumentsAreRejected) {
+  const std::string path = file("invalid.h5");
+  const std::vector<float> v = values_3d();
+  for (const std::string& reserved : hjzones::reserved_value_file_attributes()) {
+    ValueFileContents h = header_3d();
+    h.attributes[reserved] = "x";
+    const std::string msg = message_of([&] {
+      hjzones::write_value_file(path, h, FloatArrays{{"value", v}});
+    });
+    EXPECT_NE(msg.find("'" + reserved + "'"), std::string::npos) << msg;
+    EXPECT_THROW(hjzones::write_value_file(path, h, FloatArrays{{"value", v}}),
+                 std::invalid_argument);
+  }
+  const ValueFileContents h = header_3d();
+  EXPECT_THROW(hjzones::write_value_file(path, h, FloatArrays{}), std::invalid_argument);
+  EXPECT_THROW(hjzones::write_value_file(path, h, FloatArrays{{"", v}}), std::invalid_argument);
+  EXPECT_THROW(hjzones::write_value_file(path, h, FloatArrays{{"a/b", v}}), std::invalid_argument);
+  EXPECT_THROW(hjzones::write_value_file(path, h, FloatArrays{{"value", v}, {"value", v}}),
+               std::invalid_argument);
+  ValueFileContents bad_axes = h;
+  bad_axes.axes[1].points = 2;
+  EXPECT_THROW(hjzones::write_value_file(path, bad_axes, FloatArrays{{"value", v}}),
+               std::invalid_argument);
+  ValueFileContents bad_time = h;
+  bad_time.time = std::nan("");
+  EXPECT_THROW(hjzones::write_value_file(path, bad_time, FloatArrays{{"value", v}}),
+               std::invalid_argument);
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+}
+
+TEST_F(ValueFileTest, FailedWriteLeavesExistingFileUnchanged) {
+  const std::string path = file("keep.h5");
+  const std::vector<float> v = values_3d();
+  hjzones::write_value_file(path, header_3d(), FloatArrays{{"value", v}});
+  const std::string before = slurp(path);
+  ASSERT_FALSE(before.empty());
+  const std::vector<float> short_array(10);
+  EXPECT_THROW(hjzones::write_value_file(path, header_3d(), FloatArrays{{"value", short_array}}),
+               std::invalid_argument);
+  EXPECT_EQ(slurp(path), before);
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  EXPECT_EQ(hjzones::read_value_dataset(path, "value"), v);
+}
+
+TEST_F(ValueFileTest, IoFailuresNamePathAndRemoveTemporary) {
+  const std::vector<float> v = values_3d();
+  // The directory does not exist: creating the temporary fails.
+  const std::string nodir = file("missing/dir/zone.h5");
+  std::string msg = message_of([&] {
+    hjzones::write_value_file(nodir, header_3d(), FloatArrays{{"value", v}});
+  });
+  EXPECT_NE(msg.find(nodir + ".tmp"), std::string::npos) << msg;
+  EXPECT_THROW(hjzones::write_value_file(nodir, header_3d(), FloatArrays{{"value", v}}),
+               std::runtime_error);
+  // The target is a non-empty directory: the complete temporary cannot be renamed onto it.
+  const std::string target = file("occupied");
+  fs::create_directories(fs::path(target) / "child");
+  msg = message_of([&] {
+    hjzones::write_value_file(target, header_3d(), FloatArrays{{"value", v}});
+  });
+  EXPECT_NE(msg.find(target), std::string::npos) << msg;
+  EXPECT_NE(msg.find("rename"), std::string::npos) << msg;
+  EXPECT_FALSE(fs::exists(target + ".tmp"));
+  EXPECT_TRUE(fs::is_directory(fs::path(target) / "child"));
+}
+
+TEST_F(ValueFileTest, ReadErrorsNameFileAndAttribute) {
+  const std::string missing = file("nothere.h5");
+  std::string msg = message_of([&] { hjzones::read_value_file_header(missing); });
+  EXPECT_NE(msg.find(missing), std::string::npos) << msg;
+  EXPECT_THROW(hjzones::read_value_dataset(missing, "value"), std::runtime_error);
+
+  const std::string text = file("text.h5");
+  std::ofstream(text) << "not hdf5\n";
+  msg = message_of([&] { hjzones::read_value_file_header(text); });
+  EXPECT_NE(msg.find(text + ": not an HDF5 file"), std::string::npos) << msg;
+
+  // A file with only a 'baseline' dataset: asking for 'value' names both.
+  const std::string nov = file("novalue.h5");
+  const std::vector<float> v = values_3d();
+  hjzones::write_value_file(nov, header_3d(), FloatArrays{{"baseline", v}});
+  msg = message_of([&] { hjzones::read_value_dataset(nov, "value"); });
+  EXPECT_NE(msg.find(nov), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'value'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("baseline"), std::string::npos) << msg;
+  EXPECT_THROW(hjzones::read_value_dataset(nov, "value"), std::runtime_error);
+
+  // Remove the 'points' attribute with the plain HDF5 API.
+  const std::string nop = file("nopoints.h5");
+  hjzones::write_value_file(nop, header_3d(), FloatArrays{{"value", v}});
+  hid_t f = H5Fopen(nop.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  ASSERT_GE(H5Adelete(f, "points"), 0);
+  H5Fclose(f);
+  msg = message_of([&] { hjzones::read_value_file_header(nop); });
+  EXPECT_NE(msg.find(nop + ": attribute 'points'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("missing"), std::string::npos) << msg;
+
+  // An HDF5 file that is not a value file at all.
+  const std::string empty = file("empty.h5");
+  f = H5Fcreate(empty.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  H5Fclose(f);
+  msg = message_of([&] { hjzones::read_value_file_header(empty); });
+  EXPECT_NE(msg.find(empty + ": attribute 'format'"), std::string::npos) << msg;
+}
+
+TEST_F(ValueFileTest, DatasetOfWrongRankIsReported) {
+  ValueFileContents h;
+  h.axes = {Axis{"x", "m", 0, 1, 4, false}, Axis{"y", "m", 0, 1, 5, false}};
+  const std::vector<float> v(20, 1.0f);
+  const std::string path = file("zone.h5");
+  hjzones::write_value_file(path, h, FloatArrays{{"value", v}});
+  // Add a float dataset of rank 3 with the plain HDF5 API.
+  hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hsize_t dims[3] = {4, 5, 2};
+  hid_t space = H5Screate_simple(3, dims, nullptr);
+  hid_t d = H5Dcreate2(f, "extra", H5T_IEEE_F32LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(d, 0);
+  H5Dclose(d);
+  H5Sclose(space);
+  H5Fclose(f);
+  const std::string msg = message_of([&] { hjzones::read_value_file_header(path); });
+  EXPECT_EQ(msg, path + ": attribute 'points' has 2 entries, dataset 'extra' has rank 3");
+}
+
+TEST_F(ValueFileTest, ConcurrentWritesAndReads) {
+  const std::vector<float> v = values_3d();
+  std::vector<std::thread> threads;
+  std::atomic<int> ok{0};
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t] {
+      const std::string path = file(fmt::format("thread{}.h5", t));
+      for (int round = 0; round < 5; ++round) {
+        hjzones::write_value_file(path, header_3d(), FloatArrays{{"value", v}});
+        if (hjzones::read_value_dataset(path, "value") == v) ++ok;
+      }
+    });
+  }
+  for (std::thread& th : threads) th.join();
+  EXPECT_EQ(ok.load(), 20);
+}
+
+}  // namespace
