@@ -125,8 +125,13 @@ void write(const std::string& path, const std::string& example, const SolvedExam
 int run_solve(const SolveRequest& req) {
   const SolvedExample r = solve_by_name(req);
   print_summary(req.example, r);
-  if (!req.out.empty()) write(req.out, req.example, r);
-  return r.summary.reason == StopReason::Interrupted ? 130 : 0;
+  if (r.summary.reason != StopReason::ReachedHorizon) {
+    fmt::print(stderr, "hjzones: solve stopped early ({}); {} not written\n",
+               to_string(r.summary.reason), req.out);
+    return r.summary.reason == StopReason::Interrupted ? 130 : 1;
+  }
+  write(req.out, req.example, r);
+  return 0;
 }
 
 int run_demo(const std::string& out_dir, int threads, bool quiet) {
