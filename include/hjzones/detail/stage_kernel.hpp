@@ -3,7 +3,7 @@
 //   F = H(x, (Dm + Dp) / 2) + sum_i alpha_i (Dp_i - Dm_i) / 2        (numerics.md)
 // clamped to min(F, 0) for a tube. Every grid line needs only its own 2g + 1 neighbour lines per
 // axis; ghost values beyond non-periodic boundaries are computed for the line being processed
-// (never for the whole array). Scratch per thread: (2 N + 2 g) lines + one extended line.
+// (never for the whole array). Scratch per thread: (2 N + 2 g + 2) lines + 2 g values.
 #pragma once
 
 #include <algorithm>
@@ -74,7 +74,7 @@ class StageKernel {
     T change = 0;
 #pragma omp parallel num_threads(threads) reduction(max : change)
     {
-      std::vector<T> scratch(static_cast<std::size_t>(n_) * (2 * N + 2 * g) + (n_ + 2 * g));
+      std::vector<T> scratch(static_cast<std::size_t>(n_) * (2 * N + 2 * g + 2) + 2 * g);
 #pragma omp for schedule(static)
       for (std::int64_t line = 0; line < lines; ++line)
         change = std::max(change, process_line(line, in, base, out, old, c, scratch.data()));
@@ -136,22 +136,48 @@ class StageKernel {
     for (int j = 0; j < w; ++j) lines[j] = ext + j;
     one_sided_derivatives<S>(lines, n, inv_h_[N - 1], dm + (N - 1) * n, dp + (N - 1) * n);
 
-    T change = 0;
+    // The Hamiltonian and dissipation for the whole line, in a branch-free loop the compiler
+    // vectorises (the per-point Point is a copy, so iterations are independent).
+    T* r = ext + n + 2 * g;
+    const T *tx = tab_.x[N - 1].data(), *ts = tab_.sin[N - 1].data(), *tc = tab_.cos[N - 1].data();
+#pragma GCC ivdep
     for (int i = 0; i < n; ++i) {
-      tab_.fill(pt, N - 1, i);
+      Point<T, N> q;
+#pragma GCC unroll 8
+      for (int k = 0; k + 1 < N; ++k) q.x[k] = pt.x[k], q.sin[k] = pt.sin[k], q.cos[k] = pt.cos[k];
+      q.x[N - 1] = tx[i];
+      q.sin[N - 1] = ts[i];
+      q.cos[N - 1] = tc[i];
       std::array<T, N> p;
+#pragma GCC unroll 8
       for (int k = 0; k < N; ++k) p[k] = T(0.5) * (dm[k * n + i] + dp[k * n + i]);
-      T rhs = sys_.template hamiltonian<T>(pt, p);
+      T rhs = sys_.template hamiltonian<T>(q, p);
       if constexpr (D == Dissipation::GlobalLF) {
+#pragma GCC unroll 8
         for (int k = 0; k < N; ++k) rhs += alpha_[k] * T(0.5) * (dp[k * n + i] - dm[k * n + i]);
       } else {
-        const std::array<T, N> a = sys_.template partial_bounds<T>(pt);
+        const std::array<T, N> a = sys_.template partial_bounds<T>(q);
+#pragma GCC unroll 8
         for (int k = 0; k < N; ++k) rhs += a[k] * T(0.5) * (dp[k * n + i] - dm[k * n + i]);
       }
       if constexpr (M == ReachMode::Tube) rhs = std::min(rhs, T(0));
-      const T value = c.c0 * base[off + i] + c.c1 * (u[i] + c.dt * rhs);
-      if (old) change = std::max(change, std::abs(value - old[off + i]));
-      out[off + i] = value;
+      r[i] = rhs;
+    }
+    // The Runge-Kutta combination; `out` may be `base` or `old` (in place), never `in`.
+    const T* b = base + off;
+    T* o = out + off;
+    T change = 0;
+    if (old) {
+      const T* prev = old + off;
+#pragma omp simd reduction(max : change)
+      for (int i = 0; i < n; ++i) {
+        const T value = c.c0 * b[i] + c.c1 * (u[i] + c.dt * r[i]);
+        change = std::max(change, std::abs(value - prev[i]));
+        o[i] = value;
+      }
+    } else {
+#pragma omp simd
+      for (int i = 0; i < n; ++i) o[i] = c.c0 * b[i] + c.c1 * (u[i] + c.dt * r[i]);
     }
     return change;
   }
