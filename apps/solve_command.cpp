@@ -8,6 +8,7 @@
 
 #include "examples.hpp"
 #include "hjzones/progress.hpp"
+#include "hjzones/resources.hpp"
 #include "hjzones/solve.hpp"
 #include "hjzones/value_file.hpp"
 
@@ -102,6 +103,11 @@ void print_summary(const std::string& name, const SolvedExample& r) {
   fmt::print("  zone (V <= 0): {:.2f} % of the grid; V in [{:.4g}, {:.4g}]\n",
              100 * zone_fraction(r.values), *std::min_element(r.values.begin(), r.values.end()),
              *std::max_element(r.values.begin(), r.values.end()));
+  const double array_bytes = double(r.values.size()) * sizeof(float);
+  fmt::print(
+      "  peak memory {:.1f} MiB = {:.2f} value arrays of {:.1f} MiB (solver: {} + the caller's)\n",
+      peak_resident_bytes() / 1048576.0, peak_resident_bytes() / array_bytes,
+      array_bytes / 1048576.0, r.options.rk_order == 3 ? 2 : 1);
 }
 
 void write(const std::string& path, const std::string& example, const SolvedExample& r) {

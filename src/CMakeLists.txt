@@ -1,6 +1,7 @@
 add_library(hjzones
   grid.cpp
   progress.cpp
+  resources.cpp
   value_file.cpp
   solver_options.cpp
 )

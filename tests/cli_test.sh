@@ -18,4 +18,14 @@ if "$cli" solve air3d --scheme eno9 --out "$dir/x.h5" 2>"$dir/err"; then
 fi
 grep -q "eno9" "$dir/err"
 test ! -e "$dir/x.h5"
+# Ctrl-C: the solve stops at the end of a step, exits 130 and writes nothing.
+"$cli" solve air3d --points 151,151,151 --horizon 50 --quiet --out "$dir/int.h5" >"$dir/int" 2>&1 &
+pid=$!
+sleep 1
+kill -INT "$pid"
+rc=0
+wait "$pid" || rc=$?
+test "$rc" -eq 130 || { echo "expected exit 130 after SIGINT, got $rc"; cat "$dir/int"; exit 1; }
+grep -q "interrupted" "$dir/int"
+test ! -e "$dir/int.h5" && test ! -e "$dir/int.h5.tmp"
 echo "cli_test: ok"
