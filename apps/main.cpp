@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include "plot_command.hpp"
 #include "solve_command.hpp"
 
 int main(int argc, char** argv) {
@@ -48,6 +49,15 @@ int main(int argc, char** argv) {
   demo->add_option("--threads", demo_threads, "OpenMP threads (0: all)");
   demo->add_flag("--quiet", demo_quiet, "no progress bar");
 
+  cli::PlotRequest plot_req;
+  CLI::App* plot = app.add_subcommand("plot", "draw a 2D slice of a value or zone file (PNG/SVG)");
+  plot->add_option("FILE", plot_req.file, "value file (HDF5)")->required();
+  plot->add_option("--axes", plot_req.axes, "the two axes to draw: NAME,NAME")
+      ->delimiter(',')
+      ->required();
+  plot->add_option("--at", plot_req.at, "the other axes' values: NAME=VALUE,...")->delimiter(',');
+  plot->add_option("--out", plot_req.out, "picture to write (.png or .svg)")->required();
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (solve->parsed()) {
@@ -60,6 +70,7 @@ int main(int argc, char** argv) {
       req.horizon = horizon;
       return cli::run_solve(req);
     }
+    if (plot->parsed()) return cli::run_plot(plot_req);
     return cli::run_demo(demo_out, demo_threads, demo_quiet);
   } catch (const std::exception& e) {
     fmt::print(stderr, "hjzones: error: {}\n", e.what());

@@ -11,6 +11,7 @@
 #include "hjzones/resources.hpp"
 #include "hjzones/solve.hpp"
 #include "hjzones/value_file.hpp"
+#include "plot_command.hpp"
 
 namespace hjzones::cli {
 namespace {
@@ -164,9 +165,14 @@ int run_demo(const std::string& out_dir, int threads, bool quiet) {
   req.example = "air3d";
   const SolvedExample air = solve_by_name(req);
   print_summary(req.example, air);
-  if (air.summary.reason == StopReason::ReachedHorizon)
-    write((std::filesystem::path(out_dir) / "air3d.h5").string(), "air3d", air);
-  return air.summary.reason == StopReason::Interrupted ? 130 : 0;
+  if (air.summary.reason != StopReason::ReachedHorizon) return 130;
+  const std::string file = (std::filesystem::path(out_dir) / "air3d.h5").string();
+  write(file, "air3d", air);
+  // The classic picture: the capture set for a pursuer heading towards the evader.
+  return run_plot({file,
+                   {"x", "y"},
+                   {"psi=3.14159265"},
+                   (std::filesystem::path(out_dir) / "air3d_psi_pi.png").string()});
 }
 
 }  // namespace hjzones::cli

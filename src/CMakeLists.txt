@@ -1,5 +1,8 @@
 add_library(hjzones
+  contour.cpp
   grid.cpp
+  interpolate.cpp
+  plot.cpp
   progress.cpp
   resources.cpp
   value_file.cpp
@@ -8,4 +11,5 @@ add_library(hjzones
 target_include_directories(hjzones PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(hjzones SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(hjzones PUBLIC OpenMP::OpenMP_CXX fmt::fmt ${HDF5_C_LIBRARIES})
+target_link_libraries(hjzones PRIVATE PkgConfig::CAIRO)
 target_compile_definitions(hjzones PUBLIC HJZONES_VERSION="${PROJECT_VERSION}")

@@ -3,13 +3,15 @@ include(GoogleTest)
 
 add_executable(hjzones_tests
   grid_test.cpp
+  plot_test.cpp
   derivatives_test.cpp
   convergence_test.cpp
   solver_test.cpp
   systems_test.cpp
+  maneuver_systems_test.cpp
   value_file_test.cpp
 )
-target_link_libraries(hjzones_tests PRIVATE hjzones GTest::gtest_main)
+target_link_libraries(hjzones_tests PRIVATE hjzones GTest::gtest_main PkgConfig::CAIRO)
 target_compile_definitions(hjzones_tests PRIVATE
   HJZONES_CLI="$<TARGET_FILE:hjzones_cli>")
 gtest_discover_tests(hjzones_tests DISCOVERY_TIMEOUT 60)

@@ -9,6 +9,12 @@ trap 'rm -rf "$dir"' EXIT
 grep -q "reached horizon" "$dir/log"
 test -s "$dir/si.h5"
 test ! -e "$dir/si.h5.tmp"
+"$cli" plot "$dir/si.h5" --axes x,y --out "$dir/si.png"
+test -s "$dir/si.png"
+if "$cli" plot "$dir/si.h5" --axes x,z --out "$dir/bad.png" 2>"$dir/err"; then
+  echo "expected failure for an unknown axis"; exit 1
+fi
+grep -q "no axis named 'z'" "$dir/err"
 if "$cli" solve dubins3d --points 10,10 --out "$dir/x.h5" 2>"$dir/err"; then
   echo "expected failure for a wrong number of --points"; exit 1
 fi

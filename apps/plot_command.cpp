@@ -1,0 +1,68 @@
+#include "plot_command.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "hjzones/plot.hpp"
+#include "hjzones/value_file.hpp"
+
+namespace hjzones::cli {
+namespace {
+
+int axis_index(const std::vector<Axis>& axes, const std::string& name, const std::string& file) {
+  for (std::size_t k = 0; k < axes.size(); ++k)
+    if (axes[k].name == name) return int(k);
+  std::string names;
+  for (const Axis& a : axes) names += (names.empty() ? "" : ", ") + a.name;
+  throw std::invalid_argument(fmt::format("{}: no axis named '{}' (axes: {})", file, name, names));
+}
+
+}  // namespace
+
+int run_plot(const PlotRequest& req) {
+  const ValueFileContents h = read_value_file_header(req.file);
+  if (req.axes.size() != 2)
+    throw std::invalid_argument(
+        fmt::format("--axes: give two axis names, got {}", req.axes.size()));
+  const int ax = axis_index(h.axes, req.axes[0], req.file);
+  const int ay = axis_index(h.axes, req.axes[1], req.file);
+  if (ax == ay) throw std::invalid_argument("--axes: the two axes must differ");
+
+  std::vector<double> at(h.axes.size(), 0.0);
+  std::vector<bool> given(h.axes.size(), false);
+  std::string where;
+  for (const std::string& kv : req.at) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos)
+      throw std::invalid_argument(fmt::format("--at: '{}' is not NAME=VALUE", kv));
+    const int k = axis_index(h.axes, kv.substr(0, eq), req.file);
+    try {
+      at[k] = std::stod(kv.substr(eq + 1));
+    } catch (const std::exception&) {
+      throw std::invalid_argument(fmt::format("--at: '{}' has no number after '='", kv));
+    }
+    given[k] = true;
+    where += fmt::format("{}{} = {:g}", where.empty() ? "" : ", ", h.axes[k].name, at[k]);
+  }
+  for (std::size_t k = 0; k < h.axes.size(); ++k)
+    if (int(k) != ax && int(k) != ay && !given[k])
+      throw std::invalid_argument(fmt::format(
+          "--at: give a value for axis '{}' (a slice fixes every other axis)", h.axes[k].name));
+
+  SlicePlot plot;
+  const std::vector<float> value = read_value_dataset(req.file, "value");
+  plot.zone = extract_slice(h.axes, value, ax, ay, at);
+  const bool has_baseline =
+      std::find(h.datasets.begin(), h.datasets.end(), "baseline") != h.datasets.end();
+  if (has_baseline)
+    plot.baseline = extract_slice(h.axes, read_value_dataset(req.file, "baseline"), ax, ay, at);
+  plot.title = where.empty() ? req.file : fmt::format("{} at {}", req.file, where);
+  write_slice_plot(req.out, plot);
+  fmt::print("wrote {} ({} x {} slice{})\n", req.out, h.axes[ax].name, h.axes[ay].name,
+             has_baseline ? ", with baseline" : "");
+  return 0;
+}
+
+}  // namespace hjzones::cli

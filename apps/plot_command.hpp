@@ -1,0 +1,18 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace hjzones::cli {
+
+struct PlotRequest {
+  std::string file;
+  std::vector<std::string> axes;  // two axis names
+  std::vector<std::string> at;    // NAME=VALUE for every other axis
+  std::string out;
+};
+
+// Draws a 2D slice of a value file's `value` (filled) and `baseline` (outlined, if present).
+int run_plot(const PlotRequest& req);
+
+}  // namespace hjzones::cli
