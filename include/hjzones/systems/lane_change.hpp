@@ -1,0 +1,168 @@
+// Lane-change models of ../shared/design/zones.md, section 1 (kinematic bicycles, both players
+// minimising, speeds saturated at their bounds: see vehicle.hpp).
+//
+// EgoLaneChange, state (y_E, psi_E, v_E):
+//   y_E' = v_E sin psi_E,  psi_E' = v_E tan(delta_E) / d_E,  v_E' = a_E
+//   H = p_y v_E sin psi_E - |p_psi v_E| tan(steer_max_E) / d_E + min_{a in A_E(v_E)} p_v a
+//
+// JointLaneChange, state (x_R, y_E, y_C, psi_E, psi_C, v_E, v_C), x_R = x_C - x_E:
+//   x_R'   = v_C cos psi_C - v_E cos psi_E
+//   y_E'   = v_E sin psi_E
+//   y_C'   = v_C sin psi_C
+//   psi_E' = v_E tan(delta_E) / d_E
+//   psi_C' = v_C tan(delta_C) / d_C
+//   v_E'   = a_E
+//   v_C'   = a_C
+//   H = p_0 (v_C cos psi_C - v_E cos psi_E) + p_1 v_E sin psi_E + p_2 v_C sin psi_C
+//       - |p_3 v_E| tan(steer_max_E) / d_E - |p_4 v_C| tan(steer_max_C) / d_C
+//       + min_{a in A_E(v_E)} p_5 a + min_{a in A_C(v_C)} p_6 a
+//
+// partial_bounds are the exact maxima over admissible inputs of |f_i(x, u)| (state-dependent,
+// saturation included): tight bounds give the largest stable time step.
+//
+// The limits are public for reading, but set them through the constructor: it validates them
+// and caches tan(steer_max) / wheelbase (the only trigonometric value the Hamiltonian needs
+// that the grid's sin/cos tables do not provide). After changing a limit in place, construct
+// the system anew; validate() detects a stale cache.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "hjzones/system.hpp"
+#include "hjzones/systems/vehicle.hpp"
+
+namespace hjzones::systems {
+
+// zones.md defaults for the lane change's maneuver set.
+inline constexpr double lane_change_y_des = 3.6;  // target lane centre, m
+inline constexpr double lane_change_dy = 0.8;     // accepted lateral error, m
+
+// Collision level function: centre distance minus r_col (<= 0 iff the vehicles collide).
+template <class T>
+inline T lane_change_collision(T x_R, T y_E, T y_C, T r_col = T(default_collision_radius)) {
+  const T dy = y_C - y_E;
+  return std::sqrt(x_R * x_R + dy * dy) - r_col;
+}
+
+// Maneuver-completion level function G_E = |y_E - y_des| - dy (<= 0 iff in the target lane).
+template <class T>
+inline T lane_change_completion(T y_E, T y_des = T(lane_change_y_des), T dy = T(lane_change_dy)) {
+  return std::abs(y_E - y_des) - dy;
+}
+
+struct EgoLaneChange {
+  static constexpr int dimension = 3;
+  VehicleLimits ego;
+  double ego_turn_gain;  // tan(ego.steer_max) / ego.wheelbase, cached
+
+  EgoLaneChange() : EgoLaneChange(VehicleLimits{}) {}
+  explicit EgoLaneChange(const VehicleLimits& ego_limits)
+      : ego(ego_limits), ego_turn_gain(ego_limits.turn_gain()) {
+    validate();
+  }
+
+  // Throws std::invalid_argument for bad limits, std::logic_error for a stale cache.
+  void validate() const {
+    ego.validate("EgoLaneChange ego");
+    if (ego_turn_gain != ego.turn_gain())
+      throw std::logic_error("EgoLaneChange: limits changed after construction; construct anew");
+  }
+
+  template <class T>
+  T hamiltonian(const Point<T, 3>& x, const std::array<T, 3>& p) const {
+    const T v = x.x[2];
+    return p[0] * v * x.sin[1] + min_steering_term(p[1], v, T(ego_turn_gain)) +
+           min_accel_term(ego, v, p[2]);
+  }
+  template <class T>
+  std::array<T, 3> partial_bounds(const Point<T, 3>& x) const {
+    const T v = x.x[2];
+    return {std::abs(v * x.sin[1]), std::abs(v) * T(ego_turn_gain), max_abs_accel(ego, v)};
+  }
+  // The minimising inputs; 0 for an input whose coefficient vanishes (any value is optimal).
+  template <class T>
+  VehicleInputs<T> optimal_inputs(const Point<T, 3>& x, const std::array<T, 3>& p) const {
+    const T v = x.x[2];
+    return {argmin_accel(ego, v, p[2]), argmin_steer(ego, v, p[1])};
+  }
+  // f(x, u) for given inputs (not checked for admissibility; one tan call: not for the
+  // solver's hot path, for simulation and tests).
+  template <class T>
+  std::array<T, 3> dynamics(const Point<T, 3>& x, const VehicleInputs<T>& u) const {
+    const T v = x.x[2];
+    return {v * x.sin[1], v * std::tan(u.steer) / T(ego.wheelbase), u.accel};
+  }
+};
+
+struct JointLaneChange {
+  static constexpr int dimension = 7;
+  // The joint axes holding the ego model's axes (y_E, psi_E, v_E), in the ego model's order:
+  // lifting V_E onto the joint grid is the index map joint axis ego_axes[k] <- ego axis k.
+  static constexpr std::array<int, 3> ego_axes{1, 3, 5};
+
+  VehicleLimits ego;
+  VehicleLimits contender;
+  double ego_turn_gain;        // tan(ego.steer_max) / ego.wheelbase, cached
+  double contender_turn_gain;  // tan(contender.steer_max) / contender.wheelbase, cached
+
+  JointLaneChange() : JointLaneChange(VehicleLimits{}, VehicleLimits{}) {}
+  JointLaneChange(const VehicleLimits& ego_limits, const VehicleLimits& contender_limits)
+      : ego(ego_limits),
+        contender(contender_limits),
+        ego_turn_gain(ego_limits.turn_gain()),
+        contender_turn_gain(contender_limits.turn_gain()) {
+    validate();
+  }
+
+  // Throws std::invalid_argument for bad limits, std::logic_error for a stale cache.
+  void validate() const {
+    ego.validate("JointLaneChange ego");
+    contender.validate("JointLaneChange contender");
+    if (ego_turn_gain != ego.turn_gain() || contender_turn_gain != contender.turn_gain())
+      throw std::logic_error("JointLaneChange: limits changed after construction; construct anew");
+  }
+
+  template <class T>
+  T hamiltonian(const Point<T, 7>& x, const std::array<T, 7>& p) const {
+    const T ve = x.x[5], vc = x.x[6];
+    return p[0] * (vc * x.cos[4] - ve * x.cos[3]) + p[1] * ve * x.sin[3] + p[2] * vc * x.sin[4] +
+           min_steering_term(p[3], ve, T(ego_turn_gain)) +
+           min_steering_term(p[4], vc, T(contender_turn_gain)) + min_accel_term(ego, ve, p[5]) +
+           min_accel_term(contender, vc, p[6]);
+  }
+  template <class T>
+  std::array<T, 7> partial_bounds(const Point<T, 7>& x) const {
+    const T ve = x.x[5], vc = x.x[6];
+    return {std::abs(vc * x.cos[4] - ve * x.cos[3]),
+            std::abs(ve * x.sin[3]),
+            std::abs(vc * x.sin[4]),
+            std::abs(ve) * T(ego_turn_gain),
+            std::abs(vc) * T(contender_turn_gain),
+            max_abs_accel(ego, ve),
+            max_abs_accel(contender, vc)};
+  }
+  // The minimising inputs of both vehicles; 0 where a coefficient vanishes.
+  template <class T>
+  JointInputs<T> optimal_inputs(const Point<T, 7>& x, const std::array<T, 7>& p) const {
+    const T ve = x.x[5], vc = x.x[6];
+    return {{argmin_accel(ego, ve, p[5]), argmin_steer(ego, ve, p[3])},
+            {argmin_accel(contender, vc, p[6]), argmin_steer(contender, vc, p[4])}};
+  }
+  // f(x, u) for given inputs (not checked for admissibility; two tan calls).
+  template <class T>
+  std::array<T, 7> dynamics(const Point<T, 7>& x, const JointInputs<T>& u) const {
+    const T ve = x.x[5], vc = x.x[6];
+    return {vc * x.cos[4] - ve * x.cos[3],
+            ve * x.sin[3],
+            vc * x.sin[4],
+            ve * std::tan(u.ego.steer) / T(ego.wheelbase),
+            vc * std::tan(u.contender.steer) / T(contender.wheelbase),
+            u.ego.accel,
+            u.contender.accel};
+  }
+};
+
+}  // namespace hjzones::systems

@@ -1,0 +1,202 @@
+// 90-degree turn models of ../shared/design/zones.md, section 1 (both players minimising,
+// speeds saturated at their bounds: see vehicle.hpp).
+//
+// The ego drives on a rail of constant radius: curvature kappa = turn_sign / radius,
+// turn_sign = +1 for a left turn (psi increasing), -1 for a right turn. zones.md allows a
+// heading-dependent curvature kappa(psi_E); when one is needed it will be a tabulated per-axis
+// array (one value per psi_E grid node, like the sin/cos tables), never a std::function
+// called per point. The ego's steering is then fixed by the rail, delta_E = atan(d_E kappa);
+// the constructor checks that it is within the ego's steer_max.
+//
+// EgoRail, state (psi_E, v_E):
+//   psi_E' = v_E kappa,  v_E' = a_E
+//   H = p_psi v_E kappa + min_{a in A_E(v_E)} p_v a
+//
+// JointTurn, state (x_R, y_R, psi_E, psi_C, v_E, v_C), relative position C - E in a fixed frame:
+//   x_R'   = v_C cos psi_C - v_E cos psi_E
+//   y_R'   = v_C sin psi_C - v_E sin psi_E
+//   psi_E' = v_E kappa
+//   psi_C' = v_C tan(delta_C) / d_C
+//   v_E'   = a_E
+//   v_C'   = a_C
+//   H = p_0 (v_C cos psi_C - v_E cos psi_E) + p_1 (v_C sin psi_C - v_E sin psi_E)
+//       + p_2 v_E kappa - |p_3 v_C| tan(steer_max_C) / d_C
+//       + min_{a in A_E(v_E)} p_4 a + min_{a in A_C(v_C)} p_5 a
+//
+// Default limits (zones.md): both speeds in [0, 10] m/s, other limits as VehicleLimits.
+// As in lane_change.hpp, set limits and the rail through the constructor (it validates them
+// and caches kappa, the rail's steering angle and tan(steer_max) / wheelbase).
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "hjzones/system.hpp"
+#include "hjzones/systems/vehicle.hpp"
+
+namespace hjzones::systems {
+
+// zones.md defaults for the turn.
+inline constexpr double turn_radius = 20.0;                   // m
+inline constexpr double turn_psi_des = std::numbers::pi / 2;  // left turn
+inline VehicleLimits turn_limits() {
+  return VehicleLimits{.speed_max = 10};
+}
+
+// Collision level function: centre distance minus r_col.
+template <class T>
+inline T turn_collision(T x_R, T y_R, T r_col = T(default_collision_radius)) {
+  return std::sqrt(x_R * x_R + y_R * y_R) - r_col;
+}
+
+// Maneuver-completion level function G_E = sign(psi_des) (psi_des - psi_E) (<= 0 iff the ego
+// heading has reached psi_des). sign(0) is taken as +1.
+template <class T>
+inline T turn_completion(T psi_E, T psi_des = T(turn_psi_des)) {
+  const T s = psi_des < T(0) ? T(-1) : T(1);
+  return s * (psi_des - psi_E);
+}
+
+// Validates a rail (radius > 0, turn_sign = +/-1, drivable within the ego's steer_max) and
+// returns its curvature turn_sign / radius; throws std::invalid_argument naming context.
+inline double rail_curvature(const VehicleLimits& ego, double radius, int turn_sign,
+                             const std::string& context) {
+  if (!(radius > 0))
+    throw std::invalid_argument(context + ": radius must be > 0, got " + std::to_string(radius));
+  if (turn_sign != 1 && turn_sign != -1)
+    throw std::invalid_argument(context + ": turn_sign must be +1 (left) or -1 (right), got " +
+                                std::to_string(turn_sign));
+  if (std::atan(ego.wheelbase / radius) > ego.steer_max)
+    throw std::invalid_argument(context + ": radius " + std::to_string(radius) +
+                                " needs more steering than ego steer_max " +
+                                std::to_string(ego.steer_max));
+  return turn_sign / radius;
+}
+
+struct EgoRail {
+  static constexpr int dimension = 2;
+  VehicleLimits ego;
+  double radius;
+  int turn_sign;
+  double curvature;   // turn_sign / radius, cached
+  double rail_steer;  // atan(ego.wheelbase * curvature), cached
+
+  EgoRail() : EgoRail(turn_limits()) {}
+  explicit EgoRail(const VehicleLimits& ego_limits, double rail_radius = turn_radius, int sign = 1)
+      : ego(ego_limits), radius(rail_radius), turn_sign(sign), curvature(0), rail_steer(0) {
+    ego.validate("EgoRail ego");
+    curvature = rail_curvature(ego, radius, turn_sign, "EgoRail");
+    rail_steer = std::atan(ego.wheelbase * curvature);
+  }
+
+  // Throws std::invalid_argument for bad limits, std::logic_error for a stale cache.
+  void validate() const {
+    ego.validate("EgoRail ego");
+    if (curvature != rail_curvature(ego, radius, turn_sign, "EgoRail") ||
+        rail_steer != std::atan(ego.wheelbase * curvature))
+      throw std::logic_error("EgoRail: parameters changed after construction; construct anew");
+  }
+
+  template <class T>
+  T hamiltonian(const Point<T, 2>& x, const std::array<T, 2>& p) const {
+    const T v = x.x[1];
+    return p[0] * v * T(curvature) + min_accel_term(ego, v, p[1]);
+  }
+  template <class T>
+  std::array<T, 2> partial_bounds(const Point<T, 2>& x) const {
+    const T v = x.x[1];
+    return {std::abs(v * T(curvature)), max_abs_accel(ego, v)};
+  }
+  // The minimising acceleration, and the steering the rail imposes.
+  template <class T>
+  VehicleInputs<T> optimal_inputs(const Point<T, 2>& x, const std::array<T, 2>& p) const {
+    return {argmin_accel(ego, x.x[1], p[1]), T(rail_steer)};
+  }
+  // f(x, u); the steering input is ignored (the rail fixes it).
+  template <class T>
+  std::array<T, 2> dynamics(const Point<T, 2>& x, const VehicleInputs<T>& u) const {
+    return {x.x[1] * T(curvature), u.accel};
+  }
+};
+
+struct JointTurn {
+  static constexpr int dimension = 6;
+  // The joint axes holding the ego model's axes (psi_E, v_E), in the ego model's order.
+  static constexpr std::array<int, 2> ego_axes{2, 4};
+
+  VehicleLimits ego;
+  VehicleLimits contender;
+  double radius;
+  int turn_sign;
+  double curvature;            // turn_sign / radius, cached
+  double rail_steer;           // atan(ego.wheelbase * curvature), cached
+  double contender_turn_gain;  // tan(contender.steer_max) / contender.wheelbase, cached
+
+  JointTurn() : JointTurn(turn_limits(), turn_limits()) {}
+  JointTurn(const VehicleLimits& ego_limits, const VehicleLimits& contender_limits,
+            double rail_radius = turn_radius, int sign = 1)
+      : ego(ego_limits),
+        contender(contender_limits),
+        radius(rail_radius),
+        turn_sign(sign),
+        curvature(0),
+        rail_steer(0),
+        contender_turn_gain(0) {
+    ego.validate("JointTurn ego");
+    contender.validate("JointTurn contender");
+    curvature = rail_curvature(ego, radius, turn_sign, "JointTurn");
+    rail_steer = std::atan(ego.wheelbase * curvature);
+    contender_turn_gain = contender.turn_gain();
+  }
+
+  // Throws std::invalid_argument for bad limits, std::logic_error for a stale cache.
+  void validate() const {
+    ego.validate("JointTurn ego");
+    contender.validate("JointTurn contender");
+    if (curvature != rail_curvature(ego, radius, turn_sign, "JointTurn") ||
+        rail_steer != std::atan(ego.wheelbase * curvature) ||
+        contender_turn_gain != contender.turn_gain())
+      throw std::logic_error("JointTurn: parameters changed after construction; construct anew");
+  }
+
+  template <class T>
+  T hamiltonian(const Point<T, 6>& x, const std::array<T, 6>& p) const {
+    const T ve = x.x[4], vc = x.x[5];
+    return p[0] * (vc * x.cos[3] - ve * x.cos[2]) + p[1] * (vc * x.sin[3] - ve * x.sin[2]) +
+           p[2] * ve * T(curvature) + min_steering_term(p[3], vc, T(contender_turn_gain)) +
+           min_accel_term(ego, ve, p[4]) + min_accel_term(contender, vc, p[5]);
+  }
+  template <class T>
+  std::array<T, 6> partial_bounds(const Point<T, 6>& x) const {
+    const T ve = x.x[4], vc = x.x[5];
+    return {std::abs(vc * x.cos[3] - ve * x.cos[2]),
+            std::abs(vc * x.sin[3] - ve * x.sin[2]),
+            std::abs(ve * T(curvature)),
+            std::abs(vc) * T(contender_turn_gain),
+            max_abs_accel(ego, ve),
+            max_abs_accel(contender, vc)};
+  }
+  // The minimising inputs (the ego's steering is the rail's); 0 where a coefficient vanishes.
+  template <class T>
+  JointInputs<T> optimal_inputs(const Point<T, 6>& x, const std::array<T, 6>& p) const {
+    const T ve = x.x[4], vc = x.x[5];
+    return {{argmin_accel(ego, ve, p[4]), T(rail_steer)},
+            {argmin_accel(contender, vc, p[5]), argmin_steer(contender, vc, p[3])}};
+  }
+  // f(x, u); the ego's steering input is ignored (the rail fixes it). One tan call.
+  template <class T>
+  std::array<T, 6> dynamics(const Point<T, 6>& x, const JointInputs<T>& u) const {
+    const T ve = x.x[4], vc = x.x[5];
+    return {vc * x.cos[3] - ve * x.cos[2],
+            vc * x.sin[3] - ve * x.sin[2],
+            ve * T(curvature),
+            vc * std::tan(u.contender.steer) / T(contender.wheelbase),
+            u.ego.accel,
+            u.contender.accel};
+  }
+};
+
+}  // namespace hjzones::systems
