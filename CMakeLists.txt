@@ -11,7 +11,7 @@ endif()
 
 option(HJZONES_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HJZONES_BUILD_TESTS "Build the unit tests" ON)
-option(HJZONES_BUILD_BENCHMARKS "Build the benchmarks" OFF)
+option(HJZONES_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(HJZONES_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
 
 find_package(OpenMP REQUIRED)

@@ -7,6 +7,7 @@
 
 #include "plot_command.hpp"
 #include "solve_command.hpp"
+#include "zone_commands.hpp"
 
 int main(int argc, char** argv) {
   using namespace hjzones;
@@ -41,13 +42,33 @@ int main(int argc, char** argv) {
   solve->add_flag("--quiet", req.quiet, "no progress bar");
   solve->add_option("--out", req.out, "value file to write (HDF5)")->required();
 
-  std::string demo_out = "out";
+  cli::ComputeRequest comp;
+  std::string method = "fused";
+  CLI::App* compute = app.add_subcommand("compute", "compute a maneuver zone from a scenario");
+  compute->add_option("SCENARIO", comp.scenario, "scenario file (TOML)")->required();
+  compute->add_option("--method", method, "fused (one solve, default) | sweep (K solves)");
+  compute->add_flag("--baseline", comp.baseline, "also compute the zone without the maneuver");
+  compute->add_option("--threads", comp.threads, "OpenMP threads (0: all; default: scenario's)");
+  compute->add_flag("--quiet", comp.quiet, "no progress bar");
+  compute->add_option("--out", comp.out, "zone file to write (HDF5)")->required();
+
+  std::vector<std::string> volume_files;
+  CLI::App* volume = app.add_subcommand("volume", "zone and baseline volumes and their ratio");
+  volume->add_option("ZONE", volume_files, "zone files (HDF5)")->required();
+
+  std::string demo_out = "out", demo_scenarios = "scenarios";
   int demo_threads = 0;
   bool demo_quiet = false;
-  CLI::App* demo = app.add_subcommand("demo", "the solver demo: single integrator and air3D");
-  demo->add_option("--out-dir", demo_out, "folder for the value files");
-  demo->add_option("--threads", demo_threads, "OpenMP threads (0: all)");
-  demo->add_flag("--quiet", demo_quiet, "no progress bar");
+  CLI::App* demo =
+      app.add_subcommand("demo", "the main job: demo lane-change and turn zones, table, pictures");
+  demo->add_option("--scenarios", demo_scenarios, "folder with the *_demo.toml scenarios");
+  CLI::App* solver_demo =
+      app.add_subcommand("solver-demo", "the solver demo: single integrator and air3D");
+  for (CLI::App* d : {demo, solver_demo}) {
+    d->add_option("--out-dir", demo_out, "folder for the files written");
+    d->add_option("--threads", demo_threads, "OpenMP threads (0: all)");
+    d->add_flag("--quiet", demo_quiet, "no progress bar");
+  }
 
   cli::PlotRequest plot_req;
   CLI::App* plot = app.add_subcommand("plot", "draw a 2D slice of a value or zone file (PNG/SVG)");
@@ -71,7 +92,13 @@ int main(int argc, char** argv) {
       return cli::run_solve(req);
     }
     if (plot->parsed()) return cli::run_plot(plot_req);
-    return cli::run_demo(demo_out, demo_threads, demo_quiet);
+    if (compute->parsed()) {
+      comp.method = parse_method(method);
+      return cli::run_compute(comp);
+    }
+    if (volume->parsed()) return cli::run_volume(volume_files);
+    if (solver_demo->parsed()) return cli::run_demo(demo_out, demo_threads, demo_quiet);
+    return cli::run_zone_demo(demo_scenarios, demo_out, demo_threads, demo_quiet);
   } catch (const std::exception& e) {
     fmt::print(stderr, "hjzones: error: {}\n", e.what());
     return 2;

@@ -5,7 +5,9 @@ add_library(hjzones
   plot.cpp
   progress.cpp
   resources.cpp
+  scenario.cpp
   value_file.cpp
+  zones.cpp
   solver_options.cpp
 )
 target_include_directories(hjzones PUBLIC ${PROJECT_SOURCE_DIR}/include)

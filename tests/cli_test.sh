@@ -24,6 +24,39 @@ if "$cli" solve air3d --scheme eno9 --out "$dir/x.h5" 2>"$dir/err"; then
 fi
 grep -q "eno9" "$dir/err"
 test ! -e "$dir/x.h5"
+# A tiny turn zone end to end: compute (fused, sweep), volume, plot; a bad key names file and line.
+cat >"$dir/tiny.toml" <<'TOML'
+[scenario]
+maneuver = "turn"
+horizon = 1.0
+[grid.x_R]
+points = 9
+[grid.y_R]
+points = 9
+[grid.psi_E]
+points = 6
+[grid.psi_C]
+points = 6
+[grid.v_E]
+points = 3
+[grid.v_C]
+points = 3
+TOML
+"$cli" compute "$dir/tiny.toml" --baseline --quiet --out "$dir/tiny.h5" >"$dir/log" 2>&1
+grep -q "wrote" "$dir/log"
+"$cli" compute "$dir/tiny.toml" --method sweep --quiet --out "$dir/tiny_sweep.h5" >"$dir/log" 2>&1
+grep -q "1 solve(s)" "$dir/log" && { echo "sweep ran one solve"; exit 1; }
+"$cli" volume "$dir/tiny.h5" "$dir/tiny_sweep.h5" | tee "$dir/vol"
+grep -q "tiny.h5 .*%.*%.*%" "$dir/vol"
+"$cli" plot "$dir/tiny.h5" --axes x_R,y_R --at psi_E=0,psi_C=0,v_E=5,v_C=5 --out "$dir/tiny.svg"
+test -s "$dir/tiny.svg"
+printf '[scenario]\nmaneuver = "turn"\nhorizon = 1.0\nbogus = 3\n' >"$dir/bad.toml"
+if "$cli" compute "$dir/bad.toml" --out "$dir/bad.h5" 2>"$dir/err"; then
+  echo "expected failure for an unknown key"; exit 1
+fi
+grep -q "bad.toml:4" "$dir/err" && grep -q "scenario.bogus" "$dir/err"
+test ! -e "$dir/bad.h5"
+
 # Ctrl-C: the solve stops at the end of a step, exits 130 and writes nothing.
 "$cli" solve air3d --points 151,151,151 --horizon 50 --quiet --out "$dir/int.h5" >"$dir/int" 2>&1 &
 pid=$!

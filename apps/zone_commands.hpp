@@ -1,0 +1,25 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "hjzones/zones.hpp"
+
+namespace hjzones::cli {
+
+struct ComputeRequest {
+  std::string scenario;
+  ConvolutionMethod method = ConvolutionMethod::Fused;
+  bool baseline = false;
+  int threads = -1;  // -1: the scenario's
+  bool quiet = false;
+  std::string out;
+};
+
+int run_compute(const ComputeRequest& req);
+int run_volume(const std::vector<std::string>& files);
+// The main job: both demo scenarios, fused with baseline, the volume table and a picture each.
+int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, int threads,
+                  bool quiet);
+
+}  // namespace hjzones::cli

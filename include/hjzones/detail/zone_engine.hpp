@@ -1,0 +1,268 @@
+// The zone computation for one maneuver model, generic over its ego and joint systems.
+// A model provides
+//   Ego ego; Joint joint;                                 (systems, see system.hpp)
+//   static constexpr std::array<int, NE> ego_axes;        joint axis of each ego axis
+//   template <class T> T completion(const Point<T, NE>&)  G_E, <= 0 iff the maneuver is done
+//   template <class T> T collision(const Point<T, NJ>&)   G_col, <= 0 iff the vehicles collide
+//   static constexpr std::array<int, NJ> storage_order;   joint axis held by each storage axis
+// The joint grid is stored in `storage_order` (the longest axis last, so that the solver's
+// lines are long); results are returned in the joint model's axis order.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "hjzones/detail/stage_kernel.hpp"
+#include "hjzones/permuted_system.hpp"
+#include "hjzones/solve.hpp"
+#include "hjzones/zones.hpp"
+
+namespace hjzones::detail {
+
+// Fills values[f] = level(point f) over a grid, line by line, in parallel.
+template <int N, class F>
+void fill_grid(const Grid<N>& grid, const AxisTables<float, N>& tab, int threads, F&& level,
+               std::span<float> values) {
+  const int n = grid.points(N - 1);
+  const std::int64_t lines = grid.size() / n;
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (std::int64_t line = 0; line < lines; ++line) {
+    Point<float, N> pt{};
+    for_line_indices(grid, line, [&](const std::array<int, N>& idx) {
+      for (int k = 0; k + 1 < N; ++k) tab.fill(pt, k, idx[k]);
+    });
+    for (int i = 0; i < n; ++i) {
+      tab.fill(pt, N - 1, i);
+      values[line * n + i] = level(pt);
+    }
+  }
+}
+
+// V_E at uniform times s_j = j T / (M - 1) (time-to-go), linear in between.
+class EgoSnapshots {
+ public:
+  EgoSnapshots(std::size_t size, int count, double horizon)
+      : size_(size), count_(count), horizon_(horizon), data_(size * count) {}
+  std::span<float> at_index(int j) { return {data_.data() + j * size_, size_}; }
+  double time(int j) const { return horizon_ * j / (count_ - 1); }
+  int count() const { return count_; }
+  void interpolate(double s, std::span<float> out) const {
+    const double t = std::clamp(s / horizon_, 0.0, 1.0) * (count_ - 1);
+    const int j = std::min(int(t), count_ - 2);
+    const float w = float(t - j);
+    const float* a = data_.data() + j * size_;
+    const float* b = a + size_;
+    for (std::size_t i = 0; i < size_; ++i) out[i] = (1 - w) * a[i] + w * b[i];
+  }
+
+ private:
+  std::size_t size_;
+  int count_;
+  double horizon_;
+  AlignedArray<float> data_;
+};
+
+template <class Model>
+class ZoneEngine {
+  using Ego = decltype(Model::ego);
+  using Joint = decltype(Model::joint);
+  static constexpr int NE = Ego::dimension;
+  static constexpr int NJ = Joint::dimension;
+  static constexpr std::array<int, NJ> order = Model::storage_order;
+  static constexpr std::array<int, NJ> position = inverse_order(order);
+  using StoredJoint = PermutedSystem<Joint, order>;
+
+ public:
+  ZoneEngine(const Model& model, const std::vector<Axis>& axes, const ZoneOptions& opt)
+      : model_(model),
+        opt_(opt),
+        joint_{model.joint},
+        system_grid_(axes),
+        grid_(stored_axes(axes)),
+        ego_grid_(ego_axes(axes)),
+        tab_(grid_),
+        ego_tab_(ego_grid_) {
+    threads_ = opt.solver.threads > 0 ? opt.solver.threads : omp_get_max_threads();
+    for (int j = 0; j < NE; ++j)
+      ego_stride_in_joint_[position[Model::ego_axes[j]]] = ego_grid_.stride(j);
+  }
+
+  ZoneValues run() {
+    const auto start = std::chrono::steady_clock::now();
+    ZoneValues out;
+    solve_ego(out.summary);
+    if (out.summary.reason == StopReason::ReachedHorizon) {
+      if (opt_.method == ConvolutionMethod::Fused)
+        fused(out);
+      else
+        sweep(out);
+    }
+    if (opt_.baseline && out.summary.reason == StopReason::ReachedHorizon) baseline(out);
+    to_system_order(out.zone);
+    to_system_order(out.baseline);
+    out.summary.wall_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return out;
+  }
+
+ private:
+  static std::vector<Axis> stored_axes(const std::vector<Axis>& joint) {
+    std::vector<Axis> a;
+    for (int k : order) a.push_back(joint[k]);
+    return a;
+  }
+
+  // Stored (storage_order) array -> the joint model's axis order.
+  void to_system_order(std::vector<float>& v) const {
+    if (v.empty()) return;
+    std::vector<float> out(v.size());
+    const int n = grid_.points(NJ - 1);
+    const std::int64_t lines = grid_.size() / n;
+    const std::int64_t last = system_grid_.stride(order[NJ - 1]);
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (std::int64_t line = 0; line < lines; ++line) {
+      std::int64_t f = 0;
+      for_line_indices(grid_, line, [&](const std::array<int, NJ>& idx) {
+        for (int k = 0; k + 1 < NJ; ++k) f += idx[k] * system_grid_.stride(order[k]);
+      });
+      for (int i = 0; i < n; ++i) out[f + i * last] = v[line * n + i];
+    }
+    v.swap(out);
+  }
+
+  static std::vector<Axis> ego_axes(const std::vector<Axis>& joint) {
+    std::vector<Axis> e;
+    for (int k : Model::ego_axes) e.push_back(joint[k]);
+    return e;
+  }
+
+  SolverOptions joint_options(double horizon, ReachMode mode) const {
+    SolverOptions o = opt_.solver;
+    o.horizon = horizon;
+    o.mode = mode;
+    o.snapshot_times.clear();
+    return o;
+  }
+
+  template <class T>
+  SolveHooks<T> hooks(const std::string& phase) const {
+    SolveHooks<T> h;
+    if (opt_.on_step) h.on_step = [this, phase](const StepInfo& s) { opt_.on_step(phase, s); };
+    h.stop_requested = opt_.stop_requested;
+    return h;
+  }
+
+  void record(ZoneSummary& sum, SolveSummary& into, const SolveSummary& s) {
+    into.steps += s.steps, into.stages += s.stages, into.wall_seconds += s.wall_seconds;
+    into.final_time = s.final_time, into.last_max_change = s.last_max_change, into.dt = s.dt;
+    into.reason = s.reason;
+    if (s.reason != StopReason::ReachedHorizon) sum.reason = s.reason;
+  }
+
+  // V_E by the horizon (tube) or at it (set), snapshots at uniform times-to-go.
+  void solve_ego(ZoneSummary& sum) {
+    ego_ = std::make_unique<EgoSnapshots>(ego_grid_.size(), opt_.ego_snapshots, opt_.horizon);
+    std::span<float> v0 = ego_->at_index(0);
+    fill_grid(
+        ego_grid_, ego_tab_, threads_, [&](const auto& p) { return model_.completion(p); }, v0);
+    std::vector<float> v(v0.begin(), v0.end());
+    SolverOptions o = joint_options(
+        opt_.horizon, opt_.completion == Completion::ByHorizon ? ReachMode::Tube : ReachMode::Set);
+    for (int j = 1; j < ego_->count(); ++j) o.snapshot_times.push_back(ego_->time(j));
+    o.snapshot_times.back() = opt_.horizon;
+    SolveHooks<float> h = hooks<float>("ego");
+    int next = 1;
+    h.on_snapshot = [&](double, std::span<const float> s) {
+      std::copy(s.begin(), s.end(), ego_->at_index(next++).begin());
+    };
+    record(sum, sum.ego, solve(ego_grid_, model_.ego, o, std::span<float>(v), h));
+  }
+
+  // target = max(V_E lifted, G_col) (assign) or v = min(v, that) (impose), line by line.
+  template <bool Impose>
+  void apply_target(std::span<const float> ve, std::span<float> v) const {
+    const int n = grid_.points(NJ - 1);
+    const std::int64_t lines = grid_.size() / n;
+    const std::int64_t last = ego_stride_in_joint_[NJ - 1];
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (std::int64_t line = 0; line < lines; ++line) {
+      Point<float, NJ> pt{};
+      std::int64_t e = 0;
+      for_line_indices(grid_, line, [&](const std::array<int, NJ>& idx) {
+        for (int k = 0; k + 1 < NJ; ++k)
+          tab_.fill(pt, k, idx[k]), e += idx[k] * ego_stride_in_joint_[k];
+      });
+      float* row = v.data() + line * n;
+      for (int i = 0; i < n; ++i) {
+        tab_.fill(pt, NJ - 1, i);
+        const float g = std::max(ve[e + i * last], model_.collision(StoredJoint::to_system(pt)));
+        row[i] = Impose ? std::min(row[i], g) : g;
+      }
+    }
+  }
+
+  void fused(ZoneValues& out) {
+    out.zone.resize(grid_.size());
+    std::vector<float> ve(ego_grid_.size());
+    ego_->interpolate(0, ve);
+    apply_target<false>(ve, out.zone);
+    SolveHooks<float> h = hooks<float>("zone");
+    h.impose_target = [&](double s, std::span<float> v) {
+      ego_->interpolate(s, ve);
+      apply_target<true>(ve, v);
+    };
+    record(out.summary, out.summary.zone,
+           solve(grid_, joint_, joint_options(opt_.horizon, ReachMode::Set),
+                 std::span<float>(out.zone), h));
+    out.summary.zone_solves = 1;
+  }
+
+  // Collision at t_k = k T / K: V^{t_k} solved over [0, t_k] from max(V_E(T - t_k), G_col).
+  void sweep(ZoneValues& out) {
+    const int K = opt_.sweep_collision_times;
+    std::vector<float> ve(ego_grid_.size()), v(grid_.size());
+    out.zone.assign(grid_.size(), std::numeric_limits<float>::infinity());
+    for (int k = 0; k <= K && out.summary.reason == StopReason::ReachedHorizon; ++k) {
+      const double t = opt_.horizon * k / K;
+      ego_->interpolate(opt_.horizon - t, ve);
+      apply_target<false>(ve, v);
+      if (k > 0) {
+        const std::string phase = "zone " + std::to_string(k) + "/" + std::to_string(K);
+        record(out.summary, out.summary.zone,
+               solve(grid_, joint_, joint_options(t, ReachMode::Set), std::span<float>(v),
+                     hooks<float>(phase)));
+        ++out.summary.zone_solves;
+      }
+      for (std::size_t i = 0; i < v.size(); ++i) out.zone[i] = std::min(out.zone[i], v[i]);
+    }
+  }
+
+  // Without the maneuver: the reach tube of the collision set.
+  void baseline(ZoneValues& out) {
+    out.baseline.resize(grid_.size());
+    fill_grid(
+        grid_, tab_, threads_,
+        [&](const auto& p) { return model_.collision(StoredJoint::to_system(p)); },
+        std::span<float>(out.baseline));
+    record(out.summary, out.summary.baseline,
+           solve(grid_, joint_, joint_options(opt_.horizon, ReachMode::Tube),
+                 std::span<float>(out.baseline), hooks<float>("baseline")));
+  }
+
+  const Model& model_;
+  ZoneOptions opt_;
+  StoredJoint joint_;
+  Grid<NJ> system_grid_;  // the joint model's axis order (results)
+  Grid<NJ> grid_;         // storage order (solves)
+  Grid<NE> ego_grid_;
+  AxisTables<float, NJ> tab_;
+  AxisTables<float, NE> ego_tab_;
+  std::array<std::int64_t, NJ> ego_stride_in_joint_{};
+  int threads_ = 1;
+  std::unique_ptr<EgoSnapshots> ego_;
+};
+
+}  // namespace hjzones::detail

@@ -1,0 +1,69 @@
+// Maneuver-aware safety zones (../shared/design/zones.md sections 2-3): the ego maneuver value
+// V_E, its lifting onto the joint grid, the temporal convolution (fused single pass, or the
+// paper's sweep over K collision times) and the baseline zone.
+#pragma once
+
+#include <atomic>
+#include <cmath>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "hjzones/aligned_array.hpp"
+#include "hjzones/scenario.hpp"
+#include "hjzones/solve.hpp"
+
+namespace hjzones {
+
+enum class ConvolutionMethod { Fused, Sweep };
+std::string_view to_string(ConvolutionMethod m);
+ConvolutionMethod parse_method(std::string_view s);
+
+struct ZoneOptions {
+  ConvolutionMethod method = ConvolutionMethod::Fused;
+  bool baseline = false;  // also compute the zone without the maneuver constraint
+  double horizon = 3.0;   // s
+  Completion completion = Completion::ByHorizon;
+  int sweep_collision_times = 10;  // K: collision times k T / K, k = 0..K
+  int ego_snapshots = 200;         // V_E stored at this many uniform times, linear in between
+  SolverOptions solver;            // scheme, rk_order, cfl, dissipation, threads
+  // Progress of each phase ("ego", "zone", "baseline", "zone k/K").
+  std::function<void(const std::string& phase, const StepInfo&)> on_step;
+  const std::atomic<bool>* stop_requested = nullptr;
+
+  void validate() const;  // names the field
+};
+
+struct ZoneSummary {
+  SolveSummary ego, zone, baseline;  // zone: steps, stages and time summed over the sweep's solves
+  int zone_solves = 0;               // backward joint solves for the zone (1 fused, K sweep)
+  double wall_seconds = 0;
+  StopReason reason = StopReason::ReachedHorizon;
+};
+
+struct ZoneValues {
+  std::vector<float> zone;      // V: zone = {V <= 0}
+  std::vector<float> baseline;  // empty unless requested
+  ZoneSummary summary;
+};
+
+// Computes the zone of a scenario on its grid (scenario.axes, joint order).
+ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options);
+// The options a scenario file sets (method, baseline and hooks are the caller's).
+ZoneOptions zone_options(const Scenario& scenario);
+
+// Fraction of grid nodes with value <= 0.
+double zone_fraction(std::span<const float> values);
+
+// Non-periodic axes on whose lower or upper face the zone (value <= 0) touches the grid's
+// boundary, skipping `physical` axes whose bounds are model limits (speeds).
+struct BoundaryContact {
+  std::string axis;
+  bool upper;
+  std::int64_t nodes;  // nodes of that face inside the zone
+};
+std::vector<BoundaryContact> boundary_contacts(const std::vector<Axis>& axes,
+                                               std::span<const float> values,
+                                               const std::vector<std::string>& physical);
+
+}  // namespace hjzones

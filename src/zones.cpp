@@ -1,0 +1,85 @@
+#include "hjzones/zones.hpp"
+
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "hjzones/detail/zone_engine.hpp"
+#include "hjzones/maneuver_models.hpp"
+
+namespace hjzones {
+
+std::string_view to_string(ConvolutionMethod m) {
+  return m == ConvolutionMethod::Fused ? "fused" : "sweep";
+}
+
+ConvolutionMethod parse_method(std::string_view s) {
+  if (s == "fused") return ConvolutionMethod::Fused;
+  if (s == "sweep") return ConvolutionMethod::Sweep;
+  throw std::invalid_argument(fmt::format("method '{}' is not one of fused|sweep", s));
+}
+
+void ZoneOptions::validate() const {
+  auto fail = [](const std::string& m) { throw std::invalid_argument("zone options: " + m); };
+  if (!(horizon > 0) || !std::isfinite(horizon))
+    fail(fmt::format("horizon = {} must be a finite number > 0", horizon));
+  if (sweep_collision_times < 1)
+    fail(fmt::format("sweep_collision_times = {} must be >= 1", sweep_collision_times));
+  if (ego_snapshots < 2) fail(fmt::format("ego_snapshots = {} must be >= 2", ego_snapshots));
+  SolverOptions s = solver;
+  s.horizon = horizon;
+  s.snapshot_times.clear();
+  s.validate();
+}
+
+ZoneOptions zone_options(const Scenario& s) {
+  ZoneOptions o;
+  o.horizon = s.horizon;
+  o.completion = s.completion;
+  o.sweep_collision_times = s.sweep_collision_times;
+  o.ego_snapshots = s.ego_snapshots;
+  o.solver = s.solver;
+  return o;
+}
+
+ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options) {
+  scenario.validate();
+  options.validate();
+  if (scenario.maneuver == Maneuver::LaneChange) {
+    const LaneChangeModel model(scenario);
+    return detail::ZoneEngine<LaneChangeModel>(model, scenario.axes, options).run();
+  }
+  const TurnModel model(scenario);
+  return detail::ZoneEngine<TurnModel>(model, scenario.axes, options).run();
+}
+
+double zone_fraction(std::span<const float> v) {
+  std::int64_t inside = 0;
+  for (float x : v) inside += x <= 0;
+  return v.empty() ? 0.0 : double(inside) / double(v.size());
+}
+
+std::vector<BoundaryContact> boundary_contacts(const std::vector<Axis>& axes,
+                                               std::span<const float> values,
+                                               const std::vector<std::string>& physical) {
+  std::vector<std::int64_t> stride(axes.size(), 1);
+  for (int k = int(axes.size()) - 2; k >= 0; --k) stride[k] = stride[k + 1] * axes[k + 1].points;
+  std::vector<BoundaryContact> out;
+  for (std::size_t k = 0; k < axes.size(); ++k) {
+    if (axes[k].periodic ||
+        std::find(physical.begin(), physical.end(), axes[k].name) != physical.end())
+      continue;
+    std::int64_t lo = 0, hi = 0;
+    for (std::size_t f = 0; f < values.size(); ++f) {
+      const std::int64_t i = std::int64_t(f) / stride[k] % axes[k].points;
+      if (values[f] > 0) continue;
+      lo += i == 0;
+      hi += i == axes[k].points - 1;
+    }
+    if (lo) out.push_back({axes[k].name, false, lo});
+    if (hi) out.push_back({axes[k].name, true, hi});
+  }
+  return out;
+}
+
+}  // namespace hjzones

@@ -1,0 +1,571 @@
+#include "hjzones/scenario.hpp"
+
+#include <unistd.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+namespace fs = std::filesystem;
+using hjzones::Accuracy;
+using hjzones::Axis;
+using hjzones::Completion;
+using hjzones::Dissipation;
+using hjzones::Maneuver;
+using hjzones::Scenario;
+using hjzones::SpatialScheme;
+
+namespace {
+
+constexpr double pi = std::numbers::pi;
+
+// The exception message of parse_scenario(text, source); fails the test if none is thrown.
+std::string parse_error(const std::string& text, const std::string& source = "bad.toml") {
+  try {
+    hjzones::parse_scenario(text, source);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no exception for:\n" << text;
+  return {};
+}
+
+void expect_contains(const std::string& message, const std::vector<std::string>& parts) {
+  for (const auto& p : parts)
+    EXPECT_NE(message.find(p), std::string::npos) << "'" << message << "' lacks '" << p << "'";
+}
+
+void expect_axis(const Axis& a, const std::string& name, const std::string& unit, double lower,
+                 double upper, int points, bool periodic) {
+  SCOPED_TRACE(name);
+  EXPECT_EQ(a.name, name);
+  EXPECT_EQ(a.unit, unit);
+  EXPECT_DOUBLE_EQ(a.lower, lower);
+  EXPECT_DOUBLE_EQ(a.upper, upper);
+  EXPECT_EQ(a.points, points);
+  EXPECT_EQ(a.periodic, periodic);
+}
+
+void expect_limits(const hjzones::systems::VehicleLimits& l, double wheelbase, double accel_min,
+                   double accel_max, double steer_max, double speed_min, double speed_max) {
+  EXPECT_DOUBLE_EQ(l.wheelbase, wheelbase);
+  EXPECT_DOUBLE_EQ(l.accel_min, accel_min);
+  EXPECT_DOUBLE_EQ(l.accel_max, accel_max);
+  EXPECT_DOUBLE_EQ(l.steer_max, steer_max);
+  EXPECT_DOUBLE_EQ(l.speed_min, speed_min);
+  EXPECT_DOUBLE_EQ(l.speed_max, speed_max);
+}
+
+void expect_default_solver(const Scenario& s) {
+  EXPECT_EQ(s.solver.scheme, SpatialScheme::ENO2);
+  EXPECT_EQ(s.solver.rk_order, 2);
+  EXPECT_DOUBLE_EQ(s.solver.cfl, 0.75);
+  EXPECT_EQ(s.solver.dissipation, Dissipation::GlobalLF);
+  EXPECT_EQ(s.solver.threads, 0);
+  EXPECT_EQ(s.sweep_collision_times, 10);
+  EXPECT_EQ(s.ego_snapshots, 200);
+}
+
+}  // namespace
+
+TEST(ScenarioParse, JointAxisNames) {
+  EXPECT_EQ(hjzones::joint_axis_names(Maneuver::LaneChange),
+            (std::vector<std::string>{"x_R", "y_E", "y_C", "psi_E", "psi_C", "v_E", "v_C"}));
+  EXPECT_EQ(hjzones::joint_axis_names(Maneuver::Turn),
+            (std::vector<std::string>{"x_R", "y_R", "psi_E", "psi_C", "v_E", "v_C"}));
+}
+
+TEST(ScenarioParse, MinimalTurnGivesTheDocumentedDefaults) {
+  const std::string text = "[scenario]\nmaneuver = \"turn\"\n";
+  const Scenario s = hjzones::parse_scenario(text, "min.toml");
+  EXPECT_EQ(s.source, "min.toml");
+  EXPECT_EQ(s.text, text);
+  EXPECT_EQ(s.maneuver, Maneuver::Turn);
+  EXPECT_DOUBLE_EQ(s.horizon, 4.0);
+  EXPECT_DOUBLE_EQ(s.solver.horizon, 4.0);
+  EXPECT_EQ(s.completion, Completion::ByHorizon);
+  EXPECT_DOUBLE_EQ(s.collision_radius, 2.5);
+  EXPECT_DOUBLE_EQ(s.safety_buffer, 0.0);
+  EXPECT_DOUBLE_EQ(s.rail_radius, 20.0);
+  EXPECT_DOUBLE_EQ(s.target_heading, pi / 2);
+  expect_limits(s.ego, 2.8, -6, 3, 0.5, 0, 10);
+  expect_limits(s.contender, 2.8, -6, 3, 0.5, 0, 10);
+  ASSERT_EQ(s.axes.size(), 6u);
+  expect_axis(s.axes[0], "x_R", "m", -48, 72, 31, false);
+  expect_axis(s.axes[1], "y_R", "m", -48, 76, 32, false);
+  expect_axis(s.axes[2], "psi_E", "rad", -0.4, 2.4, 8, false);
+  expect_axis(s.axes[3], "psi_C", "rad", -pi, pi, 12, true);
+  expect_axis(s.axes[4], "v_E", "m/s", 0, 10, 4, false);
+  expect_axis(s.axes[5], "v_C", "m/s", 0, 10, 4, false);
+  EXPECT_EQ(s.axes[3].lower, -pi);  // exactly [-pi, pi)
+  EXPECT_EQ(s.axes[3].upper, pi);
+  expect_default_solver(s);
+  EXPECT_EQ(hjzones::point_count(s.axes), 31 * 32 * 8 * 12 * 4 * 4);
+}
+
+TEST(ScenarioParse, MinimalLaneChangeGivesTheDocumentedDefaults) {
+  const Scenario s = hjzones::parse_scenario("[scenario]\nmaneuver = \"lane_change\"\n", "m.toml");
+  EXPECT_EQ(s.maneuver, Maneuver::LaneChange);
+  EXPECT_DOUBLE_EQ(s.horizon, 3.0);
+  EXPECT_DOUBLE_EQ(s.solver.horizon, 3.0);
+  EXPECT_EQ(s.completion, Completion::ByHorizon);
+  EXPECT_DOUBLE_EQ(s.collision_radius, 2.5);
+  EXPECT_DOUBLE_EQ(s.target_lane, 3.6);
+  EXPECT_DOUBLE_EQ(s.lane_tolerance, 0.8);
+  expect_limits(s.ego, 2.8, -6, 3, 0.5, 0, 15);
+  expect_limits(s.contender, 2.8, -6, 3, 0.5, 0, 15);
+  ASSERT_EQ(s.axes.size(), 7u);
+  expect_axis(s.axes[0], "x_R", "m", -50, 95, 30, false);
+  expect_axis(s.axes[1], "y_E", "m", -1.2, 6.0, 7, false);
+  expect_axis(s.axes[2], "y_C", "m", -5.4, 9.0, 9, false);
+  expect_axis(s.axes[3], "psi_E", "rad", -0.6, 0.6, 5, false);
+  expect_axis(s.axes[4], "psi_C", "rad", -pi, pi, 8, true);
+  expect_axis(s.axes[5], "v_E", "m/s", 0, 15, 5, false);
+  expect_axis(s.axes[6], "v_C", "m/s", 0, 15, 5, false);
+  expect_default_solver(s);
+  EXPECT_EQ(hjzones::point_count(s.axes), 1890000);
+}
+
+TEST(ScenarioParse, RightManeuversMirrorTheLateralDefaults) {
+  const Scenario t = hjzones::parse_scenario(
+      "[scenario]\nmaneuver = \"turn\"\n[turn]\ntarget_heading = -1.5707963267948966\n", "r.toml");
+  expect_axis(t.axes[0], "x_R", "m", -48, 72, 31, false);
+  expect_axis(t.axes[1], "y_R", "m", -76, 48, 32, false);
+  expect_axis(t.axes[2], "psi_E", "rad", -2.4, 0.4, 8, false);
+  const Scenario l = hjzones::parse_scenario(
+      "[scenario]\nmaneuver = \"lane_change\"\n[lane_change]\ntarget_lane = -3.6\n", "r.toml");
+  expect_axis(l.axes[1], "y_E", "m", -6.0, 1.2, 7, false);
+  expect_axis(l.axes[2], "y_C", "m", -9.0, 5.4, 9, false);
+}
+
+TEST(ScenarioParse, EveryLaneChangeKeyIsRead) {
+  const std::string text = R"(# every key, none at its default
+[scenario]
+maneuver = "lane_change"
+horizon = 2.5
+completion = "at_horizon"
+[collision]
+radius = 3
+safety_buffer = 0.5
+[lane_change]
+target_lane = 3.5
+tolerance = 0.6
+[ego]
+wheelbase = 2.5
+accel_min = -5
+accel_max = 2.5
+steer_max = 0.4
+speed_min = 1
+speed_max = 14
+[contender]
+wheelbase = 3.0
+accel_min = -7
+accel_max = 4
+steer_max = 0.6
+speed_min = 2
+speed_max = 16
+[grid.x_R]
+points = 11
+lower = -20
+upper = 30
+[grid.y_E]
+points = 12
+lower = -1.0
+upper = 5.0
+[grid.y_C]
+points = 13
+lower = -4
+upper = 8
+[grid.psi_E]
+points = 6
+lower = -0.5
+upper = 0.7
+[grid.psi_C]
+points = 10
+[grid.v_E]
+points = 7
+[grid.v_C]
+points = 8
+[solver]
+accuracy = "high"
+scheme = "upwind1"
+rk_order = 1
+cfl = 0.5
+dissipation = "local"
+threads = 3
+sweep_collision_times = 4
+ego_snapshots = 50
+)";
+  const Scenario s = hjzones::parse_scenario(text, "all.toml");
+  EXPECT_EQ(s.text, text);
+  EXPECT_EQ(s.maneuver, Maneuver::LaneChange);
+  EXPECT_DOUBLE_EQ(s.horizon, 2.5);
+  EXPECT_DOUBLE_EQ(s.solver.horizon, 2.5);
+  EXPECT_EQ(s.completion, Completion::AtHorizon);
+  EXPECT_DOUBLE_EQ(s.collision_radius, 3.0);
+  EXPECT_DOUBLE_EQ(s.safety_buffer, 0.5);
+  EXPECT_DOUBLE_EQ(s.target_lane, 3.5);
+  EXPECT_DOUBLE_EQ(s.lane_tolerance, 0.6);
+  expect_limits(s.ego, 2.5, -5, 2.5, 0.4, 1, 14);
+  expect_limits(s.contender, 3.0, -7, 4, 0.6, 2, 16);
+  ASSERT_EQ(s.axes.size(), 7u);
+  expect_axis(s.axes[0], "x_R", "m", -20, 30, 11, false);
+  expect_axis(s.axes[1], "y_E", "m", -1, 5, 12, false);
+  expect_axis(s.axes[2], "y_C", "m", -4, 8, 13, false);
+  expect_axis(s.axes[3], "psi_E", "rad", -0.5, 0.7, 6, false);
+  expect_axis(s.axes[4], "psi_C", "rad", -pi, pi, 10, true);
+  expect_axis(s.axes[5], "v_E", "m/s", 1, 14, 7, false);  // the ego's speed limits
+  expect_axis(s.axes[6], "v_C", "m/s", 2, 16, 8, false);  // the contender's
+  EXPECT_EQ(s.solver.scheme, SpatialScheme::Upwind1);     // overrides the preset's WENO5
+  EXPECT_EQ(s.solver.rk_order, 1);
+  EXPECT_DOUBLE_EQ(s.solver.cfl, 0.5);
+  EXPECT_EQ(s.solver.dissipation, Dissipation::LocalLF);
+  EXPECT_EQ(s.solver.threads, 3);
+  EXPECT_EQ(s.sweep_collision_times, 4);
+  EXPECT_EQ(s.ego_snapshots, 50);
+}
+
+TEST(ScenarioParse, EveryTurnKeyIsRead) {
+  const std::string text = R"([scenario]
+maneuver = "turn"
+horizon = 5
+completion = "at_horizon"
+[collision]
+radius = 2.0
+safety_buffer = 1
+[turn]
+rail_radius = 25
+target_heading = -1.0
+[ego]
+speed_max = 12
+[contender]
+speed_min = 0.5
+speed_max = 8
+[grid.x_R]
+points = 9
+lower = -10
+upper = 10
+[grid.y_R]
+points = 10
+lower = -12
+upper = 14
+[grid.psi_E]
+points = 5
+lower = -1.5
+upper = 0.5
+[grid.psi_C]
+points = 6
+[grid.v_E]
+points = 3
+[grid.v_C]
+points = 4
+[solver]
+accuracy = "very_high"
+)";
+  const Scenario s = hjzones::parse_scenario(text, "turn.toml");
+  EXPECT_EQ(s.maneuver, Maneuver::Turn);
+  EXPECT_DOUBLE_EQ(s.horizon, 5.0);
+  EXPECT_EQ(s.completion, Completion::AtHorizon);
+  EXPECT_DOUBLE_EQ(s.collision_radius, 2.0);
+  EXPECT_DOUBLE_EQ(s.safety_buffer, 1.0);
+  EXPECT_DOUBLE_EQ(s.rail_radius, 25.0);
+  EXPECT_DOUBLE_EQ(s.target_heading, -1.0);
+  expect_limits(s.ego, 2.8, -6, 3, 0.5, 0, 12);
+  expect_limits(s.contender, 2.8, -6, 3, 0.5, 0.5, 8);
+  ASSERT_EQ(s.axes.size(), 6u);
+  expect_axis(s.axes[0], "x_R", "m", -10, 10, 9, false);
+  expect_axis(s.axes[1], "y_R", "m", -12, 14, 10, false);
+  expect_axis(s.axes[2], "psi_E", "rad", -1.5, 0.5, 5, false);
+  expect_axis(s.axes[3], "psi_C", "rad", -pi, pi, 6, true);
+  expect_axis(s.axes[4], "v_E", "m/s", 0, 12, 3, false);
+  expect_axis(s.axes[5], "v_C", "m/s", 0.5, 8, 4, false);
+  // The very_high preset: WENO5, RK3, CFL 0.5.
+  EXPECT_EQ(s.solver.scheme, SpatialScheme::WENO5);
+  EXPECT_EQ(s.solver.rk_order, 3);
+  EXPECT_DOUBLE_EQ(s.solver.cfl, 0.5);
+}
+
+TEST(ScenarioParse, PartialAxisOverridesKeepTheOtherDefaults) {
+  const Scenario s = hjzones::parse_scenario(
+      "[scenario]\nmaneuver = \"turn\"\n[grid.x_R]\nupper = 80\n", "p.toml");
+  expect_axis(s.axes[0], "x_R", "m", -48, 80, 31, false);
+  // Dotted keys are the same TOML.
+  const Scenario d =
+      hjzones::parse_scenario("scenario.maneuver = \"turn\"\ngrid.psi_C.points = 16\n", "d.toml");
+  expect_axis(d.axes[3], "psi_C", "rad", -pi, pi, 16, true);
+}
+
+TEST(ScenarioParse, IntegerPointsErrorIsExact) {
+  const std::string text =
+      "[scenario]\n"           // 1
+      "maneuver = \"turn\"\n"  // 2
+      "[grid.x_R]\n"           // 3
+      "points = 1\n";          // 4
+  EXPECT_EQ(parse_error(text, "turn90.toml"),
+            "turn90.toml:4: key 'grid.x_R.points' must be an integer >= 3, got 1");
+}
+
+TEST(ScenarioParse, ErrorsNameFileLineAndKey) {
+  const std::string turn = "[scenario]\nmaneuver = \"turn\"\n";         // lines 1-2
+  const std::string lane = "[scenario]\nmaneuver = \"lane_change\"\n";  // lines 1-2
+  struct Case {
+    const char* what;
+    std::string text;
+    int line;
+    std::vector<std::string> parts;
+  };
+  const std::vector<Case> cases = {
+      {"unknown key", turn + "horizn = 4\n", 3, {"'scenario.horizn'", "unknown key"}},
+      {"unknown table", turn + "\n[colision]\nradius = 2\n", 4, {"'colision'", "unknown key"}},
+      {"unknown axis key",
+       turn + "[grid.x_R]\npoints = 5\nstep = 1.0\n",
+       5,
+       {"'grid.x_R.step'", "unknown key"}},
+      {"unknown axis",
+       lane + "[grid.x_R]\npoints = 5\n[grid.y_R]\npoints = 5\n",
+       5,
+       {"'grid.y_R'", "unknown axis", "y_E"}},
+      {"turn table in a lane change",
+       lane + "[turn]\nrail_radius = 30\n",
+       3,
+       {"[turn]", "maneuver = \"turn\""}},
+      {"lane_change table in a turn",
+       turn + "\n\n[lane_change]\ntolerance = 1\n",
+       5,
+       {"[lane_change]"}},
+      {"string for a number",
+       turn + "horizon = \"4\"\n",
+       3,
+       {"'scenario.horizon'", "must be a number", "got string \"4\""}},
+      {"float for an integer",
+       turn + "[grid.y_R]\npoints = 41.0\n",
+       4,
+       {"'grid.y_R.points'", "must be an integer", "got float"}},
+      {"number for a string",
+       turn + "completion = 1\n",
+       3,
+       {"'scenario.completion'", "must be a string", "by_horizon"}},
+      {"bad choice",
+       turn + "[solver]\nscheme = \"weno3\"\n",
+       4,
+       {"'solver.scheme'", "upwind1|eno2|weno5", "weno3"}},
+      {"bad maneuver",
+       "\n[scenario]\nmaneuver = \"merge\"\n",
+       3,
+       {"'scenario.maneuver'", "\"merge\""}},
+      {"value where a table belongs",
+       turn + "[grid]\nx_R = 41\n",
+       4,
+       {"'grid.x_R'", "must be a table"}},
+      {"points 1",
+       turn + "[grid.psi_C]\npoints = 1\n",
+       4,
+       {"'grid.psi_C.points'", "must be an integer >= 3", "got 1"}},
+      {"negative radius",
+       lane + "[collision]\nradius = -2.5\n",
+       4,
+       {"'collision.radius'", "> 0", "got -2.5"}},
+      {"negative buffer",
+       lane + "[collision]\nsafety_buffer = -1\n",
+       4,
+       {"'collision.safety_buffer'", ">= 0"}},
+      {"accel_min > 0",
+       turn + "[ego]\nwheelbase = 3\naccel_min = 0.5\n",
+       5,
+       {"'ego.accel_min'", "<= 0", "got 0.5"}},
+      {"steer_max too big",
+       turn + "[contender]\nsteer_max = 2\n",
+       4,
+       {"'contender.steer_max'", "(0, pi/2)"}},
+      {"speed_min >= speed_max",
+       lane + "[contender]\nspeed_min = 20\n",
+       4,
+       {"'contender.speed_min'", "< contender.speed_max"}},
+      {"cfl", turn + "[solver]\ncfl = 1.5\n", 4, {"'solver.cfl'", "(0, 1]"}},
+      {"rk_order", turn + "[solver]\nrk_order = 4\n", 4, {"'solver.rk_order'", "[1, 3]"}},
+      {"ego_snapshots",
+       turn + "[solver]\nego_snapshots = 1\n",
+       4,
+       {"'solver.ego_snapshots'", ">= 2"}},
+      {"sweep K",
+       turn + "[solver]\nsweep_collision_times = 0\n",
+       4,
+       {"'solver.sweep_collision_times'", ">= 1"}},
+      {"zero target heading",
+       turn + "[turn]\ntarget_heading = 0\n",
+       4,
+       {"'turn.target_heading'", "!= 0"}},
+      {"rail too tight",
+       turn + "[turn]\nrail_radius = 3\n",
+       4,
+       {"'turn.rail_radius'", "steer_max"}},
+      {"upper <= lower",
+       turn + "[grid.x_R]\nlower = 10\nupper = 5\n",
+       5,
+       {"'grid.x_R.upper'", "> grid.x_R.lower"}},
+      {"only lower, above the default upper",
+       turn + "[grid.x_R]\nlower = 100\n",
+       4,
+       {"'grid.x_R.lower'", "< grid.x_R.upper"}},
+      {"speed axis with lower",
+       turn + "[grid.v_E]\npoints = 5\nlower = 1\n",
+       5,
+       {"'grid.v_E.lower'", "ego.speed_min", "[0, 10]"}},
+      {"speed axis with upper",
+       lane + "[grid.v_C]\nupper = 20\n",
+       4,
+       {"'grid.v_C.upper'", "contender.speed_max", "[0, 15]"}},
+      {"periodic axis with bounds",
+       turn + "[grid.psi_C]\nlower = 0\n",
+       4,
+       {"'grid.psi_C.lower'", "periodic on [-pi, pi)"}},
+      {"missing maneuver",
+       "# no maneuver\n\n[scenario]\nhorizon = 3\n",
+       3,
+       {"'scenario.maneuver'", "[scenario]", "missing"}},
+      {"syntax error", turn + "horizon = = 3\n", 3, {"TOML syntax error"}},
+      {"unterminated string", "[scenario]\nmaneuver = \"turn\n", 2, {"TOML syntax error"}},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    const std::string msg = parse_error(c.text);
+    std::vector<std::string> parts = c.parts;
+    parts.push_back(fmt::format("bad.toml:{}: ", c.line));
+    expect_contains(msg, parts);
+  }
+}
+
+TEST(ScenarioParse, MissingScenarioTableNamesTheKey) {
+  expect_contains(parse_error("[collision]\nradius = 2\n"),
+                  {"bad.toml", "[scenario]", "'scenario.maneuver'"});
+  expect_contains(parse_error(""), {"bad.toml", "'scenario.maneuver'"});
+}
+
+TEST(ScenarioValidate, NamesTheField) {
+  const Scenario ok = hjzones::parse_scenario("[scenario]\nmaneuver = \"turn\"\n", "v.toml");
+  EXPECT_NO_THROW(ok.validate());
+  struct Case {
+    const char* field;
+    void (*edit)(Scenario&);
+  };
+  const Case cases[] = {
+      {"horizon", [](Scenario& s) { s.horizon = 0; }},
+      {"collision_radius", [](Scenario& s) { s.collision_radius = -1; }},
+      {"safety_buffer", [](Scenario& s) { s.safety_buffer = -0.1; }},
+      {"target_heading", [](Scenario& s) { s.target_heading = 4; }},
+      {"rail_radius", [](Scenario& s) { s.rail_radius = 0; }},
+      {"accel_min", [](Scenario& s) { s.ego.accel_min = 1; }},
+      {"contender", [](Scenario& s) { s.contender.steer_max = 0; }},
+      {"axes", [](Scenario& s) { s.axes.pop_back(); }},
+      {"axes[0]", [](Scenario& s) { s.axes[0].points = 2; }},
+      {"axes[1]", [](Scenario& s) { s.axes[1].name = "y_E"; }},
+      {"axes[3]", [](Scenario& s) { s.axes[3].periodic = false; }},
+      {"axes[3]", [](Scenario& s) { s.axes[3].lower = 0; }},
+      {"axes[4]", [](Scenario& s) { s.axes[4].upper = 12; }},  // v_E != ego speed range
+      {"axes[5]", [](Scenario& s) { s.contender.speed_max = 12; }},
+      {"solver", [](Scenario& s) { s.solver.rk_order = 5; }},
+      {"sweep_collision_times", [](Scenario& s) { s.sweep_collision_times = 0; }},
+      {"ego_snapshots", [](Scenario& s) { s.ego_snapshots = 1; }},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.field);
+    Scenario s = ok;
+    c.edit(s);
+    try {
+      s.validate();
+      ADD_FAILURE() << "no exception";
+    } catch (const std::invalid_argument& e) {
+      expect_contains(e.what(), {"v.toml", c.field});
+    }
+  }
+  Scenario lane = hjzones::parse_scenario("[scenario]\nmaneuver = \"lane_change\"\n", "w.toml");
+  lane.lane_tolerance = 0;
+  try {
+    lane.validate();
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    expect_contains(e.what(), {"w.toml", "lane_tolerance"});
+  }
+}
+
+TEST(ScenarioLoad, ReadsTheFileAndNamesAMissingOne) {
+  const fs::path dir = fs::temp_directory_path() / fmt::format("hjzones_scenario_{}", ::getpid());
+  fs::create_directories(dir);
+  const fs::path file = dir / "small.toml";
+  const std::string text = "[scenario]\nmaneuver = \"turn\"\n[grid.x_R]\npoints = 2\n";
+  std::ofstream(file) << text;
+  try {
+    hjzones::load_scenario(file.string());
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    expect_contains(e.what(), {file.string() + ":4:", "'grid.x_R.points'"});
+  }
+  std::ofstream(file) << "[scenario]\nmaneuver = \"turn\"\n";
+  const Scenario s = hjzones::load_scenario(file.string());
+  EXPECT_EQ(s.source, file.string());
+  EXPECT_EQ(s.text, "[scenario]\nmaneuver = \"turn\"\n");
+  const std::string missing = (dir / "missing.toml").string();
+  try {
+    hjzones::load_scenario(missing);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    expect_contains(e.what(), {missing});
+  }
+  fs::remove_all(dir);
+}
+
+TEST(ScenarioFiles, ShippedScenariosLoadAndValidate) {
+  struct Expected {
+    const char* file;
+    Maneuver maneuver;
+    double horizon;
+    std::vector<int> points;
+    std::int64_t total;
+  };
+  const Expected files[] = {
+      {"lane_change.toml", Maneuver::LaneChange, 3.0, {59, 13, 17, 9, 20, 9, 9}, 190108620},
+      {"turn90.toml", Maneuver::Turn, 4.0, {61, 63, 15, 24, 9, 9}, 112061880},
+      {"lane_change_demo.toml", Maneuver::LaneChange, 3.0, {30, 7, 9, 5, 8, 5, 5}, 1890000},
+      {"turn90_demo.toml", Maneuver::Turn, 4.0, {31, 32, 8, 12, 4, 4}, 1523712},
+  };
+  for (const Expected& e : files) {
+    SCOPED_TRACE(e.file);
+    const std::string path = std::string(HJZONES_SCENARIO_DIR) + "/" + e.file;
+    const Scenario s = hjzones::load_scenario(path);
+    EXPECT_NO_THROW(s.validate());
+    EXPECT_EQ(s.maneuver, e.maneuver);
+    EXPECT_DOUBLE_EQ(s.horizon, e.horizon);
+    ASSERT_EQ(s.axes.size(), e.points.size());
+    EXPECT_EQ(s.axes.size(), hjzones::joint_axis_names(e.maneuver).size());
+    for (std::size_t k = 0; k < s.axes.size(); ++k) EXPECT_EQ(s.axes[k].points, e.points[k]) << k;
+    EXPECT_EQ(hjzones::point_count(s.axes), e.total);
+    EXPECT_EQ(s.solver.scheme, SpatialScheme::ENO2);  // accuracy medium
+    EXPECT_EQ(s.solver.rk_order, 2);
+    std::ifstream in(path);
+    std::stringstream text;
+    text << in.rdbuf();
+    EXPECT_EQ(s.text, text.str());
+  }
+  // The demos spell out the defaults: a file with only the maneuver gives the same grid.
+  for (const auto& [demo, maneuver] :
+       {std::pair{"lane_change_demo.toml", "lane_change"}, std::pair{"turn90_demo.toml", "turn"}}) {
+    SCOPED_TRACE(demo);
+    const Scenario s = hjzones::load_scenario(std::string(HJZONES_SCENARIO_DIR) + "/" + demo);
+    const Scenario d = hjzones::parse_scenario(
+        fmt::format("[scenario]\nmaneuver = \"{}\"\n", maneuver), "defaults.toml");
+    ASSERT_EQ(s.axes.size(), d.axes.size());
+    for (std::size_t k = 0; k < s.axes.size(); ++k) {
+      EXPECT_EQ(s.axes[k].lower, d.axes[k].lower) << k;
+      EXPECT_EQ(s.axes[k].upper, d.axes[k].upper) << k;
+      EXPECT_EQ(s.axes[k].points, d.axes[k].points) << k;
+    }
+  }
+}

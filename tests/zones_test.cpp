@@ -1,0 +1,129 @@
+// The temporal convolution and the zones' ordering properties on small grids.
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "hjzones/interpolate.hpp"
+#include "hjzones/zones.hpp"
+
+namespace hjzones {
+namespace {
+
+constexpr double pi = std::numbers::pi;
+
+// A small turn scenario: the ego already part-way through the turn, so it can finish it
+// within a short horizon.
+Scenario small_turn(double horizon = 1.5, double r_col = 2.5) {
+  Scenario s;
+  s.maneuver = Maneuver::Turn;
+  s.horizon = horizon;
+  s.collision_radius = r_col;
+  s.ego.speed_max = s.contender.speed_max = 10;
+  s.axes = {{"x_R", "m", -24, 24, 13, false},     {"y_R", "m", -24, 24, 13, false},
+            {"psi_E", "rad", 0.6, 2.0, 8, false}, {"psi_C", "rad", -pi, pi, 8, true},
+            {"v_E", "m/s", 0, 10, 5, false},      {"v_C", "m/s", 0, 10, 5, false}};
+  s.solver.scheme = SpatialScheme::Upwind1;
+  s.solver.rk_order = 1;
+  s.ego_snapshots = 50;
+  return s;
+}
+
+ZoneValues compute(const Scenario& s, ConvolutionMethod m, bool baseline, int k = 10) {
+  ZoneOptions o = zone_options(s);
+  o.method = m;
+  o.baseline = baseline;
+  o.sweep_collision_times = k;
+  return compute_zone(s, o);
+}
+
+// With the sweep's collision times on the fused solve's step times (K = steps, horizon a
+// whole number of steps), the fused value is the sweep's up to the scheme's nonlinearity:
+// for a monotone scheme S(min(a, b)) <= min(S a, S b), so W <= V_sweep (to rounding).
+TEST(Zones, FusedMatchesDenseSweepAndIsNeverLessComplete) {
+  Scenario s = small_turn();
+  s.axes = {{"x_R", "m", -16, 16, 9, false},      {"y_R", "m", -16, 16, 9, false},
+            {"psi_E", "rad", 1.0, 2.0, 6, false}, {"psi_C", "rad", -pi, pi, 6, true},
+            {"v_E", "m/s", 0, 10, 4, false},      {"v_C", "m/s", 0, 10, 4, false}};
+  const double dt = compute(s, ConvolutionMethod::Fused, false).summary.zone.dt;
+  const int steps = 24;
+  s.horizon = steps * dt;
+  const ZoneValues fused = compute(s, ConvolutionMethod::Fused, false);
+  const ZoneValues dense = compute(s, ConvolutionMethod::Sweep, false, steps);
+  const ZoneValues coarse = compute(s, ConvolutionMethod::Sweep, false, 4);
+  ASSERT_EQ(fused.summary.reason, StopReason::ReachedHorizon);
+  EXPECT_EQ(fused.summary.zone_solves, 1);
+  EXPECT_EQ(fused.summary.zone.steps, steps);
+  EXPECT_EQ(dense.summary.zone_solves, steps);
+  double max_diff = 0;
+  for (std::size_t i = 0; i < fused.zone.size(); ++i) {
+    const double tol = 1e-5 * (1 + std::abs(dense.zone[i]));
+    // Strict near the zone; far out (V > 10 m) the boundary extrapolation, which is not a
+    // monotone operation, may add a small excess at the grid's faces.
+    ASSERT_LE(fused.zone[i], dense.zone[i] + (dense.zone[i] < 10 ? tol : 0.5)) << i;
+    ASSERT_LE(dense.zone[i], coarse.zone[i] + tol) << i;  // more collision times: larger zone
+    max_diff = std::max(max_diff, double(dense.zone[i] - fused.zone[i]));
+  }
+  EXPECT_LT(max_diff, 4.0);  // the grid spacing in x_R, y_R
+  EXPECT_GT(zone_fraction(fused.zone), 0.005);
+  EXPECT_GE(zone_fraction(fused.zone), zone_fraction(coarse.zone));
+}
+
+TEST(Zones, ManeuverZoneInsideBaselineAndGrowsWithHorizonAndRadius) {
+  const Scenario s = small_turn();
+  const ZoneValues z = compute(s, ConvolutionMethod::Fused, true);
+  ASSERT_EQ(z.baseline.size(), z.zone.size());
+  for (std::size_t i = 0; i < z.zone.size(); ++i)
+    ASSERT_GE(z.zone[i],
+              z.baseline[i] - (z.baseline[i] < 10 ? 1e-5 * (1 + std::abs(z.baseline[i])) : 0.5))
+        << i;
+  EXPECT_LT(zone_fraction(z.zone), zone_fraction(z.baseline));
+
+  const ZoneValues longer = compute(small_turn(2.0), ConvolutionMethod::Fused, false);
+  const ZoneValues wider = compute(small_turn(1.5, 4.0), ConvolutionMethod::Fused, false);
+  for (std::size_t i = 0; i < z.zone.size(); ++i) {
+    if (z.zone[i] <= 0) {
+      ASSERT_LE(longer.zone[i], 1e-4) << i;  // zone(T) within zone(T')
+    }
+    // a larger r_col lowers the value (strictly near the zone, see above)
+    const double tol = z.zone[i] < 10 ? 1e-5 * (1 + std::abs(z.zone[i])) : 0.5;
+    ASSERT_LE(wider.zone[i], z.zone[i] + tol) << i;
+  }
+  EXPECT_GT(zone_fraction(longer.zone), zone_fraction(z.zone));
+  EXPECT_GT(zone_fraction(wider.zone), zone_fraction(z.zone));
+}
+
+TEST(Zones, HandCheckedContenders) {
+  const Scenario s = small_turn();
+  const ZoneValues z = compute(s, ConvolutionMethod::Fused, true);
+  // Ego at psi_E = 1.4 (0.17 rad, 3.4 m of rail short of the target: 0.34 s at 10 m/s), contender
+  // on top of it: a collision now, and the ego can still finish: inside both zones.
+  const std::vector<double> overlap = {0, 0, 1.4, 0, 10, 5};
+  EXPECT_LT(interpolate(s.axes, z.zone, overlap), 0);
+  EXPECT_LT(interpolate(s.axes, z.baseline, overlap), 0);
+  // Contender 34 m away, both at rest: in 1.5 s each covers at most 3 * 1.5^2 / 2 = 3.4 m,
+  // far short of closing the gap: outside both.
+  const std::vector<double> far = {24, 24, 1.4, 0, 0, 0};
+  EXPECT_GT(interpolate(s.axes, z.zone, far), 0);
+  EXPECT_GT(interpolate(s.axes, z.baseline, far), 0);
+  // An ego that cannot finish the turn in time (psi_E = 0.6 needs ~1 rad at <= 10 m/s: 2 s of
+  // rail) is outside the maneuver zone even when colliding now, but inside the baseline.
+  const std::vector<double> unfinished = {0, 0, 0.6, 0, 0, 5};
+  EXPECT_GT(interpolate(s.axes, z.zone, unfinished), 0);
+  EXPECT_LT(interpolate(s.axes, z.baseline, unfinished), 0);
+}
+
+TEST(Zones, BoundaryContactsNameTheAxis) {
+  const std::vector<Axis> axes = {{"x_R", "m", -1, 1, 3, false}, {"v_C", "m/s", 0, 1, 3, false}};
+  std::vector<float> v(9, 1.0f);
+  v[0 * 3 + 0] = -1;  // x_R lower face and v_C lower face
+  const auto c = boundary_contacts(axes, v, {"v_C"});
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].axis, "x_R");
+  EXPECT_FALSE(c[0].upper);
+  EXPECT_EQ(c[0].nodes, 1);
+}
+
+}  // namespace
+}  // namespace hjzones
