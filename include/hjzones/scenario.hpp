@@ -21,16 +21,16 @@ struct Scenario {
   std::string text;    // the scenario file's text, stored in zone files
 
   Maneuver maneuver = Maneuver::LaneChange;
-  double horizon = 3.0;            // s
-  double collision_radius = 2.5;   // m, r_col
-  double safety_buffer = 0.0;      // m, added to r_col
+  double horizon = 3.0;           // s
+  double collision_radius = 2.5;  // m, r_col
+  double safety_buffer = 0.0;     // m, added to r_col
   Completion completion = Completion::ByHorizon;
 
   // Lane change: target lane centre and accepted lateral error.
-  double target_lane = 3.6;        // m, y_des
-  double lane_tolerance = 0.8;     // m, dy
+  double target_lane = 3.6;     // m, y_des
+  double lane_tolerance = 0.8;  // m, dy
   // Turn: rail radius, target heading (its sign gives the turn direction).
-  double rail_radius = 20.0;       // m
+  double rail_radius = 20.0;                   // m
   double target_heading = 1.5707963267948966;  // rad, psi_des
 
   systems::VehicleLimits ego, contender;
