@@ -11,6 +11,7 @@
 #include "hjzones/resources.hpp"
 #include "hjzones/solve.hpp"
 #include "hjzones/value_file.hpp"
+#include "hjzones/zones.hpp"
 #include "plot_command.hpp"
 
 namespace hjzones::cli {
@@ -84,11 +85,6 @@ SolvedExample solve_by_name(const SolveRequest& req) {
   std::string list;
   for (const auto& n : examples::names()) list += (list.empty() ? "" : "|") + n;
   throw std::invalid_argument(fmt::format("EXAMPLE '{}' is not one of {}", e, list));
-}
-
-double zone_fraction(const std::vector<float>& v) {
-  const auto inside = std::count_if(v.begin(), v.end(), [](float x) { return x <= 0; });
-  return double(inside) / double(v.size());
 }
 
 void print_summary(const std::string& name, const SolvedExample& r) {

@@ -73,6 +73,12 @@ std::int64_t point_count(const std::vector<Axis>& axes) {
   return n;
 }
 
+std::vector<std::int64_t> row_major_strides(const std::vector<Axis>& axes) {
+  std::vector<std::int64_t> s(axes.size(), 1);
+  for (int k = int(axes.size()) - 2; k >= 0; --k) s[k] = s[k + 1] * axes[k + 1].points;
+  return s;
+}
+
 void validate_axes(const std::vector<Axis>& axes, const std::string& context) {
   if (axes.empty() || axes.size() > 7)
     throw std::invalid_argument(fmt::format("{}: rank {} is outside 1..7", context, axes.size()));

@@ -28,12 +28,6 @@ AxisBracket bracket(const Axis& axis, double x) {
 
 namespace {
 
-std::vector<std::int64_t> strides(const std::vector<Axis>& axes) {
-  std::vector<std::int64_t> s(axes.size(), 1);
-  for (int k = int(axes.size()) - 2; k >= 0; --k) s[k] = s[k + 1] * axes[k + 1].points;
-  return s;
-}
-
 // Sum over the 2^m corners of the brackets of the axes in `which`, from flat offset `base`.
 double corners(std::span<const float> values, const std::vector<std::int64_t>& stride,
                const std::vector<int>& which, const std::vector<AxisBracket>& b,
@@ -71,7 +65,7 @@ double interpolate(const std::vector<Axis>& axes, std::span<const float> values,
   std::vector<AxisBracket> b(axes.size());
   std::vector<int> all(axes.size());
   for (std::size_t k = 0; k < axes.size(); ++k) b[k] = bracket(axes[k], x[k]), all[k] = int(k);
-  return corners(values, strides(axes), all, b, 0);
+  return corners(values, row_major_strides(axes), all, b, 0);
 }
 
 Slice2D extract_slice(const std::vector<Axis>& axes, std::span<const float> values, int ax, int ay,
@@ -83,7 +77,7 @@ Slice2D extract_slice(const std::vector<Axis>& axes, std::span<const float> valu
   if (at.size() != axes.size())
     throw std::invalid_argument(
         fmt::format("slice: {} fixed coordinates for rank {}", at.size(), n));
-  const auto stride = strides(axes);
+  const auto stride = row_major_strides(axes);
   std::vector<AxisBracket> b(n);
   std::vector<int> fixed;
   for (int k = 0; k < n; ++k)

@@ -62,8 +62,7 @@ double zone_fraction(std::span<const float> v) {
 std::vector<BoundaryContact> boundary_contacts(const std::vector<Axis>& axes,
                                                std::span<const float> values,
                                                const std::vector<std::string>& physical) {
-  std::vector<std::int64_t> stride(axes.size(), 1);
-  for (int k = int(axes.size()) - 2; k >= 0; --k) stride[k] = stride[k + 1] * axes[k + 1].points;
+  const std::vector<std::int64_t> stride = row_major_strides(axes);
   std::vector<BoundaryContact> out;
   for (std::size_t k = 0; k < axes.size(); ++k) {
     if (axes[k].periodic ||

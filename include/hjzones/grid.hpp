@@ -76,6 +76,8 @@ class Grid {
 
 // Runtime-rank helpers shared by file I/O and the command line.
 std::int64_t point_count(const std::vector<Axis>& axes);
+// Row-major strides of a runtime-rank grid (the formula above Grid).
+std::vector<std::int64_t> row_major_strides(const std::vector<Axis>& axes);
 void validate_axes(const std::vector<Axis>& axes, const std::string& context);
 
 }  // namespace hjzones
