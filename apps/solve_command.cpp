@@ -101,10 +101,13 @@ void print_summary(const std::string& name, const SolvedExample& r) {
              100 * zone_fraction(r.values), *std::min_element(r.values.begin(), r.values.end()),
              *std::max_element(r.values.begin(), r.values.end()));
   const double array_bytes = double(r.values.size()) * sizeof(float);
-  fmt::print(
-      "  peak memory {:.1f} MiB = {:.2f} value arrays of {:.1f} MiB (solver: {} + the caller's)\n",
-      peak_resident_bytes() / 1048576.0, peak_resident_bytes() / array_bytes,
-      array_bytes / 1048576.0, r.options.rk_order == 3 ? 2 : 1);
+  const double peak = double(peak_resident_bytes());
+  fmt::print("  peak memory {:.1f} MiB", peak / 1048576.0);
+  // As a multiple of one value array once arrays dominate the process's own footprint.
+  if (array_bytes >= 16 * 1048576.0)
+    fmt::print(" = {:.2f} value arrays of {:.1f} MiB (the solver's work arrays: {})",
+               peak / array_bytes, array_bytes / 1048576.0, r.options.rk_order == 3 ? 2 : 1);
+  fmt::print("\n");
 }
 
 void write(const std::string& path, const std::string& example, const SolvedExample& r) {
