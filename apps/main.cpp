@@ -47,6 +47,10 @@ int main(int argc, char** argv) {
   CLI::App* compute = app.add_subcommand("compute", "compute a maneuver zone from a scenario");
   compute->add_option("SCENARIO", comp.scenario, "scenario file (TOML)")->required();
   compute->add_option("--method", method, "fused (one solve, default) | sweep (K solves)");
+  compute
+      ->add_option("--collision-times", comp.collision_times,
+                   "K of --method sweep (default: the scenario's sweep_collision_times)")
+      ->check(CLI::PositiveNumber);
   compute->add_flag("--baseline", comp.baseline, "also compute the zone without the maneuver");
   compute->add_option("--threads", comp.threads, "OpenMP threads (0: all; default: scenario's)");
   compute->add_flag("--quiet", comp.quiet, "no progress bar");

@@ -39,6 +39,7 @@ int run_compute(const ComputeRequest& req) {
   opt.method = req.method;
   opt.baseline = req.baseline;
   if (req.threads >= 0) opt.solver.threads = req.threads;
+  if (req.collision_times >= 0) opt.sweep_collision_times = req.collision_times;
   std::unique_ptr<ProgressBar> bar;
   std::string phase;
   opt.on_step = [&](const std::string& p, const StepInfo& s) {
@@ -125,12 +126,12 @@ int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, i
        {"", {"x_R", "y_C"}, {"y_E=0", "psi_E=0", "psi_C=0", "v_E=10", "v_C=10"}, ""}},
       {"turn90_demo", {"", {"x_R", "y_R"}, {"psi_E=0", "psi_C=3.14159265", "v_E=8", "v_C=8"}, ""}}};
   for (const Item& it : items) {
-    ComputeRequest req{(sd / (std::string(it.name) + ".toml")).string(),
-                       ConvolutionMethod::Fused,
-                       true,
-                       threads,
-                       quiet,
-                       (od / (std::string(it.name) + ".h5")).string()};
+    ComputeRequest req;
+    req.scenario = (sd / (std::string(it.name) + ".toml")).string();
+    req.baseline = true;
+    req.threads = threads;
+    req.quiet = quiet;
+    req.out = (od / (std::string(it.name) + ".h5")).string();
     if (const int rc = run_compute(req)) return rc;
   }
   fmt::print("\n");

@@ -11,7 +11,8 @@ struct ComputeRequest {
   std::string scenario;
   ConvolutionMethod method = ConvolutionMethod::Fused;
   bool baseline = false;
-  int threads = -1;  // -1: the scenario's
+  int threads = -1;          // -1: the scenario's
+  int collision_times = -1;  // K of the sweep; -1: the scenario's
   bool quiet = false;
   std::string out;
 };
