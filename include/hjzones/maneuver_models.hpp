@@ -49,9 +49,13 @@ struct TurnModel {
         joint(s.ego, s.contender, s.rail_radius, s.target_heading < 0 ? -1 : 1),
         psi_des(s.target_heading),
         r_col(s.collision_radius + s.safety_buffer) {}
+  // G_E in metres of rail arc, R sign(psi_des) (psi_des - psi_E): the same zero sub-level set
+  // as zones.md's radians, on the scale of G_col, so that max(V_E, G_col) has no plateau of
+  // a fraction of a metre that the grid's dissipation would erode (on the demo grid it halved
+  // the zone even where the turn was already complete).
   template <class T>
   T completion(const Point<T, 2>& z) const {
-    return systems::turn_completion(z.x[0], T(psi_des));
+    return T(ego.radius) * systems::turn_completion(z.x[0], T(psi_des));
   }
   template <class T>
   T collision(const Point<T, 6>& z) const {

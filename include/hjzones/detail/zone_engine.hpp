@@ -204,6 +204,15 @@ class ZoneEngine {
     }
   }
 
+  // With completion by the horizon, W is non-increasing in the time-to-go (a solution for
+  // horizon s, shifted earlier, is one for s + ds), so the tube's one-sided clamp
+  // min(0, H) is consistent with it; it keeps the scheme's dissipation from eroding the zone
+  // (without it, the demo turn zone was a third smaller than the baseline even where the turn
+  // was already complete). With completion exactly at the horizon W is not monotone: set mode.
+  ReachMode fused_mode() const {
+    return opt_.completion == Completion::ByHorizon ? ReachMode::Tube : ReachMode::Set;
+  }
+
   void fused(ZoneValues& out) {
     out.zone.resize(grid_.size());
     std::vector<float> ve(ego_grid_.size());
@@ -215,7 +224,7 @@ class ZoneEngine {
       apply_target<true>(ve, v);
     };
     record(out.summary, out.summary.zone,
-           solve(grid_, joint_, joint_options(opt_.horizon, ReachMode::Set),
+           solve(grid_, joint_, joint_options(opt_.horizon, fused_mode()),
                  std::span<float>(out.zone), h));
     out.summary.zone_solves = 1;
   }
