@@ -18,11 +18,15 @@ namespace {
 const std::vector<std::string> speed_axes = {"v_E", "v_C"};
 
 void warn_boundary(const std::vector<Axis>& axes, std::span<const float> v, const char* what) {
+  std::string faces;
   for (const BoundaryContact& c : boundary_contacts(axes, v, speed_axes))
+    faces += fmt::format("{}{} {} ({} nodes)", faces.empty() ? "" : ", ", c.axis,
+                         c.upper ? "upper" : "lower", c.nodes);
+  if (!faces.empty())
     fmt::print(stderr,
-               "hjzones: warning: the {} touches the {} boundary of axis '{}' ({} nodes): the "
-               "zone may be cut off by the grid; widen that axis\n",
-               what, c.upper ? "upper" : "lower", c.axis, c.nodes);
+               "hjzones: warning: the {} touches the grid boundary at {}: it may be cut off "
+               "there; widen those axes\n",
+               what, faces);
 }
 
 std::string grid_text(const std::vector<Axis>& axes) {
