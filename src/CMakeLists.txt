@@ -7,6 +7,7 @@ add_library(hjzones
   resources.cpp
   scenario.cpp
   value_file.cpp
+  value_file_read.cpp
   zones.cpp
   solver_options.cpp
 )
