@@ -54,6 +54,12 @@ int main(int argc, char** argv) {
   compute->add_flag("--baseline", comp.baseline, "also compute the zone without the maneuver");
   compute->add_option("--threads", comp.threads, "OpenMP threads (0: all; default: scenario's)");
   compute->add_flag("--quiet", comp.quiet, "no progress bar");
+  compute
+      ->add_option("--checkpoint-every", comp.checkpoint_every,
+                   "seconds between checkpoints to OUT.checkpoint (default 300; 0: only on "
+                   "Ctrl-C)")
+      ->check(CLI::NonNegativeNumber);
+  compute->add_flag("--resume", comp.resume, "continue from OUT.checkpoint");
   compute->add_option("--out", comp.out, "zone file to write (HDF5)")->required();
 
   std::vector<std::string> volume_files;

@@ -10,6 +10,7 @@
 #include "hjzones/progress.hpp"
 #include "hjzones/resources.hpp"
 #include "hjzones/value_file.hpp"
+#include "hjzones/zone_checkpoint.hpp"
 #include "plot_command.hpp"
 
 namespace hjzones::cli {
@@ -51,6 +52,25 @@ int run_compute(const ComputeRequest& req) {
     bar->update(s);
   };
   opt.stop_requested = install_interrupt_handler();
+  // Checkpoints next to the output; the identity ties one to this scenario and these options.
+  const std::string checkpoint_path = req.out + ".checkpoint";
+  const std::map<std::string, std::string> identity = {
+      {"scenario", sc.text},
+      {"method", std::string(to_string(req.method))},
+      {"baseline", req.baseline ? "yes" : "no"},
+      {"sweep_collision_times", std::to_string(opt.sweep_collision_times)},
+      {"program_version", "hjzones " HJZONES_VERSION}};
+  ZoneCheckpoint resume_from;
+  if (req.resume) {
+    resume_from = read_zone_checkpoint(checkpoint_path, identity);
+    opt.resume = &resume_from;
+    fmt::print("resuming from {} (phase {}, s = {:.4g})\n", checkpoint_path, resume_from.phase,
+               resume_from.time);
+  }
+  opt.checkpoint_every_seconds = req.checkpoint_every;
+  opt.on_checkpoint = [&](const ZoneCheckpoint& c) {
+    write_zone_checkpoint(checkpoint_path, c, identity);
+  };
 
   fmt::print(
       "{}: {} zone, grid {}, {} + RK{}, method {}{}\n", req.scenario,
@@ -62,8 +82,8 @@ int run_compute(const ComputeRequest& req) {
   bar.reset();
   const ZoneSummary& s = z.summary;
   if (s.reason != StopReason::ReachedHorizon) {
-    fmt::print(stderr, "hjzones: stopped early ({}); {} not written\n", to_string(s.reason),
-               req.out);
+    fmt::print(stderr, "hjzones: stopped early ({}); {} not written; continue with --resume\n",
+               to_string(s.reason), req.out);
     return s.reason == StopReason::Interrupted ? 130 : 1;
   }
   fmt::print("  ego value: {} steps, {:.2f} s; zone: {} solve(s), {} steps, {:.2f} s", s.ego.steps,
@@ -92,6 +112,7 @@ int run_compute(const ComputeRequest& req) {
   std::vector<std::pair<std::string, std::span<const float>>> arrays = {{"value", z.zone}};
   if (req.baseline) arrays.emplace_back("baseline", z.baseline);
   write_value_file(req.out, h, arrays);
+  std::filesystem::remove(checkpoint_path);
   fmt::print("  wrote {}\n", req.out);
   return 0;
 }

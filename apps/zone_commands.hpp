@@ -14,6 +14,8 @@ struct ComputeRequest {
   int threads = -1;          // -1: the scenario's
   int collision_times = -1;  // K of the sweep; -1: the scenario's
   bool quiet = false;
+  double checkpoint_every = 300;  // s of wall time between checkpoints; 0: only on Ctrl-C
+  bool resume = false;            // continue from OUT.checkpoint
   std::string out;
 };
 

@@ -8,6 +8,7 @@ add_library(hjzones
   scenario.cpp
   value_file.cpp
   value_file_read.cpp
+  zone_checkpoint.cpp
   zones.cpp
   solver_options.cpp
 )

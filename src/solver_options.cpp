@@ -32,6 +32,8 @@ void SolverOptions::validate() const {
     fail(fmt::format("horizon = {} must be a finite number > 0", horizon));
   if (threads < 0) fail(fmt::format("threads = {} must be >= 0", threads));
   if (max_steps < 1) fail(fmt::format("max_steps = {} must be >= 1", max_steps));
+  if (!(start_time >= 0.0 && start_time <= horizon))
+    fail(fmt::format("start_time = {} must be in [0, horizon = {}]", start_time, horizon));
   double prev = 0.0;
   for (std::size_t i = 0; i < snapshot_times.size(); ++i) {
     const double t = snapshot_times[i];

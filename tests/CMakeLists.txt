@@ -19,4 +19,5 @@ target_compile_definitions(hjzones_tests PRIVATE
 target_compile_definitions(hjzones_tests PRIVATE HJZONES_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 gtest_discover_tests(hjzones_tests DISCOVERY_TIMEOUT 60)
 
-add_test(NAME cli_smoke COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:hjzones_cli>)
+add_test(NAME cli_smoke COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:hjzones_cli>
+  $<BOOL:${HJZONES_SANITIZE}>)

@@ -3,6 +3,7 @@
 # with a message naming the argument.
 set -euo pipefail
 cli="$1"
+sanitized="${2:-0}"  # 1 in the sanitizer build: skip the slower end-to-end resume check
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 "$cli" solve single_integrator --points 41,41 --horizon 0.5 --quiet --out "$dir/si.h5" | tee "$dir/log"
@@ -56,6 +57,37 @@ if "$cli" compute "$dir/bad.toml" --out "$dir/bad.h5" 2>"$dir/err"; then
 fi
 grep -q "bad.toml:4" "$dir/err" && grep -q "scenario.bogus" "$dir/err"
 test ! -e "$dir/bad.h5"
+
+# Ctrl-C during a zone computation leaves a checkpoint; --resume finishes it with the same
+# zone and baseline as an uninterrupted run (compared with h5diff, bit for bit).
+if [ "$sanitized" != 1 ]; then
+  sed 's/points = 9/points = 31/; s/horizon = 1.0/horizon = 3.0/' "$dir/tiny.toml" >"$dir/mid.toml"
+  "$cli" compute "$dir/mid.toml" --baseline --quiet --out "$dir/mid_full.h5" >/dev/null
+  "$cli" compute "$dir/mid.toml" --baseline --quiet --out "$dir/mid.h5" >"$dir/int" 2>&1 &
+  pid=$!
+  sleep 0.5
+  kill -INT "$pid"
+  rc=0
+  wait "$pid" || rc=$?
+  if [ "$rc" -eq 130 ]; then
+    test -s "$dir/mid.h5.checkpoint" && test ! -e "$dir/mid.h5"
+    "$cli" compute "$dir/mid.toml" --baseline --quiet --resume --out "$dir/mid.h5" | grep -q resuming
+    test ! -e "$dir/mid.h5.checkpoint"
+  else
+    echo "note: the solve finished before SIGINT (rc $rc); resume not exercised"; cat "$dir/int"
+  fi
+  h5diff "$dir/mid_full.h5" "$dir/mid.h5" /value /value
+  h5diff "$dir/mid_full.h5" "$dir/mid.h5" /baseline /baseline
+  # a checkpoint of another scenario is refused
+  "$cli" compute "$dir/mid.toml" --quiet --out "$dir/other.h5" >/dev/null &
+  pid=$!; sleep 0.3; kill -INT "$pid"; wait "$pid" || true
+  if [ -e "$dir/other.h5.checkpoint" ]; then
+    if "$cli" compute "$dir/tiny.toml" --quiet --resume --out "$dir/other.h5" 2>"$dir/err"; then
+      echo "expected a foreign checkpoint to be refused"; exit 1
+    fi
+    grep -q "different 'scenario'" "$dir/err"
+  fi
+fi
 
 # Ctrl-C: the solve stops at the end of a step, exits 130 and writes nothing.
 "$cli" solve air3d --points 151,151,151 --horizon 50 --quiet --out "$dir/int.h5" >"$dir/int" 2>&1 &

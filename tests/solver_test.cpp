@@ -267,3 +267,59 @@ TEST(Solver, OptionsValidateNamesTheField) {
 
 }  // namespace
 }  // namespace hjzones
+
+namespace hjzones {
+namespace {
+
+// A solve stopped after some steps and resumed from its checkpoint ends bit for bit where an
+// uninterrupted one does, snapshots included.
+TEST(Solver, ResumedFromCheckpointMatchesUninterrupted) {
+  const Grid<3> grid = air3d_grid(17);
+  const systems::Air3D sys;
+  const auto l = sample<float>(grid, [&](auto x) { return sys.target(x[0], x[1]); });
+  for (int rk : {1, 2, 3}) {
+    SolverOptions opt;
+    opt.rk_order = rk;
+    opt.mode = ReachMode::Tube;
+    opt.horizon = 0.4;
+    opt.snapshot_times = {0.1, 0.3};
+    std::vector<std::vector<float>> snaps_full, snaps_resumed;
+    auto full = l;
+    SolveHooks<float> h;
+    h.on_snapshot = [&](double, std::span<const float> v) {
+      snaps_full.emplace_back(v.begin(), v.end());
+    };
+    const SolveSummary all = solve(grid, sys, opt, std::span<float>(full), h);
+
+    std::atomic<bool> stop{false};
+    double saved_time = -1;
+    std::vector<float> saved;
+    SolveHooks<float> first;
+    first.stop_requested = &stop;
+    first.on_step = [&](const StepInfo& s) { stop = s.steps == 7; };
+    first.on_snapshot = [&](double, std::span<const float> v) {
+      snaps_resumed.emplace_back(v.begin(), v.end());
+    };
+    first.on_checkpoint = [&](double s, std::span<const float> v) {
+      saved_time = s;
+      saved.assign(v.begin(), v.end());
+    };
+    auto part = l;
+    ASSERT_EQ(solve(grid, sys, opt, std::span<float>(part), first).reason, StopReason::Interrupted);
+    ASSERT_GT(saved_time, 0.1);  // the first snapshot was taken before the stop
+    ASSERT_LT(saved_time, 0.3);
+
+    SolverOptions again = opt;
+    again.start_time = saved_time;
+    SolveHooks<float> second;
+    second.on_snapshot = first.on_snapshot;
+    const SolveSummary rest = solve(grid, sys, again, std::span<float>(saved), second);
+    EXPECT_EQ(rest.reason, StopReason::ReachedHorizon);
+    EXPECT_EQ(7 + rest.steps, all.steps);
+    EXPECT_EQ(saved, full) << "rk " << rk;
+    EXPECT_EQ(snaps_resumed, snaps_full) << "rk " << rk;
+  }
+}
+
+}  // namespace
+}  // namespace hjzones

@@ -137,3 +137,55 @@ TEST(Zones, BoundaryContactsNameTheAxis) {
 
 }  // namespace
 }  // namespace hjzones
+
+namespace hjzones {
+namespace {
+
+// Stopped after `stop_after` steps of phase `phase`, resumed from the checkpoint: the same
+// zone and baseline, bit for bit, as without the interruption.
+void expect_resume_matches(ConvolutionMethod method, const std::string& phase, int stop_after) {
+  const Scenario s = small_turn();
+  ZoneOptions o = zone_options(s);
+  o.method = method;
+  o.baseline = true;
+  o.sweep_collision_times = 3;
+  const ZoneValues full = compute_zone(s, o);
+
+  std::atomic<bool> stop{false};
+  ZoneCheckpoint saved;
+  ZoneOptions first = o;
+  first.stop_requested = &stop;
+  first.on_step = [&](const std::string& p, const StepInfo& st) {
+    stop = p.rfind(phase, 0) == 0 && st.steps == stop_after;
+  };
+  first.on_checkpoint = [&](const ZoneCheckpoint& c) { saved = c; };
+  ASSERT_EQ(compute_zone(s, first).summary.reason, StopReason::Interrupted);
+  ASSERT_GT(saved.time, 0.0);
+
+  ZoneOptions second = o;
+  second.resume = &saved;
+  const ZoneValues rest = compute_zone(s, second);
+  ASSERT_EQ(rest.summary.reason, StopReason::ReachedHorizon);
+  EXPECT_EQ(rest.zone, full.zone) << phase;
+  EXPECT_EQ(rest.baseline, full.baseline) << phase;
+}
+
+TEST(Zones, ResumedFromCheckpointMatchesUninterrupted) {
+  expect_resume_matches(ConvolutionMethod::Fused, "zone", 5);
+  expect_resume_matches(ConvolutionMethod::Fused, "baseline", 5);
+  expect_resume_matches(ConvolutionMethod::Sweep, "zone 2/3", 4);
+}
+
+TEST(Zones, ResumeRejectsAForeignCheckpoint) {
+  const Scenario s = small_turn();
+  ZoneOptions o = zone_options(s);
+  ZoneCheckpoint c;
+  c.phase = "sweep";
+  o.resume = &c;
+  EXPECT_THROW(compute_zone(s, o), std::invalid_argument);  // fused run, sweep checkpoint
+  c.phase = "zone";
+  EXPECT_THROW(compute_zone(s, o), std::invalid_argument);  // no grid
+}
+
+}  // namespace
+}  // namespace hjzones

@@ -40,6 +40,11 @@ struct SolveHooks {
   std::function<void(const StepInfo&)> on_step;
   // Polled once per step; when it reads true the solve stops with StopReason::Interrupted.
   const std::atomic<bool>* stop_requested = nullptr;
+  // Receives V at time-to-go s, a state from which SolverOptions::start_time = s resumes the
+  // solve bit for bit: after a step once `checkpoint_every_seconds` of wall time have passed
+  // since the last one (0: never on time), and when the solve is interrupted.
+  std::function<void(double s, std::span<const T> values)> on_checkpoint;
+  double checkpoint_every_seconds = 0;
 };
 
 // Largest sum_k alpha_k(x) / h_k over the grid (local LF) or sum_k max_x alpha_k(x) / h_k
@@ -103,8 +108,10 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SolverOptions
 
   SolveSummary sum;
   sum.dt = rate > 0 ? opt.cfl / rate : opt.horizon;
-  double s = 0;
+  double s = opt.start_time;
   std::size_t next_snap = 0;
+  while (next_snap < opt.snapshot_times.size() && opt.snapshot_times[next_snap] <= s) ++next_snap;
+  auto last_checkpoint = start;
   while (s < opt.horizon) {
     if (sum.steps >= opt.max_steps) {
       sum.reason = StopReason::MaxSteps;
@@ -112,6 +119,7 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SolverOptions
     }
     if (hooks.stop_requested && hooks.stop_requested->load()) {
       sum.reason = StopReason::Interrupted;
+      if (hooks.on_checkpoint) hooks.on_checkpoint(s, std::span<const T>(u, size));
       break;
     }
     const double stop =
@@ -146,6 +154,14 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SolverOptions
       ++next_snap;
     }
     if (hooks.on_step) hooks.on_step({sum.steps, s, opt.horizon, step});
+    if (hooks.on_checkpoint && hooks.checkpoint_every_seconds > 0 && s < opt.horizon) {
+      const auto now = std::chrono::steady_clock::now();
+      if (std::chrono::duration<double>(now - last_checkpoint).count() >=
+          hooks.checkpoint_every_seconds) {
+        hooks.on_checkpoint(s, current);
+        last_checkpoint = now;
+      }
+    }
   }
   if (u != values.data()) std::copy_n(u, size, values.data());
   sum.final_time = s;

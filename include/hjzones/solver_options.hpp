@@ -27,6 +27,7 @@ struct SolverOptions {
   std::vector<double> snapshot_times;  // increasing, in (0, horizon]; solver lands on each
   int threads = 0;                     // OpenMP threads; 0 = OpenMP's default
   int max_steps = 100000000;           // safety bound on the number of time steps
+  double start_time = 0.0;  // resume: the values hold V at this time-to-go, in [0, horizon]
 
   void apply(Accuracy preset);
   // Throws std::invalid_argument naming the offending field and its constraint.

@@ -19,6 +19,17 @@ enum class ConvolutionMethod { Fused, Sweep };
 std::string_view to_string(ConvolutionMethod m);
 ConvolutionMethod parse_method(std::string_view s);
 
+// The state of an unfinished zone computation, from which it finishes bit for bit. Arrays are
+// in the engine's storage order, described by `axes`.
+struct ZoneCheckpoint {
+  std::string phase;           // "zone" (fused solve), "sweep", "baseline"
+  int sweep_index = 0;         // sweep: the collision time k being solved
+  double time = 0;             // time-to-go reached by the current solve
+  std::vector<Axis> axes;      // storage order of the arrays
+  std::vector<float> current;  // the current solve's values
+  std::vector<float> zone;     // sweep: the minimum so far; phase "baseline": the finished zone
+};
+
 struct ZoneOptions {
   ConvolutionMethod method = ConvolutionMethod::Fused;
   bool baseline = false;  // also compute the zone without the maneuver constraint
@@ -30,6 +41,11 @@ struct ZoneOptions {
   // Progress of each phase ("ego", "zone", "baseline", "zone k/K").
   std::function<void(const std::string& phase, const StepInfo&)> on_step;
   const std::atomic<bool>* stop_requested = nullptr;
+  // Checkpoints: every `checkpoint_every_seconds` of wall time (0: never on time), when
+  // interrupted, and when the baseline phase starts. `resume` continues from one.
+  std::function<void(const ZoneCheckpoint&)> on_checkpoint;
+  double checkpoint_every_seconds = 0;
+  const ZoneCheckpoint* resume = nullptr;
 
   void validate() const;  // names the field
 };

@@ -88,6 +88,7 @@ class ZoneEngine {
     threads_ = opt.solver.threads > 0 ? opt.solver.threads : omp_get_max_threads();
     for (int j = 0; j < NE; ++j)
       ego_stride_in_joint_[position[Model::ego_axes[j]]] = ego_grid_.stride(j);
+    if (opt.resume) check_resume(*opt.resume);
   }
 
   ZoneValues run() {
@@ -147,12 +148,59 @@ class ZoneEngine {
     return o;
   }
 
-  template <class T>
-  SolveHooks<T> hooks(const std::string& phase) const {
-    SolveHooks<T> h;
-    if (opt_.on_step) h.on_step = [this, phase](const StepInfo& s) { opt_.on_step(phase, s); };
+  // Progress and checkpoint hooks of one solve; `zone` is the array a checkpoint keeps besides
+  // the solve's own values (the sweep's minimum so far, or the finished zone).
+  SolveHooks<float> hooks(const std::string& label, const std::string& phase, int k,
+                          const std::vector<float>* zone) const {
+    SolveHooks<float> h;
+    if (opt_.on_step) h.on_step = [this, label](const StepInfo& s) { opt_.on_step(label, s); };
     h.stop_requested = opt_.stop_requested;
+    if (opt_.on_checkpoint) {
+      h.checkpoint_every_seconds = opt_.checkpoint_every_seconds;
+      h.on_checkpoint = [this, phase, k, zone](double s, std::span<const float> v) {
+        checkpoint(phase, k, s, v, zone);
+      };
+    }
     return h;
+  }
+
+  void checkpoint(const std::string& phase, int k, double s, std::span<const float> v,
+                  const std::vector<float>* zone) const {
+    ZoneCheckpoint c{phase, k, s, grid_.axis_list(), {v.begin(), v.end()}, {}};
+    if (zone) c.zone = *zone;
+    opt_.on_checkpoint(c);
+  }
+
+  void check_resume(const ZoneCheckpoint& c) const {
+    const std::string fused = "zone", sweep = "sweep";
+    const std::string& mine = opt_.method == ConvolutionMethod::Fused ? fused : sweep;
+    if (c.phase != mine && !(c.phase == "baseline" && opt_.baseline))
+      throw std::invalid_argument("resume: the checkpoint's phase '" + c.phase +
+                                  "' does not belong to this computation (method " +
+                                  std::string(to_string(opt_.method)) + ")");
+    bool same = c.axes.size() == std::size_t(NJ);
+    for (int k = 0; same && k < NJ; ++k) {
+      const Axis &a = c.axes[k], &b = grid_.axis(k);
+      same = a.name == b.name && a.points == b.points && a.lower == b.lower && a.upper == b.upper &&
+             a.periodic == b.periodic;
+    }
+    const std::size_t n = grid_.size();
+    const bool zone_needed = c.phase != "zone";
+    if (!same || c.current.size() != n || (zone_needed && c.zone.size() != n))
+      throw std::invalid_argument("resume: the checkpoint's grid differs from the scenario's");
+  }
+
+  // The checkpoint to resume this phase from, if any.
+  const ZoneCheckpoint* resuming(const std::string& phase) const {
+    return opt_.resume && opt_.resume->phase == phase ? opt_.resume : nullptr;
+  }
+  bool resuming_later_phase() const {
+    return opt_.resume && opt_.resume->phase == "baseline";
+  }
+
+  SolverOptions resumed(SolverOptions o, const ZoneCheckpoint* r) const {
+    if (r) o.start_time = r->time;
+    return o;
   }
 
   void record(ZoneSummary& sum, SolveSummary& into, const SolveSummary& s) {
@@ -173,7 +221,9 @@ class ZoneEngine {
         opt_.horizon, opt_.completion == Completion::ByHorizon ? ReachMode::Tube : ReachMode::Set);
     for (int j = 1; j < ego_->count(); ++j) o.snapshot_times.push_back(ego_->time(j));
     o.snapshot_times.back() = opt_.horizon;
-    SolveHooks<float> h = hooks<float>("ego");
+    SolveHooks<float> h;
+    if (opt_.on_step) h.on_step = [this](const StepInfo& st) { opt_.on_step("ego", st); };
+    h.stop_requested = opt_.stop_requested;
     int next = 1;
     h.on_snapshot = [&](double, std::span<const float> s) {
       std::copy(s.begin(), s.end(), ego_->at_index(next++).begin());
@@ -214,51 +264,81 @@ class ZoneEngine {
   }
 
   void fused(ZoneValues& out) {
-    out.zone.resize(grid_.size());
+    out.summary.zone_solves = 1;
+    if (resuming_later_phase()) {
+      out.zone = opt_.resume->zone;
+      return;
+    }
+    const ZoneCheckpoint* r = resuming("zone");
     std::vector<float> ve(ego_grid_.size());
-    ego_->interpolate(0, ve);
-    apply_target<false>(ve, out.zone);
-    SolveHooks<float> h = hooks<float>("zone");
+    if (r) {
+      out.zone = r->current;
+    } else {
+      out.zone.resize(grid_.size());
+      ego_->interpolate(0, ve);
+      apply_target<false>(ve, out.zone);
+    }
+    SolveHooks<float> h = hooks("zone", "zone", 0, nullptr);
     h.impose_target = [&](double s, std::span<float> v) {
       ego_->interpolate(s, ve);
       apply_target<true>(ve, v);
     };
     record(out.summary, out.summary.zone,
-           solve(grid_, joint_, joint_options(opt_.horizon, fused_mode()),
+           solve(grid_, joint_, resumed(joint_options(opt_.horizon, fused_mode()), r),
                  std::span<float>(out.zone), h));
-    out.summary.zone_solves = 1;
   }
 
   // Collision at t_k = k T / K: V^{t_k} solved over [0, t_k] from max(V_E(T - t_k), G_col).
   void sweep(ZoneValues& out) {
     const int K = opt_.sweep_collision_times;
+    if (resuming_later_phase()) {
+      out.zone = opt_.resume->zone;
+      out.summary.zone_solves = K;
+      return;
+    }
+    const ZoneCheckpoint* r = resuming("sweep");
     std::vector<float> ve(ego_grid_.size()), v(grid_.size());
     out.zone.assign(grid_.size(), std::numeric_limits<float>::infinity());
-    for (int k = 0; k <= K && out.summary.reason == StopReason::ReachedHorizon; ++k) {
+    int k0 = 0;
+    if (r) k0 = r->sweep_index, out.zone = r->zone, v = r->current;
+    for (int k = k0; k <= K && out.summary.reason == StopReason::ReachedHorizon; ++k) {
       const double t = opt_.horizon * k / K;
-      ego_->interpolate(opt_.horizon - t, ve);
-      apply_target<false>(ve, v);
+      const bool resume_k = r && k == k0;
+      if (!resume_k) {
+        ego_->interpolate(opt_.horizon - t, ve);
+        apply_target<false>(ve, v);
+      }
       if (k > 0) {
-        const std::string phase = "zone " + std::to_string(k) + "/" + std::to_string(K);
-        record(out.summary, out.summary.zone,
-               solve(grid_, joint_, joint_options(t, ReachMode::Set), std::span<float>(v),
-                     hooks<float>(phase)));
+        const std::string label = "zone " + std::to_string(k) + "/" + std::to_string(K);
+        record(
+            out.summary, out.summary.zone,
+            solve(grid_, joint_, resumed(joint_options(t, ReachMode::Set), resume_k ? r : nullptr),
+                  std::span<float>(v), hooks(label, "sweep", k, &out.zone)));
         ++out.summary.zone_solves;
       }
+      if (out.summary.reason != StopReason::ReachedHorizon) break;
       for (std::size_t i = 0; i < v.size(); ++i) out.zone[i] = std::min(out.zone[i], v[i]);
     }
+    if (r) out.summary.zone_solves = K;
   }
 
   // Without the maneuver: the reach tube of the collision set.
   void baseline(ZoneValues& out) {
-    out.baseline.resize(grid_.size());
-    fill_grid(
-        grid_, tab_, threads_,
-        [&](const auto& p) { return model_.collision(StoredJoint::to_system(p)); },
-        std::span<float>(out.baseline));
+    const ZoneCheckpoint* r = resuming("baseline");
+    if (r) {
+      out.baseline = r->current;
+    } else {
+      out.baseline.resize(grid_.size());
+      fill_grid(
+          grid_, tab_, threads_,
+          [&](const auto& p) { return model_.collision(StoredJoint::to_system(p)); },
+          std::span<float>(out.baseline));
+      // The zone is finished: keep it, whatever happens to the baseline solve.
+      if (opt_.on_checkpoint) checkpoint("baseline", 0, 0, out.baseline, &out.zone);
+    }
     record(out.summary, out.summary.baseline,
-           solve(grid_, joint_, joint_options(opt_.horizon, ReachMode::Tube),
-                 std::span<float>(out.baseline), hooks<float>("baseline")));
+           solve(grid_, joint_, resumed(joint_options(opt_.horizon, ReachMode::Tube), r),
+                 std::span<float>(out.baseline), hooks("baseline", "baseline", 0, &out.zone)));
   }
 
   const Model& model_;
