@@ -1,6 +1,7 @@
 #include "zone_commands.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <numbers>
@@ -78,6 +79,7 @@ int run_compute(const ComputeRequest& req) {
       to_string(sc.solver.scheme), sc.solver.rk_order, to_string(req.method),
       req.method == ConvolutionMethod::Sweep ? fmt::format(" (K = {})", opt.sweep_collision_times)
                                              : "");
+  std::fflush(stdout);  // the line says the solve (and its Ctrl-C handling) has begun
   const ZoneValues z = compute_zone(sc, opt);
   bar.reset();
   const ZoneSummary& s = z.summary;

@@ -5,6 +5,11 @@ set -euo pipefail
 cli="$1"
 sanitized="${2:-0}"  # 1 in the sanitizer build: skip the slower end-to-end resume check
 dir=$(mktemp -d)
+# The compute command prints its first line after installing its Ctrl-C handler.
+wait_for_start() {
+  for _ in $(seq 200); do grep -q "zone, grid" "$1" 2>/dev/null && return 0; sleep 0.1; done
+  echo "the solve did not start"; exit 1
+}
 trap 'rm -rf "$dir"' EXIT
 "$cli" solve single_integrator --points 41,41 --horizon 0.5 --quiet --out "$dir/si.h5" | tee "$dir/log"
 grep -q "reached horizon" "$dir/log"
@@ -65,13 +70,15 @@ if [ "$sanitized" != 1 ]; then
   "$cli" compute "$dir/mid.toml" --baseline --quiet --out "$dir/mid_full.h5" >/dev/null
   "$cli" compute "$dir/mid.toml" --baseline --quiet --out "$dir/mid.h5" >"$dir/int" 2>&1 &
   pid=$!
-  sleep 0.5
+  wait_for_start "$dir/int"
+  sleep 0.3
   kill -INT "$pid"
   rc=0
   wait "$pid" || rc=$?
   if [ "$rc" -eq 130 ]; then
     test -s "$dir/mid.h5.checkpoint" && test ! -e "$dir/mid.h5"
-    "$cli" compute "$dir/mid.toml" --baseline --quiet --resume --out "$dir/mid.h5" | grep -q resuming
+    "$cli" compute "$dir/mid.toml" --baseline --quiet --resume --out "$dir/mid.h5" >"$dir/res"
+    grep -q "resuming from" "$dir/res"
     test ! -e "$dir/mid.h5.checkpoint"
   else
     echo "note: the solve finished before SIGINT (rc $rc); resume not exercised"; cat "$dir/int"
@@ -79,8 +86,11 @@ if [ "$sanitized" != 1 ]; then
   h5diff "$dir/mid_full.h5" "$dir/mid.h5" /value /value
   h5diff "$dir/mid_full.h5" "$dir/mid.h5" /baseline /baseline
   # a checkpoint of another scenario is refused
-  "$cli" compute "$dir/mid.toml" --quiet --out "$dir/other.h5" >/dev/null &
-  pid=$!; sleep 0.3; kill -INT "$pid"; wait "$pid" || true
+  "$cli" compute "$dir/mid.toml" --quiet --out "$dir/other.h5" >"$dir/other" 2>&1 &
+  pid=$!
+  wait_for_start "$dir/other"
+  kill -INT "$pid"
+  wait "$pid" || true
   if [ -e "$dir/other.h5.checkpoint" ]; then
     if "$cli" compute "$dir/tiny.toml" --quiet --resume --out "$dir/other.h5" 2>"$dir/err"; then
       echo "expected a foreign checkpoint to be refused"; exit 1
