@@ -221,9 +221,10 @@ class ZoneEngine {
         opt_.horizon, opt_.completion == Completion::ByHorizon ? ReachMode::Tube : ReachMode::Set);
     for (int j = 1; j < ego_->count(); ++j) o.snapshot_times.push_back(ego_->time(j));
     o.snapshot_times.back() = opt_.horizon;
+    // Not interruptible: it is short, and a stop request then takes effect at the first joint
+    // step, which leaves a checkpoint to resume from.
     SolveHooks<float> h;
     if (opt_.on_step) h.on_step = [this](const StepInfo& st) { opt_.on_step("ego", st); };
-    h.stop_requested = opt_.stop_requested;
     int next = 1;
     h.on_snapshot = [&](double, std::span<const float> s) {
       std::copy(s.begin(), s.end(), ego_->at_index(next++).begin());
