@@ -56,7 +56,7 @@ std::pair<T, T> one_sided(SpatialScheme s, const std::array<T, 7>& v, T h) {
   }
 }
 
-template <class Sys, class T, int N>
+template <class T, int N>
 Point<T, N> point_at(const Grid<N>& grid, const std::array<int, N>& idx) {
   Point<T, N> p{};
   for (int k = 0; k < N; ++k) {
@@ -76,7 +76,7 @@ void rhs(const Grid<N>& grid, const Sys& sys, SpatialScheme scheme, Dissipation 
   const int g = ghost_width(scheme);
   for (std::int64_t f = 0; f < grid.size(); ++f) {
     const std::array<int, N> idx = grid.multi_index(f);
-    const Point<T, N> x = point_at<Sys, T, N>(grid, idx);
+    const Point<T, N> x = point_at<T, N>(grid, idx);
     std::array<T, N> dm, dp, p;
     for (int k = 0; k < N; ++k) {
       std::array<T, 7> v{};
