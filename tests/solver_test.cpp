@@ -127,9 +127,11 @@ TEST(Solver, TimeVaryingTargetMatchesSweepOfSeparateSolves) {
 
     auto fused = g(0);
     SolveHooks<double> hooks;
-    hooks.impose_target = [&](double s, std::span<double> v) {
-      const auto gs = g(s);
-      for (std::size_t i = 0; i < v.size(); ++i) v[i] = std::min(v[i], gs[i]);
+    std::vector<double> gs;
+    hooks.target_at = [&](double s) { gs = g(s); };
+    hooks.target_line = [&](std::span<const int> idx, std::span<double> line) {
+      ASSERT_EQ(idx.size(), 1u);
+      for (std::size_t i = 0; i < line.size(); ++i) line[i] = gs[idx[0] * line.size() + i];
     };
     const SolveSummary fs = solve(grid, sys, opt, std::span<double>(fused), hooks);
     ASSERT_EQ(fs.steps, steps);
@@ -151,6 +153,44 @@ TEST(Solver, TimeVaryingTargetMatchesSweepOfSeparateSolves) {
       }
     }
     EXPECT_LT(diff, grid.spacing(0)) << to_string(scheme);
+  }
+}
+
+// The target imposed inside the last Runge-Kutta stage against a plain loop: one step at a
+// time (max_steps = 1, resumed from start_time), then V <- min(V, g(., s)) over the array.
+TEST(Solver, TargetInLastStageEqualsASeparatePassAfterEachStep) {
+  const Grid<2> grid = square(25, 2.0);
+  auto g = [&](double s) {
+    return sample<double>(grid, [s](auto x) { return std::hypot(x[0] - 0.5 * s, x[1]) - 0.5; });
+  };
+  const systems::SingleIntegrator sys{0.7};
+  for (const int rk : {1, 2, 3}) {
+    SolverOptions opt;
+    opt.scheme = SpatialScheme::WENO5;
+    opt.rk_order = rk;
+    opt.horizon = 0.6;
+    auto fused = g(0);
+    SolveHooks<double> hooks;
+    std::vector<double> gs;
+    hooks.target_at = [&](double s) { gs = g(s); };
+    hooks.target_line = [&](std::span<const int> idx, std::span<double> line) {
+      std::copy_n(gs.begin() + idx[0] * line.size(), line.size(), line.begin());
+    };
+    const SolveSummary fs = solve(grid, sys, opt, std::span<double>(fused), hooks);
+
+    auto plain = g(0);
+    SolverOptions one = opt;
+    one.max_steps = 1;
+    int steps = 0;
+    while (one.start_time < opt.horizon) {
+      const SolveSummary s = solve(grid, sys, one, std::span<double>(plain));
+      const auto gt = g(s.final_time);
+      for (std::size_t i = 0; i < plain.size(); ++i) plain[i] = std::min(plain[i], gt[i]);
+      one.start_time = s.final_time;
+      ++steps;
+    }
+    ASSERT_EQ(steps, fs.steps) << "rk " << rk;
+    for (std::size_t i = 0; i < plain.size(); ++i) ASSERT_EQ(fused[i], plain[i]) << rk << " " << i;
   }
 }
 

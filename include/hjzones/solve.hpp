@@ -2,7 +2,7 @@
 // time-to-go s from V(., 0) = target, over [0, horizon], with TVD Runge-Kutta time stepping.
 //
 // Memory: the caller's value array plus 1 work array (RK1, RK2) or 2 (RK3), each grid-sized;
-// per thread (2 N + 2 g + 1) lines of the contiguous axis. Nothing else is grid-sized.
+// per thread (2 N + 2 g + 3) lines of the contiguous axis. Nothing else is grid-sized.
 #pragma once
 
 #include <atomic>
@@ -32,8 +32,13 @@ struct StepInfo {
 
 template <class T>
 struct SolveHooks {
-  // After every full step at time-to-go s, before snapshots: e.g. V <- min(V, g(., s)).
-  std::function<void(double s, std::span<T> values)> impose_target;
+  // A time-varying target g(., s): V <- min(V, g(., s)) at the end of every step, fused into
+  // the step's last Runge-Kutta stage (no extra pass over the grid). target_at(s) is called
+  // once per step, before that stage, with the step's new time-to-go s; then target_line(idx,
+  // g) fills g with the target on the grid line whose slow indices (axes 0..N-2) are idx. It is
+  // called from the solver's threads at once, so it must only read what target_at prepared.
+  std::function<void(double s)> target_at;
+  detail::LineTarget<T> target_line;
   // When the solve lands on one of SolverOptions::snapshot_times.
   std::function<void(double s, std::span<const T> values)> on_snapshot;
   // After every step (progress display).
@@ -127,28 +132,30 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SolverOptions
     // Land exactly on `stop`; avoid a sliver step when rounding leaves a tiny remainder.
     const bool lands = stop - s <= sum.dt * (1 + 1e-9);
     const double step = lands ? stop - s : sum.dt;
+    const double s_next = lands ? stop : s + step;
     const T dt = T(step);
+    const detail::LineTarget<T>* target = hooks.target_line ? &hooks.target_line : nullptr;
+    if (target && hooks.target_at) hooks.target_at(s_next);
     T change = 0;
     switch (opt.rk_order) {
       case 1:  // u_new = u + dt F(u); ping-pong between u and b
-        change = kernel.run(u, u, b, u, {0, 1, dt}, threads);
+        change = kernel.run(u, u, b, u, {0, 1, dt}, threads, target);
         std::swap(u, b);
         break;
       case 2:  // b = u + dt F(u); u = (u + b + dt F(b)) / 2
         kernel.run(u, u, b, nullptr, {0, 1, dt}, threads);
-        change = kernel.run(b, u, u, u, {T(0.5), T(0.5), dt}, threads);
+        change = kernel.run(b, u, u, u, {T(0.5), T(0.5), dt}, threads, target);
         break;
       default:  // b = u + dt F(u); c = (3u + b + dt F(b)) / 4; u = (u + 2 (c + dt F(c))) / 3
         kernel.run(u, u, b, nullptr, {0, 1, dt}, threads);
         kernel.run(b, u, cbuf, nullptr, {T(0.75), T(0.25), dt}, threads);
-        change = kernel.run(cbuf, u, u, u, {T(1.0 / 3), T(2.0 / 3), dt}, threads);
+        change = kernel.run(cbuf, u, u, u, {T(1.0 / 3), T(2.0 / 3), dt}, threads, target);
     }
     sum.stages += opt.rk_order;
-    s = lands ? stop : s + step;
+    s = s_next;
     ++sum.steps;
     sum.last_max_change = double(change);
     std::span<T> current(u, size);
-    if (hooks.impose_target) hooks.impose_target(s, current);
     if (lands && next_snap < opt.snapshot_times.size()) {
       if (hooks.on_snapshot) hooks.on_snapshot(s, current);
       ++next_snap;

@@ -3,13 +3,16 @@
 //   F = H(x, (Dm + Dp) / 2) + sum_i alpha_i (Dp_i - Dm_i) / 2        (numerics.md)
 // clamped to min(F, 0) for a tube. Every grid line needs only its own 2g + 1 neighbour lines per
 // axis; ghost values beyond non-periodic boundaries are computed for the line being processed
-// (never for the whole array). Scratch per thread: (2 N + 2 g + 2) lines + 2 g values.
+// (never for the whole array). Scratch per thread: (2 N + 2 g + 3) lines + 2 g values.
+// An optional time-varying target g is imposed in the same pass: out = min(out, g).
 #pragma once
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <functional>
+#include <span>
 #include <vector>
 
 #include "hjzones/derivatives.hpp"
@@ -55,6 +58,10 @@ struct StageCoefficients {
   T c0 = 0, c1 = 1, dt = 0;
 };
 
+// Fills g with the target on the grid line whose slow indices (axes 0..N-2) are idx.
+template <class T>
+using LineTarget = std::function<void(std::span<const int> idx, std::span<T> g)>;
+
 template <SpatialScheme S, Dissipation D, ReachMode M, class Sys, class T, int N>
 class StageKernel {
   static constexpr int g = ghost_width(S);
@@ -68,23 +75,25 @@ class StageKernel {
   }
 
   // Returns max |out - old| over the grid if `old` is given (the step's change), else 0.
-  T run(const T* in, const T* base, T* out, const T* old, StageCoefficients<T> c,
-        int threads) const {
+  // With `target`, out = min(out, g) (the change then includes the imposition).
+  T run(const T* in, const T* base, T* out, const T* old, StageCoefficients<T> c, int threads,
+        const LineTarget<T>* target = nullptr) const {
     const std::int64_t lines = grid_.size() / n_;
     T change = 0;
 #pragma omp parallel num_threads(threads) reduction(max : change)
     {
-      std::vector<T> scratch(static_cast<std::size_t>(n_) * (2 * N + 2 * g + 2) + 2 * g);
+      std::vector<T> scratch(static_cast<std::size_t>(n_) * (2 * N + 2 * g + 3) + 2 * g);
 #pragma omp for schedule(static)
       for (std::int64_t line = 0; line < lines; ++line)
-        change = std::max(change, process_line(line, in, base, out, old, c, scratch.data()));
+        change =
+            std::max(change, process_line(line, in, base, out, old, c, target, scratch.data()));
     }
     return change;
   }
 
  private:
   T process_line(std::int64_t line, const T* in, const T* base, T* out, const T* old,
-                 StageCoefficients<T> c, T* scratch) const {
+                 StageCoefficients<T> c, const LineTarget<T>* target, T* scratch) const {
     const int n = n_;
     T* dm = scratch;                  // dm[k * n + i]
     T* dp = scratch + N * n;          // dp[k * n + i]
@@ -93,8 +102,10 @@ class StageKernel {
     const std::int64_t off = line * n;
     Point<T, N> pt{};
     const T* lines[w];
+    std::array<int, N> line_idx{};
 
     for_line_indices(grid_, line, [&](const std::array<int, N>& idx) {
+      line_idx = idx;
       for (int k = 0; k + 1 < N; ++k) {
         tab_.fill(pt, k, idx[k]);
         const int nk = grid_.points(k);
@@ -163,22 +174,24 @@ class StageKernel {
       if constexpr (M == ReachMode::Tube) rhs = std::min(rhs, T(0));
       r[i] = rhs;
     }
-    // The Runge-Kutta combination; `out` may be `base` or `old` (in place), never `in`.
+    // The Runge-Kutta combination, in r; `out` may be `base` or `old` (in place), never `in`,
+    // so it is written last.
     const T* b = base + off;
-    T* o = out + off;
+#pragma omp simd
+    for (int i = 0; i < n; ++i) r[i] = c.c0 * b[i] + c.c1 * (u[i] + c.dt * r[i]);
+    if (target) {
+      T* gl = r + n;
+      (*target)(std::span<const int>(line_idx.data(), N - 1), std::span<T>(gl, n));
+#pragma omp simd
+      for (int i = 0; i < n; ++i) r[i] = std::min(r[i], gl[i]);
+    }
     T change = 0;
     if (old) {
       const T* prev = old + off;
 #pragma omp simd reduction(max : change)
-      for (int i = 0; i < n; ++i) {
-        const T value = c.c0 * b[i] + c.c1 * (u[i] + c.dt * r[i]);
-        change = std::max(change, std::abs(value - prev[i]));
-        o[i] = value;
-      }
-    } else {
-#pragma omp simd
-      for (int i = 0; i < n; ++i) o[i] = c.c0 * b[i] + c.c1 * (u[i] + c.dt * r[i]);
+      for (int i = 0; i < n; ++i) change = std::max(change, std::abs(r[i] - prev[i]));
     }
+    std::copy_n(r, n, out + off);
     return change;
   }
 

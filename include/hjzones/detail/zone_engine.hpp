@@ -232,27 +232,32 @@ class ZoneEngine {
     record(sum, sum.ego, solve(ego_grid_, model_.ego, o, std::span<float>(v), h));
   }
 
-  // target = max(V_E lifted, G_col) (assign) or v = min(v, that) (impose), line by line.
-  template <bool Impose>
-  void apply_target(std::span<const float> ve, std::span<float> v) const {
+  // The target max(V_E lifted, G_col) on the storage line with slow indices idx. Written as a
+  // per-point copy of the line's Point, like the stage kernel, so the loop vectorises.
+  void target_line(std::span<const int> idx, std::span<const float> ve, std::span<float> g) const {
+    Point<float, NJ> pt{};
+    std::int64_t e = 0;
+    for (int k = 0; k + 1 < NJ; ++k)
+      tab_.fill(pt, k, idx[k]), e += idx[k] * ego_stride_in_joint_[k];
+    const std::int64_t last = ego_stride_in_joint_[NJ - 1];
+    const float* ego = ve.data() + e;
+    const int n = int(g.size());
+    for (int i = 0; i < n; ++i) {
+      Point<float, NJ> q = pt;
+      tab_.fill(q, NJ - 1, i);
+      g[i] = std::max(ego[i * last], model_.collision(StoredJoint::to_system(q)));
+    }
+  }
+
+  // v = max(V_E lifted, G_col) over the grid.
+  void assign_target(std::span<const float> ve, std::span<float> v) const {
     const int n = grid_.points(NJ - 1);
     const std::int64_t lines = grid_.size() / n;
-    const std::int64_t last = ego_stride_in_joint_[NJ - 1];
 #pragma omp parallel for schedule(static) num_threads(threads_)
-    for (std::int64_t line = 0; line < lines; ++line) {
-      Point<float, NJ> pt{};
-      std::int64_t e = 0;
+    for (std::int64_t line = 0; line < lines; ++line)
       for_line_indices(grid_, line, [&](const std::array<int, NJ>& idx) {
-        for (int k = 0; k + 1 < NJ; ++k)
-          tab_.fill(pt, k, idx[k]), e += idx[k] * ego_stride_in_joint_[k];
+        target_line(std::span<const int>(idx.data(), NJ - 1), ve, v.subspan(line * n, n));
       });
-      float* row = v.data() + line * n;
-      for (int i = 0; i < n; ++i) {
-        tab_.fill(pt, NJ - 1, i);
-        const float g = std::max(ve[e + i * last], model_.collision(StoredJoint::to_system(pt)));
-        row[i] = Impose ? std::min(row[i], g) : g;
-      }
-    }
   }
 
   // With completion by the horizon, W is non-increasing in the time-to-go (a solution for
@@ -277,13 +282,11 @@ class ZoneEngine {
     } else {
       out.zone.resize(grid_.size());
       ego_->interpolate(0, ve);
-      apply_target<false>(ve, out.zone);
+      assign_target(ve, out.zone);
     }
     SolveHooks<float> h = hooks("zone", "zone", 0, nullptr);
-    h.impose_target = [&](double s, std::span<float> v) {
-      ego_->interpolate(s, ve);
-      apply_target<true>(ve, v);
-    };
+    h.target_at = [&](double s) { ego_->interpolate(s, ve); };
+    h.target_line = [&](std::span<const int> idx, std::span<float> g) { target_line(idx, ve, g); };
     record(out.summary, out.summary.zone,
            solve(grid_, joint_, resumed(joint_options(opt_.horizon, fused_mode()), r),
                  std::span<float>(out.zone), h));
@@ -307,7 +310,7 @@ class ZoneEngine {
       const bool resume_k = r && k == k0;
       if (!resume_k) {
         ego_->interpolate(opt_.horizon - t, ve);
-        apply_target<false>(ve, v);
+        assign_target(ve, v);
       }
       if (k > 0) {
         const std::string label = "zone " + std::to_string(k) + "/" + std::to_string(K);

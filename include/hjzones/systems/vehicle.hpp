@@ -73,10 +73,12 @@ struct AccelInterval {
 
 template <class T>
 inline AccelInterval<T> admissible_accel(const VehicleLimits& l, T v) {
+  // Every operand loaded before the selects, so that they compile to blends (a conditional
+  // load of a member would keep the solver's per-point loop from vectorising).
   const double tol = l.speed_tolerance();
-  const bool at_min = v <= T(l.speed_min + tol);
-  const bool at_max = v >= T(l.speed_max - tol);
-  return {at_min ? T(0) : T(l.accel_min), at_max ? T(0) : T(l.accel_max)};
+  const T lowest = T(l.speed_min + tol), highest = T(l.speed_max - tol);
+  const T brake = T(l.accel_min), accel = T(l.accel_max);
+  return {v <= lowest ? T(0) : brake, v >= highest ? T(0) : accel};
 }
 
 // min over |delta| <= steer_max of p v tan(delta) / d, with gain = tan(steer_max) / d.
