@@ -531,8 +531,9 @@ TEST(ScenarioFiles, ShippedScenariosLoadAndValidate) {
     std::int64_t total;
   };
   const Expected files[] = {
-      {"lane_change.toml", Maneuver::LaneChange, 3.0, {59, 13, 17, 9, 20, 9, 9}, 190108620},
-      {"turn90.toml", Maneuver::Turn, 4.0, {61, 63, 15, 24, 9, 9}, 112061880},
+      {"lane_change.toml", Maneuver::LaneChange, 3.0, {52, 15, 23, 11, 16, 7, 7}, 154714560},
+      {"turn90.toml", Maneuver::Turn, 4.0, {52, 51, 15, 20, 9, 7}, 50122800},
+      {"turn90_fine.toml", Maneuver::Turn, 4.0, {61, 63, 15, 24, 9, 9}, 112061880},
       {"lane_change_demo.toml", Maneuver::LaneChange, 3.0, {30, 7, 9, 5, 8, 5, 5}, 1890000},
       {"turn90_demo.toml", Maneuver::Turn, 4.0, {31, 32, 8, 12, 4, 4}, 1523712},
   };
