@@ -26,6 +26,8 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Werror)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   add_compile_options(-Wno-restrict)
 endif()
+# Nothing reads errno: without it std::sqrt is one instruction and loops using it vectorise.
+add_compile_options(-fno-math-errno)
 if(HJZONES_NATIVE AND NOT HJZONES_SANITIZE)
   add_compile_options(-march=native)
 endif()

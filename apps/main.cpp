@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#include "bench_command.hpp"
 #include "plot_command.hpp"
 #include "solve_command.hpp"
 #include "zone_commands.hpp"
@@ -52,6 +53,9 @@ int main(int argc, char** argv) {
                    "K of --method sweep (default: the scenario's sweep_collision_times)")
       ->check(CLI::PositiveNumber);
   compute->add_flag("--baseline", comp.baseline, "also compute the zone without the maneuver");
+  compute->add_option("--accuracy", comp.accuracy,
+                      "preset replacing the scenario's solver.accuracy: low | medium | high | "
+                      "very_high");
   compute->add_option("--threads", comp.threads, "OpenMP threads (0: all; default: scenario's)");
   compute->add_flag("--quiet", comp.quiet, "no progress bar");
   compute
@@ -89,6 +93,21 @@ int main(int argc, char** argv) {
   plot->add_option("--at", plot_req.at, "the other axes' values: NAME=VALUE,...")->delimiter(',');
   plot->add_option("--out", plot_req.out, "picture to write (.png or .svg)")->required();
 
+  cli::BenchRequest bench_req;
+  CLI::App* bench = app.add_subcommand(
+      "bench", "time the fused zone solve of a scenario on scaled grids (table, scaling plot)");
+  bench->add_option("SCENARIO", bench_req.scenario, "scenario file (TOML)")->required();
+  bench->add_option("--fractions", bench_req.fractions, "grid sizes as fractions of the scenario's")
+      ->delimiter(',');
+  bench->add_option("--threads", bench_req.threads, "thread counts, comma separated")
+      ->delimiter(',');
+  bench->add_option("--accuracy", bench_req.accuracies, "presets, comma separated (low..very_high)")
+      ->delimiter(',');
+  bench->add_option("--steps", bench_req.steps, "joint steps per row (>= 3; the first not timed)");
+  bench->add_option("--cache-mib", bench_req.cache_mib,
+                    "last-level cache of the traffic model, MiB (default: the system's)");
+  bench->add_option("--plot", bench_req.plot, "scaling plot to write (.png or .svg)");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (solve->parsed()) {
@@ -102,6 +121,7 @@ int main(int argc, char** argv) {
       return cli::run_solve(req);
     }
     if (plot->parsed()) return cli::run_plot(plot_req);
+    if (bench->parsed()) return cli::run_bench(bench_req);
     if (compute->parsed()) {
       comp.method = parse_method(method);
       return cli::run_compute(comp);

@@ -40,7 +40,8 @@ std::string grid_text(const std::vector<Axis>& axes) {
 }  // namespace
 
 int run_compute(const ComputeRequest& req) {
-  const Scenario sc = load_scenario(req.scenario);
+  Scenario sc = load_scenario(req.scenario);
+  if (!req.accuracy.empty()) sc.solver.apply(parse_accuracy(req.accuracy));
   ZoneOptions opt = zone_options(sc);
   opt.method = req.method;
   opt.baseline = req.baseline;
@@ -60,6 +61,8 @@ int run_compute(const ComputeRequest& req) {
       {"method", std::string(to_string(req.method))},
       {"baseline", req.baseline ? "yes" : "no"},
       {"sweep_collision_times", std::to_string(opt.sweep_collision_times)},
+      {"solver", fmt::format("{} RK{} CFL {}", to_string(sc.solver.scheme), sc.solver.rk_order,
+                             sc.solver.cfl)},
       {"program_version", "hjzones " HJZONES_VERSION}};
   ZoneCheckpoint resume_from;
   if (req.resume) {

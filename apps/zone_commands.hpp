@@ -13,6 +13,7 @@ struct ComputeRequest {
   bool baseline = false;
   int threads = -1;          // -1: the scenario's
   int collision_times = -1;  // K of the sweep; -1: the scenario's
+  std::string accuracy;      // a preset replacing the scenario's scheme, RK order and CFL
   bool quiet = false;
   double checkpoint_every = 300;  // s of wall time between checkpoints; 0: only on Ctrl-C
   bool resume = false;            // continue from OUT.checkpoint

@@ -1,4 +1,6 @@
 add_library(hjzones
+  cairo_output.cpp
+  chart.cpp
   contour.cpp
   grid.cpp
   interpolate.cpp

@@ -1,6 +1,5 @@
 #include "hjzones/plot.hpp"
 
-#include <cairo-svg.h>
 #include <cairo.h>
 
 #include <algorithm>
@@ -13,10 +12,13 @@
 
 #include <fmt/format.h>
 
+#include "cairo_output.hpp"
 #include "hjzones/contour.hpp"
 
 namespace hjzones {
 namespace {
+
+using detail::tick_step;
 
 struct Frame {  // data coordinates -> device coordinates
   double left, top, right, bottom;
@@ -27,14 +29,6 @@ struct Frame {  // data coordinates -> device coordinates
 
 double axis_end(const Axis& a) {
   return a.periodic ? a.upper : a.coordinate(a.points - 1);
-}
-
-// Round tick step: 1, 2 or 5 times a power of ten, about 6 ticks over the span.
-double tick_step(double span) {
-  const double raw = span / 6, p = std::pow(10.0, std::floor(std::log10(raw)));
-  for (double m : {1.0, 2.0, 5.0})
-    if (m * p >= raw) return m * p;
-  return 10 * p;
 }
 
 std::string axis_label(const Axis& a) {
@@ -172,33 +166,7 @@ void draw(cairo_t* cr, const SlicePlot& p) {
 }  // namespace
 
 void write_slice_plot(const std::string& path, const SlicePlot& plot) {
-  const std::string ext = std::filesystem::path(path).extension().string();
-  if (ext != ".png" && ext != ".svg")
-    throw std::invalid_argument(fmt::format("{}: the picture must end in .png or .svg", path));
-  const std::string tmp = path + ".tmp";
-  cairo_surface_t* surface =
-      ext == ".png" ? cairo_image_surface_create(CAIRO_FORMAT_ARGB32, plot.width, plot.height)
-                    : cairo_svg_surface_create(tmp.c_str(), plot.width, plot.height);
-  cairo_t* cr = cairo_create(surface);
-  draw(cr, plot);
-  cairo_destroy(cr);
-  cairo_status_t status = cairo_surface_status(surface);
-  if (status == CAIRO_STATUS_SUCCESS && ext == ".png")
-    status = cairo_surface_write_to_png(surface, tmp.c_str());
-  cairo_surface_finish(surface);
-  if (status == CAIRO_STATUS_SUCCESS) status = cairo_surface_status(surface);
-  cairo_surface_destroy(surface);
-  if (status != CAIRO_STATUS_SUCCESS) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(
-        fmt::format("{}: cannot write picture ({})", path, cairo_status_to_string(status)));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(fmt::format("{}: cannot rename {} ({})", path, tmp, ec.message()));
-  }
+  detail::write_cairo_picture(path, plot.width, plot.height, [&](cairo_t* cr) { draw(cr, plot); });
 }
 
 }  // namespace hjzones

@@ -26,6 +26,7 @@ void ZoneOptions::validate() const {
   if (sweep_collision_times < 1)
     fail(fmt::format("sweep_collision_times = {} must be >= 1", sweep_collision_times));
   if (ego_snapshots < 2) fail(fmt::format("ego_snapshots = {} must be >= 2", ego_snapshots));
+  if (joint_max_steps < 0) fail(fmt::format("joint_max_steps = {} must be >= 0", joint_max_steps));
   if (!(checkpoint_every_seconds >= 0))
     fail(fmt::format("checkpoint_every_seconds = {} must be >= 0", checkpoint_every_seconds));
   SolverOptions s = solver;

@@ -216,11 +216,14 @@ TEST_F(ValueFileTest, LargeArrayIsChunkedAndCompressed) {
   EXPECT_LE(chunk[0] * chunk[1] * chunk[2] * 4, hsize_t{1} << 20);
   EXPECT_EQ(chunk[2], 1000u);  // the contiguous axis stays whole
   if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
-    ASSERT_EQ(H5Pget_nfilters(dcpl), 1);
+    ASSERT_EQ(H5Pget_nfilters(dcpl), 2);  // shuffle, then deflate
     unsigned flags = 0;
-    std::size_t nelem = 1;
+    std::size_t nelem = 0;
+    EXPECT_EQ(H5Pget_filter2(dcpl, 0, &flags, &nelem, nullptr, 0, nullptr, nullptr),
+              H5Z_FILTER_SHUFFLE);
+    nelem = 1;
     unsigned level = 0;
-    EXPECT_EQ(H5Pget_filter2(dcpl, 0, &flags, &nelem, &level, 0, nullptr, nullptr),
+    EXPECT_EQ(H5Pget_filter2(dcpl, 1, &flags, &nelem, &level, 0, nullptr, nullptr),
               H5Z_FILTER_DEFLATE);
     EXPECT_EQ(level, 1u);
   }

@@ -46,6 +46,8 @@ struct ZoneOptions {
   std::function<void(const ZoneCheckpoint&)> on_checkpoint;
   double checkpoint_every_seconds = 0;
   const ZoneCheckpoint* resume = nullptr;
+  // > 0: every joint solve stops after this many steps (StopReason::MaxSteps), for benchmarks.
+  int joint_max_steps = 0;
 
   void validate() const;  // names the field
 };

@@ -145,6 +145,7 @@ class ZoneEngine {
     o.horizon = horizon;
     o.mode = mode;
     o.snapshot_times.clear();
+    if (opt_.joint_max_steps > 0) o.max_steps = opt_.joint_max_steps;
     return o;
   }
 
@@ -219,6 +220,7 @@ class ZoneEngine {
     std::vector<float> v(v0.begin(), v0.end());
     SolverOptions o = joint_options(
         opt_.horizon, opt_.completion == Completion::ByHorizon ? ReachMode::Tube : ReachMode::Set);
+    o.max_steps = opt_.solver.max_steps;  // joint_max_steps is for the joint solves only
     for (int j = 1; j < ego_->count(); ++j) o.snapshot_times.push_back(ego_->time(j));
     o.snapshot_times.back() = opt_.horizon;
     // Not interruptible: it is short, and a stop request then takes effect at the first joint
@@ -242,11 +244,17 @@ class ZoneEngine {
     const std::int64_t last = ego_stride_in_joint_[NJ - 1];
     const float* ego = ve.data() + e;
     const int n = int(g.size());
-    for (int i = 0; i < n; ++i) {
-      Point<float, NJ> q = pt;
-      tab_.fill(q, NJ - 1, i);
-      g[i] = std::max(ego[i * last], model_.collision(StoredJoint::to_system(q)));
-    }
+    auto fill = [&](auto ego_at) {
+      for (int i = 0; i < n; ++i) {
+        Point<float, NJ> q = pt;
+        tab_.fill(q, NJ - 1, i);
+        g[i] = std::max(ego_at(i), model_.collision(StoredJoint::to_system(q)));
+      }
+    };
+    if (last == 0)  // the contiguous axis is not an ego axis (both shipped models)
+      fill([v = ego[0]](int) { return v; });
+    else
+      fill([&](int i) { return ego[i * last]; });
   }
 
   // v = max(V_E lifted, G_col) over the grid.

@@ -1,0 +1,157 @@
+#include "bench_command.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "hjzones/chart.hpp"
+#include "hjzones/maneuver_models.hpp"
+#include "hjzones/resources.hpp"
+#include "hjzones/zones.hpp"
+
+namespace hjzones::cli {
+namespace {
+
+// The scenario's grid with every axis but x_R (the contiguous one, kept for its vector-friendly
+// length) scaled by the same factor, so that the grid has about `fraction` of the points.
+std::vector<Axis> scaled_axes(const std::vector<Axis>& axes, double fraction) {
+  std::vector<Axis> out = axes;
+  const double f = std::pow(fraction, 1.0 / double(axes.size() - 1));
+  for (std::size_t k = 1; k < out.size(); ++k)
+    out[k].points = std::max(std::min(5, axes[k].points), int(std::lround(axes[k].points * f)));
+  return out;
+}
+
+std::vector<int> storage_order(Maneuver m) {
+  if (m == Maneuver::LaneChange)
+    return {LaneChangeModel::storage_order.begin(), LaneChangeModel::storage_order.end()};
+  return {TurnModel::storage_order.begin(), TurnModel::storage_order.end()};
+}
+
+// Bytes moved from memory per point update, a model: each stage reads its input, its RK base
+// and the previous values where they are distinct arrays, and writes its output (twice if that
+// is a fresh array: write-allocate); RK1-3 average to 3, 3 and 10/3 arrays of 4 B. Plus, for
+// each slow axis whose stencil window (2g + 1 lines, stride apart) is larger than the cache
+// share of a thread, 2g lines read again from memory.
+double modelled_bytes(const Scenario& sc, double cache_bytes, int threads) {
+  std::vector<Axis> stored;
+  for (int k : storage_order(sc.maneuver)) stored.push_back(sc.axes[k]);
+  const std::vector<std::int64_t> strides = row_major_strides(stored);
+  const int g = ghost_width(sc.solver.scheme);
+  double arrays = sc.solver.rk_order == 3 ? 10.0 / 3 : 3.0;
+  for (std::size_t k = 0; k + 1 < stored.size(); ++k)
+    if ((2.0 * g + 1) * double(strides[k]) * 4 > cache_bytes / threads) arrays += 2 * g;
+  return 4 * arrays;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+struct Row {
+  std::int64_t points;
+  double step_seconds, updates_per_second, bytes, projected, peak_mib;
+  int projected_steps;
+};
+
+Row run_row(const Scenario& sc, int threads, int steps, double cache_bytes) {
+  ZoneOptions opt = zone_options(sc);
+  opt.solver.threads = threads;
+  opt.joint_max_steps = steps;
+  std::vector<double> stamps;
+  opt.on_step = [&](const std::string& phase, const StepInfo&) {
+    if (phase == "zone")
+      stamps.push_back(
+          std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+              .count());
+  };
+  const ZoneValues z = compute_zone(sc, opt);
+  std::vector<double> durations;
+  for (std::size_t i = 1; i < stamps.size(); ++i) durations.push_back(stamps[i] - stamps[i - 1]);
+  if (durations.empty()) throw std::runtime_error("bench: the zone solve took fewer than 2 steps");
+  Row r;
+  r.points = point_count(sc.axes);
+  r.step_seconds = median(durations);
+  r.updates_per_second = double(r.points) * sc.solver.rk_order / r.step_seconds;
+  r.bytes = modelled_bytes(sc, cache_bytes, threads);
+  r.projected_steps = int(std::ceil(sc.horizon / z.summary.zone.dt - 1e-9));
+  r.projected = r.step_seconds * r.projected_steps;
+  r.peak_mib = double(peak_resident_bytes()) / 1048576.0;
+  return r;
+}
+
+std::string shape(const std::vector<Axis>& axes) {
+  std::string s;
+  for (const Axis& a : axes) s += (s.empty() ? "" : "x") + std::to_string(a.points);
+  return s;
+}
+
+}  // namespace
+
+int run_bench(const BenchRequest& req) {
+  if (req.steps < 3) throw std::invalid_argument("bench: --steps must be >= 3");
+  for (double f : req.fractions)
+    if (!(f > 0 && f <= 1)) throw std::invalid_argument("bench: --fractions must be in (0, 1]");
+  for (int t : req.threads)
+    if (t < 1) throw std::invalid_argument("bench: --threads must be >= 1");
+  const Scenario base = load_scenario(req.scenario);
+  const double cache_bytes =
+      req.cache_mib > 0 ? req.cache_mib * 1048576.0 : double(sysconf(_SC_LEVEL3_CACHE_SIZE));
+  std::vector<double> fractions = req.fractions;
+  std::sort(fractions.begin(), fractions.end());  // peak memory then grows row by row
+
+  fmt::print(
+      "{}: fused zone solve, {} timed steps per row (median step after the first), "
+      "traffic model with a {:.0f} MiB last-level cache\n\n",
+      req.scenario, req.steps - 1, cache_bytes / 1048576.0);
+  fmt::print(
+      "| grid | points | scheme | threads | time/step (s) | Mupdates/s | B/update (model) | "
+      "GB/s (model) | steps to T | zone solve (s, projected) | peak RSS (MiB) | "
+      "speed-up vs 1 thread |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::fflush(stdout);
+  std::map<std::string, ChartSeries> series;
+  for (const std::string& acc : req.accuracies)
+    for (double f : fractions) {
+      Scenario sc = base;
+      sc.axes = scaled_axes(base.axes, f);
+      sc.solver.apply(parse_accuracy(acc));
+      double one_thread = 0;
+      for (int t : req.threads) {
+        const Row r = run_row(sc, t, req.steps, cache_bytes);
+        if (t == 1) one_thread = r.step_seconds;
+        fmt::print(
+            "| {} | {:.2f} M | {} + RK{} | {} | {:.3f} | {:.1f} | {:.0f} | {:.2f} | {} | "
+            "{:.0f} | {:.0f} | {} |\n",
+            shape(sc.axes), r.points / 1e6, to_string(sc.solver.scheme), sc.solver.rk_order, t,
+            r.step_seconds, r.updates_per_second / 1e6, r.bytes,
+            r.bytes * r.updates_per_second / 1e9, r.projected_steps, r.projected, r.peak_mib,
+            one_thread > 0 && t > 1 ? fmt::format("{:.2f}", one_thread / r.step_seconds) : "-");
+        std::fflush(stdout);
+        ChartSeries& s = series[fmt::format("{} + RK{}, {} thread{}", to_string(sc.solver.scheme),
+                                            sc.solver.rk_order, t, t > 1 ? "s" : "")];
+        s.x.push_back(double(r.points));
+        s.y.push_back(r.step_seconds);
+      }
+    }
+  if (!req.plot.empty()) {
+    LineChart c;
+    c.title = fmt::format("{}: time per step of the fused zone solve", req.scenario);
+    c.x_label = "grid points";
+    c.y_label = "time per step [s]";
+    for (auto& [label, s] : series) s.label = label, c.series.push_back(s);
+    write_line_chart(req.plot, c);
+    fmt::print("\nwrote {}\n", req.plot);
+  }
+  return 0;
+}
+
+}  // namespace hjzones::cli
