@@ -56,6 +56,22 @@ grep -q "1 solve(s)" "$dir/log" && { echo "sweep ran one solve"; exit 1; }
 grep -q "tiny.h5 .*%.*%.*%" "$dir/vol"
 "$cli" plot "$dir/tiny.h5" --axes x_R,y_R --at psi_E=0,psi_C=0,v_E=5,v_C=5 --out "$dir/tiny.svg"
 test -s "$dir/tiny.svg"
+# --accuracy replaces the scenario's solver; the file records what ran.
+"$cli" compute "$dir/tiny.toml" --accuracy low --quiet --out "$dir/tiny_low.h5" >"$dir/log" 2>&1
+grep -q "upwind1 + RK1" "$dir/log"
+if "$cli" compute "$dir/tiny.toml" --accuracy best --out "$dir/x.h5" 2>"$dir/err"; then
+  echo "expected failure for an unknown preset"; exit 1
+fi
+grep -q "best" "$dir/err"
+# bench: one table row per grid, scheme and thread count, and the scaling plot.
+"$cli" bench "$dir/tiny.toml" --fractions 0.5,1 --threads 1,2 --accuracy low --steps 3 \
+  --plot "$dir/scaling.png" >"$dir/bench"
+test "$(grep -c '^| 9x.* upwind1 + RK1 |' "$dir/bench")" -eq 4
+test -s "$dir/scaling.png"
+if "$cli" bench "$dir/tiny.toml" --steps 2 2>"$dir/err"; then
+  echo "expected failure for --steps 2"; exit 1
+fi
+grep -q -- "--steps must be >= 3" "$dir/err"
 printf '[scenario]\nmaneuver = "turn"\nhorizon = 1.0\nbogus = 3\n' >"$dir/bad.toml"
 if "$cli" compute "$dir/bad.toml" --out "$dir/bad.h5" 2>"$dir/err"; then
   echo "expected failure for an unknown key"; exit 1

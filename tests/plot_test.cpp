@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "hjzones/chart.hpp"
 #include "hjzones/contour.hpp"
 #include "hjzones/interpolate.hpp"
 #include "hjzones/plot.hpp"
@@ -120,6 +121,44 @@ TEST(Plot, PngFillsTheZoneAndNothingElse) {
   write_slice_plot(svg, p);
   EXPECT_GT(std::filesystem::file_size(svg), 1000u);
   EXPECT_THROW(write_slice_plot((dir / "slice.jpg").string(), p), std::invalid_argument);
+  std::filesystem::remove_all(dir);
+}
+
+// A straight line on log-log axes: y = x / 100 from (1e3, 10) to (1e5, 1000) passes through
+// the middle of the plot area, where the pixel must have the series' colour.
+TEST(Chart, LogLogLineGoesThroughTheMiddleAndBadInputIsRejected) {
+  LineChart c;
+  c.title = "test";
+  c.series.push_back({"a", {1e3, 1e5}, {10, 1000}});
+  const auto dir = std::filesystem::temp_directory_path() / "hjzones_chart_test";
+  std::filesystem::create_directories(dir);
+  const std::string png = (dir / "chart.png").string();
+  write_line_chart(png, c);
+  EXPECT_FALSE(std::filesystem::exists(png + ".tmp"));
+  cairo_surface_t* img = cairo_image_surface_create_from_png(png.c_str());
+  ASSERT_EQ(cairo_surface_status(img), CAIRO_STATUS_SUCCESS);
+  ASSERT_EQ(cairo_image_surface_get_height(img), c.height);
+  const unsigned char* d = cairo_image_surface_get_data(img);
+  const int stride = cairo_image_surface_get_stride(img);
+  auto pixel = [&](int x, int y) {
+    return *reinterpret_cast<const std::uint32_t*>(d + y * stride + 4 * x);
+  };
+  // Plot area [90, 780] x [40, 500], each axis padded by 5 % of its span: x = 1e4 at 435,
+  // y = 100 at 270.
+  const std::uint32_t on = pixel(435, 270), off = pixel(300, 300);
+  EXPECT_GT(on & 0xFF, ((on >> 16) & 0xFF) + 0x60);  // the first series is blue
+  EXPECT_EQ(off & 0xFFFFFFu, 0xFFFFFFu);
+  cairo_surface_destroy(img);
+
+  LineChart bad = c;
+  bad.series[0].y = {1};
+  EXPECT_THROW(write_line_chart(png, bad), std::invalid_argument);
+  bad = c;
+  bad.series[0].x[0] = 0;  // not on a logarithmic axis
+  EXPECT_THROW(write_line_chart(png, bad), std::invalid_argument);
+  bad.series.clear();
+  EXPECT_THROW(write_line_chart(png, bad), std::invalid_argument);
+  EXPECT_THROW(write_line_chart((dir / "chart.jpg").string(), c), std::invalid_argument);
   std::filesystem::remove_all(dir);
 }
 

@@ -176,6 +176,30 @@ TEST(Zones, ResumedFromCheckpointMatchesUninterrupted) {
   expect_resume_matches(ConvolutionMethod::Sweep, "zone 2/3", 4);
 }
 
+// joint_max_steps (benchmarks) stops the joint solve, not the ego solve, and the values it
+// leaves are those of the full solve's first steps: the same as a full solve stopped there.
+TEST(Zones, JointMaxStepsStopsOnlyTheJointSolve) {
+  const Scenario s = small_turn();
+  ZoneOptions o = zone_options(s);
+  o.joint_max_steps = 3;
+  const ZoneValues z = compute_zone(s, o);
+  EXPECT_EQ(z.summary.reason, StopReason::MaxSteps);
+  EXPECT_EQ(z.summary.ego.reason, StopReason::ReachedHorizon);
+  EXPECT_EQ(z.summary.zone.steps, 3);
+
+  std::atomic<bool> stop{false};
+  ZoneOptions interrupted = zone_options(s);
+  interrupted.stop_requested = &stop;
+  interrupted.on_step = [&](const std::string& p, const StepInfo& st) {
+    stop = p == "zone" && st.steps == 3;
+  };
+  const ZoneValues w = compute_zone(s, interrupted);
+  ASSERT_EQ(w.summary.zone.steps, 3);
+  EXPECT_EQ(z.zone, w.zone);
+  o.joint_max_steps = -1;
+  EXPECT_THROW(compute_zone(s, o), std::invalid_argument);
+}
+
 TEST(Zones, ResumeRejectsAForeignCheckpoint) {
   const Scenario s = small_turn();
   ZoneOptions o = zone_options(s);

@@ -15,6 +15,8 @@
 #include <span>
 #include <vector>
 
+#include <omp.h>
+
 #include "hjzones/derivatives.hpp"
 #include "hjzones/grid.hpp"
 #include "hjzones/system.hpp"
@@ -58,6 +60,34 @@ struct StageCoefficients {
   T c0 = 0, c1 = 1, dt = 0;
 };
 
+// Where the stencil value j (0..2g) of node i of an axis comes from, precomputed per axis so
+// that a line needs no modulo: the node i + offset (wrapped on a periodic axis) if dist == 0,
+// else the ghost dist nodes beyond the edge node i + offset, whose inner neighbour is
+// i + inner.
+struct StencilSource {
+  int offset = 0, inner = 0, dist = 0;
+};
+
+inline std::vector<StencilSource> stencil_sources(const Axis& axis, int g) {
+  const int nk = axis.points, w = 2 * g + 1;
+  std::vector<StencilSource> out(std::size_t(nk) * w);
+  for (int i = 0; i < nk; ++i)
+    for (int j = 0; j < w; ++j) {
+      const int ii = i + j - g;
+      StencilSource& s = out[std::size_t(i) * w + j];
+      if (axis.periodic) {
+        s.offset = ((ii % nk) + nk) % nk - i;
+      } else if (ii >= 0 && ii < nk) {
+        s.offset = ii - i;
+      } else {
+        s.offset = (ii < 0 ? 0 : nk - 1) - i;
+        s.inner = (ii < 0 ? 1 : nk - 2) - i;
+        s.dist = ii < 0 ? -ii : ii - (nk - 1);
+      }
+    }
+  return out;
+}
+
 // Fills g with the target on the grid line whose slow indices (axes 0..N-2) are idx.
 template <class T>
 using LineTarget = std::function<void(std::span<const int> idx, std::span<T> g)>;
@@ -72,6 +102,7 @@ class StageKernel {
               const std::array<T, N>& alpha)
       : grid_(grid), sys_(sys), tab_(tables), alpha_(alpha), n_(grid.points(N - 1)) {
     for (int k = 0; k < N; ++k) inv_h_[k] = T(1.0 / grid.spacing(k));
+    for (int k = 0; k + 1 < N; ++k) sources_[k] = stencil_sources(grid.axis(k), g);
   }
 
   // Returns max |out - old| over the grid if `old` is given (the step's change), else 0.
@@ -83,17 +114,25 @@ class StageKernel {
 #pragma omp parallel num_threads(threads) reduction(max : change)
     {
       std::vector<T> scratch(static_cast<std::size_t>(n_) * (2 * N + 2 * g + 3) + 2 * g);
-#pragma omp for schedule(static)
-      for (std::int64_t line = 0; line < lines; ++line)
-        change =
-            std::max(change, process_line(line, in, base, out, old, c, target, scratch.data()));
+      // OpenMP's static schedule by hand: one contiguous block of lines per thread, whose line
+      // indices advance like an odometer (no division per line).
+      const int t = omp_get_thread_num(), nt = omp_get_num_threads();
+      const std::int64_t first = lines * t / nt, last = lines * (t + 1) / nt;
+      std::array<int, N> idx{};
+      if (first < last) for_line_indices(grid_, first, [&](const auto& i) { idx = i; });
+      for (std::int64_t line = first; line < last; ++line) {
+        change = std::max(change,
+                          process_line(line, idx, in, base, out, old, c, target, scratch.data()));
+        for (int k = N - 2; k >= 0 && ++idx[k] == grid_.points(k); --k) idx[k] = 0;
+      }
     }
     return change;
   }
 
  private:
-  T process_line(std::int64_t line, const T* in, const T* base, T* out, const T* old,
-                 StageCoefficients<T> c, const LineTarget<T>* target, T* scratch) const {
+  T process_line(std::int64_t line, const std::array<int, N>& idx, const T* in, const T* base,
+                 T* out, const T* old, StageCoefficients<T> c, const LineTarget<T>* target,
+                 T* scratch) const {
     const int n = n_;
     T* dm = scratch;                  // dm[k * n + i]
     T* dp = scratch + N * n;          // dp[k * n + i]
@@ -102,35 +141,24 @@ class StageKernel {
     const std::int64_t off = line * n;
     Point<T, N> pt{};
     const T* lines[w];
-    std::array<int, N> line_idx{};
-
-    for_line_indices(grid_, line, [&](const std::array<int, N>& idx) {
-      line_idx = idx;
-      for (int k = 0; k + 1 < N; ++k) {
-        tab_.fill(pt, k, idx[k]);
-        const int nk = grid_.points(k);
-        const std::int64_t sk = grid_.stride(k);
-        int used_ghosts = 0;
-        for (int j = 0; j < w; ++j) {
-          const int ii = idx[k] + j - g;
-          if (grid_.axis(k).periodic) {
-            const int wrapped = ((ii % nk) + nk) % nk;
-            lines[j] = in + off + (wrapped - idx[k]) * sk;
-          } else if (ii >= 0 && ii < nk) {
-            lines[j] = in + off + (ii - idx[k]) * sk;
-          } else {
-            const int edge = ii < 0 ? 0 : nk - 1, inner = ii < 0 ? 1 : nk - 2;
-            const int dist = ii < 0 ? -ii : ii - (nk - 1);
-            const T* e = in + off + (edge - idx[k]) * sk;
-            const T* q = in + off + (inner - idx[k]) * sk;
-            T* gl = ghosts + (used_ghosts++) * n;
-            for (int i = 0; i < n; ++i) gl[i] = extrapolate_away_from_zero(e[i], q[i], dist);
-            lines[j] = gl;
-          }
+    for (int k = 0; k + 1 < N; ++k) {
+      tab_.fill(pt, k, idx[k]);
+      const std::int64_t sk = grid_.stride(k);
+      const StencilSource* src = sources_[k].data() + std::size_t(idx[k]) * w;
+      int used_ghosts = 0;
+      for (int j = 0; j < w; ++j) {
+        const T* e = in + off + src[j].offset * sk;
+        if (src[j].dist == 0) {
+          lines[j] = e;
+        } else {
+          const T* q = in + off + src[j].inner * sk;
+          T* gl = ghosts + (used_ghosts++) * n;
+          for (int i = 0; i < n; ++i) gl[i] = extrapolate_away_from_zero(e[i], q[i], src[j].dist);
+          lines[j] = gl;
         }
-        one_sided_derivatives<S>(lines, n, inv_h_[k], dm + k * n, dp + k * n);
       }
-    });
+      one_sided_derivatives<S>(lines, n, inv_h_[k], dm + k * n, dp + k * n);
+    }
 
     // Contiguous axis: copy the line once into `ext` with its ghost values.
     const T* u = in + off;
@@ -181,7 +209,7 @@ class StageKernel {
     for (int i = 0; i < n; ++i) r[i] = c.c0 * b[i] + c.c1 * (u[i] + c.dt * r[i]);
     if (target) {
       T* gl = r + n;
-      (*target)(std::span<const int>(line_idx.data(), N - 1), std::span<T>(gl, n));
+      (*target)(std::span<const int>(idx.data(), N - 1), std::span<T>(gl, n));
 #pragma omp simd
       for (int i = 0; i < n; ++i) r[i] = std::min(r[i], gl[i]);
     }
@@ -201,6 +229,7 @@ class StageKernel {
   std::array<T, N> alpha_;
   std::array<T, N> inv_h_{};
   int n_;
+  std::array<std::vector<StencilSource>, N> sources_;  // axes 0..N-2
 };
 
 }  // namespace hjzones::detail
