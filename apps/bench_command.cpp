@@ -103,9 +103,13 @@ int run_bench(const BenchRequest& req) {
     if (!(f > 0 && f <= 1)) throw std::invalid_argument("bench: --fractions must be in (0, 1]");
   for (int t : req.threads)
     if (t < 1) throw std::invalid_argument("bench: --threads must be >= 1");
+  std::vector<Accuracy> presets;
+  for (const std::string& a : req.accuracies) presets.push_back(parse_accuracy(a));
   const Scenario base = load_scenario(req.scenario);
   const double cache_bytes =
       req.cache_mib > 0 ? req.cache_mib * 1048576.0 : double(sysconf(_SC_LEVEL3_CACHE_SIZE));
+  if (!(cache_bytes > 0))
+    throw std::invalid_argument("bench: the system does not report its cache; give --cache-mib");
   std::vector<double> fractions = req.fractions;
   std::sort(fractions.begin(), fractions.end());  // peak memory then grows row by row
 
@@ -119,11 +123,11 @@ int run_bench(const BenchRequest& req) {
       "speed-up vs 1 thread |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   std::map<std::string, ChartSeries> series;
-  for (const std::string& acc : req.accuracies)
+  for (const Accuracy preset : presets)
     for (double f : fractions) {
       Scenario sc = base;
       sc.axes = scaled_axes(base.axes, f);
-      sc.solver.apply(parse_accuracy(acc));
+      sc.solver.apply(preset);
       double one_thread = 0;
       for (int t : req.threads) {
         const Row r = run_row(sc, t, req.steps, cache_bytes);

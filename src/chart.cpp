@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -82,7 +83,7 @@ void draw_chart(cairo_t* cr, const LineChart& c) {
   cairo_move_to(cr, (left + right) / 2 - 80, bottom + 40), cairo_show_text(cr, c.x_label.c_str());
   cairo_save(cr);
   cairo_move_to(cr, 20, (top + bottom) / 2 + 80);
-  cairo_rotate(cr, -M_PI / 2);
+  cairo_rotate(cr, -std::numbers::pi / 2);
   cairo_show_text(cr, c.y_label.c_str());
   cairo_restore(cr);
   cairo_set_font_size(cr, 14);
@@ -100,7 +101,7 @@ void draw_chart(cairo_t* cr, const LineChart& c) {
       (i ? cairo_line_to : cairo_move_to)(cr, px(s.x[i]), py(s.y[i]));
     cairo_stroke(cr);
     for (std::size_t i = 0; i < s.x.size(); ++i) {
-      cairo_arc(cr, px(s.x[i]), py(s.y[i]), 3.5, 0, 2 * M_PI);
+      cairo_arc(cr, px(s.x[i]), py(s.y[i]), 3.5, 0, 2 * std::numbers::pi);
       cairo_fill(cr);
     }
     const double ly = top + 18 + 18 * double(k);

@@ -5,10 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstdio>
-#include <filesystem>
-#include <memory>
-#include <stdexcept>
 
 #include <fmt/format.h>
 
