@@ -21,7 +21,14 @@ void write_cairo_picture(const std::string& path, int width, int height,
                                  ? cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width, height)
                                  : cairo_svg_surface_create(tmp.c_str(), width, height);
   cairo_t* cr = cairo_create(surface);
-  draw(cr);
+  try {
+    draw(cr);
+  } catch (...) {  // nothing half-written stays behind, nothing leaks
+    cairo_destroy(cr);
+    cairo_surface_destroy(surface);
+    std::remove(tmp.c_str());
+    throw;
+  }
   cairo_destroy(cr);
   cairo_status_t status = cairo_surface_status(surface);
   if (status == CAIRO_STATUS_SUCCESS && ext == ".png")

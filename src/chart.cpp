@@ -120,6 +120,9 @@ void write_line_chart(const std::string& path, const LineChart& chart) {
     if (s.x.size() != s.y.size() || s.x.empty())
       throw std::invalid_argument(fmt::format("chart '{}': series '{}' has {} x and {} y values",
                                               chart.title, s.label, s.x.size(), s.y.size()));
+  // Bad values throw here, before any file is touched.
+  static_cast<void>(make_scale(chart, true));
+  static_cast<void>(make_scale(chart, false));
   detail::write_cairo_picture(path, chart.width, chart.height,
                               [&](cairo_t* cr) { draw_chart(cr, chart); });
 }
