@@ -56,9 +56,8 @@ std::vector<double> ticks(const Scale& s) {
   return out;
 }
 
-void draw_chart(cairo_t* cr, const LineChart& c) {
+void draw_chart(cairo_t* cr, const LineChart& c, const Scale& sx, const Scale& sy) {
   const double left = 90, top = 40, right = c.width - 20.0, bottom = c.height - 60.0;
-  const Scale sx = make_scale(c, true), sy = make_scale(c, false);
   auto px = [&](double x) { return left + sx.unit(x) * (right - left); };
   auto py = [&](double y) { return bottom - sy.unit(y) * (bottom - top); };
   cairo_set_source_rgb(cr, 1, 1, 1);
@@ -121,10 +120,9 @@ void write_line_chart(const std::string& path, const LineChart& chart) {
       throw std::invalid_argument(fmt::format("chart '{}': series '{}' has {} x and {} y values",
                                               chart.title, s.label, s.x.size(), s.y.size()));
   // Bad values throw here, before any file is touched.
-  static_cast<void>(make_scale(chart, true));
-  static_cast<void>(make_scale(chart, false));
+  const Scale sx = make_scale(chart, true), sy = make_scale(chart, false);
   detail::write_cairo_picture(path, chart.width, chart.height,
-                              [&](cairo_t* cr) { draw_chart(cr, chart); });
+                              [&](cairo_t* cr) { draw_chart(cr, chart, sx, sy); });
 }
 
 }  // namespace hjzones

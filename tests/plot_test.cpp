@@ -2,8 +2,10 @@
 #include <cairo.h>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -35,6 +37,27 @@ std::vector<float> sample(const std::vector<Axis>& axes, double (*f)(const doubl
 double multilinear(const double* x) {
   return 1 + 2 * x[0] - 3 * x[1] + 0.5 * x[0] * x[1] * x[2];
 }
+
+// A PNG read back with Cairo: size and premultiplied ARGB32 pixels.
+class PngImage {
+ public:
+  explicit PngImage(const std::string& path)
+      : img_(cairo_image_surface_create_from_png(path.c_str())) {}
+  ~PngImage() { cairo_surface_destroy(img_); }
+  PngImage(const PngImage&) = delete;
+  PngImage& operator=(const PngImage&) = delete;
+  cairo_status_t status() const { return cairo_surface_status(img_); }
+  int width() const { return cairo_image_surface_get_width(img_); }
+  int height() const { return cairo_image_surface_get_height(img_); }
+  std::uint32_t pixel(int x, int y) const {
+    const unsigned char* d = cairo_image_surface_get_data(img_);
+    return *reinterpret_cast<const std::uint32_t*>(d + y * cairo_image_surface_get_stride(img_) +
+                                                   4 * x);
+  }
+
+ private:
+  cairo_surface_t* img_;
+};
 
 TEST(Interpolate, ReproducesMultilinearFunctionsExactly) {
   const std::vector<Axis> axes = {
@@ -102,20 +125,14 @@ TEST(Plot, PngFillsTheZoneAndNothingElse) {
   const std::string png = (dir / "slice.png").string();
   write_slice_plot(png, p);
   EXPECT_FALSE(std::filesystem::exists(png + ".tmp"));
-  cairo_surface_t* img = cairo_image_surface_create_from_png(png.c_str());
-  ASSERT_EQ(cairo_surface_status(img), CAIRO_STATUS_SUCCESS);
-  ASSERT_EQ(cairo_image_surface_get_width(img), p.width);
-  const unsigned char* d = cairo_image_surface_get_data(img);
-  const int stride = cairo_image_surface_get_stride(img);
-  auto pixel = [&](int x, int y) {
-    return *reinterpret_cast<const std::uint32_t*>(d + y * stride + 4 * x);
-  };
+  const PngImage img(png);
+  ASSERT_EQ(img.status(), CAIRO_STATUS_SUCCESS);
+  ASSERT_EQ(img.width(), p.width);
   // Plot area [80, 780] x [40, 580]: x = -10 at 80, x = 10 at 780; x = -5 at 255, x = +5 at 605.
-  const std::uint32_t left = pixel(255, 400), right = pixel(605, 400);
+  const std::uint32_t left = img.pixel(255, 400), right = img.pixel(605, 400);
   EXPECT_EQ(right & 0xFFFFFFu, 0xFFFFFFu);  // white outside the zone
   EXPECT_LT((left >> 16) & 0xFF, 0xC0u);    // blue inside: little red ...
   EXPECT_GT(left & 0xFF, 0xC0u);            // ... much blue
-  cairo_surface_destroy(img);
 
   const std::string svg = (dir / "slice.svg").string();
   write_slice_plot(svg, p);
@@ -135,20 +152,14 @@ TEST(Chart, LogLogLineGoesThroughTheMiddleAndBadInputIsRejected) {
   const std::string png = (dir / "chart.png").string();
   write_line_chart(png, c);
   EXPECT_FALSE(std::filesystem::exists(png + ".tmp"));
-  cairo_surface_t* img = cairo_image_surface_create_from_png(png.c_str());
-  ASSERT_EQ(cairo_surface_status(img), CAIRO_STATUS_SUCCESS);
-  ASSERT_EQ(cairo_image_surface_get_height(img), c.height);
-  const unsigned char* d = cairo_image_surface_get_data(img);
-  const int stride = cairo_image_surface_get_stride(img);
-  auto pixel = [&](int x, int y) {
-    return *reinterpret_cast<const std::uint32_t*>(d + y * stride + 4 * x);
-  };
+  const PngImage img(png);
+  ASSERT_EQ(img.status(), CAIRO_STATUS_SUCCESS);
+  ASSERT_EQ(img.height(), c.height);
   // Plot area [90, 780] x [40, 500], each axis padded by 5 % of its span: x = 1e4 at 435,
   // y = 100 at 270.
-  const std::uint32_t on = pixel(435, 270), off = pixel(300, 300);
+  const std::uint32_t on = img.pixel(435, 270), off = img.pixel(300, 300);
   EXPECT_GT(on & 0xFF, ((on >> 16) & 0xFF) + 0x60);  // the first series is blue
   EXPECT_EQ(off & 0xFFFFFFu, 0xFFFFFFu);
-  cairo_surface_destroy(img);
 
   LineChart bad = c;
   bad.series[0].y = {1};

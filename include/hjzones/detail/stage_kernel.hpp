@@ -55,6 +55,16 @@ inline void for_line_indices(const Grid<N>& grid, std::int64_t line, F&& f) {
   f(idx);
 }
 
+// Calls f(line, indices of axes 0..N-2) for every grid line, lines shared among `threads`
+// OpenMP threads with a static schedule (for passes outside the stage kernel).
+template <int N, class F>
+void for_each_line(const Grid<N>& grid, int threads, F&& f) {
+  const std::int64_t lines = grid.size() / grid.points(N - 1);
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (std::int64_t line = 0; line < lines; ++line)
+    for_line_indices(grid, line, [&](const std::array<int, N>& idx) { f(line, idx); });
+}
+
 template <class T>
 struct StageCoefficients {
   T c0 = 0, c1 = 1, dt = 0;

@@ -27,18 +27,14 @@ template <int N, class F>
 void fill_grid(const Grid<N>& grid, const AxisTables<float, N>& tab, int threads, F&& level,
                std::span<float> values) {
   const int n = grid.points(N - 1);
-  const std::int64_t lines = grid.size() / n;
-#pragma omp parallel for schedule(static) num_threads(threads)
-  for (std::int64_t line = 0; line < lines; ++line) {
+  for_each_line(grid, threads, [&](std::int64_t line, const std::array<int, N>& idx) {
     Point<float, N> pt{};
-    for_line_indices(grid, line, [&](const std::array<int, N>& idx) {
-      for (int k = 0; k + 1 < N; ++k) tab.fill(pt, k, idx[k]);
-    });
+    for (int k = 0; k + 1 < N; ++k) tab.fill(pt, k, idx[k]);
     for (int i = 0; i < n; ++i) {
       tab.fill(pt, N - 1, i);
       values[line * n + i] = level(pt);
     }
-  }
+  });
 }
 
 // V_E at uniform times s_j = j T / (M - 1) (time-to-go), linear in between.
@@ -121,16 +117,12 @@ class ZoneEngine {
     if (v.empty()) return;
     std::vector<float> out(v.size());
     const int n = grid_.points(NJ - 1);
-    const std::int64_t lines = grid_.size() / n;
     const std::int64_t last = system_grid_.stride(order[NJ - 1]);
-#pragma omp parallel for schedule(static) num_threads(threads_)
-    for (std::int64_t line = 0; line < lines; ++line) {
+    for_each_line(grid_, threads_, [&](std::int64_t line, const std::array<int, NJ>& idx) {
       std::int64_t f = 0;
-      for_line_indices(grid_, line, [&](const std::array<int, NJ>& idx) {
-        for (int k = 0; k + 1 < NJ; ++k) f += idx[k] * system_grid_.stride(order[k]);
-      });
+      for (int k = 0; k + 1 < NJ; ++k) f += idx[k] * system_grid_.stride(order[k]);
       for (int i = 0; i < n; ++i) out[f + i * last] = v[line * n + i];
-    }
+    });
     v.swap(out);
   }
 
@@ -195,9 +187,7 @@ class ZoneEngine {
   const ZoneCheckpoint* resuming(const std::string& phase) const {
     return opt_.resume && opt_.resume->phase == phase ? opt_.resume : nullptr;
   }
-  bool resuming_later_phase() const {
-    return opt_.resume && opt_.resume->phase == "baseline";
-  }
+  bool resuming_later_phase() const { return opt_.resume && opt_.resume->phase == "baseline"; }
 
   SolverOptions resumed(SolverOptions o, const ZoneCheckpoint* r) const {
     if (r) o.start_time = r->time;
@@ -260,12 +250,9 @@ class ZoneEngine {
   // v = max(V_E lifted, G_col) over the grid.
   void assign_target(std::span<const float> ve, std::span<float> v) const {
     const int n = grid_.points(NJ - 1);
-    const std::int64_t lines = grid_.size() / n;
-#pragma omp parallel for schedule(static) num_threads(threads_)
-    for (std::int64_t line = 0; line < lines; ++line)
-      for_line_indices(grid_, line, [&](const std::array<int, NJ>& idx) {
-        target_line(std::span<const int>(idx.data(), NJ - 1), ve, v.subspan(line * n, n));
-      });
+    for_each_line(grid_, threads_, [&](std::int64_t line, const std::array<int, NJ>& idx) {
+      target_line(std::span<const int>(idx.data(), NJ - 1), ve, v.subspan(line * n, n));
+    });
   }
 
   // With completion by the horizon, W is non-increasing in the time-to-go (a solution for
