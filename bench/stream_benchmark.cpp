@@ -10,7 +10,8 @@
 //    256-bit ymm with FMA; 512-bit zmm when the build targets AVX-512), 1 and 2 threads, as
 //    FLOP/s with one FMA = 2 flops.
 //  - division throughput (WENO5 divides 8 times per axis and point), as lane divisions per second.
-// Built with -march=native (HJZONES_NATIVE): without FMA only the triads are compiled.
+// Built for the target CPU (HJZONES_ARCH, default native): without FMA only the triads are
+// compiled.
 #include <cstddef>
 #include <cstdint>
 
@@ -179,7 +180,15 @@ struct Zmm512 {
   static V set1(float x) { return _mm512_set1_ps(x); }
   static V fma(V a, V b, V c) { return _mm512_fmadd_ps(a, b, c); }
   static V div(V a, V b) { return _mm512_div_ps(a, b); }
-  static float sum(V v) { return _mm512_reduce_add_ps(v); }
+  // Through memory, not _mm512_reduce_add_ps: GCC 12's version of that intrinsic reads an
+  // _mm256_undefined_pd() value and trips -Wuninitialized inside avx512fintrin.h (GCC PR 105593).
+  static float sum(V v) {
+    alignas(64) float f[16];
+    _mm512_store_ps(f, v);
+    float s = 0;
+    for (float x : f) s += x;
+    return s;
+  }
 };
 #endif
 

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds hjzones (Release) and runs the main job on the embedded
-# default scenario: the solver demo (single integrator against its analytic tube, air3D).
+# default scenarios: the demo lane-change and turn zones with their baselines, the volume
+# table and a slice picture of each.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+# shellcheck disable=SC2086  # the flags are words
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release ${HJZONES_CMAKE_FLAGS:-}
 cmake --build build
 ./build/apps/hjzones demo --out-dir out
