@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "hjzones/arguments.hpp"
 #include "hjzones/plot.hpp"
 #include "hjzones/value_file.hpp"
 
@@ -30,26 +31,11 @@ int run_plot(const PlotRequest& req) {
   const int ay = axis_index(h.axes, req.axes[1], req.file);
   if (ax == ay) throw std::invalid_argument("--axes: the two axes must differ");
 
-  std::vector<double> at(h.axes.size(), 0.0);
-  std::vector<bool> given(h.axes.size(), false);
+  const std::vector<double> at = parse_slice_position(h.axes, ax, ay, req.at, "--at");
   std::string where;
-  for (const std::string& kv : req.at) {
-    const auto eq = kv.find('=');
-    if (eq == std::string::npos)
-      throw std::invalid_argument(fmt::format("--at: '{}' is not NAME=VALUE", kv));
-    const int k = axis_index(h.axes, kv.substr(0, eq), req.file);
-    try {
-      at[k] = std::stod(kv.substr(eq + 1));
-    } catch (const std::exception&) {
-      throw std::invalid_argument(fmt::format("--at: '{}' has no number after '='", kv));
-    }
-    given[k] = true;
-    where += fmt::format("{}{} = {:g}", where.empty() ? "" : ", ", h.axes[k].name, at[k]);
-  }
   for (std::size_t k = 0; k < h.axes.size(); ++k)
-    if (int(k) != ax && int(k) != ay && !given[k])
-      throw std::invalid_argument(fmt::format(
-          "--at: give a value for axis '{}' (a slice fixes every other axis)", h.axes[k].name));
+    if (int(k) != ax && int(k) != ay)
+      where += fmt::format("{}{} = {:g}", where.empty() ? "" : ", ", h.axes[k].name, at[k]);
 
   SlicePlot plot;
   const std::vector<float> value = read_value_dataset(req.file, "value");

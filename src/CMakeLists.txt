@@ -1,4 +1,5 @@
 add_library(hjzones
+  arguments.cpp
   cairo_output.cpp
   chart.cpp
   contour.cpp

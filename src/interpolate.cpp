@@ -9,6 +9,8 @@
 namespace hjzones {
 
 AxisBracket bracket(const Axis& axis, double x) {
+  if (!std::isfinite(x))
+    throw std::out_of_range(fmt::format("axis '{}': coordinate {} is not finite", axis.name, x));
   const double h = axis.spacing();
   double t = (x - axis.lower) / h;
   const int n = axis.points;

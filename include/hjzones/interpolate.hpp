@@ -12,7 +12,7 @@ namespace hjzones {
 
 // The two neighbouring nodes of coordinate x on one axis and the weight of the upper one:
 // value = (1 - w) u[i0] + w u[i1]. A periodic axis wraps; on a non-periodic axis x must lie in
-// [lower, upper] (else std::out_of_range naming the axis and its range).
+// [lower, upper] (else std::out_of_range naming the axis and its range); x must be finite.
 struct AxisBracket {
   int i0 = 0, i1 = 0;
   double w = 0;
