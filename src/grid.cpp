@@ -69,7 +69,12 @@ template class Grid<7>;
 
 std::int64_t point_count(const std::vector<Axis>& axes) {
   std::int64_t n = 1;
-  for (const Axis& a : axes) n *= a.points;
+  for (const Axis& a : axes) {
+    if (a.points <= 0 || n > std::numeric_limits<std::int64_t>::max() / a.points)
+      throw std::invalid_argument(
+          fmt::format("grid: the point count overflows 64 bits at axis '{}'", a.name));
+    n *= a.points;
+  }
   return n;
 }
 

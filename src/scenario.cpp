@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <limits>
@@ -425,7 +426,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
 
   if (const toml::table* t = r.table(root, "", "solver")) {
     r.check_keys(*t, "solver",
-                 {"accuracy", "scheme", "rk_order", "cfl", "dissipation", "threads",
+                 {"accuracy", "scheme", "rk_order", "cfl", "dissipation", "threads", "step_limit",
                   "sweep_collision_times", "ego_snapshots"});
     Accuracy accuracy = Accuracy::Medium;
     r.choice(*t, "solver", "accuracy", "low|medium|high|very_high", parse_accuracy, accuracy);
@@ -435,10 +436,13 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
     r.number(
         *t, "solver", "cfl", "in (0, 1]", [](double v) { return v > 0 && v <= 1; }, s.solver.cfl);
     r.choice(*t, "solver", "dissipation", "global|local", parse_dissipation, s.solver.dissipation);
-    r.integer(*t, "solver", "threads", 0, std::numeric_limits<int>::max(), s.solver.threads);
-    r.integer(*t, "solver", "sweep_collision_times", 1, std::numeric_limits<int>::max(),
+    r.integer(*t, "solver", "threads", 0, max_threads, s.solver.threads);
+    r.number(
+        *t, "solver", "step_limit", ">= 1 (steps per solve)", [](double v) { return v >= 1; },
+        s.solver.step_limit);
+    r.integer(*t, "solver", "sweep_collision_times", 1, max_sweep_collision_times,
               s.sweep_collision_times);
-    r.integer(*t, "solver", "ego_snapshots", 2, std::numeric_limits<int>::max(), s.ego_snapshots);
+    r.integer(*t, "solver", "ego_snapshots", 2, max_ego_snapshots, s.ego_snapshots);
   } else {
     s.solver.apply(Accuracy::Medium);
   }
@@ -449,6 +453,11 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
 }
 
 Scenario load_scenario(const std::string& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (std::filesystem::is_directory(status))
+    throw std::invalid_argument(
+        fmt::format("scenario file '{}' is a directory, not a TOML file", path));
   std::ifstream in(path, std::ios::binary);
   if (!in)
     throw std::invalid_argument(
@@ -537,9 +546,12 @@ void Scenario::validate() const {
   } catch (const std::invalid_argument& e) {
     fail("solver", e.what());
   }
-  if (sweep_collision_times < 1)
-    fail("sweep_collision_times", fmt::format("must be >= 1, got {}", sweep_collision_times));
-  if (ego_snapshots < 2) fail("ego_snapshots", fmt::format("must be >= 2, got {}", ego_snapshots));
+  if (sweep_collision_times < 1 || sweep_collision_times > max_sweep_collision_times)
+    fail("sweep_collision_times", fmt::format("must be in [1, {}], got {}",
+                                              max_sweep_collision_times, sweep_collision_times));
+  if (ego_snapshots < 2 || ego_snapshots > max_ego_snapshots)
+    fail("ego_snapshots",
+         fmt::format("must be in [2, {}], got {}", max_ego_snapshots, ego_snapshots));
 }
 
 }  // namespace hjzones

@@ -30,7 +30,10 @@ void SolverOptions::validate() const {
   if (!(cfl > 0.0 && cfl <= 1.0)) fail(fmt::format("cfl = {} must be in (0, 1]", cfl));
   if (!(horizon > 0.0) || !std::isfinite(horizon))
     fail(fmt::format("horizon = {} must be a finite number > 0", horizon));
-  if (threads < 0) fail(fmt::format("threads = {} must be >= 0", threads));
+  if (threads < 0 || threads > max_threads)
+    fail(
+        fmt::format("threads = {} must be in [0, {}] (0: OpenMP's default)", threads, max_threads));
+  if (!(step_limit >= 1)) fail(fmt::format("step_limit = {} must be >= 1", step_limit));
   if (max_steps < 1) fail(fmt::format("max_steps = {} must be >= 1", max_steps));
   if (!(start_time >= 0.0 && start_time <= horizon))
     fail(fmt::format("start_time = {} must be in [0, horizon = {}]", start_time, horizon));

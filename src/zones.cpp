@@ -6,6 +6,7 @@
 
 #include "hjzones/detail/zone_engine.hpp"
 #include "hjzones/maneuver_models.hpp"
+#include "hjzones/resources.hpp"
 
 namespace hjzones {
 
@@ -23,9 +24,11 @@ void ZoneOptions::validate() const {
   auto fail = [](const std::string& m) { throw std::invalid_argument("zone options: " + m); };
   if (!(horizon > 0) || !std::isfinite(horizon))
     fail(fmt::format("horizon = {} must be a finite number > 0", horizon));
-  if (sweep_collision_times < 1)
-    fail(fmt::format("sweep_collision_times = {} must be >= 1", sweep_collision_times));
-  if (ego_snapshots < 2) fail(fmt::format("ego_snapshots = {} must be >= 2", ego_snapshots));
+  if (sweep_collision_times < 1 || sweep_collision_times > max_sweep_collision_times)
+    fail(fmt::format("sweep_collision_times = {} must be in [1, {}]", sweep_collision_times,
+                     max_sweep_collision_times));
+  if (ego_snapshots < 2 || ego_snapshots > max_ego_snapshots)
+    fail(fmt::format("ego_snapshots = {} must be in [2, {}]", ego_snapshots, max_ego_snapshots));
   if (joint_max_steps < 0) fail(fmt::format("joint_max_steps = {} must be >= 0", joint_max_steps));
   if (!(checkpoint_every_seconds >= 0))
     fail(fmt::format("checkpoint_every_seconds = {} must be >= 0", checkpoint_every_seconds));
@@ -45,15 +48,56 @@ ZoneOptions zone_options(const Scenario& s) {
   return o;
 }
 
-ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options) {
+namespace {
+
+void check_plan(const ZonePlan& p, const ZoneOptions& o) {
+  check_fits_in_memory(p.peak_bytes, fmt::format("the zone computation on {} joint and {} ego "
+                                                 "grid points",
+                                                 p.joint_points, p.ego_points));
+  const double limit = o.solver.step_limit;
+  auto check = [&](double steps, const char* what) {
+    if (!(steps <= limit))
+      throw std::invalid_argument(fmt::format(
+          "the {} needs about {:.3g} steps (CFL step of the joint solves dt = {:.3g} s), more "
+          "than step_limit = {:.0f}; check the horizon, speed, steering and cfl values, or "
+          "raise the limit (--step-limit, or solver.step_limit in the scenario)",
+          what, steps, p.joint_dt, limit));
+  };
+  check(p.ego_steps, "ego maneuver solve");
+  check(p.zone_steps, o.method == ConvolutionMethod::Fused ? "zone solve" : "sweep's K solves");
+  check(p.baseline_steps, "baseline solve");
+}
+
+template <class F>
+auto with_engine(const Scenario& scenario, const ZoneOptions& options, F&& f) {
   scenario.validate();
   options.validate();
+  // Before the engine's per-axis tables: a zone holds at least two joint-grid arrays.
+  double points = 1;
+  for (const Axis& a : scenario.axes) points *= a.points;
+  check_fits_in_memory(8 * points,
+                       fmt::format("the zone computation on {:.4g} grid points", points));
   if (scenario.maneuver == Maneuver::LaneChange) {
     const LaneChangeModel model(scenario);
-    return detail::ZoneEngine<LaneChangeModel>(model, scenario.axes, options).run();
+    detail::ZoneEngine<LaneChangeModel> engine(model, scenario.axes, options);
+    return f(engine);
   }
   const TurnModel model(scenario);
-  return detail::ZoneEngine<TurnModel>(model, scenario.axes, options).run();
+  detail::ZoneEngine<TurnModel> engine(model, scenario.axes, options);
+  return f(engine);
+}
+
+}  // namespace
+
+ZonePlan plan_zone(const Scenario& scenario, const ZoneOptions& options) {
+  return with_engine(scenario, options, [](const auto& engine) { return engine.plan(); });
+}
+
+ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options) {
+  return with_engine(scenario, options, [&](auto& engine) {
+    check_plan(engine.plan(), options);
+    return engine.run();
+  });
 }
 
 double zone_fraction(std::span<const float> v) {

@@ -12,6 +12,7 @@ add_executable(hjzones_tests
   value_file_test.cpp
   scenario_test.cpp
   zones_test.cpp
+  guards_test.cpp
 )
 target_link_libraries(hjzones_tests PRIVATE hjzones GTest::gtest_main PkgConfig::CAIRO)
 target_compile_definitions(hjzones_tests PRIVATE

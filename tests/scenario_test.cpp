@@ -394,11 +394,13 @@ TEST(ScenarioParse, ErrorsNameFileLineAndKey) {
       {"ego_snapshots",
        turn + "[solver]\nego_snapshots = 1\n",
        4,
-       {"'solver.ego_snapshots'", ">= 2"}},
+       {"'solver.ego_snapshots'", "[2, 100000]"}},
+      {"threads", turn + "[solver]\nthreads = 100000\n", 4, {"'solver.threads'", "[0, 1024]"}},
+      {"step_limit", turn + "[solver]\nstep_limit = 0\n", 4, {"'solver.step_limit'", ">= 1"}},
       {"sweep K",
        turn + "[solver]\nsweep_collision_times = 0\n",
        4,
-       {"'solver.sweep_collision_times'", ">= 1"}},
+       {"'solver.sweep_collision_times'", "[1, 10000]"}},
       {"zero target heading",
        turn + "[turn]\ntarget_heading = 0\n",
        4,
@@ -518,6 +520,13 @@ TEST(ScenarioLoad, ReadsTheFileAndNamesAMissingOne) {
     ADD_FAILURE() << "no exception";
   } catch (const std::invalid_argument& e) {
     expect_contains(e.what(), {missing});
+  }
+  // A directory is named as such (it used to read as an empty file: "missing [scenario]").
+  try {
+    hjzones::load_scenario(dir.string());
+    ADD_FAILURE() << "no exception";
+  } catch (const std::invalid_argument& e) {
+    expect_contains(e.what(), {dir.string(), "is a directory"});
   }
   fs::remove_all(dir);
 }

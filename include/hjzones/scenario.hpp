@@ -16,6 +16,10 @@ enum class Maneuver { LaneChange, Turn };
 // exactly at it (a set).
 enum class Completion { ByHorizon, AtHorizon };
 
+// Bounds of the sweep's K and of the stored ego snapshots (their memory grows with them).
+inline constexpr int max_sweep_collision_times = 10000;
+inline constexpr int max_ego_snapshots = 100000;
+
 struct Scenario {
   std::string source;  // file name (for messages)
   std::string text;    // the scenario file's text, stored in zone files

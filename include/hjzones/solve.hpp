@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <fmt/format.h>
 #include <omp.h>
 
 #include "hjzones/aligned_array.hpp"
@@ -94,7 +95,57 @@ std::pair<double, std::array<T, N>> dissipation_bounds(const Grid<N>& grid, cons
   return {d == Dissipation::GlobalLF ? global_sum : local_max, amax};
 }
 
+// The steps a solve takes with CFL step dt from opt.start_time to opt.horizon, landing on each
+// snapshot time (the stepping loop of solve_with, counted without running it).
+inline double count_steps(const SolverOptions& opt, double dt) {
+  double steps = 0, s = opt.start_time;
+  auto interval = [&](double stop) {
+    if (stop <= s) return;
+    steps += std::max(1.0, std::ceil((stop - s) / (dt * (1 + 1e-9))));
+    s = stop;
+  };
+  for (double t : opt.snapshot_times) interval(t);
+  interval(opt.horizon);
+  return steps;
+}
+
+// The CFL time step of `opt` on `grid` and the steps to the horizon, from one pass over the
+// coordinates (nothing grid-sized is allocated).
+struct StepEstimate {
+  double dt = 0;
+  double steps = 0;
+};
+template <class Sys, int N>
+StepEstimate estimate_steps(const Grid<N>& grid, const Sys& sys, const SolverOptions& opt) {
+  const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
+  const detail::AxisTables<float, N> tab(grid);
+  const double rate = dissipation_bounds(grid, sys, tab, opt.dissipation, threads).first;
+  const double dt = rate > 0 ? opt.cfl / rate : opt.horizon;
+  return {dt, count_steps(opt, dt)};
+}
+
+// Throws std::invalid_argument when a solve with CFL step dt would take more than
+// opt.step_limit steps; `what` names the solve.
+inline void check_step_limit(const SolverOptions& opt, double dt, const std::string& what) {
+  const double steps = count_steps(opt, dt);
+  if (!(steps <= opt.step_limit))
+    throw std::invalid_argument(fmt::format(
+        "{}: the CFL step dt = {:.3g} s needs about {:.3g} steps to reach the horizon {:.6g} s, "
+        "more than step_limit = {:.0f}; check the horizon, speed, steering and cfl values, or "
+        "raise the limit (--step-limit, or solver.step_limit in a scenario)",
+        what, dt, steps, opt.horizon, opt.step_limit));
+}
+
 namespace detail {
+
+// Non-finite entries of a value array (counted in parallel; the solver refuses such input).
+template <class T>
+std::int64_t count_non_finite(std::span<const T> v, int threads) {
+  std::int64_t bad = 0;
+#pragma omp parallel for num_threads(threads) reduction(+ : bad) schedule(static)
+  for (std::int64_t i = 0; i < std::int64_t(v.size()); ++i) bad += !std::isfinite(v[i]);
+  return bad;
+}
 
 template <SpatialScheme S, Dissipation D, ReachMode M, class Sys, class T, int N>
 SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SolverOptions& opt,
@@ -103,6 +154,13 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SolverOptions
   const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
   const AxisTables<T, N> tab(grid);
   const auto [rate, alpha] = dissipation_bounds(grid, sys, tab, D, threads);
+  const double cfl_dt = rate > 0 ? opt.cfl / rate : opt.horizon;
+  check_step_limit(opt, cfl_dt, "solve");
+  if (const std::int64_t bad = count_non_finite(std::span<const T>(values), threads))
+    throw std::invalid_argument(fmt::format(
+        "solve: the initial values hold {} non-finite entries (NaN or infinity) of {}; the "
+        "target overflows on this grid (check the axis bounds)",
+        bad, values.size()));
   const StageKernel<S, D, M, Sys, T, N> kernel(grid, sys, tab, alpha);
 
   const std::size_t size = values.size();
@@ -112,7 +170,7 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SolverOptions
   T* cbuf = work2.data();
 
   SolveSummary sum;
-  sum.dt = rate > 0 ? opt.cfl / rate : opt.horizon;
+  sum.dt = cfl_dt;
   double s = opt.start_time;
   std::size_t next_snap = 0;
   while (next_snap < opt.snapshot_times.size() && opt.snapshot_times[next_snap] <= s) ++next_snap;
@@ -155,6 +213,13 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SolverOptions
     s = s_next;
     ++sum.steps;
     sum.last_max_change = double(change);
+    // The kernel reports an infinite change when a new value is not finite.
+    if (!std::isfinite(sum.last_max_change))
+      throw std::runtime_error(fmt::format(
+          "solve: the values became non-finite (NaN or infinity) at step {} (time-to-go s = "
+          "{:.6g}, dt = {:.3g}); the dynamics overflow on this grid (check the axis bounds and "
+          "the speed limits)",
+          sum.steps, s, step));
     std::span<T> current(u, size);
     if (lands && next_snap < opt.snapshot_times.size()) {
       if (hooks.on_snapshot) hooks.on_snapshot(s, current);

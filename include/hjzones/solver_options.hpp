@@ -17,6 +17,9 @@ enum class ReachMode { Set, Tube };
 // very_high = WENO5 + RK3 at CFL 0.5 (a smaller step for the same scheme).
 enum class Accuracy { Low, Medium, High, VeryHigh };
 
+// More OpenMP threads than this are refused (libgomp fails on 100000 threads).
+inline constexpr int max_threads = 1024;
+
 struct SolverOptions {
   SpatialScheme scheme = SpatialScheme::ENO2;
   int rk_order = 2;   // TVD Runge-Kutta order, 1..3 (Shu & Osher 1988)
@@ -25,9 +28,13 @@ struct SolverOptions {
   ReachMode mode = ReachMode::Set;
   double horizon = 1.0;                // final time-to-go s, > 0
   std::vector<double> snapshot_times;  // increasing, in (0, horizon]; solver lands on each
-  int threads = 0;                     // OpenMP threads; 0 = OpenMP's default
-  int max_steps = 100000000;           // safety bound on the number of time steps
-  double start_time = 0.0;  // resume: the values hold V at this time-to-go, in [0, horizon]
+  int threads = 0;                     // OpenMP threads, 0..max_threads; 0 = OpenMP's default
+  // Refused before anything is allocated when the CFL step needs more steps than this to reach
+  // the horizon (a horizon of 1e300 s, a speed of 1e9 m/s or a CFL of 1e-300 would never end).
+  // The shipped scenarios need 100 to 300 steps per solve; raise it to run a longer solve.
+  double step_limit = 100000;
+  int max_steps = 100000000;  // stops the solve after this many steps (StopReason::MaxSteps)
+  double start_time = 0.0;    // resume: the values hold V at this time-to-go, in [0, horizon]
 
   void apply(Accuracy preset);
   // Throws std::invalid_argument naming the offending field and its constraint.

@@ -35,9 +35,9 @@ struct ZoneOptions {
   bool baseline = false;  // also compute the zone without the maneuver constraint
   double horizon = 3.0;   // s
   Completion completion = Completion::ByHorizon;
-  int sweep_collision_times = 10;  // K: collision times k T / K, k = 0..K
-  int ego_snapshots = 200;         // V_E stored at this many uniform times, linear in between
-  SolverOptions solver;            // scheme, rk_order, cfl, dissipation, threads
+  int sweep_collision_times = 10;  // K: collision times k T / K, k = 0..K; at most 10000
+  int ego_snapshots = 200;  // V_E stored at this many uniform times, linear in between; <= 100000
+  SolverOptions solver;     // scheme, rk_order, cfl, dissipation, threads
   // Progress of each phase ("ego", "zone", "baseline", "zone k/K").
   std::function<void(const std::string& phase, const StepInfo&)> on_step;
   const std::atomic<bool>* stop_requested = nullptr;
@@ -65,7 +65,21 @@ struct ZoneValues {
   ZoneSummary summary;
 };
 
-// Computes the zone of a scenario on its grid (scenario.axes, joint order).
+// What a zone computation takes, estimated before anything grid-sized is allocated.
+struct ZonePlan {
+  std::int64_t joint_points = 0, ego_points = 0;
+  double joint_dt = 0;  // the CFL step of the joint solves (s)
+  double ego_steps = 0;
+  double zone_steps = 0;      // fused: one solve; sweep: summed over its K solves
+  double baseline_steps = 0;  // 0 without a baseline
+  double peak_bytes = 0;      // upper bound of the arrays held at once
+};
+// Throws std::invalid_argument naming the field for invalid scenario or options.
+ZonePlan plan_zone(const Scenario& scenario, const ZoneOptions& options);
+
+// Computes the zone of a scenario on its grid (scenario.axes, joint order). Refuses, before
+// allocating, a plan that needs more memory than the machine has or more steps in a phase than
+// options.solver.step_limit (std::invalid_argument with the figures).
 ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options);
 // The options a scenario file sets (method, baseline and hooks are the caller's).
 ZoneOptions zone_options(const Scenario& scenario);

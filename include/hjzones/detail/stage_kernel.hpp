@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -115,7 +116,8 @@ class StageKernel {
     for (int k = 0; k + 1 < N; ++k) sources_[k] = stencil_sources(grid.axis(k), g);
   }
 
-  // Returns max |out - old| over the grid if `old` is given (the step's change), else 0.
+  // Returns max |out - old| over the grid if `old` is given (the step's change; infinite if a
+  // value of `out` is not finite), else 0.
   // With `target`, out = min(out, g) (the change then includes the imposition).
   T run(const T* in, const T* base, T* out, const T* old, StageCoefficients<T> c, int threads,
         const LineTarget<T>* target = nullptr) const {
@@ -226,8 +228,13 @@ class StageKernel {
     T change = 0;
     if (old) {
       const T* prev = old + off;
+      // A non-finite new value (prev is finite) counts as an infinite change: NaN fails <=.
+      constexpr T big = std::numeric_limits<T>::max(), inf = std::numeric_limits<T>::infinity();
 #pragma omp simd reduction(max : change)
-      for (int i = 0; i < n; ++i) change = std::max(change, std::abs(r[i] - prev[i]));
+      for (int i = 0; i < n; ++i) {
+        const T d = std::abs(r[i] - prev[i]);
+        change = std::max(change, d <= big ? d : inf);
+      }
     }
     std::copy_n(r, n, out + off);
     return change;

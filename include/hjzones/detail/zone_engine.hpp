@@ -87,6 +87,39 @@ class ZoneEngine {
     if (opt.resume) check_resume(*opt.resume);
   }
 
+  // The steps and memory of run(), estimated without allocating anything grid-sized.
+  ZonePlan plan() const {
+    ZonePlan p;
+    p.joint_points = grid_.size();
+    p.ego_points = ego_grid_.size();
+    p.ego_steps = estimate_steps(ego_grid_, model_.ego, ego_options()).steps;
+    const SolverOptions fused = joint_options(opt_.horizon, fused_mode());
+    const StepEstimate joint = estimate_steps(grid_, joint_, fused);
+    p.joint_dt = joint.dt;
+    if (opt_.method == ConvolutionMethod::Fused) {
+      p.zone_steps = joint.steps;
+    } else {
+      const int K = opt_.sweep_collision_times;
+      for (int k = 1; k <= K; ++k)
+        p.zone_steps += count_steps(joint_options(opt_.horizon * k / K, ReachMode::Set), joint.dt);
+    }
+    if (opt_.baseline) p.baseline_steps = joint.steps;
+    // Arrays held at once, in joint-grid units J and ego-grid units E (4 bytes a point): the
+    // solver's work arrays, the checkpoint's copies of the arrays it saves, and the reordering
+    // of the results at the end.
+    const double J = 4.0 * double(p.joint_points), E = 4.0 * double(p.ego_points);
+    const double work = opt_.solver.rk_order == 3 ? 2 : 1, copies = opt_.on_checkpoint ? 1 : 0;
+    const double ego_phase = E * (2 + work);
+    const double zone_phase = opt_.method == ConvolutionMethod::Fused
+                                  ? J * (1 + work + copies) + E
+                                  : J * (2 + work + 2 * copies) + E;
+    const double baseline_phase = opt_.baseline ? J * (2 + work + 2 * copies) : 0;
+    const double reorder = J * (opt_.baseline ? 3 : 2);
+    p.peak_bytes =
+        E * opt_.ego_snapshots + std::max({ego_phase, zone_phase, baseline_phase, reorder});
+    return p;
+  }
+
   ZoneValues run() {
     const auto start = std::chrono::steady_clock::now();
     ZoneValues out;
@@ -201,6 +234,16 @@ class ZoneEngine {
     if (s.reason != StopReason::ReachedHorizon) sum.reason = s.reason;
   }
 
+  SolverOptions ego_options() const {
+    SolverOptions o = joint_options(
+        opt_.horizon, opt_.completion == Completion::ByHorizon ? ReachMode::Tube : ReachMode::Set);
+    o.max_steps = opt_.solver.max_steps;  // joint_max_steps is for the joint solves only
+    const EgoSnapshots times(0, opt_.ego_snapshots, opt_.horizon);
+    for (int j = 1; j < times.count(); ++j) o.snapshot_times.push_back(times.time(j));
+    o.snapshot_times.back() = opt_.horizon;
+    return o;
+  }
+
   // V_E by the horizon (tube) or at it (set), snapshots at uniform times-to-go.
   void solve_ego(ZoneSummary& sum) {
     ego_ = std::make_unique<EgoSnapshots>(ego_grid_.size(), opt_.ego_snapshots, opt_.horizon);
@@ -208,11 +251,7 @@ class ZoneEngine {
     fill_grid(
         ego_grid_, ego_tab_, threads_, [&](const auto& p) { return model_.completion(p); }, v0);
     std::vector<float> v(v0.begin(), v0.end());
-    SolverOptions o = joint_options(
-        opt_.horizon, opt_.completion == Completion::ByHorizon ? ReachMode::Tube : ReachMode::Set);
-    o.max_steps = opt_.solver.max_steps;  // joint_max_steps is for the joint solves only
-    for (int j = 1; j < ego_->count(); ++j) o.snapshot_times.push_back(ego_->time(j));
-    o.snapshot_times.back() = opt_.horizon;
+    const SolverOptions o = ego_options();
     // Not interruptible: it is short, and a stop request then takes effect at the first joint
     // step, which leaves a checkpoint to resume from.
     SolveHooks<float> h;
