@@ -13,6 +13,7 @@
 
 #include "hjzones/chart.hpp"
 #include "hjzones/maneuver_models.hpp"
+#include "hjzones/output_file.hpp"
 #include "hjzones/resources.hpp"
 #include "hjzones/zones.hpp"
 
@@ -102,7 +103,10 @@ int run_bench(const BenchRequest& req) {
   for (double f : req.fractions)
     if (!(f > 0 && f <= 1)) throw std::invalid_argument("bench: --fractions must be in (0, 1]");
   for (int t : req.threads)
-    if (t < 1) throw std::invalid_argument("bench: --threads must be >= 1");
+    if (t < 1 || t > max_threads)
+      throw std::invalid_argument(
+          fmt::format("bench: --threads {} must be in [1, {}]", t, max_threads));
+  if (!req.plot.empty()) check_output_file(req.plot, "--plot");
   std::vector<Accuracy> presets;
   for (const std::string& a : req.accuracies) presets.push_back(parse_accuracy(a));
   const Scenario base = load_scenario(req.scenario);

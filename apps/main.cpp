@@ -1,45 +1,116 @@
 // hjzones command line: solve shipped examples, run the demo.
 #include <cstdio>
 #include <exception>
+#include <limits>
+#include <stdexcept>
 
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
 #include "bench_command.hpp"
+#include "hjzones/arguments.hpp"
+#include "hjzones/scenario.hpp"
+#include "hjzones/solver_options.hpp"
 #include "plot_command.hpp"
 #include "solve_command.hpp"
 #include "zone_commands.hpp"
 
+namespace {
+
+using namespace hjzones;
+
+// CLI11's own range checks print DBL_MAX in full; these name the bound in words.
+// CLI11 names the option in front of these messages.
+CLI::Validator threads_check() {
+  return CLI::Validator(
+      [](std::string& text) {
+        try {
+          parse_integer(text, "--threads", 0, max_threads);
+        } catch (const std::exception&) {
+          return fmt::format("'{}' must be an integer in [0, {}] (0: all cores)", text,
+                             max_threads);
+        }
+        return std::string();
+      },
+      fmt::format("0..{}", max_threads));
+}
+CLI::Validator number_check(const char* what, double lo, bool open_lo) {
+  const std::string bound = fmt::format("{} {}", open_lo ? ">" : ">=", lo);
+  return CLI::Validator(
+      [=](std::string& text) {
+        try {
+          const double v = parse_finite_number(text, what);
+          if (open_lo ? v > lo : v >= lo) return std::string();
+        } catch (const std::exception&) {
+        }
+        return fmt::format("'{}' must be a finite number {}", text, bound);
+      },
+      bound);
+}
+
+// The examples' grid flags, parsed by the library's strict list parsers.
+struct AxisFlags {
+  std::string points, lower, upper;
+  void apply(cli::SolveRequest& req) const {
+    if (!points.empty())
+      for (long long n : parse_integer_list(points, "--points", 3, std::numeric_limits<int>::max()))
+        req.points.push_back(int(n));
+    if (!lower.empty()) req.lower = parse_number_list(lower, "--lower");
+    if (!upper.empty()) req.upper = parse_number_list(upper, "--upper");
+  }
+};
+
+// A first argument that is neither a flag nor a subcommand, named (CLI11 would only say that
+// a subcommand is required).
+void check_subcommand(CLI::App& app, int argc, char** argv) {
+  if (argc < 2 || argv[1][0] == '-') return;
+  std::string names;
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+    if (sub->get_name() == argv[1]) return;
+    names += (names.empty() ? "" : ", ") + sub->get_name();
+  }
+  throw std::invalid_argument(
+      fmt::format("unknown subcommand '{}' (subcommands: {})", argv[1], names));
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  using namespace hjzones;
   CLI::App app{"hjzones: Hamilton-Jacobi reachability for perception safety zones"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "hjzones " HJZONES_VERSION);
 
   cli::SolveRequest req;
+  AxisFlags axis_flags;
   std::string scheme, accuracy, mode, dissipation = "global";
   std::optional<int> rk;
-  std::optional<double> cfl, horizon;
+  std::optional<double> cfl, horizon, step_limit;
   CLI::App* solve = app.add_subcommand("solve", "solve a shipped example and write its value");
   solve
       ->add_option("EXAMPLE", req.example,
                    "advection1d|advection2d|single_integrator|dubins3d|air3d")
       ->required();
-  solve->add_option("--points", req.points, "points per axis, comma separated")->delimiter(',');
-  solve->add_option("--lower", req.lower, "lower bound per axis")->delimiter(',');
-  solve->add_option("--upper", req.upper, "upper bound per axis (periodic: end of period)")
-      ->delimiter(',');
-  solve->add_option("--horizon", horizon, "final time-to-go T [s]");
+  solve->add_option("--points", axis_flags.points, "points per axis, comma separated");
+  solve->add_option("--lower", axis_flags.lower, "lower bound per axis, comma separated");
+  solve->add_option("--upper", axis_flags.upper,
+                    "upper bound per axis, comma separated (periodic: end of period)");
+  solve->add_option("--horizon", horizon, "final time-to-go T [s]")
+      ->check(number_check("--horizon", 0, true));
   solve->add_option("--accuracy", accuracy,
                     "preset: low (upwind1+RK1) | medium (eno2+RK2, default) | high (weno5+RK3) "
                     "| very_high (weno5+RK3, CFL 0.5)");
   solve->add_option("--scheme", scheme, "upwind1|eno2|weno5 (overrides --accuracy)");
   solve->add_option("--rk", rk, "Runge-Kutta order 1|2|3 (overrides --accuracy)");
-  solve->add_option("--cfl", cfl, "CFL number in (0, 1] (default 0.75)");
+  solve->add_option("--cfl", cfl, "CFL number in (0, 1] (default 0.75)")
+      ->check(number_check("--cfl", 0, true));
+  solve
+      ->add_option("--step-limit", step_limit,
+                   "refuse a solve needing more steps than this (default 100000)")
+      ->check(number_check("--step-limit", 1, false));
   solve->add_option("--dissipation", dissipation, "global|local Lax-Friedrichs");
   solve->add_option("--mode", mode, "set|tube (default: the example's)");
   solve->add_option("--threads", req.options.threads, "OpenMP threads (0: all)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(threads_check());
   solve->add_flag("--quiet", req.quiet, "no progress bar");
   solve->add_option("--out", req.out, "value file to write (HDF5)")->required();
 
@@ -51,18 +122,24 @@ int main(int argc, char** argv) {
   compute
       ->add_option("--collision-times", comp.collision_times,
                    "K of --method sweep (default: the scenario's sweep_collision_times)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, max_sweep_collision_times));
   compute->add_flag("--baseline", comp.baseline, "also compute the zone without the maneuver");
   compute->add_option("--accuracy", comp.accuracy,
                       "preset replacing the scenario's solver.accuracy: low | medium | high | "
                       "very_high");
-  compute->add_option("--threads", comp.threads, "OpenMP threads (0: all; default: scenario's)");
+  compute->add_option("--threads", comp.threads, "OpenMP threads (0: all; default: scenario's)")
+      ->check(threads_check());
+  compute
+      ->add_option("--step-limit", comp.step_limit,
+                   "refuse a solve needing more steps than this (default: the scenario's "
+                   "solver.step_limit, 100000)")
+      ->check(number_check("--step-limit", 1, false));
   compute->add_flag("--quiet", comp.quiet, "no progress bar");
   compute
       ->add_option("--checkpoint-every", comp.checkpoint_every,
                    "seconds between checkpoints to OUT.checkpoint (default 300; 0: only on "
                    "Ctrl-C)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(number_check("--checkpoint-every", 0, false));
   compute->add_flag("--resume", comp.resume, "continue from OUT.checkpoint");
   compute->add_option("--out", comp.out, "zone file to write (HDF5)")->required();
 
@@ -80,7 +157,7 @@ int main(int argc, char** argv) {
       app.add_subcommand("solver-demo", "the solver demo: single integrator and air3D");
   for (CLI::App* d : {demo, solver_demo}) {
     d->add_option("--out-dir", demo_out, "folder for the files written");
-    d->add_option("--threads", demo_threads, "OpenMP threads (0: all)");
+    d->add_option("--threads", demo_threads, "OpenMP threads (0: all)")->check(threads_check());
     d->add_flag("--quiet", demo_quiet, "no progress bar");
   }
 
@@ -108,9 +185,17 @@ int main(int argc, char** argv) {
                     "last-level cache of the traffic model, MiB (default: the system's)");
   bench->add_option("--plot", bench_req.plot, "scaling plot to write (.png or .svg)");
 
+  try {
+    check_subcommand(app, argc, argv);
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "hjzones: error: {}\n", e.what());
+    return 2;
+  }
   CLI11_PARSE(app, argc, argv);
   try {
     if (solve->parsed()) {
+      axis_flags.apply(req);
+      if (step_limit) req.options.step_limit = *step_limit;
       req.options.apply(accuracy.empty() ? Accuracy::Medium : parse_accuracy(accuracy));
       if (!scheme.empty()) req.options.scheme = parse_scheme(scheme);
       if (rk) req.options.rk_order = *rk;

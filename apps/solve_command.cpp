@@ -1,12 +1,14 @@
 #include "solve_command.hpp"
 
 #include <algorithm>
+#include <csignal>
 #include <filesystem>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
 #include "examples.hpp"
+#include "hjzones/output_file.hpp"
 #include "hjzones/progress.hpp"
 #include "hjzones/resources.hpp"
 #include "hjzones/solve.hpp"
@@ -46,6 +48,15 @@ std::array<double, N> coordinates(const Grid<N>& grid, std::int64_t f) {
   return x;
 }
 
+// Prints the step estimate (refused above opt.step_limit) before the solve starts.
+template <class Sys, int N>
+void estimate_and_check(const Grid<N>& grid, const Sys& sys, const SolverOptions& opt,
+                        const SolveRequest& req) {
+  const StepEstimate e = estimate_steps(grid, sys, opt);
+  check_step_limit(opt, e.dt, req.example);
+  if (!req.quiet) fmt::print("{}: about {:.0f} steps (dt {:.4g} s)\n", req.example, e.steps, e.dt);
+}
+
 struct SolvedExample {
   std::vector<Axis> axes;
   std::vector<float> values;
@@ -57,11 +68,18 @@ template <class Sys>
 SolvedExample solve_example(examples::Example<Sys> ex, const SolveRequest& req) {
   constexpr int N = Sys::dimension;
   override_axes(ex, req);
-  const Grid<N> grid(ex.axes);
   SolverOptions opt = req.options;
   opt.horizon = ex.horizon;
   opt.mode = ex.tube ? ReachMode::Tube : ReachMode::Set;
   opt.validate();
+  // The values and the solver's work arrays, before anything grid-sized is allocated.
+  const double arrays = opt.rk_order == 3 ? 3 : 2;
+  double points = 1;
+  for (const Axis& a : ex.axes) points *= a.points;
+  check_fits_in_memory(arrays * sizeof(float) * points,
+                       fmt::format("example '{}' on {:.4g} grid points", req.example, points));
+  const Grid<N> grid(ex.axes);
+  estimate_and_check(grid, ex.system, opt, req);
 
   std::vector<float> v(grid.size());
   for (std::int64_t f = 0; f < grid.size(); ++f) v[f] = float(ex.target(coordinates(grid, f)));
@@ -129,12 +147,15 @@ void write(const std::string& path, const std::string& example, const SolvedExam
 }  // namespace
 
 int run_solve(const SolveRequest& req) {
+  check_output_file(req.out, "--out");
+  remove_stale_temporary(req.out);
   const SolvedExample r = solve_by_name(req);
   print_summary(req.example, r);
   if (r.summary.reason != StopReason::ReachedHorizon) {
     fmt::print(stderr, "hjzones: solve stopped early ({}); {} not written\n",
                to_string(r.summary.reason), req.out);
-    return r.summary.reason == StopReason::Interrupted ? 130 : 1;
+    const int sig = interrupt_signal();
+    return r.summary.reason == StopReason::Interrupted ? 128 + (sig ? sig : SIGINT) : 1;
   }
   write(req.out, req.example, r);
   return 0;
@@ -142,6 +163,8 @@ int run_solve(const SolveRequest& req) {
 
 int run_demo(const std::string& out_dir, int threads, bool quiet) {
   std::filesystem::create_directories(out_dir);
+  for (const char* f : {"air3d.h5", "air3d_psi_pi.png"})
+    check_output_file((std::filesystem::path(out_dir) / f).string(), "--out-dir");
   SolveRequest req;
   req.quiet = quiet;
   req.options.threads = threads;

@@ -1,13 +1,16 @@
 #include "zone_commands.hpp"
 
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <numbers>
 
 #include <fmt/format.h>
 
+#include "hjzones/output_file.hpp"
 #include "hjzones/progress.hpp"
 #include "hjzones/resources.hpp"
 #include "hjzones/value_file.hpp"
@@ -31,6 +34,21 @@ void warn_boundary(const std::vector<Axis>& axes, std::span<const float> v, cons
                what, faces);
 }
 
+void print_plan(const ZonePlan& p, const ZoneOptions& o) {
+  std::string steps = fmt::format("ego {:.0f}, zone {:.0f}", p.ego_steps, p.zone_steps);
+  if (o.baseline) steps += fmt::format(", baseline {:.0f}", p.baseline_steps);
+  constexpr double mib = 1048576.0;
+  const double available = double(available_memory_bytes());
+  fmt::print(
+      "  plan: {} steps (joint dt {:.4g} s); peak memory at most {:.1f} MiB of {:.0f} MiB "
+      "available\n",
+      steps, p.joint_dt, p.peak_bytes / mib, available / mib);
+  if (p.peak_bytes > available)
+    fmt::print(stderr,
+               "hjzones: warning: the computation may need more memory than is "
+               "available now; it may swap\n");
+}
+
 std::string grid_text(const std::vector<Axis>& axes) {
   std::string s;
   for (const Axis& a : axes) s += (s.empty() ? "" : " x ") + std::to_string(a.points);
@@ -42,11 +60,23 @@ std::string grid_text(const std::vector<Axis>& axes) {
 int run_compute(const ComputeRequest& req) {
   Scenario sc = load_scenario(req.scenario);
   if (!req.accuracy.empty()) sc.solver.apply(parse_accuracy(req.accuracy));
+  if (req.step_limit) sc.solver.step_limit = *req.step_limit;
   ZoneOptions opt = zone_options(sc);
   opt.method = req.method;
   opt.baseline = req.baseline;
-  if (req.threads >= 0) opt.solver.threads = req.threads;
-  if (req.collision_times >= 0) opt.sweep_collision_times = req.collision_times;
+  if (req.threads) opt.solver.threads = *req.threads;
+  if (req.collision_times) opt.sweep_collision_times = *req.collision_times;
+  // Checkpoints next to the output; the identity ties one to this scenario and these options.
+  const std::string checkpoint_path = req.out + ".checkpoint";
+  // Everything that could fail at the end is checked before the first step.
+  check_output_file(req.out, "--out", {req.scenario});
+  check_output_file(checkpoint_path, "checkpoint", {req.scenario});
+  for (const std::string& p : {req.out, checkpoint_path})
+    if (remove_stale_temporary(p))
+      fmt::print(stderr, "hjzones: removed {}.tmp, left by an interrupted write\n", p);
+  const ZonePlan plan = plan_zone(sc, opt);
+  check_zone_plan(plan, opt);
+
   std::unique_ptr<ProgressBar> bar;
   std::string phase;
   opt.on_step = [&](const std::string& p, const StepInfo& s) {
@@ -54,8 +84,6 @@ int run_compute(const ComputeRequest& req) {
     bar->update(s);
   };
   opt.stop_requested = install_interrupt_handler();
-  // Checkpoints next to the output; the identity ties one to this scenario and these options.
-  const std::string checkpoint_path = req.out + ".checkpoint";
   const std::map<std::string, std::string> identity = {
       {"scenario", sc.text},
       {"method", std::string(to_string(req.method))},
@@ -72,8 +100,19 @@ int run_compute(const ComputeRequest& req) {
                resume_from.time);
   }
   opt.checkpoint_every_seconds = req.checkpoint_every;
+  // A checkpoint that cannot be written (disk full) costs only the work since the last one:
+  // warn and go on.
+  bool last_checkpoint_written = true;
   opt.on_checkpoint = [&](const ZoneCheckpoint& c) {
-    write_zone_checkpoint(checkpoint_path, c, identity);
+    try {
+      write_zone_checkpoint(checkpoint_path, c, identity);
+      last_checkpoint_written = true;
+    } catch (const std::exception& e) {
+      last_checkpoint_written = false;
+      if (bar) bar->finish();
+      fmt::print(stderr, "hjzones: warning: checkpoint not written, the computation goes on: {}\n",
+                 e.what());
+    }
   };
 
   fmt::print(
@@ -82,14 +121,22 @@ int run_compute(const ComputeRequest& req) {
       to_string(sc.solver.scheme), sc.solver.rk_order, to_string(req.method),
       req.method == ConvolutionMethod::Sweep ? fmt::format(" (K = {})", opt.sweep_collision_times)
                                              : "");
-  std::fflush(stdout);  // the line says the solve (and its Ctrl-C handling) has begun
+  print_plan(plan, opt);
+  std::fflush(stdout);  // the lines say the solve (and its Ctrl-C handling) has begun
   const ZoneValues z = compute_zone(sc, opt);
   bar.reset();
   const ZoneSummary& s = z.summary;
   if (s.reason != StopReason::ReachedHorizon) {
-    fmt::print(stderr, "hjzones: stopped early ({}); {} not written; continue with --resume\n",
-               to_string(s.reason), req.out);
-    return s.reason == StopReason::Interrupted ? 130 : 1;
+    if (last_checkpoint_written)
+      fmt::print(stderr, "hjzones: stopped early ({}); {} not written; continue with --resume\n",
+                 to_string(s.reason), req.out);
+    else
+      fmt::print(stderr,
+                 "hjzones: stopped early ({}); {} not written, and the checkpoint could "
+                 "not be written either\n",
+                 to_string(s.reason), req.out);
+    const int sig = interrupt_signal();
+    return s.reason == StopReason::Interrupted ? 128 + (sig ? sig : SIGINT) : 1;
   }
   fmt::print("  ego value: {} steps, {:.2f} s; zone: {} solve(s), {} steps, {:.2f} s", s.ego.steps,
              s.ego.wall_seconds, s.zone_solves, s.zone.steps, s.zone.wall_seconds);
@@ -124,23 +171,37 @@ int run_compute(const ComputeRequest& req) {
 
 int run_volume(const std::vector<std::string>& files) {
   fmt::print("{:<32} {:>10} {:>10} {:>8}\n", "zone file", "zone", "baseline", "ratio");
+  int rc = 0;
+  // The fraction of nodes with V <= 0, or NaN (and an error) if the dataset holds NaN or
+  // infinite values: such a node is neither inside nor outside.
+  auto fraction = [&](const std::string& file, const char* dataset) {
+    const std::vector<float> v = read_value_dataset(file, dataset);
+    const std::int64_t bad = count_non_finite(std::span<const float>(v));
+    if (bad == 0) return zone_fraction(v);
+    fmt::print(stderr,
+               "hjzones: error: {}: dataset '{}' holds {} non-finite values of {}; its "
+               "volume is undefined\n",
+               file, dataset, bad, v.size());
+    rc = 1;
+    return std::numeric_limits<double>::quiet_NaN();
+  };
   for (const std::string& file : files) {
     const ValueFileContents h = read_value_file_header(file);
-    const double zone = zone_fraction(read_value_dataset(file, "value"));
+    const double zone = fraction(file, "value");
     const bool has_base =
         std::find(h.datasets.begin(), h.datasets.end(), "baseline") != h.datasets.end();
     if (!has_base) {
       fmt::print("{:<32} {:>9.2f}% {:>10} {:>8}\n", file, 100 * zone, "-", "-");
       continue;
     }
-    const double base = zone_fraction(read_value_dataset(file, "baseline"));
+    const double base = fraction(file, "baseline");
     fmt::print("{:<32} {:>9.2f}% {:>9.2f}% {:>7.1f}%\n", file, 100 * zone, 100 * base,
-               base > 0 ? 100 * zone / base : 0.0);
+               base > 0 || std::isnan(base) ? 100 * zone / base : 0.0);
   }
   fmt::print(
       "(fractions of the grid's nodes with V <= 0; ratio = zone / baseline, as in the "
       "paper's Table II)\n");
-  return 0;
+  return rc;
 }
 
 int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, int threads,

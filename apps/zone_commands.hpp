@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -11,9 +12,10 @@ struct ComputeRequest {
   std::string scenario;
   ConvolutionMethod method = ConvolutionMethod::Fused;
   bool baseline = false;
-  int threads = -1;          // -1: the scenario's
-  int collision_times = -1;  // K of the sweep; -1: the scenario's
-  std::string accuracy;      // a preset replacing the scenario's scheme, RK order and CFL
+  std::optional<int> threads;          // default: the scenario's
+  std::optional<int> collision_times;  // K of the sweep; default: the scenario's
+  std::optional<double> step_limit;    // default: the scenario's
+  std::string accuracy;                // a preset replacing the scenario's scheme, RK order and CFL
   bool quiet = false;
   double checkpoint_every = 300;  // s of wall time between checkpoints; 0: only on Ctrl-C
   bool resume = false;            // continue from OUT.checkpoint

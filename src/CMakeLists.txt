@@ -5,6 +5,7 @@ add_library(hjzones
   contour.cpp
   grid.cpp
   interpolate.cpp
+  output_file.cpp
   plot.cpp
   progress.cpp
   resources.cpp

@@ -42,18 +42,27 @@ void ProgressBar::finish() {
 
 namespace {
 std::atomic<bool> g_stop{false};
-extern "C" void on_sigint(int) {
-  if (g_stop.load()) {
-    std::signal(SIGINT, SIG_DFL);
-    std::raise(SIGINT);
+std::atomic<int> g_signal{0};
+extern "C" void on_stop_signal(int sig) {
+  if (g_stop.load()) {  // the second one: terminate now, as the signal's default does
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
   }
+  g_signal.store(sig);
   g_stop.store(true);
 }
 }  // namespace
 
 const std::atomic<bool>* install_interrupt_handler() {
-  std::signal(SIGINT, on_sigint);
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  for (int sig : {SIGINT, SIGTERM}) sigaction(sig, &sa, nullptr);
   return &g_stop;
+}
+
+int interrupt_signal() {
+  return g_signal.load();
 }
 
 }  // namespace hjzones

@@ -48,25 +48,26 @@ ZoneOptions zone_options(const Scenario& s) {
   return o;
 }
 
-namespace {
-
-void check_plan(const ZonePlan& p, const ZoneOptions& o) {
+void check_zone_plan(const ZonePlan& p, const ZoneOptions& o) {
   check_fits_in_memory(p.peak_bytes, fmt::format("the zone computation on {} joint and {} ego "
                                                  "grid points",
                                                  p.joint_points, p.ego_points));
   const double limit = o.solver.step_limit;
-  auto check = [&](double steps, const char* what) {
+  auto check = [&](double steps, double dt, const char* what) {
     if (!(steps <= limit))
       throw std::invalid_argument(fmt::format(
-          "the {} needs about {:.3g} steps (CFL step of the joint solves dt = {:.3g} s), more "
-          "than step_limit = {:.0f}; check the horizon, speed, steering and cfl values, or "
-          "raise the limit (--step-limit, or solver.step_limit in the scenario)",
-          what, steps, p.joint_dt, limit));
+          "the {} needs about {:.3g} steps (CFL step dt = {:.3g} s), more than step_limit = "
+          "{:.0f}; check the horizon, speed, steering and cfl values, or raise the limit "
+          "(--step-limit, or solver.step_limit in the scenario)",
+          what, steps, dt, limit));
   };
-  check(p.ego_steps, "ego maneuver solve");
-  check(p.zone_steps, o.method == ConvolutionMethod::Fused ? "zone solve" : "sweep's K solves");
-  check(p.baseline_steps, "baseline solve");
+  check(p.ego_steps, p.ego_dt, "ego maneuver solve");
+  check(p.zone_steps, p.joint_dt,
+        o.method == ConvolutionMethod::Fused ? "zone solve" : "sweep's K solves");
+  check(p.baseline_steps, p.joint_dt, "baseline solve");
 }
+
+namespace {
 
 template <class F>
 auto with_engine(const Scenario& scenario, const ZoneOptions& options, F&& f) {
@@ -95,7 +96,7 @@ ZonePlan plan_zone(const Scenario& scenario, const ZoneOptions& options) {
 
 ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options) {
   return with_engine(scenario, options, [&](auto& engine) {
-    check_plan(engine.plan(), options);
+    check_zone_plan(engine.plan(), options);
     return engine.run();
   });
 }

@@ -26,8 +26,11 @@ class ProgressBar {
   std::chrono::steady_clock::time_point start_, last_;
 };
 
-// Installs a SIGINT handler that sets the returned flag (first Ctrl-C: stop cleanly at the end
-// of the current step; a second Ctrl-C restores the default action and terminates).
+// Installs a handler of SIGINT (Ctrl-C) and SIGTERM (a batch scheduler's kill) that sets the
+// returned flag: the first signal stops the solve cleanly at the end of the current step, which
+// leaves a checkpoint; a second one restores the default action and terminates.
 const std::atomic<bool>* install_interrupt_handler();
+// The signal that set the flag (SIGINT or SIGTERM), 0 if none did.
+int interrupt_signal();
 
 }  // namespace hjzones

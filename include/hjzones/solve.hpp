@@ -136,16 +136,18 @@ inline void check_step_limit(const SolverOptions& opt, double dt, const std::str
         what, dt, steps, opt.horizon, opt.step_limit));
 }
 
-namespace detail {
-
-// Non-finite entries of a value array (counted in parallel; the solver refuses such input).
+// Entries of a value array that are NaN or infinite, counted in parallel (threads 0: OpenMP's
+// default). The solver refuses such input; a file holding any is damaged or from a failed solve.
 template <class T>
-std::int64_t count_non_finite(std::span<const T> v, int threads) {
+std::int64_t count_non_finite(std::span<const T> v, int threads = 0) {
   std::int64_t bad = 0;
+  if (threads <= 0) threads = omp_get_max_threads();
 #pragma omp parallel for num_threads(threads) reduction(+ : bad) schedule(static)
   for (std::int64_t i = 0; i < std::int64_t(v.size()); ++i) bad += !std::isfinite(v[i]);
   return bad;
 }
+
+namespace detail {
 
 template <SpatialScheme S, Dissipation D, ReachMode M, class Sys, class T, int N>
 SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SolverOptions& opt,

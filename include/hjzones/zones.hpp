@@ -68,7 +68,7 @@ struct ZoneValues {
 // What a zone computation takes, estimated before anything grid-sized is allocated.
 struct ZonePlan {
   std::int64_t joint_points = 0, ego_points = 0;
-  double joint_dt = 0;  // the CFL step of the joint solves (s)
+  double ego_dt = 0, joint_dt = 0;  // the CFL steps of the ego and the joint solves (s)
   double ego_steps = 0;
   double zone_steps = 0;      // fused: one solve; sweep: summed over its K solves
   double baseline_steps = 0;  // 0 without a baseline
@@ -76,10 +76,12 @@ struct ZonePlan {
 };
 // Throws std::invalid_argument naming the field for invalid scenario or options.
 ZonePlan plan_zone(const Scenario& scenario, const ZoneOptions& options);
+// Throws std::invalid_argument with the figures when the plan needs more memory than the machine
+// has, or more steps in a phase than options.solver.step_limit.
+void check_zone_plan(const ZonePlan& plan, const ZoneOptions& options);
 
 // Computes the zone of a scenario on its grid (scenario.axes, joint order). Refuses, before
-// allocating, a plan that needs more memory than the machine has or more steps in a phase than
-// options.solver.step_limit (std::invalid_argument with the figures).
+// allocating, a plan that check_zone_plan refuses.
 ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options);
 // The options a scenario file sets (method, baseline and hooks are the caller's).
 ZoneOptions zone_options(const Scenario& scenario);

@@ -92,7 +92,9 @@ class ZoneEngine {
     ZonePlan p;
     p.joint_points = grid_.size();
     p.ego_points = ego_grid_.size();
-    p.ego_steps = estimate_steps(ego_grid_, model_.ego, ego_options()).steps;
+    const StepEstimate ego = estimate_steps(ego_grid_, model_.ego, ego_options());
+    p.ego_steps = ego.steps;
+    p.ego_dt = ego.dt;
     const SolverOptions fused = joint_options(opt_.horizon, fused_mode());
     const StepEstimate joint = estimate_steps(grid_, joint_, fused);
     p.joint_dt = joint.dt;
