@@ -147,8 +147,8 @@ void write(const std::string& path, const std::string& example, const SolvedExam
 }  // namespace
 
 int run_solve(const SolveRequest& req) {
-  check_output_file(req.out, "--out");
   remove_stale_temporary(req.out);
+  check_output_file(req.out, "--out");
   const SolvedExample r = solve_by_name(req);
   print_summary(req.example, r);
   if (r.summary.reason != StopReason::ReachedHorizon) {

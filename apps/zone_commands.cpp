@@ -68,12 +68,12 @@ int run_compute(const ComputeRequest& req) {
   if (req.collision_times) opt.sweep_collision_times = *req.collision_times;
   // Checkpoints next to the output; the identity ties one to this scenario and these options.
   const std::string checkpoint_path = req.out + ".checkpoint";
-  // Everything that could fail at the end is checked before the first step.
-  check_output_file(req.out, "--out", {req.scenario});
-  check_output_file(checkpoint_path, "checkpoint", {req.scenario});
   for (const std::string& p : {req.out, checkpoint_path})
     if (remove_stale_temporary(p))
       fmt::print(stderr, "hjzones: removed {}.tmp, left by an interrupted write\n", p);
+  // Everything that could fail at the end is checked before the first step.
+  check_output_file(req.out, "--out", {req.scenario});
+  check_output_file(checkpoint_path, "checkpoint", {req.scenario});
   const ZonePlan plan = plan_zone(sc, opt);
   check_zone_plan(plan, opt);
 

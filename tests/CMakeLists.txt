@@ -22,3 +22,5 @@ gtest_discover_tests(hjzones_tests DISCOVERY_TIMEOUT 60)
 
 add_test(NAME cli_smoke COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:hjzones_cli>
   $<BOOL:${HJZONES_SANITIZE}>)
+add_test(NAME cli_bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.sh
+  $<TARGET_FILE:hjzones_cli> $<BOOL:${HJZONES_SANITIZE}>)
