@@ -4,6 +4,7 @@ add_library(hjzones
   chart.cpp
   contour.cpp
   grid.cpp
+  hdf5_write_driver.cpp
   interpolate.cpp
   output_file.cpp
   plot.cpp

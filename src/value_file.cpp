@@ -17,6 +17,7 @@
 #include <fmt/format.h>
 
 #include "hdf5_support.hpp"
+#include "hdf5_write_driver.hpp"
 
 namespace hjzones {
 
@@ -125,8 +126,18 @@ std::vector<hsize_t> chunk_dims(const std::vector<hsize_t>& dims, hsize_t elemen
   return chunk;
 }
 
+// Throws for an I/O error the driver recorded (the first one, which caused the rest), else checks
+// `status` as check_status does.
+void check_io(herr_t status, const std::string& what, const WriteErrors& errors) {
+  if (errors.failed()) {
+    H5Eclear2(H5E_DEFAULT);
+    throw std::runtime_error(fmt::format("{}: {}", what, errors.message()));
+  }
+  check_status(status, what);
+}
+
 void write_dataset(hid_t file, const std::vector<hsize_t>& dims, const ArrayRef& array,
-                   hid_t mem_type, const std::string& path) {
+                   hid_t mem_type, const std::string& path, const WriteErrors& errors) {
   const std::string what = fmt::format("{}: dataset '{}'", path, array.name);
   Handle space(check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
                      what + ": cannot create dataspace"),
@@ -145,18 +156,22 @@ void write_dataset(hid_t file, const std::vector<hsize_t>& dims, const ArrayRef&
                                dcpl.get(), H5P_DEFAULT),
                     what + ": cannot create dataset"),
               H5Dclose);
-  check_status(H5Dwrite(dset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, array.data),
-               what + ": cannot write data");
-  check_status(dset.close(), what + ": cannot close dataset");
+  check_io(H5Dwrite(dset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, array.data),
+           what + ": cannot write data", errors);
+  check_io(dset.close(), what + ": cannot close dataset", errors);
 }
 
-// Writes the complete file at `file_path` and closes it.
+// Writes the complete file at `file_path` and closes it. The file goes through the error-latching
+// driver (see hdf5_write_driver.hpp): on any error, the file handle's destructor closes it
+// without crashing, and the caller deletes it.
 void write_hdf5(const std::string& file_path, const ValueFileContents& header,
                 const std::vector<ArrayRef>& arrays, hid_t mem_type) {
   const std::string& p = file_path;
-  Handle file(check(H5Fcreate(p.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
-                    p + ": cannot create file"),
-              H5Fclose);
+  WriteErrors errors;
+  Handle fapl = error_latching_fapl(errors, p);
+  const hid_t created = H5Fcreate(p.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get());
+  if (created < 0) check_io(-1, p + ": cannot create file", errors);
+  Handle file(created, H5Fclose);
   const hid_t f = file.get();
   const std::size_t rank = header.axes.size();
   std::vector<std::string> names, units;
@@ -187,8 +202,8 @@ void write_hdf5(const std::string& file_path, const ValueFileContents& header,
   write_numbers(f, "time", std::vector<double>{header.time}, true, H5T_IEEE_F64LE,
                 H5T_NATIVE_DOUBLE, p);
   for (const auto& [name, value] : header.attributes) write_strings(f, name, {value}, true, p);
-  for (const ArrayRef& a : arrays) write_dataset(f, dims, a, mem_type, p);
-  check_status(file.close(), p + ": cannot close file");
+  for (const ArrayRef& a : arrays) write_dataset(f, dims, a, mem_type, p, errors);
+  check_io(file.close(), p + ": cannot close file", errors);
 }
 
 void sync_file(const std::string& file_path) {

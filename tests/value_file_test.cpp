@@ -1,10 +1,14 @@
 #include "hjzones/value_file.hpp"
 
 #include <hdf5.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <bit>
 #include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -109,6 +113,44 @@ std::string run(const std::string& command) {
 bool have_h5py() {
   return fs::exists("/usr/bin/python3") &&
          std::system("/usr/bin/python3 -c 'import h5py, numpy' >/dev/null 2>&1") == 0;
+}
+
+// `count` floats with random bit patterns (NaNs included): incompressible, so the deflate filter
+// gives up on them and the chunks are stored as they are.
+std::vector<float> random_bits(std::size_t count) {
+  std::vector<float> v(count);
+  std::uint64_t state = 0x9E3779B97F4A7C15u;
+  for (float& x : v) {
+    state = state * 6364136223846793005u + 1442695040888963407u;
+    x = std::bit_cast<float>(static_cast<std::uint32_t>(state >> 32));
+  }
+  return v;
+}
+
+// Runs `child` in a forked process, which ends with std::exit(child()) so that the exit handlers
+// (HDF5's included) run; returns the wait status. The child must not use gtest assertions.
+int run_in_child(const std::function<int()>& child) {
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    int code = 99;
+    try {
+      code = child();
+    } catch (...) {
+      code = 98;
+    }
+    std::exit(code);
+  }
+  int status = 0;
+  if (pid < 0 || ::waitpid(pid, &status, 0) != pid) return -1;
+  return status;
+}
+
+std::string describe_wait_status(int status) {
+  if (status == -1) return "fork or waitpid failed";
+  if (WIFSIGNALED(status)) return fmt::format("killed by signal {}", WTERMSIG(status));
+  if (WIFEXITED(status)) return fmt::format("exited with code {}", WEXITSTATUS(status));
+  return fmt::format("wait status {}", status);
 }
 
 void expect_same_axes(const std::vector<Axis>& got, const std::vector<Axis>& want) {
@@ -375,6 +417,43 @@ TEST_F(ValueFileTest, IoFailuresNamePathAndRemoveTemporary) {
   EXPECT_NE(msg.find("rename"), std::string::npos) << msg;
   EXPECT_FALSE(fs::exists(target + ".tmp"));
   EXPECT_TRUE(fs::is_directory(fs::path(target) / "child"));
+}
+
+// A write that runs out of room (a 64 KiB file-size limit, SIGXFSZ ignored, in a child process)
+// fails with an error naming the file and the cause; the process then exits normally (HDF5 1.10
+// used to crash in its exit handlers after the failed H5Fclose), the temporary file is gone and the
+// existing file is unchanged.
+TEST_F(ValueFileTest, WriteBeyondFileSizeLimitFailsAndExitsCleanly) {
+  const std::string path = file("limited.h5");
+  hjzones::write_value_file(path, header_3d(), FloatArrays{{"value", values_3d()}});
+  const std::string before = slurp(path);
+  ValueFileContents h;
+  h.axes = {Axis{"x", "", 0, 1, 512, false}, Axis{"y", "", 0, 1, 512, false}};
+  const std::vector<float> big = random_bits(512 * 512);  // 1 MiB
+  const int status = run_in_child([&] {
+    std::signal(SIGXFSZ, SIG_IGN);
+    rlimit limit{};
+    if (::getrlimit(RLIMIT_FSIZE, &limit) != 0) return 10;
+    limit.rlim_cur = 64 * 1024;
+    if (::setrlimit(RLIMIT_FSIZE, &limit) != 0) return 10;
+    try {
+      hjzones::write_value_file(path, h, FloatArrays{{"value", big}});
+    } catch (const std::runtime_error& e) {
+      const std::string msg = e.what();
+      std::fprintf(stderr, "child: %s\n", msg.c_str());
+      if (msg.find(path) == std::string::npos) return 12;
+      if (msg.find("File too large") == std::string::npos) return 13;
+      if (fs::exists(path + ".tmp")) return 14;
+      if (H5Fget_obj_count(static_cast<hid_t>(H5F_OBJ_ALL), H5F_OBJ_ALL) != 0) return 15;
+      return 0;  // the expected error
+    }
+    return 11;  // no error
+  });
+  ASSERT_TRUE(WIFEXITED(status)) << "the child " << describe_wait_status(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "the child " << describe_wait_status(status);
+  EXPECT_EQ(slurp(path), before);
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  EXPECT_EQ(hjzones::read_value_dataset(path, "value"), values_3d());
 }
 
 TEST_F(ValueFileTest, ReadErrorsNameFileAndAttribute) {
