@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <limits>
 #include <mutex>
+#include <new>
 #include <set>
 #include <stdexcept>
 #include <system_error>
@@ -17,6 +18,7 @@
 #include <fmt/format.h>
 
 #include "hdf5_support.hpp"
+#include "hjzones/resources.hpp"
 
 namespace hjzones {
 
@@ -195,10 +197,17 @@ ValueFileContents read_header(hid_t file, const std::string& path) {
 
   std::int64_t total = 1;
   for (std::int64_t k = 0; k < rank; ++k) {
-    if (points[k] < 1 || points[k] > std::numeric_limits<int>::max() ||
-        total > std::numeric_limits<std::int64_t>::max() / points[k])
+    // Axis::validate's minimum; `points` is an int in memory.
+    constexpr std::int64_t kMinPoints = 3, kMaxPoints = std::numeric_limits<int>::max();
+    if (points[k] < kMinPoints || points[k] > kMaxPoints)
       throw std::runtime_error(
-          fmt::format("{}: attribute 'points' entry {} ({}) is out of range", path, k, points[k]));
+          fmt::format("{}: attribute 'points' of axis '{}' is {}; it must be in [{}, {}]", path,
+                      names[k], points[k], kMinPoints, kMaxPoints));
+    if (total > std::numeric_limits<std::int64_t>::max() / points[k])
+      throw std::runtime_error(
+          fmt::format("{}: attribute 'points' ({}): the number of grid points overflows a 64-bit "
+                      "integer",
+                      path, join(points, ", ")));
     total *= points[k];
     if (periodic[k] != 0 && periodic[k] != 1)
       throw std::runtime_error(fmt::format(
@@ -280,7 +289,22 @@ std::vector<float> read_value_dataset(const std::string& path, const std::string
   Handle dset(check(H5Dopen2(file.get(), dataset.c_str(), H5P_DEFAULT), what + ": cannot open"),
               H5Dclose);
   check_shape(dset.get(), dataset, h.axes, path);
-  std::vector<float> values(static_cast<std::size_t>(point_count(h.axes)));
+  // A small file can declare a huge dataset (chunks never written): refuse it before allocating.
+  const std::int64_t count = point_count(h.axes);
+  const double gib = static_cast<double>(count) * sizeof(float) / (1u << 30);
+  const std::int64_t memory = physical_memory_bytes();
+  if (memory > 0 && static_cast<double>(count) * sizeof(float) > static_cast<double>(memory))
+    throw std::runtime_error(fmt::format(
+        "{} has {} values ({:.1f} GiB as float32), more than this machine's physical memory "
+        "({:.1f} GiB)",
+        what, count, gib, static_cast<double>(memory) / (1u << 30)));
+  std::vector<float> values;
+  try {
+    values.resize(static_cast<std::size_t>(count));
+  } catch (const std::bad_alloc&) {
+    throw std::runtime_error(fmt::format(
+        "{}: cannot allocate {:.1f} GiB for its {} values: out of memory", what, gib, count));
+  }
   check_status(H5Dread(dset.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
                what + ": cannot read");
   return values;

@@ -153,6 +153,65 @@ std::string describe_wait_status(int status) {
   return fmt::format("wait status {}", status);
 }
 
+// Replaces (or adds) an attribute of `/` in an existing file with the plain HDF5 API: `count`
+// elements of `type` (a 1-D attribute; scalar if `scalar`).
+void replace_attribute(const std::string& path, const std::string& name, hid_t type,
+                       const void* data, hsize_t count, bool scalar = false) {
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0) << path;
+  if (H5Aexists(f, name.c_str()) > 0) {
+    ASSERT_GE(H5Adelete(f, name.c_str()), 0);
+  }
+  const hid_t space = scalar ? H5Screate(H5S_SCALAR) : H5Screate_simple(1, &count, nullptr);
+  const hid_t a = H5Acreate2(f, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(a, 0) << name;
+  EXPECT_GE(H5Awrite(a, type, data), 0) << name;
+  H5Aclose(a);
+  H5Sclose(space);
+  H5Fclose(f);
+}
+
+void replace_int64s(const std::string& path, const std::string& name,
+                    const std::vector<std::int64_t>& v) {
+  replace_attribute(path, name, H5T_NATIVE_INT64, v.data(), v.size());
+}
+
+// Replaces dataset `name` by a chunked float32 dataset of shape `dims` that is never written (so
+// the file stays small however large the shape).
+void replace_with_unwritten_dataset(const std::string& path, const std::string& name,
+                                    const std::vector<hsize_t>& dims) {
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0) << path;
+  if (H5Lexists(f, name.c_str(), H5P_DEFAULT) > 0) {
+    ASSERT_GE(H5Ldelete(f, name.c_str(), H5P_DEFAULT), 0);
+  }
+  const int rank = static_cast<int>(dims.size());
+  const hid_t space = H5Screate_simple(rank, dims.data(), nullptr);
+  const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+  std::vector<hsize_t> chunk(dims.size(), 1);
+  chunk.back() = std::min<hsize_t>(dims.back(), 1024);
+  ASSERT_GE(H5Pset_chunk(dcpl, rank, chunk.data()), 0);
+  const hid_t d =
+      H5Dcreate2(f, name.c_str(), H5T_IEEE_F32LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+  ASSERT_GE(d, 0);
+  H5Dclose(d);
+  H5Pclose(dcpl);
+  H5Sclose(space);
+  H5Fclose(f);
+}
+
+// A value file on `axes` (values all zero) at `path`.
+void write_zeros(const std::string& path, const std::vector<Axis>& axes) {
+  ValueFileContents h;
+  h.axes = axes;
+  const std::vector<float> v(static_cast<std::size_t>(hjzones::point_count(axes)), 0.0f);
+  hjzones::write_value_file(path, h, FloatArrays{{"value", v}});
+}
+
+void expect_contains(const std::string& msg, const std::vector<std::string>& parts) {
+  for (const std::string& part : parts) EXPECT_NE(msg.find(part), std::string::npos) << msg;
+}
+
 void expect_same_axes(const std::vector<Axis>& got, const std::vector<Axis>& want) {
   ASSERT_EQ(got.size(), want.size());
   for (std::size_t k = 0; k < want.size(); ++k) {
@@ -496,6 +555,88 @@ TEST_F(ValueFileTest, ReadErrorsNameFileAndAttribute) {
   msg = message_of([&] { hjzones::read_value_file_header(empty); });
   EXPECT_NE(msg.find(empty + ": attribute 'format'"), std::string::npos) << msg;
 }
+
+// `points` is int64 in the file but an int in memory: values outside [3, INT_MAX] are rejected
+// with the axis named (not truncated).
+TEST_F(ValueFileTest, PointsOutsideTheIntRangeNameTheAxis) {
+  const std::string path = file("points.h5");
+  for (const std::int64_t bad : {std::int64_t{3000000000}, std::int64_t{1} << 40, std::int64_t{2},
+                                 std::int64_t{0}, std::int64_t{-7}}) {
+    hjzones::write_value_file(path, header_3d(), FloatArrays{{"value", values_3d()}});
+    replace_int64s(path, "points", {11, bad, 8});
+    const std::string msg = message_of([&] { hjzones::read_value_file_header(path); });
+    expect_contains(msg, {path + ": attribute 'points'", "axis 'y'", fmt::format("{}", bad),
+                          "[3, 2147483647]"});
+    EXPECT_THROW(hjzones::read_value_file_header(path), std::runtime_error);
+  }
+}
+
+TEST_F(ValueFileTest, PointCountOverflowingInt64IsRejected) {
+  const std::string path = file("overflow.h5");
+  std::vector<Axis> axes;
+  for (int k = 0; k < 7; ++k) axes.push_back(Axis{fmt::format("a{}", k), "", 0, 1, 3, false});
+  write_zeros(path, axes);
+  replace_int64s(path, "points", std::vector<std::int64_t>(7, 2147483647));  // 2^217 in all
+  const std::string msg = message_of([&] { hjzones::read_value_file_header(path); });
+  expect_contains(msg, {path + ": attribute 'points'", "overflows"});
+  EXPECT_THROW(hjzones::read_value_file_header(path), std::runtime_error);
+}
+
+// A small file can declare a dataset of 10^12 points (chunked, never written): the header reads,
+// but reading the dataset is refused before anything is allocated, with the sizes in GiB.
+TEST_F(ValueFileTest, DatasetLargerThanPhysicalMemoryIsRefused) {
+  const std::string path = file("huge.h5");
+  std::vector<Axis> axes;
+  for (const char* name : {"a", "b", "c", "d"}) axes.push_back(Axis{name, "", 0, 1, 3, false});
+  write_zeros(path, axes);
+  replace_int64s(path, "points", {1000, 1000, 1000, 1000});
+  replace_with_unwritten_dataset(path, "value", {1000, 1000, 1000, 1000});
+  ASSERT_LT(fs::file_size(path), 1u << 20);
+  const ValueFileContents h = hjzones::read_value_file_header(path);
+  EXPECT_EQ(hjzones::point_count(h.axes), 1000000000000);
+  const std::string msg = message_of([&] { hjzones::read_value_dataset(path, "value"); });
+  expect_contains(
+      msg, {path + ": dataset 'value'", "1000000000000 values", "3725.3 GiB", "physical memory"});
+  EXPECT_THROW(hjzones::read_value_dataset(path, "value"), std::runtime_error);
+}
+
+#if !defined(__SANITIZE_ADDRESS__)
+// A dataset that fits the machine but not the memory the process may have: the failed allocation
+// is reported with the file, the dataset and the size (instead of a bare std::bad_alloc). The child
+// process limits its address space to what it has now plus 256 MiB and reads 1 GiB.
+TEST_F(ValueFileTest, FailedAllocationNamesFileAndDataset) {
+  const std::string path = file("big.h5");
+  write_zeros(path, {Axis{"a", "", 0, 1, 1024, false}, Axis{"b", "", 0, 1, 1024, false},
+                     Axis{"c", "", 0, 1, 3, false}});
+  replace_int64s(path, "points", {1024, 1024, 256});
+  replace_with_unwritten_dataset(path, "value", {1024, 1024, 256});
+  const int status = run_in_child([&] {
+    std::ifstream statm("/proc/self/statm");
+    long pages = 0;
+    if (!(statm >> pages)) return 10;
+    rlimit limit{};
+    if (::getrlimit(RLIMIT_AS, &limit) != 0) return 10;
+    limit.rlim_cur = static_cast<rlim_t>(pages) * ::sysconf(_SC_PAGESIZE) + (rlim_t{256} << 20);
+    if (::setrlimit(RLIMIT_AS, &limit) != 0) return 10;
+    try {
+      hjzones::read_value_dataset(path, "value");
+    } catch (const std::runtime_error& e) {
+      const std::string msg = e.what();
+      std::fprintf(stderr, "child: %s\n", msg.c_str());
+      return msg.find(path + ": dataset 'value'") != std::string::npos &&
+                     msg.find("GiB") != std::string::npos
+                 ? 0
+                 : 12;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "child: %s\n", e.what());
+      return 13;
+    }
+    return 11;
+  });
+  ASSERT_TRUE(WIFEXITED(status)) << "the child " << describe_wait_status(status);
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "the child " << describe_wait_status(status);
+}
+#endif
 
 TEST_F(ValueFileTest, DatasetOfWrongRankIsReported) {
   ValueFileContents h;
