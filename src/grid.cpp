@@ -87,7 +87,13 @@ std::vector<std::int64_t> row_major_strides(const std::vector<Axis>& axes) {
 void validate_axes(const std::vector<Axis>& axes, const std::string& context) {
   if (axes.empty() || axes.size() > 7)
     throw std::invalid_argument(fmt::format("{}: rank {} is outside 1..7", context, axes.size()));
-  for (const Axis& a : axes) a.validate(context);
+  for (std::size_t k = 0; k < axes.size(); ++k) {
+    axes[k].validate(context);
+    for (std::size_t j = 0; j < k; ++j)
+      if (axes[j].name == axes[k].name)
+        throw std::invalid_argument(fmt::format(
+            "{}: axis name '{}' is used twice; axis names must be unique", context, axes[k].name));
+  }
 }
 
 }  // namespace hjzones

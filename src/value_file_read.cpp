@@ -195,6 +195,28 @@ ValueFileContents read_header(hid_t file, const std::string& path) {
       read_array("periodic", H5T_NATIVE_INT64, false, std::int64_t{0});
   h.time = read_scalar<double>(file, "time", H5T_NATIVE_DOUBLE, true, path);
 
+  // validate_axes' rules, checked here to name the attribute and the axis.
+  for (std::int64_t k = 0; k < rank; ++k) {
+    if (names[k].empty())
+      throw std::runtime_error(fmt::format(
+          "{}: attribute 'axis_names' entry {} is empty; axis names must not be empty", path, k));
+    for (std::int64_t j = 0; j < k; ++j)
+      if (names[j] == names[k])
+        throw std::runtime_error(
+            fmt::format("{}: attribute 'axis_names' has '{}' twice (entries {} and {}); axis names "
+                        "must be unique",
+                        path, names[k], j, k));
+    for (const auto& [attribute, value] : {std::pair{"lower", lower[k]}, {"upper", upper[k]}})
+      if (!std::isfinite(value))
+        throw std::runtime_error(
+            fmt::format("{}: attribute '{}' of axis '{}' is {}; it must be finite", path, attribute,
+                        names[k], value));
+    if (!(upper[k] > lower[k]))
+      throw std::runtime_error(
+          fmt::format("{}: attribute 'upper' of axis '{}' ({}) must be greater than attribute "
+                      "'lower' ({})",
+                      path, names[k], upper[k], lower[k]));
+  }
   std::int64_t total = 1;
   for (std::int64_t k = 0; k < rank; ++k) {
     // Axis::validate's minimum; `points` is an int in memory.
@@ -215,7 +237,7 @@ ValueFileContents read_header(hid_t file, const std::string& path) {
     h.axes.push_back(Axis{names[k], units[k], lower[k], upper[k], static_cast<int>(points[k]),
                           periodic[k] == 1});
   }
-  try {
+  try {  // in case it gains rules not checked above
     validate_axes(h.axes, path);
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(e.what());

@@ -176,6 +176,23 @@ void replace_int64s(const std::string& path, const std::string& name,
   replace_attribute(path, name, H5T_NATIVE_INT64, v.data(), v.size());
 }
 
+void replace_doubles(const std::string& path, const std::string& name,
+                     const std::vector<double>& v) {
+  replace_attribute(path, name, H5T_NATIVE_DOUBLE, v.data(), v.size());
+}
+
+// Variable-length UTF-8 strings, as the writer stores them.
+void replace_strings(const std::string& path, const std::string& name,
+                     const std::vector<std::string>& v, bool scalar = false) {
+  std::vector<const char*> pointers;
+  for (const std::string& x : v) pointers.push_back(x.c_str());
+  const hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, H5T_VARIABLE);
+  H5Tset_cset(type, H5T_CSET_UTF8);
+  replace_attribute(path, name, type, pointers.data(), v.size(), scalar);
+  H5Tclose(type);
+}
+
 // Replaces dataset `name` by a chunked float32 dataset of shape `dims` that is never written (so
 // the file stays small however large the shape).
 void replace_with_unwritten_dataset(const std::string& path, const std::string& name,
@@ -637,6 +654,73 @@ TEST_F(ValueFileTest, FailedAllocationNamesFileAndDataset) {
   EXPECT_EQ(WEXITSTATUS(status), 0) << "the child " << describe_wait_status(status);
 }
 #endif
+
+// The rules of validate_axes, checked by the reader on files edited with the plain HDF5 API: the
+// message names the file, the attribute, the axis and the rule.
+TEST_F(ValueFileTest, AxisNamesMustBeNonEmptyAndUnique) {
+  const std::string path = file("names.h5");
+  hjzones::write_value_file(path, header_3d(), FloatArrays{{"value", values_3d()}});
+  replace_strings(path, "axis_names", {"x", "y", "x"});
+  std::string msg = message_of([&] { hjzones::read_value_file_header(path); });
+  expect_contains(msg, {path + ": attribute 'axis_names' has 'x' twice", "unique"});
+  EXPECT_THROW(hjzones::read_value_file_header(path), std::runtime_error);
+  replace_strings(path, "axis_names", {"x", "", "theta"});
+  msg = message_of([&] { hjzones::read_value_file_header(path); });
+  expect_contains(msg, {path + ": attribute 'axis_names' entry 1 is empty"});
+  EXPECT_THROW(hjzones::read_value_dataset(path, "value"), std::runtime_error);
+}
+
+// The writer never writes a file the reader would refuse.
+TEST_F(ValueFileTest, WriterRejectsDuplicateAxisNames) {
+  const std::string path = file("dup.h5");
+  ValueFileContents h = header_3d();
+  h.axes[2].name = "x";
+  const std::string msg = message_of([&] {
+    hjzones::write_value_file(path, h, FloatArrays{{"value", values_3d()}});
+  });
+  expect_contains(msg, {path, "'x'", "unique"});
+  EXPECT_THROW(hjzones::write_value_file(path, h, FloatArrays{{"value", values_3d()}}),
+               std::invalid_argument);
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_FALSE(fs::exists(path + ".tmp"));
+}
+
+TEST_F(ValueFileTest, AxisBoundsMustBeFiniteAndIncreasing) {
+  const std::string path = file("bounds.h5");
+  const double inf = std::numeric_limits<double>::infinity();
+  const double pi = std::numbers::pi;
+  struct Case {
+    const char* attribute;
+    std::vector<double> values;
+    std::vector<std::string> expected;
+  };
+  const std::vector<Case> cases = {
+      {"lower", {-1, std::nan(""), -pi}, {": attribute 'lower' of axis 'y' is nan", "finite"}},
+      {"lower", {-inf, 0, -pi}, {": attribute 'lower' of axis 'x' is -inf", "finite"}},
+      {"upper", {1, 3, inf}, {": attribute 'upper' of axis 'theta' is inf", "finite"}},
+      {"upper", {1, 0, pi}, {": attribute 'upper' of axis 'y' (0)", "greater than", "'lower' (0)"}},
+      {"upper", {1, 3, -4}, {": attribute 'upper' of axis 'theta' (-4)", "greater than"}},
+  };
+  for (const Case& c : cases) {
+    hjzones::write_value_file(path, header_3d(), FloatArrays{{"value", values_3d()}});
+    replace_doubles(path, c.attribute, c.values);
+    const std::string msg = message_of([&] { hjzones::read_value_file_header(path); });
+    EXPECT_EQ(msg.find(path + c.expected[0]), 0u) << msg;
+    expect_contains(msg, c.expected);
+    EXPECT_THROW(hjzones::read_value_file_header(path), std::runtime_error);
+  }
+}
+
+TEST_F(ValueFileTest, TimeMustBeFinite) {
+  const std::string path = file("time.h5");
+  for (const double t : {std::numeric_limits<double>::infinity(), std::nan("")}) {
+    hjzones::write_value_file(path, header_3d(), FloatArrays{{"value", values_3d()}});
+    replace_attribute(path, "time", H5T_NATIVE_DOUBLE, &t, 1, true);
+    const std::string msg = message_of([&] { hjzones::read_value_file_header(path); });
+    expect_contains(msg, {path + ": attribute 'time'", "not finite"});
+    EXPECT_THROW(hjzones::read_value_file_header(path), std::runtime_error);
+  }
+}
 
 TEST_F(ValueFileTest, DatasetOfWrongRankIsReported) {
   ValueFileContents h;

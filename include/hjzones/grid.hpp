@@ -78,6 +78,7 @@ class Grid {
 std::int64_t point_count(const std::vector<Axis>& axes);
 // Row-major strides of a runtime-rank grid (the formula above Grid).
 std::vector<std::int64_t> row_major_strides(const std::vector<Axis>& axes);
+// Rank 1..7, each axis valid (Axis::validate), names unique. Throws std::invalid_argument.
 void validate_axes(const std::vector<Axis>& axes, const std::string& context);
 
 }  // namespace hjzones
