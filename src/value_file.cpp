@@ -151,6 +151,9 @@ void write_dataset(hid_t file, const std::vector<hsize_t>& dims, const ArrayRef&
     check_status(H5Pset_shuffle(dcpl.get()), what + ": cannot set shuffle");
     check_status(H5Pset_deflate(dcpl.get(), 1), what + ": cannot set deflate");
   }
+  // Last in the pipeline, so checked first on read: a damaged chunk fails to read ("data error
+  // detected by Fletcher32 checksum") instead of decompressing to wrong values.
+  check_status(H5Pset_fletcher32(dcpl.get()), what + ": cannot set the Fletcher32 checksum");
   check_status(H5Pset_fill_time(dcpl.get(), H5D_FILL_TIME_NEVER), what + ": H5Pset_fill_time");
   Handle dset(check(H5Dcreate2(file, array.name.c_str(), H5T_IEEE_F32LE, space.get(), H5P_DEFAULT,
                                dcpl.get(), H5P_DEFAULT),

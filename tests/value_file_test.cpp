@@ -312,7 +312,8 @@ TEST_F(ValueFileTest, Rank1And7RoundTrip) {
   }
 }
 
-// A 3 x 300 x 1000 grid (3.6 MB of float32) must be chunked into pieces of at most 1 MiB.
+// A 3 x 300 x 1000 grid (3.6 MB of float32) must be chunked into pieces of at most 1 MiB,
+// compressed if deflate is available, and checksummed.
 TEST_F(ValueFileTest, LargeArrayIsChunkedAndCompressed) {
   ValueFileContents h;
   h.axes = {Axis{"a", "", 0, 1, 3, false}, Axis{"b", "", 0, 1, 300, false},
@@ -333,10 +334,10 @@ TEST_F(ValueFileTest, LargeArrayIsChunkedAndCompressed) {
   ASSERT_EQ(H5Pget_chunk(dcpl, 3, chunk), 3);
   EXPECT_LE(chunk[0] * chunk[1] * chunk[2] * 4, hsize_t{1} << 20);
   EXPECT_EQ(chunk[2], 1000u);  // the contiguous axis stays whole
+  unsigned flags = 0;
+  std::size_t nelem = 0;
   if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
-    ASSERT_EQ(H5Pget_nfilters(dcpl), 2);  // shuffle, then deflate
-    unsigned flags = 0;
-    std::size_t nelem = 0;
+    ASSERT_EQ(H5Pget_nfilters(dcpl), 3);  // shuffle, deflate, then the Fletcher32 checksum
     EXPECT_EQ(H5Pget_filter2(dcpl, 0, &flags, &nelem, nullptr, 0, nullptr, nullptr),
               H5Z_FILTER_SHUFFLE);
     nelem = 1;
@@ -344,7 +345,14 @@ TEST_F(ValueFileTest, LargeArrayIsChunkedAndCompressed) {
     EXPECT_EQ(H5Pget_filter2(dcpl, 1, &flags, &nelem, &level, 0, nullptr, nullptr),
               H5Z_FILTER_DEFLATE);
     EXPECT_EQ(level, 1u);
+  } else {
+    ASSERT_EQ(H5Pget_nfilters(dcpl), 1);
   }
+  nelem = 0;
+  EXPECT_EQ(
+      H5Pget_filter2(dcpl, H5Pget_nfilters(dcpl) - 1, &flags, &nelem, nullptr, 0, nullptr, nullptr),
+      H5Z_FILTER_FLETCHER32);
+  EXPECT_EQ(flags & H5Z_FLAG_OPTIONAL, 0u);  // mandatory: a chunk is never stored without it
   H5Pclose(dcpl);
   H5Dclose(d);
   H5Fclose(f);
@@ -720,6 +728,52 @@ TEST_F(ValueFileTest, TimeMustBeFinite) {
     expect_contains(msg, {path + ": attribute 'time'", "not finite"});
     EXPECT_THROW(hjzones::read_value_file_header(path), std::runtime_error);
   }
+}
+
+// Where the first chunk of `dataset` is stored in the file: {address, size}.
+std::pair<haddr_t, hsize_t> first_chunk(const std::string& path, const std::string& dataset) {
+  std::pair<haddr_t, hsize_t> where{HADDR_UNDEF, 0};
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t d = H5Dopen2(f, dataset.c_str(), H5P_DEFAULT);
+  const hid_t space = H5Dget_space(d);
+  std::vector<hsize_t> offset(static_cast<std::size_t>(H5Sget_simple_extent_ndims(space)));
+  unsigned mask = 0;
+  if (H5Dget_chunk_info(d, space, 0, offset.data(), &mask, &where.first, &where.second) < 0)
+    where = {HADDR_UNDEF, 0};
+  H5Sclose(space);
+  H5Dclose(d);
+  H5Fclose(f);
+  return where;
+}
+
+// Inverts `count` bytes of `path` at `offset`.
+void flip_bytes(const std::string& path, std::uint64_t offset, std::size_t count) {
+  std::fstream io(path, std::ios::in | std::ios::out | std::ios::binary);
+  std::vector<char> bytes(count);
+  io.seekg(static_cast<std::streamoff>(offset));
+  io.read(bytes.data(), static_cast<std::streamsize>(count));
+  for (char& c : bytes) c = static_cast<char>(~c);
+  io.seekp(static_cast<std::streamoff>(offset));
+  io.write(bytes.data(), static_cast<std::streamsize>(count));
+  ASSERT_TRUE(io.good()) << path;
+}
+
+// A damaged chunk is detected when read (the Fletcher32 checksum), never returned as data. Random
+// bits do not compress, so deflate leaves the chunk as it is and nothing else would notice.
+TEST_F(ValueFileTest, CorruptedChunkIsDetected) {
+  const std::string path = file("corrupt.h5");
+  ValueFileContents h;
+  h.axes = {Axis{"x", "", 0, 1, 256, false}, Axis{"y", "", 0, 1, 256, false}};  // one chunk
+  const std::vector<float> v = random_bits(256 * 256);
+  hjzones::write_value_file(path, h, FloatArrays{{"value", v}});
+  const auto [address, size] = first_chunk(path, "value");
+  ASSERT_NE(address, HADDR_UNDEF);
+  ASSERT_GE(size, 256u * 256u * 4u);  // stored uncompressed
+  flip_bytes(path, address + size / 2, 16);
+  const std::string msg = message_of([&] { hjzones::read_value_dataset(path, "value"); });
+  expect_contains(msg, {path + ": dataset 'value': cannot read", "Fletcher32"});
+  EXPECT_THROW(hjzones::read_value_dataset(path, "value"), std::runtime_error);
+  EXPECT_NO_THROW(hjzones::read_value_file_header(path));  // the damage is in the data only
 }
 
 TEST_F(ValueFileTest, DatasetOfWrongRankIsReported) {
