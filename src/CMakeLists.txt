@@ -20,5 +20,5 @@ add_library(hjzones
 target_include_directories(hjzones PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(hjzones SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(hjzones PUBLIC OpenMP::OpenMP_CXX fmt::fmt ${HDF5_C_LIBRARIES})
-target_link_libraries(hjzones PRIVATE PkgConfig::CAIRO)
+target_link_libraries(hjzones PRIVATE PkgConfig::CAIRO ZLIB::ZLIB)
 target_compile_definitions(hjzones PUBLIC HJZONES_VERSION="${PROJECT_VERSION}")
