@@ -61,9 +61,8 @@ H5FD_t* open_file(const char* name, unsigned flags, hid_t fapl, haddr_t) {
   const auto* info = static_cast<const DriverInfo*>(H5Pget_driver_info(fapl));
   if (info == nullptr || info->errors == nullptr) return nullptr;
   int oflags = (flags & H5F_ACC_RDWR) ? O_RDWR : O_RDONLY;
-  if (flags & H5F_ACC_TRUNC) oflags |= O_TRUNC;
-  if (flags & H5F_ACC_CREAT) oflags |= O_CREAT;
-  if (flags & H5F_ACC_EXCL) oflags |= O_EXCL;
+  // Only new files: never truncate an existing one, nor follow a symbolic link.
+  if (flags & H5F_ACC_CREAT) oflags |= O_CREAT | O_EXCL | O_NOFOLLOW;
   const int fd = ::open(name, oflags | O_CLOEXEC, 0666);
   if (fd < 0) {
     record(*info->errors, errno, "open");

@@ -7,8 +7,9 @@
 // `sec2` driver, but it records the first failed write, truncate or close in a WriteErrors and
 // reports success to HDF5. Later writes are dropped (metadata ones are kept in memory so that HDF5
 // reads back what it wrote), so the close always succeeds; the caller checks WriteErrors after each
-// step and throws. The files are ordinary HDF5 files: the driver stores nothing in them. Internal
-// to src/.
+// step and throws. The files are ordinary HDF5 files: the driver stores nothing in them. It
+// creates new files only (O_CREAT | O_EXCL | O_NOFOLLOW, whatever H5Fcreate's flags). Internal to
+// src/.
 #pragma once
 
 #include <string>

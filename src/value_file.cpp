@@ -224,6 +224,16 @@ void sync_file(const std::string& file_path) {
                                          std::error_code(err, std::generic_category()).message()));
 }
 
+// Removes `tmp` if it is a file or a symbolic link (a stale temporary of a crashed run), not a
+// directory. The driver then creates it afresh: opening it with O_TRUNC, as before, truncated
+// whatever file a symbolic or hard link named `tmp` led to.
+void remove_temporary(const std::string& tmp) {
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::symlink_status(tmp, ec);
+  if (!ec && (std::filesystem::is_regular_file(st) || std::filesystem::is_symlink(st)))
+    std::filesystem::remove(tmp, ec);
+}
+
 template <typename T>
 void write_value_file_impl(const std::string& path, const ValueFileContents& header,
                            const std::vector<std::pair<std::string, std::span<const T>>>& arrays,
@@ -234,6 +244,7 @@ void write_value_file_impl(const std::string& path, const ValueFileContents& hea
 
   Hdf5Session session;
   const std::string tmp = path + ".tmp";
+  remove_temporary(tmp);
   try {
     write_hdf5(tmp, header, refs, mem_type);
     sync_file(tmp);
@@ -243,8 +254,7 @@ void write_value_file_impl(const std::string& path, const ValueFileContents& hea
       throw std::runtime_error(
           fmt::format("{}: cannot rename '{}' onto it: {}", path, tmp, ec.message()));
   } catch (...) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp, ignored);
+    remove_temporary(tmp);
     throw;
   }
 }

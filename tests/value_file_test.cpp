@@ -540,6 +540,26 @@ TEST_F(ValueFileTest, WriteBeyondFileSizeLimitFailsAndExitsCleanly) {
   EXPECT_EQ(hjzones::read_value_dataset(path, "value"), values_3d());
 }
 
+// A stale temporary that is a symbolic or a hard link to another file: that file is left as it
+// was (the temporary used to be opened with O_TRUNC through the link), and the write succeeds.
+TEST_F(ValueFileTest, StaleTemporaryLinkIsReplacedNotFollowed) {
+  const std::string path = file("zone.h5");
+  const std::string precious = file("precious.txt");
+  std::ofstream(precious) << "keep me\n";
+  for (const bool symbolic : {true, false}) {
+    if (symbolic) {
+      fs::create_symlink(precious, path + ".tmp");
+    } else {
+      fs::create_hard_link(precious, path + ".tmp");
+    }
+    hjzones::write_value_file(path, header_3d(), FloatArrays{{"value", values_3d()}});
+    EXPECT_TRUE(slurp(precious) == "keep me\n") << (symbolic ? "symbolic" : "hard") << " link";
+    EXPECT_FALSE(fs::is_symlink(path));
+    EXPECT_FALSE(fs::exists(path + ".tmp"));
+    EXPECT_EQ(hjzones::read_value_dataset(path, "value"), values_3d());
+  }
+}
+
 TEST_F(ValueFileTest, ReadErrorsNameFileAndAttribute) {
   const std::string missing = file("nothere.h5");
   std::string msg = message_of([&] { hjzones::read_value_file_header(missing); });
