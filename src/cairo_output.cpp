@@ -9,6 +9,8 @@
 
 #include <fmt/format.h>
 
+#include "hjzones/output_file.hpp"
+
 namespace hjzones::detail {
 
 void write_cairo_picture(const std::string& path, int width, int height,
@@ -16,6 +18,7 @@ void write_cairo_picture(const std::string& path, int width, int height,
   const std::string ext = std::filesystem::path(path).extension().string();
   if (ext != ".png" && ext != ".svg")
     throw std::invalid_argument(fmt::format("{}: the picture must end in .png or .svg", path));
+  check_output_file(path, "picture");  // never renamed onto a directory or a device
   const std::string tmp = path + ".tmp";
   cairo_surface_t* surface = ext == ".png"
                                  ? cairo_image_surface_create(CAIRO_FORMAT_ARGB32, width, height)

@@ -39,9 +39,10 @@ void check_output_file(const std::string& path, std::string_view what,
   // The writer creates PATH.tmp in the same directory and renames it: try that now (root
   // passes permission checks, so only creating the file tells).
   const std::string tmp = path + ".tmp";
-  if (fs::exists(fs::symlink_status(tmp, ec)) && !fs::is_regular_file(fs::symlink_status(tmp, ec)))
+  remove_stale_temporary(path);
+  if (fs::exists(fs::symlink_status(tmp, ec)))
     fail(fmt::format("its temporary file '{}' exists and is not a regular file", tmp));
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (fd < 0)
     fail(fmt::format("cannot create a file in its directory '{}': {}", dir.string(),
                      std::strerror(errno)));
@@ -52,7 +53,8 @@ void check_output_file(const std::string& path, std::string_view what,
 bool remove_stale_temporary(const std::string& path) {
   std::error_code ec;
   const std::string tmp = path + ".tmp";
-  if (!fs::is_regular_file(fs::symlink_status(tmp, ec))) return false;
+  const fs::file_status st = fs::symlink_status(tmp, ec);
+  if (!fs::is_regular_file(st) && !fs::is_symlink(st)) return false;
   return fs::remove(tmp, ec);
 }
 

@@ -18,6 +18,7 @@
 
 #include "hdf5_support.hpp"
 #include "hdf5_write_driver.hpp"
+#include "hjzones/output_file.hpp"
 
 namespace hjzones {
 
@@ -241,6 +242,7 @@ void write_value_file_impl(const std::string& path, const ValueFileContents& hea
   std::vector<ArrayRef> refs;
   for (const auto& [name, values] : arrays) refs.push_back({name, values.data(), values.size()});
   validate_for_write(path, header, refs);
+  check_output_file(path, "value file");  // never renamed onto a directory or a device
 
   Hdf5Session session;
   const std::string tmp = path + ".tmp";

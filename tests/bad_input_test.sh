@@ -167,14 +167,16 @@ grep -q "removed .*tmpd.h5.checkpoint.tmp" "$dir/stderr" || fail "9: the removal
 # wait_for TEST...: up to 60 s for the test to pass.
 wait_for() { for _ in $(seq 600); do "$@" && return 0; sleep 0.1; done; return 1; }
 if [ "$sanitized" != 1 ]; then
-  sed 's/points = 9/points = 51/; s/horizon = 1.0/horizon = 3.0/' "$dir/tiny.toml" >"$dir/mid.toml"
-  "$cli" compute "$dir/mid.toml" --quiet --checkpoint-every 0.2 --out "$dir/term.h5" \
+  # Many cheap steps (CFL 0.01: about 1100), so that the solve is still running below.
+  sed 's/points = 9/points = 21/' "$dir/tiny.toml" >"$dir/mid.toml"
+  printf '[solver]\ncfl = 0.01\n' >>"$dir/mid.toml"
+  "$cli" compute "$dir/mid.toml" --quiet --checkpoint-every 0.05 --out "$dir/term.h5" \
     >"$dir/term" 2>&1 &
   pid=$!
   # A checkpoint that cannot be written (its temporary path is taken) warns; the computation
   # goes on, and the next checkpoint is written again.
   wait_for test -s "$dir/term.h5.checkpoint" || fail "9: no periodic checkpoint"
-  mkdir "$dir/term.h5.checkpoint.tmp"
+  wait_for mkdir "$dir/term.h5.checkpoint.tmp" 2>/dev/null || fail "9: cannot take the temporary path"
   wait_for grep -q "checkpoint not written, the computation goes on" "$dir/term" ||
     fail "9: no warning for the failed checkpoint"
   rm -rf "$dir/term.h5.checkpoint.tmp"
@@ -197,10 +199,10 @@ with h5py.File(sys.argv[2], 'r+') as f: f.attrs['checkpoint_sweep_index'] = 'x1'
     expect_error "10 checkpoint index edited" "checkpoint" \
       "$cli" compute "$dir/mid.toml" --quiet --resume --out "$dir/t2.h5"
     grep -q "stoi" "$dir/stderr" && fail "10: the message is 'stoi'"
-    "$cli" compute "$dir/mid.toml" --quiet --resume --out "$dir/term.h5" >"$dir/res" ||
+    # (tests/cli_test.sh checks that a resumed zone equals an uninterrupted one bit for bit)
+    "$cli" compute "$dir/mid.toml" --quiet --resume --out "$dir/term.h5" >"$dir/res" 2>&1 ||
       fail "9: resume after SIGTERM failed"
-    "$cli" compute "$dir/mid.toml" --quiet --out "$dir/term_full.h5" >/dev/null
-    h5diff "$dir/term_full.h5" "$dir/term.h5" /value /value || fail "9: resumed zone differs"
+    grep -q "resuming from" "$dir/res" && test -s "$dir/term.h5" || fail "9: not resumed"
   else
     fail "9: exit $rc after SIGTERM, expected 143"; cat "$dir/term"
   fi

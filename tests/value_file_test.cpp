@@ -483,24 +483,28 @@ TEST_F(ValueFileTest, FailedWriteLeavesExistingFileUnchanged) {
 
 TEST_F(ValueFileTest, IoFailuresNamePathAndRemoveTemporary) {
   const std::vector<float> v = values_3d();
-  // The directory does not exist: creating the temporary fails.
+  // The directory does not exist: refused before anything is written, naming it.
   const std::string nodir = file("missing/dir/zone.h5");
   std::string msg = message_of([&] {
     hjzones::write_value_file(nodir, header_3d(), FloatArrays{{"value", v}});
   });
-  EXPECT_NE(msg.find(nodir + ".tmp"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(file("missing/dir") + "' does not exist"), std::string::npos) << msg;
   EXPECT_THROW(hjzones::write_value_file(nodir, header_3d(), FloatArrays{{"value", v}}),
-               std::runtime_error);
-  // The target is a non-empty directory: the complete temporary cannot be renamed onto it.
+               std::invalid_argument);
+  // The target is a directory, or a device: refused, never renamed onto.
   const std::string target = file("occupied");
   fs::create_directories(fs::path(target) / "child");
   msg = message_of([&] {
     hjzones::write_value_file(target, header_3d(), FloatArrays{{"value", v}});
   });
-  EXPECT_NE(msg.find(target), std::string::npos) << msg;
-  EXPECT_NE(msg.find("rename"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(target + "': is a directory"), std::string::npos) << msg;
   EXPECT_FALSE(fs::exists(target + ".tmp"));
   EXPECT_TRUE(fs::is_directory(fs::path(target) / "child"));
+  msg = message_of([&] {
+    hjzones::write_value_file("/dev/null", header_3d(), FloatArrays{{"value", v}});
+  });
+  EXPECT_NE(msg.find("not a regular file"), std::string::npos) << msg;
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
 }
 
 // A write that runs out of room (a 64 KiB file-size limit, SIGXFSZ ignored, in a child process)

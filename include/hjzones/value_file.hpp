@@ -31,8 +31,9 @@ const std::vector<std::string>& reserved_value_file_attributes();
 // float32. The file is written to `path + ".tmp"` and renamed onto `path` only after it was written
 // and closed completely, so `path` is either the old file or the complete new one.
 // Throws std::invalid_argument (before touching the disk) for invalid axes or time, an array of the
-// wrong size, no arrays, empty/duplicate/invalid dataset names, or attribute names that are empty
-// or reserved; throws std::runtime_error naming the path and the failed step for I/O failures,
+// wrong size, no arrays, empty/duplicate/invalid dataset names, attribute names that are empty
+// or reserved, or a `path` that check_output_file refuses (a directory, a device, a missing
+// directory); throws std::runtime_error naming the path and the failed step for I/O failures,
 // after removing the temporary file. Calls are serialised by a mutex inside this module.
 void write_value_file(const std::string& path, const ValueFileContents& header,
                       const std::vector<std::pair<std::string, std::span<const float>>>& arrays);
