@@ -13,10 +13,18 @@ option(HJZONES_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 option(HJZONES_BUILD_TESTS "Build the unit tests" ON)
 option(HJZONES_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(HJZONES_WERROR "Treat compiler warnings as errors (developer and CI builds)" OFF)
+option(HJZONES_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; ASan + UBSan)" OFF)
 # The CPU the binaries are built for, as GCC's -march value: `native` (this machine, fastest),
 # `x86-64-v3` (AVX2 + FMA: a portable binary for a package or a cluster), `x86-64` (any x86-64
 # CPU), or any other -march value the compiler accepts; empty: the compiler's default.
 set(HJZONES_ARCH "native" CACHE STRING "Target CPU (-march value): native, x86-64-v3, x86-64, ...")
+
+if(HJZONES_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "HJZONES_FUZZ=ON needs clang (libFuzzer), but the C++ compiler is "
+                      "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}: configure a fresh "
+                      "build folder with -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ "
+                      "(scripts/fuzz.sh does)")
+endif()
 
 find_package(OpenMP REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
@@ -48,13 +56,31 @@ if(HJZONES_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(HJZONES_FUZZ)
+  # Everything (library, fuzz targets) gets coverage instrumentation for libFuzzer plus ASan and
+  # UBSan, every UBSan finding aborting; fuzz/CMakeLists.txt links the targets with
+  # -fsanitize=fuzzer, other executables get the sanitizer runtimes only.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -g)
+  # Instrumented, clang does not vectorise the `omp simd` loops and says so (a remark about the
+  # optimiser, not about the code).
+  add_compile_options(-Wno-pass-failed)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 add_subdirectory(src)
-add_subdirectory(apps)
+# A fuzz build needs only the library; the command line is built when the tests (which run it)
+# are.
+if(NOT HJZONES_FUZZ OR HJZONES_BUILD_TESTS)
+  add_subdirectory(apps)
+endif()
 if(HJZONES_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
-if(HJZONES_BUILD_BENCHMARKS AND NOT HJZONES_SANITIZE)
+if(HJZONES_BUILD_BENCHMARKS AND NOT HJZONES_SANITIZE AND NOT HJZONES_FUZZ)
   add_subdirectory(bench)
+endif()
+if(HJZONES_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -189,7 +189,9 @@ class StageKernel {
     // vectorises (the per-point Point is a copy, so iterations are independent).
     T* r = ext + n + 2 * g;
     const T *tx = tab_.x[N - 1].data(), *ts = tab_.sin[N - 1].data(), *tc = tab_.cos[N - 1].data();
+#if !defined(__clang__)  // clang has no ivdep (it reads the `GCC unroll` pragmas below)
 #pragma GCC ivdep
+#endif
     for (int i = 0; i < n; ++i) {
       Point<T, N> q;
 #pragma GCC unroll 8
