@@ -15,6 +15,11 @@
 #include <string_view>
 
 #include <fmt/format.h>
+// toml++ 3.3.0 (Debian 12) assert()s a parser precondition that malformed table headers break
+// ("[|a]", "[[[1]]]": marzer/tomlplusplus#294, #301): a build without NDEBUG (Debug, the sanitizer
+// and fuzz builds) aborted on them. Without the check, as in a GCC Release build, the parser
+// reports them as syntax errors; its assertions are off in every build.
+#define TOML_ASSERT(expr) static_assert(true)
 #include <toml++/toml.h>
 
 #include "hjzones/systems/turn.hpp"

@@ -449,6 +449,15 @@ TEST(ScenarioParse, MissingScenarioTableNamesTheKey) {
   expect_contains(parse_error(""), {"bad.toml", "'scenario.maneuver'"});
 }
 
+// toml++ 3.3.0 asserted a precondition that these table headers break (found by fuzz_scenario:
+// fuzz/corpus/fuzz_scenario/table_header_bad_key*.toml); they are syntax errors.
+TEST(ScenarioParse, MalformedTableHeadersAreSyntaxErrors) {
+  for (const char* text : {"[|scenario]\nmaneuver = \"turn\"\n", "[[[1]]]\n", "[[=\n", "[ =]\n"}) {
+    SCOPED_TRACE(text);
+    expect_contains(parse_error(text), {"bad.toml:1: ", "TOML syntax error"});
+  }
+}
+
 TEST(ScenarioValidate, NamesTheField) {
   const Scenario ok = hjzones::parse_scenario("[scenario]\nmaneuver = \"turn\"\n", "v.toml");
   EXPECT_NO_THROW(ok.validate());
