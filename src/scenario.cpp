@@ -59,6 +59,41 @@ bool is_periodic_axis(std::string_view name) {
   return name == "psi_C";
 }
 
+// toml++ 3.3.0 (Debian 12) reaches __builtin_unreachable() (undefined behaviour) when it asks
+// whether one of these code points is whitespace, which it does for characters outside strings and
+// comments and after a line-ending backslash in a multi-line string (marzer/tomlplusplus#190,
+// #295). The parser reads a copy of the text in which each of them is '?': none of them is valid
+// TOML outside strings and comments and neither is '?', so the copy is valid exactly when the text
+// is; a string holding one reads differently, but no string that hjzones reads may hold one.
+std::string mask_toml_unsafe_code_points(const std::string& text) {
+  constexpr char32_t unsafe[][2] = {
+      {0x00A1, 0x0499}, {0x2C5E, 0x2FFF}, {0x3001, 0x3057}, {0xFB26, 0xFEFE}};
+  auto byte = [&](std::size_t i) { return static_cast<unsigned char>(text[i]); };
+  auto continuation = [&](std::size_t i) { return i < text.size() && (byte(i) & 0xC0) == 0x80; };
+  std::string out;
+  out.reserve(text.size());
+  for (std::size_t i = 0; i < text.size();) {
+    char32_t c = 0;
+    std::size_t n = 1;  // well-formed two- and three-byte sequences only: toml++ rejects the rest
+    if (byte(i) >= 0xC2 && byte(i) <= 0xDF && continuation(i + 1)) {
+      c = (char32_t(byte(i) & 0x1F) << 6) | (byte(i + 1) & 0x3F);
+      n = 2;
+    } else if (byte(i) >= 0xE0 && byte(i) <= 0xEF && continuation(i + 1) && continuation(i + 2)) {
+      c = (char32_t(byte(i) & 0x0F) << 12) | (char32_t(byte(i + 1) & 0x3F) << 6) |
+          (byte(i + 2) & 0x3F);
+      n = 3;
+    }
+    bool masked = false;
+    for (const auto& r : unsafe) masked = masked || (n > 1 && c >= r[0] && c <= r[1]);
+    if (masked)
+      out += '?';
+    else
+      out.append(text, i, n);
+    i += n;
+  }
+  return out;
+}
+
 std::string_view to_string(Maneuver m) {
   return m == Maneuver::Turn ? "turn" : "lane_change";
 }
@@ -301,7 +336,7 @@ const std::vector<std::string>& joint_axis_names(Maneuver m) {
 Scenario parse_scenario(const std::string& text, const std::string& source) {
   toml::table root;
   try {
-    root = toml::parse(text, source);
+    root = toml::parse(mask_toml_unsafe_code_points(text), source);
   } catch (const toml::parse_error& e) {
     throw std::invalid_argument(fmt::format("{}:{}: TOML syntax error: {}", source,
                                             e.source().begin.line, e.description()));

@@ -458,6 +458,26 @@ TEST(ScenarioParse, MalformedTableHeadersAreSyntaxErrors) {
   }
 }
 
+// toml++ 3.3.0 reached __builtin_unreachable() classifying some non-ASCII characters outside
+// strings and comments (found by fuzz_scenario: fuzz/corpus/fuzz_scenario/non_ascii_*.toml).
+TEST(ScenarioParse, NonAsciiOutsideCommentsIsAnErrorAndInCommentsIsFine) {
+  const std::string lane = "[scenario]\nmaneuver = \"lane_change\"\n";
+  for (const std::string& text : std::vector<std::string>{
+           lane + "horizon = 3.0 \xc3\xbc\n", lane + "horiz\xc9\x9a = 3.0\n", "\xd0\x96 = 1\n",
+           lane + "\xe3\x80\x81\n", lane + "\xef\xbb\xbe = 2\n",
+           "[scenario]\nmaneuver = \"\"\"\\\n\xc2\xa7\"\"\"\n"}) {
+    SCOPED_TRACE(text);
+    expect_contains(parse_error(text), {"bad.toml:"});
+  }
+  expect_contains(parse_error("[scenario]\nmaneuver = \"t\xc3\xbcrn\"\n"),
+                  {"bad.toml:2: ", "'scenario.maneuver'", "\"lane_change\" or \"turn\""});
+  const std::string text =
+      lane + "# Spurwechsel nach links, \xc3\xbc \xce\xb8 \xe3\x80\x81\nhorizon = 2.5\n";
+  const Scenario s = hjzones::parse_scenario(text, "ok.toml");
+  EXPECT_EQ(s.text, text);
+  EXPECT_DOUBLE_EQ(s.horizon, 2.5);
+}
+
 TEST(ScenarioValidate, NamesTheField) {
   const Scenario ok = hjzones::parse_scenario("[scenario]\nmaneuver = \"turn\"\n", "v.toml");
   EXPECT_NO_THROW(ok.validate());
