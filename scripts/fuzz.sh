@@ -83,10 +83,20 @@ for target in "${targets[@]}"; do
     [ "$rc" -ne 0 ] || break
     artifact="$(sed -n 's/.*Test unit written to \(.*\)$/\1/p' "$log" | tail -n 1)"
     verdict="$(python3 scripts/fuzz_triage.py "$log")"
-    # An RSS out-of-memory report has no stack: rerun the input to see where it spends its time.
-    if [[ "$verdict" == *"out-of-memory (used"* && -f "$artifact" ]]; then
-      "$build/fuzz/$target" -timeout=2 -rss_limit_mb=2048 "$artifact" >"$log.rerun" 2>&1 || true
-      verdict="$(python3 scripts/fuzz_triage.py "$log.rerun")"
+    # Run the input once more, alone, when the report cannot tell: an RSS out-of-memory report
+    # has no stack (mostly ASan's shadow of memory HDF5 allocates and frees; with a higher limit
+    # the rerun's timeout shows where the time goes), and a stray access by HDF5 may land in
+    # memory that hjzones freed (alone, the heap is laid out differently; memory that hjzones
+    # handed to HDF5 stays the same).
+    rerun=()
+    if [[ "$verdict" == *"out-of-memory (used"* ]]; then
+      rerun=(-timeout=2 -rss_limit_mb=4096)
+    elif [[ "$verdict" == other:* && "$verdict" == *libhdf5* ]]; then
+      rerun=(-timeout=3 -rss_limit_mb=2048)
+    fi
+    if [ "${#rerun[@]}" -gt 0 ] && [ -f "$artifact" ]; then
+      "$build/fuzz/$target" "${rerun[@]}" "$artifact" >"$log.rerun" 2>&1 || true
+      verdict="$(python3 scripts/fuzz_triage.py "$log.rerun") (run again alone)"
     fi
     if [[ "$hdf5_targets" == *" $target "* && "$strict" == 0 && "$verdict" == hdf5:* &&
       -f "$artifact" && "$runs" -lt 100 ]]; then

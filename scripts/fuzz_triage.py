@@ -33,7 +33,7 @@ RUNTIME_FUNCS = re.compile(
 RUNTIME_MODULES = re.compile(r"/(libc\.so|libc-|ld-linux|libclang_rt)")
 REPORT = re.compile(
     r"(ERROR: AddressSanitizer: .*|ERROR: LeakSanitizer: detected memory leaks|"
-    r"ERROR: libFuzzer: [\w-]+(?: [\w-]+)*|runtime error: .*|postcondition violated: .*|"
+    r"ERROR: libFuzzer: .*|runtime error: .*|postcondition violated: .*|"
     r"HDF5 object\(s\) left open.*|parsed scenario fails validate.*|header's axes are invalid.*|"
     r"cannot write .*)")
 
@@ -85,7 +85,9 @@ def main():
     if start is None:
         print("other: no sanitizer or libFuzzer report found")
         return
-    kind = re.split(r" on | at | \(|: (?=memory)", REPORT.search(lines[start]).group(1))[0]
+    kind = REPORT.search(lines[start]).group(1)
+    if kind.startswith("ERROR: AddressSanitizer"):  # the kind of error, without its addresses
+        kind = re.split(r" on | at | \(|: (?=memory)", kind)[0]
     if not kind.startswith(("ERROR: AddressSanitizer", "ERROR: LeakSanitizer", "ERROR: libFuzzer")):
         print(f"other: {kind}")
         return
