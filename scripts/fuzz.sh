@@ -45,6 +45,9 @@ export LSAN_OPTIONS="suppressions=$PWD/.ci/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIO
 
 work="$(mktemp -d "${TMPDIR:-/tmp}/hjzones-fuzz.XXXXXX")"
 trap 'rm -rf "$work"' EXIT
+# fuzz_value_file's temporary input files (one per process) go there too, and go with it, also
+# those of a process that crashed.
+mkdir -p "$work/tmp"
 logs="$build/fuzz-logs"
 rm -rf "$logs"
 mkdir -p "$logs"
@@ -78,8 +81,8 @@ for target in "${targets[@]}"; do
   while left=$((deadline - SECONDS)) && [ "$left" -ge 1 ]; do
     runs=$((runs + 1))
     log="$logs/$target.$runs.log"
-    run_once "$log" "$build/fuzz/$target" -max_total_time="$left" -timeout=10 -rss_limit_mb=2048 \
-      -print_final_stats=1 -artifact_prefix="$artifacts/" "$corpus"
+    run_once "$log" env TMPDIR="$work/tmp" "$build/fuzz/$target" -max_total_time="$left" \
+      -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$artifacts/" "$corpus"
     [ "$rc" -ne 0 ] || break
     artifact="$(sed -n 's/.*Test unit written to \(.*\)$/\1/p' "$log" | tail -n 1)"
     verdict="$(python3 scripts/fuzz_triage.py "$log")"
@@ -95,7 +98,7 @@ for target in "${targets[@]}"; do
       rerun=(-timeout=3 -rss_limit_mb=2048)
     fi
     if [ "${#rerun[@]}" -gt 0 ] && [ -f "$artifact" ]; then
-      "$build/fuzz/$target" "${rerun[@]}" "$artifact" >"$log.rerun" 2>&1 || true
+      TMPDIR="$work/tmp" "$build/fuzz/$target" "${rerun[@]}" "$artifact" >"$log.rerun" 2>&1 || true
       verdict="$(python3 scripts/fuzz_triage.py "$log.rerun") (run again alone)"
     fi
     if [[ "$hdf5_targets" == *" $target "* && "$strict" == 0 && "$verdict" == hdf5:* &&

@@ -9,7 +9,7 @@ reads the output of a libFuzzer run that stopped on a failure and prints one lin
 A failure is "hdf5" when every stack that matters starts, below the sanitizer and libFuzzer
 runtimes and libc's memory functions, in the HDF5 library: the crash or hang site, the allocation
 and free sites of the memory a heap error touched, and the allocation site of every leaked
-object. HDF5 1.10 (Debian 12) crashes, hangs, leaks and makes huge allocations on many damaged
+object; or when glibc's stack protector fired (only uninstrumented code has stack canaries). HDF5 1.10 (Debian 12) crashes, hangs, leaks and makes huge allocations on many damaged
 files inside its own code; hjzones cannot fix that (docs/fuzzing.md). Anything else is "other":
 an UndefinedBehaviorSanitizer report (only hjzones and the headers it includes are instrumented),
 a broken postcondition of the fuzz target, a crash in hjzones code, a heap error on memory that
@@ -81,6 +81,12 @@ def describe(m):
 def main():
     text = open(sys.argv[1], errors="replace").read()
     lines = text.splitlines()
+    # glibc's stack protector: only uninstrumented code has canaries (clang adds none here, and
+    # ASan reports stack overflows in hjzones' code itself), and of that code only HDF5 decodes
+    # the input. The stack is then too damaged for a report.
+    if "*** stack smashing detected ***" in text:
+        print("hdf5: stack smashing detected (a stack canary in uninstrumented code)")
+        return
     start = next((i for i, line in enumerate(lines) if REPORT.search(line)), None)
     if start is None:
         print("other: no sanitizer or libFuzzer report found")
