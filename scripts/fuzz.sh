@@ -88,12 +88,12 @@ for target in "${targets[@]}"; do
     verdict="$(python3 scripts/fuzz_triage.py "$log")"
     # Run the input once more, alone, when the report cannot tell: an RSS out-of-memory report
     # has no stack (mostly ASan's shadow of memory HDF5 allocates and frees; with a higher limit
-    # the rerun's timeout shows where the time goes), and a stray access by HDF5 may land in
-    # memory that hjzones freed (alone, the heap is laid out differently; memory that hjzones
-    # handed to HDF5 stays the same).
+    # a 1 s timeout, checked every second, shows where the time goes), and a stray access by
+    # HDF5 may land in memory that hjzones freed (alone, the heap is laid out differently;
+    # memory that hjzones handed to HDF5 stays the same).
     rerun=()
     if [[ "$verdict" == *"out-of-memory (used"* ]]; then
-      rerun=(-timeout=2 -rss_limit_mb=4096)
+      rerun=(-timeout=1 -rss_limit_mb=4096)
     elif [[ "$verdict" == other:* && "$verdict" == *libhdf5* ]]; then
       rerun=(-timeout=3 -rss_limit_mb=2048)
     fi
