@@ -38,6 +38,11 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
 if(HJZONES_WERROR)
   add_compile_options(-Werror)
 endif()
+# clang 14 does not vectorise the `omp simd` float max reductions without -ffast-math and warns
+# (-Wpass-failed): a remark about its optimiser, not about the code (GCC vectorises them).
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_compile_options(-Wno-pass-failed)
+endif()
 # GCC 12 reports false -Wrestrict positives inside libstdc++ string code at -O3 (GCC PR 105329).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   add_compile_options(-Wno-restrict)
@@ -63,9 +68,6 @@ if(HJZONES_FUZZ)
   # -fsanitize=fuzzer, other executables get the sanitizer runtimes only.
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
                       -fno-omit-frame-pointer -g)
-  # Instrumented, clang does not vectorise the `omp simd` loops and says so (a remark about the
-  # optimiser, not about the code).
-  add_compile_options(-Wno-pass-failed)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
