@@ -39,11 +39,13 @@ void print_plan(const ZonePlan& p, const ZoneOptions& o) {
   if (o.baseline) steps += fmt::format(", baseline {:.0f}", p.baseline_steps);
   constexpr double mib = 1048576.0;
   const double available = double(available_memory_bytes());
+  // The arrays on top of what the process holds already (libraries, the scenario).
+  const double peak = p.peak_bytes + double(peak_resident_bytes());
   fmt::print(
       "  plan: {} steps (joint dt {:.4g} s); peak memory at most {:.1f} MiB of {:.0f} MiB "
       "available\n",
-      steps, p.joint_dt, p.peak_bytes / mib, available / mib);
-  if (p.peak_bytes > available)
+      steps, p.joint_dt, peak / mib, available / mib);
+  if (peak > available)
     fmt::print(stderr,
                "hjzones: warning: the computation may need more memory than is "
                "available now; it may swap\n");
@@ -74,8 +76,6 @@ int run_compute(const ComputeRequest& req) {
   // Everything that could fail at the end is checked before the first step.
   check_output_file(req.out, "--out", {req.scenario});
   check_output_file(checkpoint_path, "checkpoint", {req.scenario});
-  const ZonePlan plan = plan_zone(sc, opt);
-  check_zone_plan(plan, opt);
 
   std::unique_ptr<ProgressBar> bar;
   std::string phase;
@@ -121,6 +121,9 @@ int run_compute(const ComputeRequest& req) {
       to_string(sc.solver.scheme), sc.solver.rk_order, to_string(req.method),
       req.method == ConvolutionMethod::Sweep ? fmt::format(" (K = {})", opt.sweep_collision_times)
                                              : "");
+  // Planned with the hooks set: the checkpoints' copies and a resumed state count.
+  const ZonePlan plan = plan_zone(sc, opt);
+  check_zone_plan(plan, opt);
   print_plan(plan, opt);
   std::fflush(stdout);  // the lines say the solve (and its Ctrl-C handling) has begun
   const ZoneValues z = compute_zone(sc, opt);

@@ -118,6 +118,17 @@ expect_error "6 1000^6 points" "GiB of memory, more than this machine's" \
   "$cli" compute "$dir/wide.toml" --quiet --out "$dir/t.h5"
 expect_error "6 solve 2^31-1" "GiB of memory" \
   "$cli" solve dubins3d --points 2147483647,1000,1000 --out "$dir/t.h5"
+# The planned peak bounds the measured one (a grid whose arrays dominate the process: 9.6 MB
+# each, five of them at most with the baseline and its checkpoint).
+if [ "$sanitized" != 1 ]; then  # (ASan's shadow memory is not in the plan)
+  sed 's/points = 9$/points = 31/; s/points = 6$/points = 10/; s/points = 3$/points = 5/' \
+    "$dir/tiny.toml" >"$dir/planned.toml"
+  "$cli" compute "$dir/planned.toml" --baseline --quiet --out "$dir/planned.h5" >"$dir/plan" 2>&1
+  planned=$(sed -n 's/.*peak memory at most \([0-9.]*\) MiB.*/\1/p' "$dir/plan")
+  measured=$(sed -n 's/.*total .* peak memory \([0-9.]*\) MiB.*/\1/p' "$dir/plan")
+  awk -v p="$planned" -v m="$measured" 'BEGIN { exit !(p != "" && m != "" && m <= p && m > 40) }' ||
+    fail "6: measured peak ${measured} MiB, planned at most ${planned} MiB"
+fi
 # A small file that declares a huge dataset: refused before reading it.
 /usr/bin/python3 -c "
 import h5py, numpy as np, sys

@@ -107,8 +107,8 @@ class ZoneEngine {
     }
     if (opt_.baseline) p.baseline_steps = joint.steps;
     // Arrays held at once, in joint-grid units J and ego-grid units E (4 bytes a point): the
-    // solver's work arrays, the checkpoint's copies of the arrays it saves, and the reordering
-    // of the results at the end.
+    // solver's work arrays, the checkpoint's copies of the arrays it saves (when checkpoints are
+    // on), and the reordering of the results at the end.
     const double J = 4.0 * double(p.joint_points), E = 4.0 * double(p.ego_points);
     const double work = opt_.solver.rk_order == 3 ? 2 : 1, copies = opt_.on_checkpoint ? 1 : 0;
     const double ego_phase = E * (2 + work);
@@ -117,8 +117,13 @@ class ZoneEngine {
                                   : J * (2 + work + 2 * copies) + E;
     const double baseline_phase = opt_.baseline ? J * (2 + work + 2 * copies) : 0;
     const double reorder = J * (opt_.baseline ? 3 : 2);
-    p.peak_bytes =
-        E * opt_.ego_snapshots + std::max({ego_phase, zone_phase, baseline_phase, reorder});
+    // A resumed computation holds the checkpoint it continues from throughout.
+    const double resumed =
+        opt_.resume ? 4.0 * double(opt_.resume->current.size() + opt_.resume->zone.size()) : 0;
+    // HDF5's chunk, conversion and deflate buffers while a checkpoint is written (1 MiB chunks).
+    const double writer = opt_.on_checkpoint ? 32.0 * 1048576 : 0;
+    p.peak_bytes = E * opt_.ego_snapshots + resumed + writer +
+                   std::max({ego_phase, zone_phase, baseline_phase, reorder});
     return p;
   }
 
