@@ -4,8 +4,8 @@
 // differentiated, j = 0..2g, g = ghost_width(S): lines[j][i] = u_{i + j - g}. The same kernel
 // serves the contiguous axis (lines[j] = extended_line + j) and the slow axes (neighbouring lines),
 // so the inner loop over i is unit-stride and vectorisable. Formulas: Osher & Fedkiw (2003)
-// eqs. 3.24-3.27 (ENO2) and 3.28-3.39 (WENO5, Jiang & Peng 2000); written out in
-// ../shared/design/numerics.md.
+// eqs. 3.24-3.27 (ENO2) and 3.28-3.39 (WENO5, Jiang & Peng 2000); docs/solver.md lists the
+// schemes.
 #pragma once
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Maneuver-aware safety zones (../shared/design/zones.md sections 2-3): the ego maneuver value
+// Maneuver-aware safety zones (docs/zones.md): the ego maneuver value
 // V_E, its lifting onto the joint grid, the temporal convolution (fused single pass, or the
 // paper's sweep over K collision times) and the baseline zone.
 #pragma once

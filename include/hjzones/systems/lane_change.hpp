@@ -1,4 +1,4 @@
-// Lane-change models of ../shared/design/zones.md, section 1 (kinematic bicycles, both players
+// Lane-change models (docs/zones.md; kinematic bicycles, both players
 // minimising, speeds saturated at their bounds: see vehicle.hpp).
 //
 // EgoLaneChange, state (y_E, psi_E, v_E):

@@ -1,4 +1,4 @@
-// 90-degree turn models of ../shared/design/zones.md, section 1 (both players minimising,
+// 90-degree turn models (docs/zones.md; both players minimising,
 // speeds saturated at their bounds: see vehicle.hpp).
 //
 // The ego drives on a rail of constant radius: curvature kappa = turn_sign / radius,

@@ -1,4 +1,4 @@
-// Input limits of one kinematic bicycle (docs: ../shared/design/zones.md, sections 1 and 4) and
+// Input limits of one kinematic bicycle (docs/zones.md, docs/scenarios.md) and
 // the closed-form minimisations that every vehicle model's Hamiltonian is made of.
 //
 // A vehicle has speed v, acceleration input a and steering input delta, wheelbase d:
