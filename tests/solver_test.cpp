@@ -194,6 +194,80 @@ TEST(Solver, TargetInLastStageEqualsASeparatePassAfterEachStep) {
   }
 }
 
+// The state constraint imposed inside the last stage against a plain loop, as for the target:
+// one step at a time, then V <- max(min(V, l), c) over the array.
+TEST(Solver, ConstraintInLastStageEqualsASeparatePassAfterEachStep) {
+  const Grid<2> grid = square(25, 2.0);
+  const auto l = sample<double>(grid, [](auto x) { return std::hypot(x[0] - 1, x[1]) - 0.3; });
+  const auto c = sample<double>(grid, [](auto x) { return 0.2 - std::abs(x[0]); });
+  auto line_of = [&](const std::vector<double>& a) {
+    return [&a](std::span<const int> idx, std::span<double> line) {
+      std::copy_n(a.begin() + idx[0] * line.size(), line.size(), line.begin());
+    };
+  };
+  const systems::SingleIntegrator sys{0.7};
+  for (const int rk : {1, 2, 3}) {
+    SolverOptions opt;
+    opt.scheme = SpatialScheme::ENO2;
+    opt.rk_order = rk;
+    opt.horizon = 0.6;
+    std::vector<double> fused(l.size());
+    for (std::size_t i = 0; i < l.size(); ++i) fused[i] = std::max(l[i], c[i]);
+    auto plain = fused;
+    SolveHooks<double> hooks;
+    hooks.target_line = line_of(l);
+    hooks.constraint_line = line_of(c);
+    const SolveSummary fs = solve(grid, sys, opt, std::span<double>(fused), hooks);
+
+    SolverOptions one = opt;
+    one.max_steps = 1;
+    int steps = 0;
+    while (one.start_time < opt.horizon) {
+      one.start_time = solve(grid, sys, one, std::span<double>(plain)).final_time;
+      for (std::size_t i = 0; i < plain.size(); ++i)
+        plain[i] = std::max(std::min(plain[i], l[i]), c[i]);
+      ++steps;
+    }
+    ASSERT_EQ(steps, fs.steps) << "rk " << rk;
+    for (std::size_t i = 0; i < plain.size(); ++i) ASSERT_EQ(fused[i], plain[i]) << rk << " " << i;
+  }
+}
+
+// Reach-avoid against its geometric truth: a wall between a state and the target makes the
+// shortest admissible path go around it. From (-1, 0) to the disc of radius 0.2 at (1, 0) the
+// straight path is 1.8 long, the path around the wall |x| <= 0.1, |y| <= 0.8 is
+// 2 hypot(0.9, 0.8) - 0.2 = 2.208 long; at speed 1 and horizon 2 the state reaches the target
+// without the wall and cannot with it. States whose straight path misses the wall are unaffected.
+TEST(Solver, ConstraintMakesTheReachSetGoAroundAWall) {
+  const Grid<2> grid = square(81, 2.0);
+  const auto l = sample<float>(grid, [](auto x) { return std::hypot(x[0] - 1, x[1]) - 0.2; });
+  const auto c = sample<float>(grid, [](auto x) {  // > 0 inside the wall
+    return std::min(0.1 - std::abs(x[0]), 0.8 - std::abs(x[1]));
+  });
+  const systems::SingleIntegrator sys{1.0};
+  SolverOptions opt;
+  opt.horizon = 2.0;
+  opt.mode = ReachMode::Tube;
+  auto free = l;
+  solve(grid, sys, opt, std::span<float>(free));
+  std::vector<float> walled(l.size());
+  for (std::size_t i = 0; i < l.size(); ++i) walled[i] = std::max(l[i], c[i]);
+  SolveHooks<float> hooks;
+  hooks.constraint_line = [&](std::span<const int> idx, std::span<float> line) {
+    std::copy_n(c.begin() + idx[0] * line.size(), line.size(), line.begin());
+  };
+  solve(grid, sys, opt, std::span<float>(walled), hooks);
+  auto at = [&](const std::vector<float>& v, double x, double y) {
+    return v[grid.flat_index({int(std::lround((x + 2) / 0.05)), int(std::lround((y + 2) / 0.05))})];
+  };
+  EXPECT_LT(at(free, -1, 0), -0.1);                     // exact: 1.8 - 2 = -0.2
+  EXPECT_GT(at(walled, -1, 0), 0.05);                   // exact: 2.208 - 2 = +0.208
+  EXPECT_GT(at(walled, 0, 0), 0);                       // inside the wall
+  EXPECT_NEAR(at(walled, 1, 1), at(free, 1, 1), 1e-6);  // straight path clear of the wall
+  // A tube's value is min_t l(x(t)) >= min l = -0.2, reached within the horizon there.
+  EXPECT_NEAR(at(free, 1, 1), -0.2, 0.02);
+}
+
 TEST(Solver, PeriodicAxisWrapsIndependentlyOfItsOrigin) {
   // The same nodes, theta = j * 2 pi / 32, once as [-pi, pi) and once as [0, 2 pi): the wrap
   // joins different nodes in each, so any wrap error shows as a mismatch.

@@ -40,6 +40,10 @@ struct SolveHooks {
   // called from the solver's threads at once, so it must only read what target_at prepared.
   std::function<void(double s)> target_at;
   detail::LineTarget<T> target_line;
+  // A state constraint c(x) <= 0 that trajectories must keep until they reach the target
+  // (reach-avoid): V <- max(V, c) after the target's imposition, in the same pass. Filled like
+  // target_line; c does not vary with s. The initial values should already satisfy V >= c.
+  detail::LineTarget<T> constraint_line;
   // When the solve lands on one of SolverOptions::snapshot_times.
   std::function<void(double s, std::span<const T> values)> on_snapshot;
   // After every step (progress display).
@@ -195,21 +199,24 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SolverOptions
     const double s_next = lands ? stop : s + step;
     const T dt = T(step);
     const detail::LineTarget<T>* target = hooks.target_line ? &hooks.target_line : nullptr;
+    const detail::LineTarget<T>* constraint =
+        hooks.constraint_line ? &hooks.constraint_line : nullptr;
     if (target && hooks.target_at) hooks.target_at(s_next);
     T change = 0;
     switch (opt.rk_order) {
       case 1:  // u_new = u + dt F(u); ping-pong between u and b
-        change = kernel.run(u, u, b, u, {0, 1, dt}, threads, target);
+        change = kernel.run(u, u, b, u, {0, 1, dt}, threads, target, constraint);
         std::swap(u, b);
         break;
       case 2:  // b = u + dt F(u); u = (u + b + dt F(b)) / 2
         kernel.run(u, u, b, nullptr, {0, 1, dt}, threads);
-        change = kernel.run(b, u, u, u, {T(0.5), T(0.5), dt}, threads, target);
+        change = kernel.run(b, u, u, u, {T(0.5), T(0.5), dt}, threads, target, constraint);
         break;
       default:  // b = u + dt F(u); c = (3u + b + dt F(b)) / 4; u = (u + 2 (c + dt F(c))) / 3
         kernel.run(u, u, b, nullptr, {0, 1, dt}, threads);
         kernel.run(b, u, cbuf, nullptr, {T(0.75), T(0.25), dt}, threads);
-        change = kernel.run(cbuf, u, u, u, {T(1.0 / 3), T(2.0 / 3), dt}, threads, target);
+        change =
+            kernel.run(cbuf, u, u, u, {T(1.0 / 3), T(2.0 / 3), dt}, threads, target, constraint);
     }
     sum.stages += opt.rk_order;
     s = s_next;

@@ -4,7 +4,8 @@
 // clamped to min(F, 0) for a tube. Every grid line needs only its own 2g + 1 neighbour lines per
 // axis; ghost values beyond non-periodic boundaries are computed for the line being processed
 // (never for the whole array). Scratch per thread: (2 N + 2 g + 3) lines + 2 g values.
-// An optional time-varying target g is imposed in the same pass: out = min(out, g).
+// An optional time-varying target g and state constraint c are imposed in the same pass:
+// out = max(min(out, g), c).
 #pragma once
 
 #include <algorithm>
@@ -118,9 +119,10 @@ class StageKernel {
 
   // Returns max |out - old| over the grid if `old` is given (the step's change; infinite if a
   // value of `out` is not finite), else 0.
-  // With `target`, out = min(out, g) (the change then includes the imposition).
+  // With `target`, out = min(out, g); with `constraint`, then out = max(out, c) (the change
+  // includes both).
   T run(const T* in, const T* base, T* out, const T* old, StageCoefficients<T> c, int threads,
-        const LineTarget<T>* target = nullptr) const {
+        const LineTarget<T>* target = nullptr, const LineTarget<T>* constraint = nullptr) const {
     const std::int64_t lines = grid_.size() / n_;
     T change = 0;
 #pragma omp parallel num_threads(threads) reduction(max : change)
@@ -133,8 +135,8 @@ class StageKernel {
       std::array<int, N> idx{};
       if (first < last) for_line_indices(grid_, first, [&](const auto& i) { idx = i; });
       for (std::int64_t line = first; line < last; ++line) {
-        change = std::max(change,
-                          process_line(line, idx, in, base, out, old, c, target, scratch.data()));
+        change = std::max(change, process_line(line, idx, in, base, out, old, c, target, constraint,
+                                               scratch.data()));
         for (int k = N - 2; k >= 0 && ++idx[k] == grid_.points(k); --k) idx[k] = 0;
       }
     }
@@ -144,7 +146,7 @@ class StageKernel {
  private:
   T process_line(std::int64_t line, const std::array<int, N>& idx, const T* in, const T* base,
                  T* out, const T* old, StageCoefficients<T> c, const LineTarget<T>* target,
-                 T* scratch) const {
+                 const LineTarget<T>* constraint, T* scratch) const {
     const int n = n_;
     T* dm = scratch;                  // dm[k * n + i]
     T* dp = scratch + N * n;          // dp[k * n + i]
@@ -226,6 +228,12 @@ class StageKernel {
       (*target)(std::span<const int>(idx.data(), N - 1), std::span<T>(gl, n));
 #pragma omp simd
       for (int i = 0; i < n; ++i) r[i] = std::min(r[i], gl[i]);
+    }
+    if (constraint) {
+      T* cl = r + n;
+      (*constraint)(std::span<const int>(idx.data(), N - 1), std::span<T>(cl, n));
+#pragma omp simd
+      for (int i = 0; i < n; ++i) r[i] = std::max(r[i], cl[i]);
     }
     T change = 0;
     if (old) {
