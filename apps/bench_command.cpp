@@ -12,7 +12,6 @@
 #include <fmt/format.h>
 
 #include "hjzones/chart.hpp"
-#include "hjzones/maneuver_models.hpp"
 #include "hjzones/output_file.hpp"
 #include "hjzones/resources.hpp"
 #include "hjzones/zones.hpp"
@@ -30,12 +29,6 @@ std::vector<Axis> scaled_axes(const std::vector<Axis>& axes, double fraction) {
   return out;
 }
 
-std::vector<int> storage_order(Maneuver m) {
-  if (m == Maneuver::LaneChange)
-    return {LaneChangeModel::storage_order.begin(), LaneChangeModel::storage_order.end()};
-  return {TurnModel::storage_order.begin(), TurnModel::storage_order.end()};
-}
-
 // Bytes moved from memory per point update, a model: each stage reads its input, its RK base
 // and the previous values where they are distinct arrays, and writes its output (twice if that
 // is a fresh array: write-allocate); RK1-3 average to 3, 3 and 10/3 arrays of 4 B. Plus, for
@@ -43,7 +36,7 @@ std::vector<int> storage_order(Maneuver m) {
 // share of a thread, 2g lines read again from memory.
 double modelled_bytes(const Scenario& sc, double cache_bytes, int threads) {
   std::vector<Axis> stored;
-  for (int k : storage_order(sc.maneuver)) stored.push_back(sc.axes[k]);
+  for (int k : joint_storage_order(sc.maneuver)) stored.push_back(sc.axes[k]);
   const std::vector<std::int64_t> strides = row_major_strides(stored);
   const int g = ghost_width(sc.solver.scheme);
   double arrays = sc.solver.rk_order == 3 ? 10.0 / 3 : 3.0;
@@ -64,9 +57,9 @@ struct Row {
   int projected_steps;
 };
 
-Row run_row(const Scenario& sc, int threads, int steps, double cache_bytes) {
-  ZoneOptions opt = zone_options(sc);
-  opt.solver.threads = threads;
+Row run_row(Scenario sc, int threads, int steps, double cache_bytes) {
+  sc.solver.threads = threads;
+  ZoneOptions opt;
   opt.joint_max_steps = steps;
   std::vector<double> stamps;
   opt.on_step = [&](const std::string& phase, const StepInfo&) {

@@ -20,11 +20,9 @@
 namespace hjzones::cli {
 namespace {
 
-const std::vector<std::string> speed_axes = {"v_E", "v_C"};
-
-void warn_boundary(const std::vector<Axis>& axes, std::span<const float> v, const char* what) {
+void warn_boundary(const Scenario& sc, std::span<const float> v, const char* what) {
   std::string faces;
-  for (const BoundaryContact& c : boundary_contacts(axes, v, speed_axes))
+  for (const BoundaryContact& c : boundary_contacts(sc.axes, v, speed_axis_names(sc)))
     faces += fmt::format("{}{} {} ({} nodes)", faces.empty() ? "" : ", ", c.axis,
                          c.upper ? "upper" : "lower", c.nodes);
   if (!faces.empty())
@@ -63,11 +61,11 @@ int run_compute(const ComputeRequest& req) {
   Scenario sc = load_scenario(req.scenario);
   if (!req.accuracy.empty()) sc.solver.apply(parse_accuracy(req.accuracy));
   if (req.step_limit) sc.solver.step_limit = *req.step_limit;
-  ZoneOptions opt = zone_options(sc);
+  if (req.threads) sc.solver.threads = *req.threads;
+  if (req.collision_times) sc.sweep_collision_times = *req.collision_times;
+  ZoneOptions opt;
   opt.method = req.method;
   opt.baseline = req.baseline;
-  if (req.threads) opt.solver.threads = *req.threads;
-  if (req.collision_times) opt.sweep_collision_times = *req.collision_times;
   // Checkpoints next to the output; the identity ties one to this scenario and these options.
   const std::string checkpoint_path = req.out + ".checkpoint";
   for (const std::string& p : {req.out, checkpoint_path})
@@ -88,7 +86,7 @@ int run_compute(const ComputeRequest& req) {
       {"scenario", sc.text},
       {"method", std::string(to_string(req.method))},
       {"baseline", req.baseline ? "yes" : "no"},
-      {"sweep_collision_times", std::to_string(opt.sweep_collision_times)},
+      {"sweep_collision_times", std::to_string(sc.sweep_collision_times)},
       {"solver", fmt::format("{} RK{} CFL {}", to_string(sc.solver.scheme), sc.solver.rk_order,
                              sc.solver.cfl)},
       {"program_version", "hjzones " HJZONES_VERSION}};
@@ -116,14 +114,13 @@ int run_compute(const ComputeRequest& req) {
   };
 
   fmt::print(
-      "{}: {} zone, grid {}, {} + RK{}, method {}{}\n", req.scenario,
-      sc.maneuver == Maneuver::LaneChange ? "lane change" : "90-degree turn", grid_text(sc.axes),
-      to_string(sc.solver.scheme), sc.solver.rk_order, to_string(req.method),
-      req.method == ConvolutionMethod::Sweep ? fmt::format(" (K = {})", opt.sweep_collision_times)
+      "{}: {} zone, grid {}, {} + RK{}, method {}{}\n", req.scenario, maneuver_title(sc.maneuver),
+      grid_text(sc.axes), to_string(sc.solver.scheme), sc.solver.rk_order, to_string(req.method),
+      req.method == ConvolutionMethod::Sweep ? fmt::format(" (K = {})", sc.sweep_collision_times)
                                              : "");
   // Planned with the hooks set: the checkpoints' copies and a resumed state count.
   const ZonePlan plan = plan_zone(sc, opt);
-  check_zone_plan(plan, opt);
+  check_zone_plan(plan, sc, opt);
   print_plan(plan, opt);
   std::fflush(stdout);  // the lines say the solve (and its Ctrl-C handling) has begun
   const ZoneValues z = compute_zone(sc, opt);
@@ -147,17 +144,17 @@ int run_compute(const ComputeRequest& req) {
     fmt::print("; baseline: {} steps, {:.2f} s", s.baseline.steps, s.baseline.wall_seconds);
   fmt::print("\n  total {:.2f} s, peak memory {:.1f} MiB\n", s.wall_seconds,
              peak_resident_bytes() / 1048576.0);
-  warn_boundary(sc.axes, z.zone, "zone");
-  if (req.baseline) warn_boundary(sc.axes, z.baseline, "baseline zone");
+  warn_boundary(sc, z.zone, "zone");
+  if (req.baseline) warn_boundary(sc, z.baseline, "baseline zone");
 
   ValueFileContents h;
   h.axes = sc.axes;
   h.time = sc.horizon;
   h.attributes = {{"scenario", sc.text},
                   {"scenario_file", req.scenario},
-                  {"maneuver", sc.maneuver == Maneuver::LaneChange ? "lane_change" : "turn"},
+                  {"maneuver", std::string(maneuver_name(sc.maneuver))},
                   {"method", std::string(to_string(req.method))},
-                  {"sweep_collision_times", std::to_string(opt.sweep_collision_times)},
+                  {"sweep_collision_times", std::to_string(sc.sweep_collision_times)},
                   {"scheme", std::string(to_string(sc.solver.scheme))},
                   {"rk_order", std::to_string(sc.solver.rk_order)},
                   {"cfl", fmt::format("{}", sc.solver.cfl)},

@@ -23,42 +23,13 @@
 #define TOML_ASSERT(expr) static_assert(true)
 #include <toml++/toml.h>
 
-#include "hjzones/systems/turn.hpp"
+#include "hjzones/systems/rail.hpp"
 
 namespace hjzones {
 
 namespace {
 
 constexpr double pi = std::numbers::pi;
-
-// Default axis: bounds are ignored for the speed axes (they come from the vehicle limits) and
-// fixed to [-pi, pi) for the periodic psi_C.
-struct AxisDefault {
-  const char* name;
-  const char* unit;
-  double lower;
-  double upper;
-  int points;
-};
-
-// Defaults of a left lane change (target_lane > 0) and of a left turn (target_heading > 0);
-// docs/scenarios.md explains the bounds. A right maneuver mirrors the lateral axes.
-constexpr AxisDefault lane_change_defaults[] = {
-    {"x_R", "m", -50.0, 95.0, 30},  {"y_E", "m", -1.2, 6.0, 7},   {"y_C", "m", -5.4, 9.0, 9},
-    {"psi_E", "rad", -0.6, 0.6, 5}, {"psi_C", "rad", -pi, pi, 8}, {"v_E", "m/s", 0.0, 15.0, 5},
-    {"v_C", "m/s", 0.0, 15.0, 5},
-};
-constexpr AxisDefault turn_defaults[] = {
-    {"x_R", "m", -48.0, 72.0, 31}, {"y_R", "m", -48.0, 76.0, 32}, {"psi_E", "rad", -0.4, 2.4, 8},
-    {"psi_C", "rad", -pi, pi, 12}, {"v_E", "m/s", 0.0, 10.0, 4},  {"v_C", "m/s", 0.0, 10.0, 4},
-};
-
-bool is_speed_axis(std::string_view name) {
-  return name == "v_E" || name == "v_C";
-}
-bool is_periodic_axis(std::string_view name) {
-  return name == "psi_C";
-}
 
 // toml++ 3.3.0 (Debian 12) reaches __builtin_unreachable() (undefined behaviour) when it asks
 // whether one of these code points is whitespace, which it does for characters outside strings and
@@ -93,10 +64,6 @@ std::string mask_toml_unsafe_code_points(const std::string& text) {
     i += n;
   }
   return out;
-}
-
-std::string_view to_string(Maneuver m) {
-  return m == Maneuver::Turn ? "turn" : "lane_change";
 }
 
 std::string join(const std::vector<std::string>& names) {
@@ -140,6 +107,7 @@ std::string describe(const toml::node& n) {
 class Reader {
  public:
   explicit Reader(const std::string& source) : source_(source) {}
+  const std::string& source() const { return source_; }
 
   [[noreturn]] void fail(const toml::source_region& where, const std::string& msg) const {
     throw std::invalid_argument(fmt::format("{}:{}: {}", source_, where.begin.line, msg));
@@ -151,6 +119,10 @@ class Reader {
   // Every key of `t` must be one of `allowed`.
   void check_keys(const toml::table& t, const std::string& path,
                   std::initializer_list<std::string_view> allowed) const {
+    check_keys(t, path, std::vector<std::string_view>(allowed));
+  }
+  void check_keys(const toml::table& t, const std::string& path,
+                  const std::vector<std::string_view>& allowed) const {
     for (auto&& [key, node] : t) {
       bool known = false;
       for (std::string_view a : allowed) known = known || key.str() == a;
@@ -247,15 +219,9 @@ class Reader {
   const std::string& source_;
 };
 
-bool finite(double v) {
-  return std::isfinite(v);
-}
-bool positive(double v) {
-  return std::isfinite(v) && v > 0;
-}
-bool non_negative(double v) {
-  return std::isfinite(v) && v >= 0;
-}
+using constraints::finite;
+using constraints::non_negative;
+using constraints::positive;
 
 void read_vehicle(const Reader& r, const toml::table* t, const std::string& path,
                   systems::VehicleLimits& l) {
@@ -286,12 +252,12 @@ void read_vehicle(const Reader& r, const toml::table* t, const std::string& path
 }
 
 void read_axis(const Reader& r, const toml::table& t, const std::string& path, Axis& axis,
-               const systems::VehicleLimits& limits, std::string_view vehicle) {
-  if (is_speed_axis(axis.name) || is_periodic_axis(axis.name)) {
+               AxisRole role, const systems::VehicleLimits& limits, std::string_view vehicle) {
+  if (role != AxisRole::Free) {
     for (std::string_view key : {"lower", "upper"}) {
       const toml::node* n = t.get(key);
       if (!n) continue;
-      if (is_speed_axis(axis.name))
+      if (role != AxisRole::Periodic)
         r.fail(*n, fmt::format("key '{}' cannot be set: the speed axis {} spans the {}'s "
                                "[speed_min, speed_max] = [{}, {}] m/s; set {}.speed_min and "
                                "{}.speed_max instead (only 'points' may be given here)",
@@ -318,20 +284,84 @@ void read_axis(const Reader& r, const toml::table& t, const std::string& path, A
   }
 }
 
+// The role of each joint axis of a maneuver, in grid order.
+std::vector<AxisRole> axis_roles(const ManeuverSpec& m) {
+  return std::visit(
+      [](const auto& x) {
+        std::vector<AxisRole> roles;
+        for (const AxisDefault& a : std::decay_t<decltype(x)>::axes) roles.push_back(a.role);
+        return roles;
+      },
+      m);
+}
+
+// Every maneuver's TOML table name; the scenario's own is allowed, the others are errors.
+std::vector<std::string_view> maneuver_tables() {
+  std::vector<std::string_view> names;
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    (names.push_back(std::variant_alternative_t<I, ManeuverSpec>::name), ...);
+  }
+  (std::make_index_sequence<std::variant_size_v<ManeuverSpec>>());
+  return names;
+}
+
+// The maneuver's own table: its parameters, each with its constraint, and the cross-checks
+// against the ego's limits (reported at the parameter, or at [ego] when the file leaves it out).
+template <class M>
+void read_maneuver(const Reader& r, const toml::table* t, const toml::table* ego_table,
+                   const systems::VehicleLimits& ego, M& m) {
+  const std::string path(M::name);
+  if (t) {
+    std::vector<std::string_view> keys;
+    for (const Parameter<M>& p : M::parameters) keys.push_back(p.key);
+    r.check_keys(*t, path, keys);
+    for (const Parameter<M>& p : M::parameters)
+      r.number(*t, path, p.key, p.constraint, p.ok, m.*p.member);
+  }
+  if (const std::optional<ParameterProblem> problem = m.check(ego)) {
+    if (const toml::node* n = t ? t->get(problem->key) : nullptr)
+      r.fail(*n, fmt::format("key '{}.{}': {}", path, problem->key, problem->message));
+    if (ego_table) r.fail(*ego_table, "table [ego]: " + problem->message);
+    throw std::invalid_argument(fmt::format("{}: {}", r.source(), problem->message));
+  }
+}
+
 }  // namespace
 
-const std::vector<std::string>& joint_axis_names(Maneuver m) {
-  static const std::vector<std::string> lane_change{"x_R",   "y_E", "y_C", "psi_E",
-                                                    "psi_C", "v_E", "v_C"};
-  static const std::vector<std::string> turn{"x_R", "y_R", "psi_E", "psi_C", "v_E", "v_C"};
-  switch (m) {
-    case Maneuver::LaneChange:
-      return lane_change;
-    case Maneuver::Turn:
-      return turn;
-  }
-  throw std::invalid_argument(
-      fmt::format("joint_axis_names: unknown maneuver {}", static_cast<int>(m)));
+Scenario default_scenario(const ManeuverSpec& maneuver) {
+  Scenario s;
+  s.maneuver = maneuver;
+  std::visit(
+      [&](const auto& m) {
+        using M = std::decay_t<decltype(m)>;
+        s.horizon = M::default_horizon;
+        s.ego = s.contender = M::default_limits();
+        for (const AxisDefault& d : M::axes) {
+          Axis a{.name = std::string(d.name),
+                 .unit = std::string(d.unit),
+                 .lower = d.lower,
+                 .upper = d.upper,
+                 .points = d.points,
+                 .periodic = d.role == AxisRole::Periodic};
+          if (m.mirrored() && d.lateral) a.lower = -d.upper, a.upper = -d.lower;
+          if (d.role == AxisRole::EgoSpeed) a.lower = s.ego.speed_min, a.upper = s.ego.speed_max;
+          if (d.role == AxisRole::ContenderSpeed)
+            a.lower = s.contender.speed_min, a.upper = s.contender.speed_max;
+          s.axes.push_back(a);
+        }
+      },
+      maneuver);
+  s.solver.apply(Accuracy::Medium);
+  return s;
+}
+
+std::vector<std::string> speed_axis_names(const Scenario& s) {
+  const std::vector<AxisRole> roles = axis_roles(s.maneuver);
+  std::vector<std::string> out;
+  for (std::size_t k = 0; k < s.axes.size() && k < roles.size(); ++k)
+    if (roles[k] == AxisRole::EgoSpeed || roles[k] == AxisRole::ContenderSpeed)
+      out.push_back(s.axes[k].name);
+  return out;
 }
 
 Scenario parse_scenario(const std::string& text, const std::string& source) {
@@ -343,41 +373,31 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
                                             e.source().begin.line, e.description()));
   }
   const Reader r(source);
-  Scenario s;
-  s.source = source;
-  s.text = text;
-
-  r.check_keys(
-      root, "",
-      {"scenario", "collision", "lane_change", "turn", "ego", "contender", "grid", "solver"});
+  const std::vector<std::string_view> tables = maneuver_tables();
+  std::vector<std::string_view> top = {"scenario",  "collision", "ego",
+                                       "contender", "grid",      "solver"};
+  top.insert(top.begin() + 2, tables.begin(), tables.end());
+  r.check_keys(root, "", top);
 
   // [scenario] first: the maneuver decides the defaults and which tables are allowed.
+  const std::string choices = maneuver_choices();
   const toml::table* sc = r.table(root, "", "scenario");
   if (!sc)
-    throw std::invalid_argument(fmt::format(
-        "{}: missing required table [scenario] with key 'scenario.maneuver' (\"lane_change\" or "
-        "\"turn\")",
-        source));
+    throw std::invalid_argument(
+        fmt::format("{}: missing required table [scenario] with key 'scenario.maneuver' ({})",
+                    source, choices));
   r.check_keys(*sc, "scenario", {"maneuver", "horizon", "completion"});
-  std::string maneuver;
-  const toml::node* mn =
-      r.string(*sc, "scenario", "maneuver", "\"lane_change\" or \"turn\"", maneuver);
+  std::string name;
+  const toml::node* mn = r.string(*sc, "scenario", "maneuver", choices, name);
   if (!mn)
-    r.fail(*sc,
-           "table [scenario] is missing required key 'scenario.maneuver' (\"lane_change\" "
-           "or \"turn\")");
-  if (maneuver == "lane_change") {
-    s.maneuver = Maneuver::LaneChange;
-  } else if (maneuver == "turn") {
-    s.maneuver = Maneuver::Turn;
-    s.horizon = 4.0;
-    s.ego = s.contender = systems::turn_limits();
-  } else {
-    r.fail(*mn, fmt::format("key 'scenario.maneuver' must be \"lane_change\" or \"turn\", got "
-                            "\"{}\"",
-                            maneuver));
-  }
-  const bool turn = s.maneuver == Maneuver::Turn;
+    r.fail(*sc, fmt::format("table [scenario] is missing required key 'scenario.maneuver' ({})",
+                            choices));
+  const std::optional<ManeuverSpec> maneuver = make_maneuver(name);
+  if (!maneuver)
+    r.fail(*mn, fmt::format("key 'scenario.maneuver' must be {}, got \"{}\"", choices, name));
+  Scenario s = default_scenario(*maneuver);
+  s.source = source;
+  s.text = text;
   r.number(*sc, "scenario", "horizon", "> 0 (s)", positive, s.horizon);
   r.choice(
       *sc, "scenario", "completion", "by_horizon|at_horizon",
@@ -394,74 +414,44 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
     r.number(*t, "collision", "safety_buffer", ">= 0 (m)", non_negative, s.safety_buffer);
   }
 
-  const toml::table* lc = r.table(root, "", "lane_change");
-  const toml::table* tu = r.table(root, "", "turn");
-  if (lc && turn)
-    r.fail(*lc,
-           "table [lane_change] is only allowed when scenario.maneuver = \"lane_change\" "
-           "(this scenario is a \"turn\")");
-  if (tu && !turn)
-    r.fail(*tu,
-           "table [turn] is only allowed when scenario.maneuver = \"turn\" (this scenario "
-           "is a \"lane_change\")");
-  if (lc) {
-    r.check_keys(*lc, "lane_change", {"target_lane", "tolerance"});
-    r.number(*lc, "lane_change", "target_lane", "(m), finite", finite, s.target_lane);
-    r.number(*lc, "lane_change", "tolerance", "> 0 (m)", positive, s.lane_tolerance);
-  }
-  const toml::node* rail = nullptr;
-  if (tu) {
-    r.check_keys(*tu, "turn", {"rail_radius", "target_heading"});
-    rail = r.number(*tu, "turn", "rail_radius", "> 0 (m)", positive, s.rail_radius);
-    r.number(
-        *tu, "turn", "target_heading", "!= 0 with |target_heading| <= pi (rad)",
-        [](double v) { return v != 0 && std::abs(v) <= pi; }, s.target_heading);
-  }
-
+  for (std::string_view table : tables)
+    if (const toml::table* t = r.table(root, "", table); t && table != name)
+      r.fail(*t, fmt::format("table [{}] is only allowed when scenario.maneuver = \"{}\" (this "
+                             "scenario is a \"{}\")",
+                             table, table, name));
   const toml::table* ego = r.table(root, "", "ego");
   read_vehicle(r, ego, "ego", s.ego);
   read_vehicle(r, r.table(root, "", "contender"), "contender", s.contender);
-  if (turn && std::atan(s.ego.wheelbase / s.rail_radius) > s.ego.steer_max) {
-    const std::string msg = fmt::format(
-        "the rail of radius turn.rail_radius = {} m needs a steering angle atan(wheelbase / "
-        "radius) = {:.4f} rad above ego.steer_max = {} rad",
-        s.rail_radius, std::atan(s.ego.wheelbase / s.rail_radius), s.ego.steer_max);
-    if (rail) r.fail(*rail, "key 'turn.rail_radius': " + msg);
-    if (ego) r.fail(*ego, "table [ego]: " + msg);
-  }
+  std::visit([&](auto& m) { read_maneuver(r, r.table(root, "", name), ego, s.ego, m); },
+             s.maneuver);
+  // The maneuver's parameters decide the mirroring of the default grid.
+  s.axes = default_scenario(s.maneuver).axes;
 
-  // Axes: maneuver defaults (mirrored for a right maneuver), then [grid.<axis>] overrides.
-  const std::vector<std::string>& names = joint_axis_names(s.maneuver);
-  const bool mirror = turn ? s.target_heading < 0 : s.target_lane < 0;
-  s.axes.clear();
-  for (const AxisDefault& d : turn ? std::span<const AxisDefault>(turn_defaults)
-                                   : std::span<const AxisDefault>(lane_change_defaults)) {
-    Axis a{.name = d.name, .unit = d.unit, .lower = d.lower, .upper = d.upper, .points = d.points};
-    const std::string_view n = d.name;
-    a.periodic = is_periodic_axis(n);
-    const bool lateral = turn ? (n == "y_R" || n == "psi_E") : (n == "y_E" || n == "y_C");
-    if (mirror && lateral) a.lower = -d.upper, a.upper = -d.lower;
-    s.axes.push_back(a);
-  }
+  // [grid.<axis>] overrides the maneuver's defaults.
+  const std::vector<std::string> names = joint_axis_names(s.maneuver);
+  const std::vector<AxisRole> roles = axis_roles(s.maneuver);
   if (const toml::table* g = r.table(root, "", "grid")) {
     for (auto&& [key, node] : *g) {
       bool known = false;
       for (const auto& n : names) known = known || key.str() == n;
       if (!known)
         r.fail(key.source(), fmt::format("unknown axis 'grid.{}' for maneuver \"{}\" (axes: {})",
-                                         key.str(), to_string(s.maneuver), join(names)));
+                                         key.str(), name, join(names)));
     }
-    for (Axis& a : s.axes) {
-      const std::string path = "grid." + a.name;
+    for (std::size_t k = 0; k < s.axes.size(); ++k) {
+      Axis& a = s.axes[k];
       const toml::table* t = r.table(*g, "grid", a.name);
       if (!t) continue;
-      const bool contender = a.name == "v_C";
-      read_axis(r, *t, path, a, contender ? s.contender : s.ego, contender ? "contender" : "ego");
+      const bool contender = roles[k] == AxisRole::ContenderSpeed;
+      read_axis(r, *t, "grid." + a.name, a, roles[k], contender ? s.contender : s.ego,
+                contender ? "contender" : "ego");
     }
   }
-  for (Axis& a : s.axes) {
-    if (a.name == "v_E") a.lower = s.ego.speed_min, a.upper = s.ego.speed_max;
-    if (a.name == "v_C") a.lower = s.contender.speed_min, a.upper = s.contender.speed_max;
+  for (std::size_t k = 0; k < s.axes.size(); ++k) {
+    Axis& a = s.axes[k];
+    if (roles[k] == AxisRole::EgoSpeed) a.lower = s.ego.speed_min, a.upper = s.ego.speed_max;
+    if (roles[k] == AxisRole::ContenderSpeed)
+      a.lower = s.contender.speed_min, a.upper = s.contender.speed_max;
   }
 
   if (const toml::table* t = r.table(root, "", "solver")) {
@@ -483,10 +473,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
     r.integer(*t, "solver", "sweep_collision_times", 1, max_sweep_collision_times,
               s.sweep_collision_times);
     r.integer(*t, "solver", "ego_snapshots", 2, max_ego_snapshots, s.ego_snapshots);
-  } else {
-    s.solver.apply(Accuracy::Medium);
   }
-  s.solver.horizon = s.horizon;
 
   s.validate();
   return s;
@@ -513,8 +500,6 @@ void Scenario::validate() const {
   auto fail = [&](std::string_view field, const std::string& why) {
     throw std::invalid_argument(fmt::format("{}: field '{}' {}", ctx, field, why));
   };
-  if (maneuver != Maneuver::LaneChange && maneuver != Maneuver::Turn)
-    fail("maneuver", fmt::format("is not a known maneuver ({})", static_cast<int>(maneuver)));
   if (!positive(horizon)) fail("horizon", fmt::format("must be finite and > 0 s, got {}", horizon));
   if (completion != Completion::ByHorizon && completion != Completion::AtHorizon)
     fail("completion", fmt::format("is not a known value ({})", static_cast<int>(completion)));
@@ -534,26 +519,22 @@ void Scenario::validate() const {
            fmt::format("must be >= 0 m/s (no reversing), got {}", v->speed_min));
   }
 
-  if (maneuver == Maneuver::LaneChange) {
-    if (!finite(target_lane))
-      fail("target_lane", fmt::format("must be finite, got {}", target_lane));
-    if (!positive(lane_tolerance))
-      fail("lane_tolerance", fmt::format("must be finite and > 0 m, got {}", lane_tolerance));
-  } else {
-    if (!(target_heading != 0 && std::abs(target_heading) <= pi))
-      fail("target_heading",
-           fmt::format("must be != 0 with |target_heading| <= pi rad, got {}", target_heading));
-    try {
-      systems::rail_curvature(ego, rail_radius, target_heading < 0 ? -1 : 1, "rail");
-    } catch (const std::invalid_argument& e) {
-      fail("rail_radius", e.what());
-    }
-  }
+  std::visit(
+      [&](const auto& m) {
+        using M = std::decay_t<decltype(m)>;
+        for (const Parameter<M>& p : M::parameters)
+          if (!p.ok(m.*p.member))
+            fail(p.field, fmt::format("must be a number {}, got {}", p.constraint, m.*p.member));
+        if (const std::optional<ParameterProblem> problem = m.check(ego))
+          fail(problem->key, problem->message);
+      },
+      maneuver);
 
-  const std::vector<std::string>& names = joint_axis_names(maneuver);
+  const std::vector<std::string> names = joint_axis_names(maneuver);
+  const std::vector<AxisRole> roles = axis_roles(maneuver);
   if (axes.size() != names.size())
     fail("axes", fmt::format("must have {} axes ({}) for maneuver \"{}\", got {}", names.size(),
-                             join(names), to_string(maneuver), axes.size()));
+                             join(names), maneuver_name(maneuver), axes.size()));
   std::int64_t total = 1;
   for (std::size_t k = 0; k < axes.size(); ++k) {
     const Axis& a = axes[k];
@@ -561,20 +542,21 @@ void Scenario::validate() const {
     if (a.name != names[k])
       fail(field, fmt::format("must be named '{}', got '{}'", names[k], a.name));
     a.validate(ctx + " field '" + field + "'");
-    if (is_periodic_axis(a.name)) {
+    if (roles[k] == AxisRole::Periodic) {
       if (!a.periodic || a.lower != -pi || a.upper != pi)
         fail(field, fmt::format("({}) must be periodic on [-pi, pi), got {} on [{}, {}]", a.name,
                                 a.periodic ? "periodic" : "non-periodic", a.lower, a.upper));
     } else if (a.periodic) {
       fail(field, fmt::format("({}) must not be periodic", a.name));
     }
-    if (is_speed_axis(a.name)) {
-      const systems::VehicleLimits& l = a.name == "v_E" ? ego : contender;
+    if (roles[k] == AxisRole::EgoSpeed || roles[k] == AxisRole::ContenderSpeed) {
+      const bool mine = roles[k] == AxisRole::EgoSpeed;
+      const systems::VehicleLimits& l = mine ? ego : contender;
       if (a.lower != l.speed_min || a.upper != l.speed_max)
         fail(field, fmt::format("({}) must span the {}'s [speed_min, speed_max] = [{}, {}], got "
                                 "[{}, {}]",
-                                a.name, a.name == "v_E" ? "ego" : "contender", l.speed_min,
-                                l.speed_max, a.lower, a.upper));
+                                a.name, mine ? "ego" : "contender", l.speed_min, l.speed_max,
+                                a.lower, a.upper));
     }
     if (total > std::numeric_limits<std::int64_t>::max() / a.points)
       fail("axes", "point count overflows 64 bits");

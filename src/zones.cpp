@@ -4,9 +4,8 @@
 
 #include <fmt/format.h>
 
-#include "hjzones/detail/zone_engine.hpp"
-#include "hjzones/maneuver_models.hpp"
 #include "hjzones/resources.hpp"
+#include "zone_engine.hpp"
 
 namespace hjzones {
 
@@ -22,37 +21,16 @@ ConvolutionMethod parse_method(std::string_view s) {
 
 void ZoneOptions::validate() const {
   auto fail = [](const std::string& m) { throw std::invalid_argument("zone options: " + m); };
-  if (!(horizon > 0) || !std::isfinite(horizon))
-    fail(fmt::format("horizon = {} must be a finite number > 0", horizon));
-  if (sweep_collision_times < 1 || sweep_collision_times > max_sweep_collision_times)
-    fail(fmt::format("sweep_collision_times = {} must be in [1, {}]", sweep_collision_times,
-                     max_sweep_collision_times));
-  if (ego_snapshots < 2 || ego_snapshots > max_ego_snapshots)
-    fail(fmt::format("ego_snapshots = {} must be in [2, {}]", ego_snapshots, max_ego_snapshots));
   if (joint_max_steps < 0) fail(fmt::format("joint_max_steps = {} must be >= 0", joint_max_steps));
   if (!(checkpoint_every_seconds >= 0))
     fail(fmt::format("checkpoint_every_seconds = {} must be >= 0", checkpoint_every_seconds));
-  SolverOptions s = solver;
-  s.horizon = horizon;
-  s.snapshot_times.clear();
-  s.validate();
 }
 
-ZoneOptions zone_options(const Scenario& s) {
-  ZoneOptions o;
-  o.horizon = s.horizon;
-  o.completion = s.completion;
-  o.sweep_collision_times = s.sweep_collision_times;
-  o.ego_snapshots = s.ego_snapshots;
-  o.solver = s.solver;
-  return o;
-}
-
-void check_zone_plan(const ZonePlan& p, const ZoneOptions& o) {
+void check_zone_plan(const ZonePlan& p, const Scenario& s, const ZoneOptions& o) {
   check_fits_in_memory(p.peak_bytes, fmt::format("the zone computation on {} joint and {} ego "
                                                  "grid points",
                                                  p.joint_points, p.ego_points));
-  const double limit = o.solver.step_limit;
+  const double limit = s.solver.step_limit;
   auto check = [&](double steps, double dt, const char* what) {
     if (!(steps <= limit))
       throw std::invalid_argument(fmt::format(
@@ -78,14 +56,14 @@ auto with_engine(const Scenario& scenario, const ZoneOptions& options, F&& f) {
   for (const Axis& a : scenario.axes) points *= a.points;
   check_fits_in_memory(8 * points,
                        fmt::format("the zone computation on {:.4g} grid points", points));
-  if (scenario.maneuver == Maneuver::LaneChange) {
-    const LaneChangeModel model(scenario);
-    detail::ZoneEngine<LaneChangeModel> engine(model, scenario.axes, options);
-    return f(engine);
-  }
-  const TurnModel model(scenario);
-  detail::ZoneEngine<TurnModel> engine(model, scenario.axes, options);
-  return f(engine);
+  return std::visit(
+      [&](const auto& maneuver) {
+        const auto model = maneuver.model(scenario.ego, scenario.contender,
+                                          scenario.collision_radius + scenario.safety_buffer);
+        detail::ZoneEngine<std::decay_t<decltype(model)>> engine(model, scenario, options);
+        return f(engine);
+      },
+      scenario.maneuver);
 }
 
 }  // namespace
@@ -96,7 +74,7 @@ ZonePlan plan_zone(const Scenario& scenario, const ZoneOptions& options) {
 
 ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options) {
   return with_engine(scenario, options, [&](auto& engine) {
-    check_zone_plan(engine.plan(), options);
+    check_zone_plan(engine.plan(), scenario, options);
     return engine.run();
   });
 }

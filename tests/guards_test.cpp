@@ -111,7 +111,7 @@ TEST(Guards, ThreadCountsAreBounded) {
 
 Scenario small_turn() {
   Scenario s;
-  s.maneuver = Maneuver::Turn;
+  s.maneuver = maneuvers::Turn{};
   s.horizon = 1.0;
   s.ego.speed_max = s.contender.speed_max = 10;
   s.axes = {{"x_R", "m", -24, 24, 13, false},     {"y_R", "m", -24, 24, 13, false},
@@ -125,11 +125,11 @@ Scenario small_turn() {
 
 // The plan's step counts are the steps each phase takes, fused and swept.
 TEST(Guards, ZonePlanStepsEqualTheStepsTaken) {
-  const Scenario s = small_turn();
+  Scenario s = small_turn();
+  s.sweep_collision_times = 3;
   for (ConvolutionMethod m : {ConvolutionMethod::Fused, ConvolutionMethod::Sweep}) {
-    ZoneOptions o = zone_options(s);
+    ZoneOptions o;
     o.method = m;
-    o.sweep_collision_times = 3;
     o.baseline = true;
     const ZonePlan p = plan_zone(s, o);
     const ZoneValues z = compute_zone(s, o);
@@ -146,12 +146,9 @@ TEST(Guards, ZonePlanStepsEqualTheStepsTaken) {
 // A horizon of 1e300 s, a contender at 1e9 m/s, a steering limit a hair under pi/2 and a CFL
 // of 1e-300 would each run (nearly) forever: refused with the step count, before allocating.
 TEST(Guards, RunawayZonesAreRefusedUpFront) {
-  auto refusal = [](const Scenario& s) {
-    return message_of([&] { compute_zone(s, zone_options(s)); });
-  };
+  auto refusal = [](const Scenario& s) { return message_of([&] { compute_zone(s); }); };
   Scenario s = small_turn();
   s.horizon = 1e300;
-  s.solver.horizon = s.horizon;
   EXPECT_NE(refusal(s).find("step_limit"), std::string::npos) << refusal(s);
   s = small_turn();
   s.contender.speed_max = 1e9;
@@ -169,11 +166,11 @@ TEST(Guards, RunawayZonesAreRefusedUpFront) {
 TEST(Guards, GridsThatCannotFitAreRefusedBeforeAllocating) {
   Scenario s = small_turn();
   for (int k = 0; k < 6; ++k) s.axes[k].points = 1000;
-  std::string m = message_of([&] { compute_zone(s, zone_options(s)); });
+  std::string m = message_of([&] { compute_zone(s); });
   EXPECT_NE(m.find("GiB of memory, more than this machine's"), std::string::npos) << m;
   s = small_turn();
   s.axes[0].points = std::numeric_limits<int>::max();
-  m = message_of([&] { plan_zone(s, zone_options(s)); });
+  m = message_of([&] { plan_zone(s, {}); });
   EXPECT_NE(m.find("GiB of memory"), std::string::npos) << m;
   EXPECT_THROW(check_fits_in_memory(std::nan(""), "x"), std::invalid_argument);
   EXPECT_NO_THROW(check_fits_in_memory(1e6, "x"));

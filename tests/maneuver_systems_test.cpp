@@ -15,9 +15,10 @@
 
 #include <gtest/gtest.h>
 
+#include "hjzones/maneuvers.hpp"
 #include "hjzones/system.hpp"
-#include "hjzones/systems/lane_change.hpp"
-#include "hjzones/systems/turn.hpp"
+#include "hjzones/systems/lane_frame.hpp"
+#include "hjzones/systems/rail.hpp"
 #include "hjzones/systems/vehicle.hpp"
 
 namespace hjzones {
@@ -26,10 +27,10 @@ namespace {
 using systems::VehicleLimits;
 constexpr double pi = std::numbers::pi;
 
-static_assert(System<systems::EgoLaneChange, double> && System<systems::EgoLaneChange, float>);
-static_assert(System<systems::JointLaneChange, double> && System<systems::JointLaneChange, float>);
-static_assert(System<systems::EgoRail, double> && System<systems::EgoRail, float>);
-static_assert(System<systems::JointTurn, double> && System<systems::JointTurn, float>);
+static_assert(System<systems::LaneFrameEgo, double> && System<systems::LaneFrameEgo, float>);
+static_assert(System<systems::LaneFrameJoint, double> && System<systems::LaneFrameJoint, float>);
+static_assert(System<systems::RailEgo, double> && System<systems::RailEgo, float>);
+static_assert(System<systems::RailJoint, double> && System<systems::RailJoint, float>);
 
 using Vec = std::array<double, 8>;  // a state, costate or input vector; the first n entries used
 struct Range {
@@ -117,9 +118,9 @@ const VehicleLimits other_limits{3.1, -8, 2, 0.4, 1, 12};
 
 Case ego_lane_change_case() {
   const VehicleLimits l{};
-  const systems::EgoLaneChange sys(l);
+  const systems::LaneFrameEgo sys(l);
   Case c;
-  c.name = "EgoLaneChange";
+  c.name = "LaneFrameEgo";
   c.n = 3, c.m = 2;  // u = (a, delta)
   c.f = [l](const Vec& x, const Vec& u) {
     return Vec{x[2] * std::sin(x[1]), x[2] * std::tan(u[1]) / l.wheelbase, u[0]};
@@ -142,9 +143,9 @@ Case ego_lane_change_case() {
 
 Case joint_lane_change_case() {
   const VehicleLimits le{}, lc = other_limits;
-  const systems::JointLaneChange sys(le, lc);
+  const systems::LaneFrameJoint sys(le, lc);
   Case c;
-  c.name = "JointLaneChange";
+  c.name = "LaneFrameJoint";
   c.n = 7, c.m = 4;  // u = (a_E, delta_E, a_C, delta_C)
   c.f = [le, lc](const Vec& x, const Vec& u) {
     const double ve = x[5], vc = x[6];
@@ -177,10 +178,10 @@ Case joint_lane_change_case() {
 }
 
 Case ego_rail_case() {
-  const VehicleLimits l = systems::turn_limits();
-  const systems::EgoRail sys(l, 20.0, 1);
+  const VehicleLimits l = maneuvers::Turn::default_limits();
+  const systems::RailEgo sys(l, 20.0, 1);
   Case c;
-  c.name = "EgoRail";
+  c.name = "RailEgo";
   c.n = 2, c.m = 1;  // u = (a)
   c.f = [](const Vec& x, const Vec& u) { return Vec{x[1] / 20.0, u[0]}; };
   c.ranges = [l](const Vec& x) { return Ranges{accel_range(l, x[1])}; };
@@ -200,12 +201,13 @@ Case ego_rail_case() {
 
 Case joint_turn_case(bool right) {
   // The right turn uses other limits for both vehicles, a tighter radius and turn_sign -1.
-  const VehicleLimits le = right ? VehicleLimits{2.5, -5, 2.5, 0.6, 0, 8} : systems::turn_limits();
-  const VehicleLimits lc = right ? other_limits : systems::turn_limits();
+  const VehicleLimits le =
+      right ? VehicleLimits{2.5, -5, 2.5, 0.6, 0, 8} : maneuvers::Turn::default_limits();
+  const VehicleLimits lc = right ? other_limits : maneuvers::Turn::default_limits();
   const double radius = right ? 15.0 : 20.0, kappa = right ? -1 / 15.0 : 1 / 20.0;
-  const systems::JointTurn sys(le, lc, radius, right ? -1 : 1);
+  const systems::RailJoint sys(le, lc, radius, right ? -1 : 1);
   Case c;
-  c.name = right ? "JointTurnRight" : "JointTurn";
+  c.name = right ? "JointTurnRight" : "RailJoint";
   c.n = 6, c.m = 3;  // u = (a_E, a_C, delta_C)
   c.f = [lc, kappa](const Vec& x, const Vec& u) {
     const double ve = x[4], vc = x[5];
@@ -379,9 +381,9 @@ INSTANTIATE_TEST_SUITE_P(Maneuver, ManeuverSystem, ::testing::ValuesIn(all_cases
 // restricted to the ego costates is the ego model's.
 TEST(ManeuverSystems, JointLaneChangeEgoComponentsAreTheEgoModel) {
   const VehicleLimits le{}, lc = other_limits;
-  const systems::EgoLaneChange ego(le);
-  const systems::JointLaneChange joint(le, lc);
-  const auto axes = systems::JointLaneChange::ego_axes;
+  const systems::LaneFrameEgo ego(le);
+  const systems::LaneFrameJoint joint(le, lc);
+  const auto axes = systems::LaneFrameJoint::ego_axes;
   ASSERT_EQ(axes, (std::array<int, 3>{1, 3, 5}));  // y_E, psi_E, v_E
   const Case truth = joint_lane_change_case();
   std::mt19937 rng(14);
@@ -412,11 +414,11 @@ TEST(ManeuverSystems, JointLaneChangeEgoComponentsAreTheEgoModel) {
 }
 
 TEST(ManeuverSystems, JointTurnEgoComponentsAreTheRailModel) {
-  const VehicleLimits le = systems::turn_limits(), lc = other_limits;
+  const VehicleLimits le = maneuvers::Turn::default_limits(), lc = other_limits;
   for (int sign : {1, -1}) {
-    const systems::EgoRail ego(le, 20.0, sign);
-    const systems::JointTurn joint(le, lc, 20.0, sign);
-    const auto axes = systems::JointTurn::ego_axes;
+    const systems::RailEgo ego(le, 20.0, sign);
+    const systems::RailJoint joint(le, lc, 20.0, sign);
+    const auto axes = systems::RailJoint::ego_axes;
     ASSERT_EQ(axes, (std::array<int, 2>{2, 4}));  // psi_E, v_E
     EXPECT_DOUBLE_EQ(ego.curvature, sign / 20.0);
     EXPECT_DOUBLE_EQ(ego.rail_steer, sign * std::atan(2.8 / 20.0));
@@ -461,8 +463,9 @@ TEST(ManeuverSystems, JointTurnEgoComponentsAreTheRailModel) {
 
 // The solver runs in float as well: the float Hamiltonian agrees with the double one.
 TEST(ManeuverSystems, FloatHamiltoniansAgreeWithDouble) {
-  const systems::JointLaneChange lc(VehicleLimits{}, other_limits);
-  const systems::JointTurn turn;
+  const systems::LaneFrameJoint lc(VehicleLimits{}, other_limits);
+  const systems::RailJoint turn(maneuvers::Turn::default_limits(),
+                                maneuvers::Turn::default_limits(), 20.0, 1);
   std::mt19937 rng(16);
   for (int k = 0; k < 50; ++k) {
     Point<double, 7> xd;
@@ -496,27 +499,31 @@ TEST(ManeuverSystems, FloatHamiltoniansAgreeWithDouble) {
 TEST(ManeuverSystems, LevelFunctionsOnHandCheckedPoints) {
   using namespace systems;
   // lane change collision: centre distance sqrt(x_R^2 + (y_C - y_E)^2) minus r_col
-  EXPECT_NEAR(lane_change_collision(3.0, 1.0, 5.0), 5.0 - 2.5, 1e-15);  // 3-4-5 triangle
-  EXPECT_NEAR(lane_change_collision(0.0, 2.0, 2.0), -2.5, 1e-15);       // same place
-  EXPECT_NEAR(lane_change_collision(-2.5, 7.0, 7.0), 0.0, 1e-15);       // touching
-  EXPECT_NEAR(lane_change_collision(6.0, -1.0, 7.0, 4.0), 10.0 - 4.0, 1e-15);
+  EXPECT_NEAR(lane_frame_collision(3.0, 1.0, 5.0, 2.5), 5.0 - 2.5, 1e-15);  // 3-4-5 triangle
+  EXPECT_NEAR(lane_frame_collision(0.0, 2.0, 2.0, 2.5), -2.5, 1e-15);       // same place
+  EXPECT_NEAR(lane_frame_collision(-2.5, 7.0, 7.0, 2.5), 0.0, 1e-15);       // touching
+  EXPECT_NEAR(lane_frame_collision(6.0, -1.0, 7.0, 4.0), 10.0 - 4.0, 1e-15);
   // lane change completion: |y_E - 3.6| - 0.8
-  EXPECT_NEAR(lane_change_completion(3.6), -0.8, 1e-15);  // on the target lane's centre
-  EXPECT_NEAR(lane_change_completion(0.0), 2.8, 1e-15);   // still in the start lane
-  EXPECT_NEAR(lane_change_completion(2.8), 0.0, 1e-15);   // at the tolerance edge
-  EXPECT_NEAR(lane_change_completion(4.6), 0.2, 1e-15);   // overshoot
-  EXPECT_NEAR(lane_change_completion(1.0, 0.0, 0.5), 0.5, 1e-15);
+  EXPECT_NEAR(maneuvers::lane_change_completion(3.6, 3.6, 0.8), -0.8,
+              1e-15);  // on the target lane's centre
+  EXPECT_NEAR(maneuvers::lane_change_completion(0.0, 3.6, 0.8), 2.8,
+              1e-15);  // still in the start lane
+  EXPECT_NEAR(maneuvers::lane_change_completion(2.8, 3.6, 0.8), 0.0,
+              1e-15);  // at the tolerance edge
+  EXPECT_NEAR(maneuvers::lane_change_completion(4.6, 3.6, 0.8), 0.2, 1e-15);  // overshoot
+  EXPECT_NEAR(maneuvers::lane_change_completion(1.0, 0.0, 0.5), 0.5, 1e-15);
   // turn collision: sqrt(x_R^2 + y_R^2) - r_col
-  EXPECT_NEAR(turn_collision(-6.0, 8.0), 7.5, 1e-15);
-  EXPECT_NEAR(turn_collision(1.0, 1.0), std::sqrt(2.0) - 2.5, 1e-15);
-  EXPECT_NEAR(turn_collision(0.0, 3.0, 3.0), 0.0, 1e-15);
+  EXPECT_NEAR(rail_collision(-6.0, 8.0, 2.5), 7.5, 1e-15);
+  EXPECT_NEAR(rail_collision(1.0, 1.0, 2.5), std::sqrt(2.0) - 2.5, 1e-15);
+  EXPECT_NEAR(rail_collision(0.0, 3.0, 3.0), 0.0, 1e-15);
   // turn completion: sign(psi_des) (psi_des - psi_E)
-  EXPECT_NEAR(turn_completion(0.0), pi / 2, 1e-15);           // start of a left turn
-  EXPECT_NEAR(turn_completion(pi / 2), 0.0, 1e-15);           // done
-  EXPECT_NEAR(turn_completion(2.0), pi / 2 - 2, 1e-15);       // past it: still complete
-  EXPECT_NEAR(turn_completion(0.0, -pi / 2), pi / 2, 1e-15);  // right turn not started
-  EXPECT_NEAR(turn_completion(-2.0, -pi / 2), pi / 2 - 2, 1e-15);
-  EXPECT_NEAR(turn_completion(-1.0, -pi / 2), pi / 2 - 1, 1e-15);  // halfway
+  EXPECT_NEAR(maneuvers::turn_completion(0.0, pi / 2), pi / 2, 1e-15);  // start of a left turn
+  EXPECT_NEAR(maneuvers::turn_completion(pi / 2, pi / 2), 0.0, 1e-15);  // done
+  EXPECT_NEAR(maneuvers::turn_completion(2.0, pi / 2), pi / 2 - 2,
+              1e-15);                                                    // past it: still complete
+  EXPECT_NEAR(maneuvers::turn_completion(0.0, -pi / 2), pi / 2, 1e-15);  // right turn not started
+  EXPECT_NEAR(maneuvers::turn_completion(-2.0, -pi / 2), pi / 2 - 2, 1e-15);
+  EXPECT_NEAR(maneuvers::turn_completion(-1.0, -pi / 2), pi / 2 - 1, 1e-15);  // halfway
 }
 
 // Expects `make` to throw E with a message naming every string in `parts`.
@@ -533,8 +540,8 @@ void expect_throw_naming(F&& make, const std::vector<std::string>& parts) {
 
 TEST(ManeuverSystems, VehicleLimitsValidateNamesTheField) {
   EXPECT_NO_THROW(VehicleLimits{}.validate("ok"));
-  EXPECT_NO_THROW(systems::turn_limits().validate("ok"));
-  EXPECT_EQ(systems::turn_limits().speed_max, 10.0);
+  EXPECT_NO_THROW(maneuvers::Turn::default_limits().validate("ok"));
+  EXPECT_EQ(maneuvers::Turn::default_limits().speed_max, 10.0);
   struct Bad {
     VehicleLimits l;
     const char* field;
@@ -557,29 +564,35 @@ TEST(ManeuverSystems, VehicleLimitsValidateNamesTheField) {
   }
   // Systems validate in their constructors and say which vehicle is wrong.
   const VehicleLimits bad_steer{.steer_max = 2.0};
-  expect_throw_naming<std::invalid_argument>([&] { systems::EgoLaneChange s(bad_steer); },
-                                             {"EgoLaneChange ego", "steer_max"});
+  expect_throw_naming<std::invalid_argument>([&] { systems::LaneFrameEgo s(bad_steer); },
+                                             {"LaneFrameEgo ego", "steer_max"});
   expect_throw_naming<std::invalid_argument>(
-      [&] { systems::JointLaneChange s(VehicleLimits{}, bad_steer); },
-      {"JointLaneChange contender", "steer_max"});
+      [&] { systems::LaneFrameJoint s(VehicleLimits{}, bad_steer); },
+      {"LaneFrameJoint contender", "steer_max"});
   expect_throw_naming<std::invalid_argument>(
-      [&] { systems::JointTurn s(VehicleLimits{.wheelbase = 0}, VehicleLimits{}); },
-      {"JointTurn ego", "wheelbase"});
+      [&] { systems::RailJoint s(VehicleLimits{.wheelbase = 0}, VehicleLimits{}, 20.0, 1); },
+      {"RailJoint ego", "wheelbase"});
   expect_throw_naming<std::invalid_argument>(
-      [&] { systems::EgoRail s(systems::turn_limits(), 0.0); }, {"EgoRail", "radius"});
+      [&] { systems::RailEgo s(maneuvers::Turn::default_limits(), 0.0, 1); },
+      {"RailEgo", "radius"});
   expect_throw_naming<std::invalid_argument>(
-      [&] { systems::EgoRail s(systems::turn_limits(), 20.0, 0); }, {"EgoRail", "turn_sign"});
+      [&] { systems::RailEgo s(maneuvers::Turn::default_limits(), 20.0, 0); },
+      {"RailEgo", "turn_sign"});
   // atan(2.8 / 5) = 0.51 rad exceeds steer_max 0.5: the rail is not drivable.
   expect_throw_naming<std::invalid_argument>(
-      [&] { systems::JointTurn s(systems::turn_limits(), systems::turn_limits(), 5.0); },
-      {"JointTurn", "radius"});
-  EXPECT_NO_THROW(systems::JointTurn(systems::turn_limits(), systems::turn_limits(), 5.2));
+      [&] {
+        systems::RailJoint s(maneuvers::Turn::default_limits(), maneuvers::Turn::default_limits(),
+                             5.0, 1);
+      },
+      {"RailJoint", "radius"});
+  EXPECT_NO_THROW(systems::RailJoint(maneuvers::Turn::default_limits(),
+                                     maneuvers::Turn::default_limits(), 5.2, 1));
   // Changing a limit after construction leaves the cached gain stale; validate() says so.
-  systems::JointLaneChange stale;
+  systems::LaneFrameJoint stale;
   EXPECT_NO_THROW(stale.validate());
   stale.contender.steer_max = 0.3;
   expect_throw_naming<std::logic_error>([&] { stale.validate(); }, {"construct anew"});
-  systems::EgoRail rail;
+  systems::RailEgo rail(maneuvers::Turn::default_limits(), 20.0, 1);
   rail.radius = 30;
   expect_throw_naming<std::logic_error>([&] { rail.validate(); }, {"construct anew"});
 }

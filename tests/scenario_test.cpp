@@ -19,7 +19,7 @@ using hjzones::Accuracy;
 using hjzones::Axis;
 using hjzones::Completion;
 using hjzones::Dissipation;
-using hjzones::Maneuver;
+namespace maneuvers = hjzones::maneuvers;
 using hjzones::Scenario;
 using hjzones::SpatialScheme;
 
@@ -77,9 +77,9 @@ void expect_default_solver(const Scenario& s) {
 }  // namespace
 
 TEST(ScenarioParse, JointAxisNames) {
-  EXPECT_EQ(hjzones::joint_axis_names(Maneuver::LaneChange),
+  EXPECT_EQ(hjzones::joint_axis_names(maneuvers::LaneChange{}),
             (std::vector<std::string>{"x_R", "y_E", "y_C", "psi_E", "psi_C", "v_E", "v_C"}));
-  EXPECT_EQ(hjzones::joint_axis_names(Maneuver::Turn),
+  EXPECT_EQ(hjzones::joint_axis_names(maneuvers::Turn{}),
             (std::vector<std::string>{"x_R", "y_R", "psi_E", "psi_C", "v_E", "v_C"}));
 }
 
@@ -88,14 +88,13 @@ TEST(ScenarioParse, MinimalTurnGivesTheDocumentedDefaults) {
   const Scenario s = hjzones::parse_scenario(text, "min.toml");
   EXPECT_EQ(s.source, "min.toml");
   EXPECT_EQ(s.text, text);
-  EXPECT_EQ(s.maneuver, Maneuver::Turn);
+  ASSERT_TRUE(std::holds_alternative<maneuvers::Turn>(s.maneuver));
   EXPECT_DOUBLE_EQ(s.horizon, 4.0);
-  EXPECT_DOUBLE_EQ(s.solver.horizon, 4.0);
   EXPECT_EQ(s.completion, Completion::ByHorizon);
   EXPECT_DOUBLE_EQ(s.collision_radius, 2.5);
   EXPECT_DOUBLE_EQ(s.safety_buffer, 0.0);
-  EXPECT_DOUBLE_EQ(s.rail_radius, 20.0);
-  EXPECT_DOUBLE_EQ(s.target_heading, pi / 2);
+  EXPECT_DOUBLE_EQ(std::get<maneuvers::Turn>(s.maneuver).rail_radius, 20.0);
+  EXPECT_DOUBLE_EQ(std::get<maneuvers::Turn>(s.maneuver).target_heading, pi / 2);
   expect_limits(s.ego, 2.8, -6, 3, 0.5, 0, 10);
   expect_limits(s.contender, 2.8, -6, 3, 0.5, 0, 10);
   ASSERT_EQ(s.axes.size(), 6u);
@@ -113,13 +112,12 @@ TEST(ScenarioParse, MinimalTurnGivesTheDocumentedDefaults) {
 
 TEST(ScenarioParse, MinimalLaneChangeGivesTheDocumentedDefaults) {
   const Scenario s = hjzones::parse_scenario("[scenario]\nmaneuver = \"lane_change\"\n", "m.toml");
-  EXPECT_EQ(s.maneuver, Maneuver::LaneChange);
+  ASSERT_TRUE(std::holds_alternative<maneuvers::LaneChange>(s.maneuver));
   EXPECT_DOUBLE_EQ(s.horizon, 3.0);
-  EXPECT_DOUBLE_EQ(s.solver.horizon, 3.0);
   EXPECT_EQ(s.completion, Completion::ByHorizon);
   EXPECT_DOUBLE_EQ(s.collision_radius, 2.5);
-  EXPECT_DOUBLE_EQ(s.target_lane, 3.6);
-  EXPECT_DOUBLE_EQ(s.lane_tolerance, 0.8);
+  EXPECT_DOUBLE_EQ(std::get<maneuvers::LaneChange>(s.maneuver).target_lane, 3.6);
+  EXPECT_DOUBLE_EQ(std::get<maneuvers::LaneChange>(s.maneuver).lane_tolerance, 0.8);
   expect_limits(s.ego, 2.8, -6, 3, 0.5, 0, 15);
   expect_limits(s.contender, 2.8, -6, 3, 0.5, 0, 15);
   ASSERT_EQ(s.axes.size(), 7u);
@@ -206,14 +204,13 @@ ego_snapshots = 50
 )";
   const Scenario s = hjzones::parse_scenario(text, "all.toml");
   EXPECT_EQ(s.text, text);
-  EXPECT_EQ(s.maneuver, Maneuver::LaneChange);
+  ASSERT_TRUE(std::holds_alternative<maneuvers::LaneChange>(s.maneuver));
   EXPECT_DOUBLE_EQ(s.horizon, 2.5);
-  EXPECT_DOUBLE_EQ(s.solver.horizon, 2.5);
   EXPECT_EQ(s.completion, Completion::AtHorizon);
   EXPECT_DOUBLE_EQ(s.collision_radius, 3.0);
   EXPECT_DOUBLE_EQ(s.safety_buffer, 0.5);
-  EXPECT_DOUBLE_EQ(s.target_lane, 3.5);
-  EXPECT_DOUBLE_EQ(s.lane_tolerance, 0.6);
+  EXPECT_DOUBLE_EQ(std::get<maneuvers::LaneChange>(s.maneuver).target_lane, 3.5);
+  EXPECT_DOUBLE_EQ(std::get<maneuvers::LaneChange>(s.maneuver).lane_tolerance, 0.6);
   expect_limits(s.ego, 2.5, -5, 2.5, 0.4, 1, 14);
   expect_limits(s.contender, 3.0, -7, 4, 0.6, 2, 16);
   ASSERT_EQ(s.axes.size(), 7u);
@@ -271,13 +268,13 @@ points = 4
 accuracy = "very_high"
 )";
   const Scenario s = hjzones::parse_scenario(text, "turn.toml");
-  EXPECT_EQ(s.maneuver, Maneuver::Turn);
+  ASSERT_TRUE(std::holds_alternative<maneuvers::Turn>(s.maneuver));
   EXPECT_DOUBLE_EQ(s.horizon, 5.0);
   EXPECT_EQ(s.completion, Completion::AtHorizon);
   EXPECT_DOUBLE_EQ(s.collision_radius, 2.0);
   EXPECT_DOUBLE_EQ(s.safety_buffer, 1.0);
-  EXPECT_DOUBLE_EQ(s.rail_radius, 25.0);
-  EXPECT_DOUBLE_EQ(s.target_heading, -1.0);
+  EXPECT_DOUBLE_EQ(std::get<maneuvers::Turn>(s.maneuver).rail_radius, 25.0);
+  EXPECT_DOUBLE_EQ(std::get<maneuvers::Turn>(s.maneuver).target_heading, -1.0);
   expect_limits(s.ego, 2.8, -6, 3, 0.5, 0, 12);
   expect_limits(s.contender, 2.8, -6, 3, 0.5, 0.5, 8);
   ASSERT_EQ(s.axes.size(), 6u);
@@ -471,8 +468,9 @@ TEST(ScenarioParse, NonAsciiOutsideCommentsIsAnErrorAndInCommentsIsFine) {
     SCOPED_TRACE(text);
     expect_contains(parse_error(text), {"bad.toml:"});
   }
-  expect_contains(parse_error("[scenario]\nmaneuver = \"t\xc3\xbcrn\"\n"),
-                  {"bad.toml:2: ", "'scenario.maneuver'", "\"lane_change\" or \"turn\""});
+  expect_contains(
+      parse_error("[scenario]\nmaneuver = \"t\xc3\xbcrn\"\n"),
+      {"bad.toml:2: ", "'scenario.maneuver'", "\"lane_change\", \"turn\" or \"emergency_stop\""});
   const std::string text =
       lane + "# Spurwechsel nach links, \xc3\xbc \xce\xb8 \xe3\x80\x81\nhorizon = 2.5\n";
   const Scenario s = hjzones::parse_scenario(text, "ok.toml");
@@ -491,8 +489,9 @@ TEST(ScenarioValidate, NamesTheField) {
       {"horizon", [](Scenario& s) { s.horizon = 0; }},
       {"collision_radius", [](Scenario& s) { s.collision_radius = -1; }},
       {"safety_buffer", [](Scenario& s) { s.safety_buffer = -0.1; }},
-      {"target_heading", [](Scenario& s) { s.target_heading = 4; }},
-      {"rail_radius", [](Scenario& s) { s.rail_radius = 0; }},
+      {"target_heading",
+       [](Scenario& s) { std::get<maneuvers::Turn>(s.maneuver).target_heading = 4; }},
+      {"rail_radius", [](Scenario& s) { std::get<maneuvers::Turn>(s.maneuver).rail_radius = 0; }},
       {"accel_min", [](Scenario& s) { s.ego.accel_min = 1; }},
       {"contender", [](Scenario& s) { s.contender.steer_max = 0; }},
       {"axes", [](Scenario& s) { s.axes.pop_back(); }},
@@ -518,7 +517,7 @@ TEST(ScenarioValidate, NamesTheField) {
     }
   }
   Scenario lane = hjzones::parse_scenario("[scenario]\nmaneuver = \"lane_change\"\n", "w.toml");
-  lane.lane_tolerance = 0;
+  std::get<maneuvers::LaneChange>(lane.maneuver).lane_tolerance = 0;
   try {
     lane.validate();
     ADD_FAILURE() << "no exception";
@@ -563,27 +562,27 @@ TEST(ScenarioLoad, ReadsTheFileAndNamesAMissingOne) {
 TEST(ScenarioFiles, ShippedScenariosLoadAndValidate) {
   struct Expected {
     const char* file;
-    Maneuver maneuver;
+    std::string_view maneuver;
     double horizon;
     std::vector<int> points;
     std::int64_t total;
   };
   const Expected files[] = {
-      {"lane_change.toml", Maneuver::LaneChange, 3.0, {52, 15, 23, 11, 16, 7, 7}, 154714560},
-      {"turn90.toml", Maneuver::Turn, 4.0, {52, 51, 15, 20, 9, 7}, 50122800},
-      {"turn90_fine.toml", Maneuver::Turn, 4.0, {61, 63, 15, 24, 9, 9}, 112061880},
-      {"lane_change_demo.toml", Maneuver::LaneChange, 3.0, {30, 7, 9, 5, 8, 5, 5}, 1890000},
-      {"turn90_demo.toml", Maneuver::Turn, 4.0, {31, 32, 8, 12, 4, 4}, 1523712},
+      {"lane_change.toml", "lane_change", 3.0, {52, 15, 23, 11, 16, 7, 7}, 154714560},
+      {"turn90.toml", "turn", 4.0, {52, 51, 15, 20, 9, 7}, 50122800},
+      {"turn90_fine.toml", "turn", 4.0, {61, 63, 15, 24, 9, 9}, 112061880},
+      {"lane_change_demo.toml", "lane_change", 3.0, {30, 7, 9, 5, 8, 5, 5}, 1890000},
+      {"turn90_demo.toml", "turn", 4.0, {31, 32, 8, 12, 4, 4}, 1523712},
   };
   for (const Expected& e : files) {
     SCOPED_TRACE(e.file);
     const std::string path = std::string(HJZONES_SCENARIO_DIR) + "/" + e.file;
     const Scenario s = hjzones::load_scenario(path);
     EXPECT_NO_THROW(s.validate());
-    EXPECT_EQ(s.maneuver, e.maneuver);
+    EXPECT_EQ(hjzones::maneuver_name(s.maneuver), e.maneuver);
     EXPECT_DOUBLE_EQ(s.horizon, e.horizon);
     ASSERT_EQ(s.axes.size(), e.points.size());
-    EXPECT_EQ(s.axes.size(), hjzones::joint_axis_names(e.maneuver).size());
+    EXPECT_EQ(s.axes.size(), hjzones::joint_axis_names(s.maneuver).size());
     for (std::size_t k = 0; k < s.axes.size(); ++k) EXPECT_EQ(s.axes[k].points, e.points[k]) << k;
     EXPECT_EQ(hjzones::point_count(s.axes), e.total);
     EXPECT_EQ(s.solver.scheme, SpatialScheme::ENO2);  // accuracy medium

@@ -17,7 +17,7 @@ constexpr double pi = std::numbers::pi;
 // within a short horizon.
 Scenario small_turn(double horizon = 1.5, double r_col = 2.5) {
   Scenario s;
-  s.maneuver = Maneuver::Turn;
+  s.maneuver = maneuvers::Turn{};
   s.horizon = horizon;
   s.collision_radius = r_col;
   s.ego.speed_max = s.contender.speed_max = 10;
@@ -46,11 +46,11 @@ double order_tolerance(const Scenario& s, std::size_t flat, double v) {
   return !face && v < 5 ? 0.01 : 0.5;
 }
 
-ZoneValues compute(const Scenario& s, ConvolutionMethod m, bool baseline, int k = 10) {
-  ZoneOptions o = zone_options(s);
+ZoneValues compute(Scenario s, ConvolutionMethod m, bool baseline, int k = 10) {
+  s.sweep_collision_times = k;
+  ZoneOptions o;
   o.method = m;
   o.baseline = baseline;
-  o.sweep_collision_times = k;
   return compute_zone(s, o);
 }
 
@@ -144,11 +144,11 @@ namespace {
 // Stopped after `stop_after` steps of phase `phase`, resumed from the checkpoint: the same
 // zone and baseline, bit for bit, as without the interruption.
 void expect_resume_matches(ConvolutionMethod method, const std::string& phase, int stop_after) {
-  const Scenario s = small_turn();
-  ZoneOptions o = zone_options(s);
+  Scenario s = small_turn();
+  s.sweep_collision_times = 3;
+  ZoneOptions o;
   o.method = method;
   o.baseline = true;
-  o.sweep_collision_times = 3;
   const ZoneValues full = compute_zone(s, o);
 
   std::atomic<bool> stop{false};
@@ -180,7 +180,7 @@ TEST(Zones, ResumedFromCheckpointMatchesUninterrupted) {
 // leaves are those of the full solve's first steps: the same as a full solve stopped there.
 TEST(Zones, JointMaxStepsStopsOnlyTheJointSolve) {
   const Scenario s = small_turn();
-  ZoneOptions o = zone_options(s);
+  ZoneOptions o;
   o.joint_max_steps = 3;
   const ZoneValues z = compute_zone(s, o);
   EXPECT_EQ(z.summary.reason, StopReason::MaxSteps);
@@ -188,7 +188,7 @@ TEST(Zones, JointMaxStepsStopsOnlyTheJointSolve) {
   EXPECT_EQ(z.summary.zone.steps, 3);
 
   std::atomic<bool> stop{false};
-  ZoneOptions interrupted = zone_options(s);
+  ZoneOptions interrupted;
   interrupted.stop_requested = &stop;
   interrupted.on_step = [&](const std::string& p, const StepInfo& st) {
     stop = p == "zone" && st.steps == 3;
@@ -202,7 +202,7 @@ TEST(Zones, JointMaxStepsStopsOnlyTheJointSolve) {
 
 TEST(Zones, ResumeRejectsAForeignCheckpoint) {
   const Scenario s = small_turn();
-  ZoneOptions o = zone_options(s);
+  ZoneOptions o;
   ZoneCheckpoint c;
   c.phase = "sweep";
   o.resume = &c;

@@ -6,12 +6,12 @@
 #include <vector>
 
 #include "hjzones/grid.hpp"
+#include "hjzones/maneuvers.hpp"
 #include "hjzones/solver_options.hpp"
 #include "hjzones/systems/vehicle.hpp"
 
 namespace hjzones {
 
-enum class Maneuver { LaneChange, Turn };
 // When the ego must have completed its maneuver: by the horizon (ego value is a tube) or
 // exactly at it (a set).
 enum class Completion { ByHorizon, AtHorizon };
@@ -24,29 +24,22 @@ struct Scenario {
   std::string source;  // file name (for messages)
   std::string text;    // the scenario file's text, stored in zone files
 
-  Maneuver maneuver = Maneuver::LaneChange;
-  double horizon = 3.0;           // s
-  double collision_radius = 2.5;  // m, r_col
-  double safety_buffer = 0.0;     // m, added to r_col
+  // The maneuver and its parameters; parse_scenario takes the horizon, the vehicle limits and
+  // the grid's defaults from it (maneuvers/*.hpp), default_scenario builds them.
+  ManeuverSpec maneuver;
+  double horizon = maneuvers::LaneChange::default_horizon;  // s
+  double collision_radius = 2.5;                            // m, r_col
+  double safety_buffer = 0.0;                               // m, added to r_col
   Completion completion = Completion::ByHorizon;
-
-  // Lane change: target lane centre and accepted lateral error.
-  double target_lane = 3.6;     // m, y_des
-  double lane_tolerance = 0.8;  // m, dy
-  // Turn: rail radius, target heading (its sign gives the turn direction).
-  double rail_radius = 20.0;                   // m
-  double target_heading = 1.5707963267948966;  // rad, psi_des
 
   systems::VehicleLimits ego, contender;
 
-  // Joint grid, in the order of the joint model:
-  //   lane change: x_R, y_E, y_C, psi_E, psi_C, v_E, v_C
-  //   turn:        x_R, y_R, psi_E, psi_C, v_E, v_C
-  // psi_C is periodic on [-pi, pi); the speed axes span [speed_min, speed_max] of their vehicle.
+  // Joint grid, in the order of the maneuver's joint model (joint_axis_names); the periodic
+  // axis spans [-pi, pi), the speed axes [speed_min, speed_max] of their vehicle.
   std::vector<Axis> axes;
 
-  // scheme, rk_order, cfl, dissipation, threads; parse_scenario also sets solver.horizon to
-  // horizon (the sweep and the fused solve set their own horizons and snapshot times).
+  // scheme, rk_order, cfl, dissipation, threads, step_limit (each solve of a zone sets its own
+  // horizon, mode and snapshot times).
   SolverOptions solver;
   int sweep_collision_times = 10;  // K of --method sweep
   int ego_snapshots = 200;         // stored ego-value snapshots, interpolated in time
@@ -55,8 +48,11 @@ struct Scenario {
   void validate() const;
 };
 
-// Names of the joint axes of a maneuver, in grid order.
-const std::vector<std::string>& joint_axis_names(Maneuver m);
+// The scenario a file with only `[scenario] maneuver = ...` describes: the maneuver's default
+// parameters, horizon, vehicle limits and grid (mirrored for a right-hand maneuver).
+Scenario default_scenario(const ManeuverSpec& maneuver);
+// The joint axes whose bounds are model limits (the speeds), by name.
+std::vector<std::string> speed_axis_names(const Scenario& s);
 
 // Parses a scenario; errors name the file, line and key ("lane.toml:12: key 'grid.x_R.points':
 // must be >= 3, got 1"). Unknown keys are errors too.

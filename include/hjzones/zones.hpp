@@ -30,14 +30,11 @@ struct ZoneCheckpoint {
   std::vector<float> zone;     // sweep: the minimum so far; phase "baseline": the finished zone
 };
 
+// How to run a zone computation; what to compute (horizon, completion, the sweep's K, the ego
+// snapshots, the scheme) is the Scenario's.
 struct ZoneOptions {
   ConvolutionMethod method = ConvolutionMethod::Fused;
   bool baseline = false;  // also compute the zone without the maneuver constraint
-  double horizon = 3.0;   // s
-  Completion completion = Completion::ByHorizon;
-  int sweep_collision_times = 10;  // K: collision times k T / K, k = 0..K; at most 10000
-  int ego_snapshots = 200;  // V_E stored at this many uniform times, linear in between; <= 100000
-  SolverOptions solver;     // scheme, rk_order, cfl, dissipation, threads
   // Progress of each phase ("ego", "zone", "baseline", "zone k/K").
   std::function<void(const std::string& phase, const StepInfo&)> on_step;
   const std::atomic<bool>* stop_requested = nullptr;
@@ -77,14 +74,12 @@ struct ZonePlan {
 // Throws std::invalid_argument naming the field for invalid scenario or options.
 ZonePlan plan_zone(const Scenario& scenario, const ZoneOptions& options);
 // Throws std::invalid_argument with the figures when the plan needs more memory than the machine
-// has, or more steps in a phase than options.solver.step_limit.
-void check_zone_plan(const ZonePlan& plan, const ZoneOptions& options);
+// has, or more steps in a phase than the scenario's solver.step_limit.
+void check_zone_plan(const ZonePlan& plan, const Scenario& scenario, const ZoneOptions& options);
 
 // Computes the zone of a scenario on its grid (scenario.axes, joint order). Refuses, before
 // allocating, a plan that check_zone_plan refuses.
-ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options);
-// The options a scenario file sets (method, baseline and hooks are the caller's).
-ZoneOptions zone_options(const Scenario& scenario);
+ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options = {});
 
 // Fraction of grid nodes with value <= 0.
 double zone_fraction(std::span<const float> values);

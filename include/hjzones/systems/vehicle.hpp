@@ -26,9 +26,6 @@
 
 namespace hjzones::systems {
 
-// zones.md default collision radius r_col of both maneuvers (centre distance), m.
-inline constexpr double default_collision_radius = 2.5;
-
 struct VehicleLimits {
   double wheelbase = 2.8;  // m
   double accel_min = -6;   // m/s^2, <= 0

@@ -1,5 +1,6 @@
-// 90-degree turn models (docs/zones.md; both players minimising,
-// speeds saturated at their bounds: see vehicle.hpp).
+// The rail frame: the ego on a rail of constant radius, the contender a free kinematic bicycle;
+// both players minimising, speeds saturated at their bounds (vehicle.hpp). Used by the
+// 90-degree turn (maneuvers/turn.hpp); docs/zones.md states the models.
 //
 // The ego drives on a rail of constant radius: curvature kappa = turn_sign / radius,
 // turn_sign = +1 for a left turn (psi increasing), -1 for a right turn. zones.md allows a
@@ -8,11 +9,11 @@
 // called per point. The ego's steering is then fixed by the rail, delta_E = atan(d_E kappa);
 // the constructor checks that it is within the ego's steer_max.
 //
-// EgoRail, state (psi_E, v_E):
+// RailEgo, state (psi_E, v_E):
 //   psi_E' = v_E kappa,  v_E' = a_E
 //   H = p_psi v_E kappa + min_{a in A_E(v_E)} p_v a
 //
-// JointTurn, state (x_R, y_R, psi_E, psi_C, v_E, v_C), relative position C - E in a fixed frame:
+// RailJoint, state (x_R, y_R, psi_E, psi_C, v_E, v_C), relative position C - E in a fixed frame:
 //   x_R'   = v_C cos psi_C - v_E cos psi_E
 //   y_R'   = v_C sin psi_C - v_E sin psi_E
 //   psi_E' = v_E kappa
@@ -23,7 +24,6 @@
 //       + p_2 v_E kappa - |p_3 v_C| tan(steer_max_C) / d_C
 //       + min_{a in A_E(v_E)} p_4 a + min_{a in A_C(v_C)} p_5 a
 //
-// Default limits (zones.md): both speeds in [0, 10] m/s, other limits as VehicleLimits.
 // As in lane_change.hpp, set limits and the rail through the constructor (it validates them
 // and caches kappa, the rail's steering angle and tan(steer_max) / wheelbase).
 #pragma once
@@ -33,31 +33,17 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include "hjzones/system.hpp"
 #include "hjzones/systems/vehicle.hpp"
 
 namespace hjzones::systems {
 
-// zones.md defaults for the turn.
-inline constexpr double turn_radius = 20.0;                   // m
-inline constexpr double turn_psi_des = std::numbers::pi / 2;  // left turn
-inline VehicleLimits turn_limits() {
-  return VehicleLimits{.speed_max = 10};
-}
-
 // Collision level function: centre distance minus r_col.
 template <class T>
-inline T turn_collision(T x_R, T y_R, T r_col = T(default_collision_radius)) {
+inline T rail_collision(T x_R, T y_R, T r_col) {
   return std::sqrt(x_R * x_R + y_R * y_R) - r_col;
-}
-
-// Maneuver-completion level function G_E = sign(psi_des) (psi_des - psi_E) (<= 0 iff the ego
-// heading has reached psi_des). sign(0) is taken as +1.
-template <class T>
-inline T turn_completion(T psi_E, T psi_des = T(turn_psi_des)) {
-  const T s = psi_des < T(0) ? T(-1) : T(1);
-  return s * (psi_des - psi_E);
 }
 
 // Validates a rail (radius > 0, turn_sign = +/-1, drivable within the ego's steer_max) and
@@ -76,7 +62,7 @@ inline double rail_curvature(const VehicleLimits& ego, double radius, int turn_s
   return turn_sign / radius;
 }
 
-struct EgoRail {
+struct RailEgo {
   static constexpr int dimension = 2;
   VehicleLimits ego;
   double radius;
@@ -84,20 +70,19 @@ struct EgoRail {
   double curvature;   // turn_sign / radius, cached
   double rail_steer;  // atan(ego.wheelbase * curvature), cached
 
-  EgoRail() : EgoRail(turn_limits()) {}
-  explicit EgoRail(const VehicleLimits& ego_limits, double rail_radius = turn_radius, int sign = 1)
+  RailEgo(const VehicleLimits& ego_limits, double rail_radius, int sign)
       : ego(ego_limits), radius(rail_radius), turn_sign(sign), curvature(0), rail_steer(0) {
-    ego.validate("EgoRail ego");
-    curvature = rail_curvature(ego, radius, turn_sign, "EgoRail");
+    ego.validate("RailEgo ego");
+    curvature = rail_curvature(ego, radius, turn_sign, "RailEgo");
     rail_steer = std::atan(ego.wheelbase * curvature);
   }
 
   // Throws std::invalid_argument for bad limits, std::logic_error for a stale cache.
   void validate() const {
-    ego.validate("EgoRail ego");
-    if (curvature != rail_curvature(ego, radius, turn_sign, "EgoRail") ||
+    ego.validate("RailEgo ego");
+    if (curvature != rail_curvature(ego, radius, turn_sign, "RailEgo") ||
         rail_steer != std::atan(ego.wheelbase * curvature))
-      throw std::logic_error("EgoRail: parameters changed after construction; construct anew");
+      throw std::logic_error("RailEgo: parameters changed after construction; construct anew");
   }
 
   template <class T>
@@ -122,10 +107,14 @@ struct EgoRail {
   }
 };
 
-struct JointTurn {
+struct RailJoint {
   static constexpr int dimension = 6;
   // The joint axes holding the ego model's axes (psi_E, v_E), in the ego model's order.
   static constexpr std::array<int, 2> ego_axes{2, 4};
+  static constexpr std::array<std::string_view, 6> axis_names{"x_R",   "y_R", "psi_E",
+                                                              "psi_C", "v_E", "v_C"};
+  // Zone grids store (y_R, psi_E, psi_C, v_E, v_C, x_R): x_R contiguous.
+  static constexpr std::array<int, 6> storage_order{1, 2, 3, 4, 5, 0};
 
   VehicleLimits ego;
   VehicleLimits contender;
@@ -135,9 +124,8 @@ struct JointTurn {
   double rail_steer;           // atan(ego.wheelbase * curvature), cached
   double contender_turn_gain;  // tan(contender.steer_max) / contender.wheelbase, cached
 
-  JointTurn() : JointTurn(turn_limits(), turn_limits()) {}
-  JointTurn(const VehicleLimits& ego_limits, const VehicleLimits& contender_limits,
-            double rail_radius = turn_radius, int sign = 1)
+  RailJoint(const VehicleLimits& ego_limits, const VehicleLimits& contender_limits,
+            double rail_radius, int sign)
       : ego(ego_limits),
         contender(contender_limits),
         radius(rail_radius),
@@ -145,21 +133,21 @@ struct JointTurn {
         curvature(0),
         rail_steer(0),
         contender_turn_gain(0) {
-    ego.validate("JointTurn ego");
-    contender.validate("JointTurn contender");
-    curvature = rail_curvature(ego, radius, turn_sign, "JointTurn");
+    ego.validate("RailJoint ego");
+    contender.validate("RailJoint contender");
+    curvature = rail_curvature(ego, radius, turn_sign, "RailJoint");
     rail_steer = std::atan(ego.wheelbase * curvature);
     contender_turn_gain = contender.turn_gain();
   }
 
   // Throws std::invalid_argument for bad limits, std::logic_error for a stale cache.
   void validate() const {
-    ego.validate("JointTurn ego");
-    contender.validate("JointTurn contender");
-    if (curvature != rail_curvature(ego, radius, turn_sign, "JointTurn") ||
+    ego.validate("RailJoint ego");
+    contender.validate("RailJoint contender");
+    if (curvature != rail_curvature(ego, radius, turn_sign, "RailJoint") ||
         rail_steer != std::atan(ego.wheelbase * curvature) ||
         contender_turn_gain != contender.turn_gain())
-      throw std::logic_error("JointTurn: parameters changed after construction; construct anew");
+      throw std::logic_error("RailJoint: parameters changed after construction; construct anew");
   }
 
   template <class T>

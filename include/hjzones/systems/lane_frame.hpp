@@ -1,11 +1,13 @@
-// Lane-change models (docs/zones.md; kinematic bicycles, both players
-// minimising, speeds saturated at their bounds: see vehicle.hpp).
+// The lane frame: two kinematic bicycles on a straight road, positions in the lane frame (x along
+// the road, y to the left, y = 0 the centre of the ego's lane); both players minimising, speeds
+// saturated at their bounds (vehicle.hpp). Used by the lane change and the emergency stop
+// (maneuvers/); docs/zones.md states the models.
 //
-// EgoLaneChange, state (y_E, psi_E, v_E):
+// LaneFrameEgo, state (y_E, psi_E, v_E):
 //   y_E' = v_E sin psi_E,  psi_E' = v_E tan(delta_E) / d_E,  v_E' = a_E
 //   H = p_y v_E sin psi_E - |p_psi v_E| tan(steer_max_E) / d_E + min_{a in A_E(v_E)} p_v a
 //
-// JointLaneChange, state (x_R, y_E, y_C, psi_E, psi_C, v_E, v_C), x_R = x_C - x_E:
+// LaneFrameJoint, state (x_R, y_E, y_C, psi_E, psi_C, v_E, v_C), x_R = x_C - x_E:
 //   x_R'   = v_C cos psi_C - v_E cos psi_E
 //   y_E'   = v_E sin psi_E
 //   y_C'   = v_C sin psi_C
@@ -30,45 +32,36 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include "hjzones/system.hpp"
 #include "hjzones/systems/vehicle.hpp"
 
 namespace hjzones::systems {
 
-// zones.md defaults for the lane change's maneuver set.
-inline constexpr double lane_change_y_des = 3.6;  // target lane centre, m
-inline constexpr double lane_change_dy = 0.8;     // accepted lateral error, m
-
 // Collision level function: centre distance minus r_col (<= 0 iff the vehicles collide).
 template <class T>
-inline T lane_change_collision(T x_R, T y_E, T y_C, T r_col = T(default_collision_radius)) {
+inline T lane_frame_collision(T x_R, T y_E, T y_C, T r_col) {
   const T dy = y_C - y_E;
   return std::sqrt(x_R * x_R + dy * dy) - r_col;
 }
 
-// Maneuver-completion level function G_E = |y_E - y_des| - dy (<= 0 iff in the target lane).
-template <class T>
-inline T lane_change_completion(T y_E, T y_des = T(lane_change_y_des), T dy = T(lane_change_dy)) {
-  return std::abs(y_E - y_des) - dy;
-}
-
-struct EgoLaneChange {
+struct LaneFrameEgo {
   static constexpr int dimension = 3;
   VehicleLimits ego;
   double ego_turn_gain;  // tan(ego.steer_max) / ego.wheelbase, cached
 
-  EgoLaneChange() : EgoLaneChange(VehicleLimits{}) {}
-  explicit EgoLaneChange(const VehicleLimits& ego_limits)
+  LaneFrameEgo() : LaneFrameEgo(VehicleLimits{}) {}
+  explicit LaneFrameEgo(const VehicleLimits& ego_limits)
       : ego(ego_limits), ego_turn_gain(ego_limits.turn_gain()) {
     validate();
   }
 
   // Throws std::invalid_argument for bad limits, std::logic_error for a stale cache.
   void validate() const {
-    ego.validate("EgoLaneChange ego");
+    ego.validate("LaneFrameEgo ego");
     if (ego_turn_gain != ego.turn_gain())
-      throw std::logic_error("EgoLaneChange: limits changed after construction; construct anew");
+      throw std::logic_error("LaneFrameEgo: limits changed after construction; construct anew");
   }
 
   template <class T>
@@ -97,19 +90,24 @@ struct EgoLaneChange {
   }
 };
 
-struct JointLaneChange {
+struct LaneFrameJoint {
   static constexpr int dimension = 7;
   // The joint axes holding the ego model's axes (y_E, psi_E, v_E), in the ego model's order:
   // lifting V_E onto the joint grid is the index map joint axis ego_axes[k] <- ego axis k.
   static constexpr std::array<int, 3> ego_axes{1, 3, 5};
+  static constexpr std::array<std::string_view, 7> axis_names{"x_R",   "y_E", "y_C", "psi_E",
+                                                              "psi_C", "v_E", "v_C"};
+  // Zone grids store (y_E, y_C, psi_E, psi_C, v_E, v_C, x_R): x_R, the longest axis, contiguous
+  // (storage axis k holds joint axis storage_order[k]; see permuted_system.hpp).
+  static constexpr std::array<int, 7> storage_order{1, 2, 3, 4, 5, 6, 0};
 
   VehicleLimits ego;
   VehicleLimits contender;
   double ego_turn_gain;        // tan(ego.steer_max) / ego.wheelbase, cached
   double contender_turn_gain;  // tan(contender.steer_max) / contender.wheelbase, cached
 
-  JointLaneChange() : JointLaneChange(VehicleLimits{}, VehicleLimits{}) {}
-  JointLaneChange(const VehicleLimits& ego_limits, const VehicleLimits& contender_limits)
+  LaneFrameJoint() : LaneFrameJoint(VehicleLimits{}, VehicleLimits{}) {}
+  LaneFrameJoint(const VehicleLimits& ego_limits, const VehicleLimits& contender_limits)
       : ego(ego_limits),
         contender(contender_limits),
         ego_turn_gain(ego_limits.turn_gain()),
@@ -119,10 +117,10 @@ struct JointLaneChange {
 
   // Throws std::invalid_argument for bad limits, std::logic_error for a stale cache.
   void validate() const {
-    ego.validate("JointLaneChange ego");
-    contender.validate("JointLaneChange contender");
+    ego.validate("LaneFrameJoint ego");
+    contender.validate("LaneFrameJoint contender");
     if (ego_turn_gain != ego.turn_gain() || contender_turn_gain != contender.turn_gain())
-      throw std::logic_error("JointLaneChange: limits changed after construction; construct anew");
+      throw std::logic_error("LaneFrameJoint: limits changed after construction; construct anew");
   }
 
   template <class T>

@@ -1,12 +1,8 @@
-// The zone computation for one maneuver model, generic over its ego and joint systems.
-// A model provides
-//   Ego ego; Joint joint;                                 (systems, see system.hpp)
-//   static constexpr std::array<int, NE> ego_axes;        joint axis of each ego axis
-//   template <class T> T completion(const Point<T, NE>&)  G_E, <= 0 iff the maneuver is done
-//   template <class T> T collision(const Point<T, NJ>&)   G_col, <= 0 iff the vehicles collide
-//   static constexpr std::array<int, NJ> storage_order;   joint axis held by each storage axis
-// The joint grid is stored in `storage_order` (the longest axis last, so that the solver's
-// lines are long); results are returned in the joint model's axis order.
+// The zone computation for one maneuver's model (maneuver.hpp says what a model provides),
+// generic over its ego and joint systems. The joint grid is stored in the joint system's
+// `storage_order` (the longest axis last, so that the solver's lines are long); results are
+// returned in the joint model's axis order. With a constraint c (reach-avoid), the ego's solve
+// and the zone's solves hold V >= c (on the joint grid, c of the ego's coordinates).
 #pragma once
 
 #include <algorithm>
@@ -67,23 +63,27 @@ class ZoneEngine {
   using Joint = decltype(Model::joint);
   static constexpr int NE = Ego::dimension;
   static constexpr int NJ = Joint::dimension;
-  static constexpr std::array<int, NJ> order = Model::storage_order;
+  static constexpr std::array<int, NE> ego_axes = Joint::ego_axes;
+  static constexpr std::array<int, NJ> order = Joint::storage_order;
+  static constexpr bool constrained = requires(const Model& m, const Point<float, NE>& p) {
+    m.constraint(p);
+  };
   static constexpr std::array<int, NJ> position = inverse_order(order);
   using StoredJoint = PermutedSystem<Joint, order>;
 
  public:
-  ZoneEngine(const Model& model, const std::vector<Axis>& axes, const ZoneOptions& opt)
+  ZoneEngine(const Model& model, const Scenario& scenario, const ZoneOptions& opt)
       : model_(model),
+        sc_(scenario),
         opt_(opt),
         joint_{model.joint},
-        system_grid_(axes),
-        grid_(stored_axes(axes)),
-        ego_grid_(ego_axes(axes)),
+        system_grid_(scenario.axes),
+        grid_(stored_axes(scenario.axes)),
+        ego_grid_(ego_grid_axes(scenario.axes)),
         tab_(grid_),
         ego_tab_(ego_grid_) {
-    threads_ = opt.solver.threads > 0 ? opt.solver.threads : omp_get_max_threads();
-    for (int j = 0; j < NE; ++j)
-      ego_stride_in_joint_[position[Model::ego_axes[j]]] = ego_grid_.stride(j);
+    threads_ = sc_.solver.threads > 0 ? sc_.solver.threads : omp_get_max_threads();
+    for (int j = 0; j < NE; ++j) ego_stride_in_joint_[position[ego_axes[j]]] = ego_grid_.stride(j);
     if (opt.resume) check_resume(*opt.resume);
   }
 
@@ -95,22 +95,22 @@ class ZoneEngine {
     const StepEstimate ego = estimate_steps(ego_grid_, model_.ego, ego_options());
     p.ego_steps = ego.steps;
     p.ego_dt = ego.dt;
-    const SolverOptions fused = joint_options(opt_.horizon, fused_mode());
+    const SolverOptions fused = joint_options(sc_.horizon, fused_mode());
     const StepEstimate joint = estimate_steps(grid_, joint_, fused);
     p.joint_dt = joint.dt;
     if (opt_.method == ConvolutionMethod::Fused) {
       p.zone_steps = joint.steps;
     } else {
-      const int K = opt_.sweep_collision_times;
+      const int K = sc_.sweep_collision_times;
       for (int k = 1; k <= K; ++k)
-        p.zone_steps += count_steps(joint_options(opt_.horizon * k / K, ReachMode::Set), joint.dt);
+        p.zone_steps += count_steps(joint_options(sc_.horizon * k / K, ReachMode::Set), joint.dt);
     }
     if (opt_.baseline) p.baseline_steps = joint.steps;
     // Arrays held at once, in joint-grid units J and ego-grid units E (4 bytes a point): the
     // solver's work arrays, the checkpoint's copies of the arrays it saves (when checkpoints are
     // on), and the reordering of the results at the end.
     const double J = 4.0 * double(p.joint_points), E = 4.0 * double(p.ego_points);
-    const double work = opt_.solver.rk_order == 3 ? 2 : 1, copies = opt_.on_checkpoint ? 1 : 0;
+    const double work = sc_.solver.rk_order == 3 ? 2 : 1, copies = opt_.on_checkpoint ? 1 : 0;
     const double ego_phase = E * (2 + work);
     const double zone_phase = opt_.method == ConvolutionMethod::Fused
                                   ? J * (1 + work + copies) + E
@@ -122,7 +122,7 @@ class ZoneEngine {
         opt_.resume ? 4.0 * double(opt_.resume->current.size() + opt_.resume->zone.size()) : 0;
     // HDF5's chunk, conversion and deflate buffers while a checkpoint is written (1 MiB chunks).
     const double writer = opt_.on_checkpoint ? 32.0 * 1048576 : 0;
-    p.peak_bytes = E * opt_.ego_snapshots + resumed + writer +
+    p.peak_bytes = E * sc_.ego_snapshots + resumed + writer +
                    std::max({ego_phase, zone_phase, baseline_phase, reorder});
     return p;
   }
@@ -166,14 +166,14 @@ class ZoneEngine {
     v.swap(out);
   }
 
-  static std::vector<Axis> ego_axes(const std::vector<Axis>& joint) {
+  static std::vector<Axis> ego_grid_axes(const std::vector<Axis>& joint) {
     std::vector<Axis> e;
-    for (int k : Model::ego_axes) e.push_back(joint[k]);
+    for (int k : ego_axes) e.push_back(joint[k]);
     return e;
   }
 
   SolverOptions joint_options(double horizon, ReachMode mode) const {
-    SolverOptions o = opt_.solver;
+    SolverOptions o = sc_.solver;
     o.horizon = horizon;
     o.mode = mode;
     o.snapshot_times.clear();
@@ -243,20 +243,27 @@ class ZoneEngine {
 
   SolverOptions ego_options() const {
     SolverOptions o = joint_options(
-        opt_.horizon, opt_.completion == Completion::ByHorizon ? ReachMode::Tube : ReachMode::Set);
-    o.max_steps = opt_.solver.max_steps;  // joint_max_steps is for the joint solves only
-    const EgoSnapshots times(0, opt_.ego_snapshots, opt_.horizon);
+        sc_.horizon, sc_.completion == Completion::ByHorizon ? ReachMode::Tube : ReachMode::Set);
+    o.max_steps = sc_.solver.max_steps;  // joint_max_steps is for the joint solves only
+    const EgoSnapshots times(0, sc_.ego_snapshots, sc_.horizon);
     for (int j = 1; j < times.count(); ++j) o.snapshot_times.push_back(times.time(j));
-    o.snapshot_times.back() = opt_.horizon;
+    o.snapshot_times.back() = sc_.horizon;
     return o;
   }
 
   // V_E by the horizon (tube) or at it (set), snapshots at uniform times-to-go.
   void solve_ego(ZoneSummary& sum) {
-    ego_ = std::make_unique<EgoSnapshots>(ego_grid_.size(), opt_.ego_snapshots, opt_.horizon);
+    ego_ = std::make_unique<EgoSnapshots>(ego_grid_.size(), sc_.ego_snapshots, sc_.horizon);
     std::span<float> v0 = ego_->at_index(0);
     fill_grid(
-        ego_grid_, ego_tab_, threads_, [&](const auto& p) { return model_.completion(p); }, v0);
+        ego_grid_, ego_tab_, threads_,
+        [&](const Point<float, NE>& p) {
+          if constexpr (constrained)
+            return std::max(model_.completion(p), model_.constraint(p));
+          else
+            return model_.completion(p);
+        },
+        v0);
     std::vector<float> v(v0.begin(), v0.end());
     const SolverOptions o = ego_options();
     // Not interruptible: it is short, and a stop request then takes effect at the first joint
@@ -267,11 +274,54 @@ class ZoneEngine {
     h.on_snapshot = [&](double, std::span<const float> s) {
       std::copy(s.begin(), s.end(), ego_->at_index(next++).begin());
     };
+    if constexpr (constrained)
+      h.constraint_line = [this](std::span<const int> idx, std::span<float> c) {
+        Point<float, NE> pt{};
+        for (int k = 0; k + 1 < NE; ++k) ego_tab_.fill(pt, k, idx[k]);
+        for (std::size_t i = 0; i < c.size(); ++i) {
+          ego_tab_.fill(pt, NE - 1, int(i));
+          c[i] = model_.constraint(pt);
+        }
+      };
     record(sum, sum.ego, solve(ego_grid_, model_.ego, o, std::span<float>(v), h));
   }
 
-  // The target max(V_E lifted, G_col) on the storage line with slow indices idx. Written as a
-  // per-point copy of the line's Point, like the stage kernel, so the loop vectorises.
+  // The ego's coordinates of a joint point in storage order.
+  static Point<float, NE> ego_point(const Point<float, NJ>& stored) {
+    const Point<float, NJ> q = StoredJoint::to_system(stored);
+    Point<float, NE> e;
+    for (int j = 0; j < NE; ++j)
+      e.x[j] = q.x[ego_axes[j]], e.sin[j] = q.sin[ego_axes[j]], e.cos[j] = q.cos[ego_axes[j]];
+    return e;
+  }
+
+  // The constraint c of the ego's coordinates on the storage line with slow indices idx.
+  void constraint_line(std::span<const int> idx, std::span<float> c) const {
+    Point<float, NJ> pt{};
+    for (int k = 0; k + 1 < NJ; ++k) tab_.fill(pt, k, idx[k]);
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      tab_.fill(pt, NJ - 1, int(i));
+      c[i] = model_.constraint(ego_point(pt));
+    }
+  }
+
+  // The zone's hooks: the constraint of a reach-avoid maneuver, and the target.
+  void add_constraint(SolveHooks<float>& h) const {
+    if constexpr (constrained)
+      h.constraint_line = [this](std::span<const int> idx, std::span<float> c) {
+        constraint_line(idx, c);
+      };
+  }
+  void add_target(SolveHooks<float>& h, const std::vector<float>& ve) const {
+    h.target_line = [this, &ve](std::span<const int> idx, std::span<float> g) {
+      target_line(idx, ve, g);
+    };
+    add_constraint(h);
+  }
+
+  // The target max(V_E lifted, G_col) on the storage line with slow indices idx (and c, for a
+  // reach-avoid maneuver, so that the initial values hold V >= c). Written as a per-point copy
+  // of the line's Point, like the stage kernel, so the loop vectorises.
   void target_line(std::span<const int> idx, std::span<const float> ve, std::span<float> g) const {
     Point<float, NJ> pt{};
     std::int64_t e = 0;
@@ -285,6 +335,7 @@ class ZoneEngine {
         Point<float, NJ> q = pt;
         tab_.fill(q, NJ - 1, i);
         g[i] = std::max(ego_at(i), model_.collision(StoredJoint::to_system(q)));
+        if constexpr (constrained) g[i] = std::max(g[i], model_.constraint(ego_point(q)));
       }
     };
     if (last == 0)  // the contiguous axis is not an ego axis (both shipped models)
@@ -307,7 +358,7 @@ class ZoneEngine {
   // (without it, the demo turn zone was a third smaller than the baseline even where the turn
   // was already complete). With completion exactly at the horizon W is not monotone: set mode.
   ReachMode fused_mode() const {
-    return opt_.completion == Completion::ByHorizon ? ReachMode::Tube : ReachMode::Set;
+    return sc_.completion == Completion::ByHorizon ? ReachMode::Tube : ReachMode::Set;
   }
 
   void fused(ZoneValues& out) {
@@ -327,15 +378,15 @@ class ZoneEngine {
     }
     SolveHooks<float> h = hooks("zone", "zone", 0, nullptr);
     h.target_at = [&](double s) { ego_->interpolate(s, ve); };
-    h.target_line = [&](std::span<const int> idx, std::span<float> g) { target_line(idx, ve, g); };
+    add_target(h, ve);
     record(out.summary, out.summary.zone,
-           solve(grid_, joint_, resumed(joint_options(opt_.horizon, fused_mode()), r),
+           solve(grid_, joint_, resumed(joint_options(sc_.horizon, fused_mode()), r),
                  std::span<float>(out.zone), h));
   }
 
   // Collision at t_k = k T / K: V^{t_k} solved over [0, t_k] from max(V_E(T - t_k), G_col).
   void sweep(ZoneValues& out) {
-    const int K = opt_.sweep_collision_times;
+    const int K = sc_.sweep_collision_times;
     if (resuming_later_phase()) {
       out.zone = opt_.resume->zone;
       out.summary.zone_solves = K;
@@ -347,18 +398,20 @@ class ZoneEngine {
     int k0 = 0;
     if (r) k0 = r->sweep_index, out.zone = r->zone, v = r->current;
     for (int k = k0; k <= K && out.summary.reason == StopReason::ReachedHorizon; ++k) {
-      const double t = opt_.horizon * k / K;
+      const double t = sc_.horizon * k / K;
       const bool resume_k = r && k == k0;
       if (!resume_k) {
-        ego_->interpolate(opt_.horizon - t, ve);
+        ego_->interpolate(sc_.horizon - t, ve);
         assign_target(ve, v);
       }
       if (k > 0) {
         const std::string label = "zone " + std::to_string(k) + "/" + std::to_string(K);
+        SolveHooks<float> h = hooks(label, "sweep", k, &out.zone);
+        add_constraint(h);
         record(
             out.summary, out.summary.zone,
             solve(grid_, joint_, resumed(joint_options(t, ReachMode::Set), resume_k ? r : nullptr),
-                  std::span<float>(v), hooks(label, "sweep", k, &out.zone)));
+                  std::span<float>(v), h));
         ++out.summary.zone_solves;
       }
       if (out.summary.reason != StopReason::ReachedHorizon) break;
@@ -382,11 +435,12 @@ class ZoneEngine {
       if (opt_.on_checkpoint) checkpoint("baseline", 0, 0, out.baseline, &out.zone);
     }
     record(out.summary, out.summary.baseline,
-           solve(grid_, joint_, resumed(joint_options(opt_.horizon, ReachMode::Tube), r),
+           solve(grid_, joint_, resumed(joint_options(sc_.horizon, ReachMode::Tube), r),
                  std::span<float>(out.baseline), hooks("baseline", "baseline", 0, &out.zone)));
   }
 
   const Model& model_;
+  const Scenario& sc_;
   ZoneOptions opt_;
   StoredJoint joint_;
   Grid<NJ> system_grid_;  // the joint model's axis order (results)

@@ -1,0 +1,90 @@
+// Emergency stop, the minimal-risk maneuver of an automated vehicle: the ego brakes to a stop
+// (speed at most stop_speed) by the horizon (or exactly at it) and keeps its centre within
+// lane_tolerance of its lane's centre (y = 0) until it has stopped. Joint model: the lane frame
+// (systems/lane_frame.hpp), like the lane change.
+//
+// Maneuver set, a reach-avoid problem:
+//   G_E(v_E) = v_E - v_stop          <= 0 iff stopped (m/s);
+//   c(y_E)   = |y_E| - dy            > 0 where the ego has left its lane (m),
+// the constraint held on the ego's solve and on the joint solve: a trajectory that leaves the
+// lane before it stops does not complete the maneuver, and a state outside the lane is not one
+// from which it can be begun.
+#pragma once
+
+#include <array>
+#include <numbers>
+#include <optional>
+#include <string_view>
+
+#include <fmt/format.h>
+
+#include "hjzones/maneuver.hpp"
+#include "hjzones/systems/lane_frame.hpp"
+
+namespace hjzones::maneuvers {
+
+struct EmergencyStop {
+  static constexpr std::string_view name = "emergency_stop";
+  static constexpr std::string_view title = "emergency stop";
+  using Joint = systems::LaneFrameJoint;          // the joint model it runs on
+  static constexpr double default_horizon = 3.0;  // s
+  static systems::VehicleLimits default_limits() { return {}; }
+
+  double stop_speed = 0.5;      // m/s, v_stop: at most this counts as stopped
+  double lane_tolerance = 0.8;  // m, dy: the ego's centre within this of its lane's centre
+
+  static constexpr std::array<Parameter<EmergencyStop>, 2> parameters{{
+      {"stop_speed", &EmergencyStop::stop_speed, "stop_speed", "> 0 (m/s)", constraints::positive},
+      {"tolerance", &EmergencyStop::lane_tolerance, "lane_tolerance", "> 0 (m)",
+       constraints::positive},
+  }};
+
+  // Symmetric about the ego's lane; x_R covers 3 s of closing at 15 m/s and the stopping
+  // distance; y_C the lanes on both sides. docs/scenarios.md explains the bounds.
+  static constexpr double pi = std::numbers::pi;
+  static constexpr std::array<AxisDefault, 7> axes{{
+      {"x_R", "m", -50.0, 50.0, 21},
+      {"y_E", "m", -1.6, 1.6, 5},
+      {"y_C", "m", -5.4, 5.4, 7},
+      {"psi_E", "rad", -0.6, 0.6, 5},
+      {"psi_C", "rad", -pi, pi, 8, AxisRole::Periodic},
+      {"v_E", "m/s", 0.0, 15.0, 5, AxisRole::EgoSpeed},
+      {"v_C", "m/s", 0.0, 15.0, 5, AxisRole::ContenderSpeed},
+  }};
+  static_assert(names_match<Joint>(axes));
+
+  bool mirrored() const { return false; }
+  // A stop speed the ego cannot reach would leave an empty maneuver set.
+  std::optional<ParameterProblem> check(const systems::VehicleLimits& ego) const {
+    if (stop_speed > ego.speed_min) return {};
+    return ParameterProblem{"stop_speed",
+                            fmt::format("emergency_stop.stop_speed = {} m/s must be above "
+                                        "ego.speed_min = {} m/s",
+                                        stop_speed, ego.speed_min)};
+  }
+
+  struct Model {
+    systems::LaneFrameEgo ego;  // (y_E, psi_E, v_E)
+    Joint joint;
+    double v_stop, dy, r_col;
+    template <class T>
+    T completion(const Point<T, 3>& z) const {
+      return z.x[2] - T(v_stop);
+    }
+    template <class T>
+    T constraint(const Point<T, 3>& z) const {
+      return std::abs(z.x[0]) - T(dy);
+    }
+    template <class T>
+    T collision(const Point<T, 7>& z) const {
+      return systems::lane_frame_collision(z.x[0], z.x[1], z.x[2], T(r_col));
+    }
+  };
+  Model model(const systems::VehicleLimits& ego, const systems::VehicleLimits& contender,
+              double r_col) const {
+    return {systems::LaneFrameEgo(ego), systems::LaneFrameJoint(ego, contender), stop_speed,
+            lane_tolerance, r_col};
+  }
+};
+
+}  // namespace hjzones::maneuvers

@@ -1,0 +1,76 @@
+// Lane change: the ego moves from its lane (centre y = 0) into the target lane and is within
+// its tolerance of the target lane's centre by the horizon (or exactly at it). Joint model: the
+// lane frame (systems/lane_frame.hpp), collision in the lane frame's plane.
+//
+// Maneuver set: G_E(y_E) = |y_E - y_des| - dy, <= 0 iff the ego is in the target lane.
+#pragma once
+
+#include <array>
+#include <numbers>
+#include <optional>
+#include <string_view>
+
+#include "hjzones/maneuver.hpp"
+#include "hjzones/systems/lane_frame.hpp"
+
+namespace hjzones::maneuvers {
+
+// Maneuver-completion level function (<= 0 iff within dy of the target lane's centre y_des).
+template <class T>
+inline T lane_change_completion(T y_E, T y_des, T dy) {
+  return std::abs(y_E - y_des) - dy;
+}
+
+struct LaneChange {
+  static constexpr std::string_view name = "lane_change";
+  static constexpr std::string_view title = "lane change";
+  using Joint = systems::LaneFrameJoint;          // the joint model it runs on
+  static constexpr double default_horizon = 3.0;  // s
+  static systems::VehicleLimits default_limits() { return {}; }
+
+  double target_lane = 3.6;     // m, y_des (its sign gives the side: > 0 is to the left)
+  double lane_tolerance = 0.8;  // m, dy
+
+  static constexpr std::array<Parameter<LaneChange>, 2> parameters{{
+      {"target_lane", &LaneChange::target_lane, "target_lane", "(m), finite", constraints::finite},
+      {"tolerance", &LaneChange::lane_tolerance, "lane_tolerance", "> 0 (m)",
+       constraints::positive},
+  }};
+
+  // A left lane change: the target lane at y = +3.6 m; docs/scenarios.md explains the bounds.
+  static constexpr double pi = std::numbers::pi;
+  static constexpr std::array<AxisDefault, 7> axes{{
+      {"x_R", "m", -50.0, 95.0, 30},
+      {"y_E", "m", -1.2, 6.0, 7, AxisRole::Free, true},
+      {"y_C", "m", -5.4, 9.0, 9, AxisRole::Free, true},
+      {"psi_E", "rad", -0.6, 0.6, 5},
+      {"psi_C", "rad", -pi, pi, 8, AxisRole::Periodic},
+      {"v_E", "m/s", 0.0, 15.0, 5, AxisRole::EgoSpeed},
+      {"v_C", "m/s", 0.0, 15.0, 5, AxisRole::ContenderSpeed},
+  }};
+  static_assert(names_match<Joint>(axes));
+
+  bool mirrored() const { return target_lane < 0; }
+  std::optional<ParameterProblem> check(const systems::VehicleLimits&) const { return {}; }
+
+  struct Model {
+    systems::LaneFrameEgo ego;
+    Joint joint;
+    double y_des, dy, r_col;
+    template <class T>
+    T completion(const Point<T, 3>& z) const {
+      return lane_change_completion(z.x[0], T(y_des), T(dy));
+    }
+    template <class T>
+    T collision(const Point<T, 7>& z) const {
+      return systems::lane_frame_collision(z.x[0], z.x[1], z.x[2], T(r_col));
+    }
+  };
+  Model model(const systems::VehicleLimits& ego, const systems::VehicleLimits& contender,
+              double r_col) const {
+    return {systems::LaneFrameEgo(ego), systems::LaneFrameJoint(ego, contender), target_lane,
+            lane_tolerance, r_col};
+  }
+};
+
+}  // namespace hjzones::maneuvers
