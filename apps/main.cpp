@@ -150,8 +150,8 @@ int main(int argc, char** argv) {
   std::string demo_out = "out", demo_scenarios = "scenarios";
   int demo_threads = 0;
   bool demo_quiet = false;
-  CLI::App* demo =
-      app.add_subcommand("demo", "the main job: demo lane-change and turn zones, table, pictures");
+  CLI::App* demo = app.add_subcommand(
+      "demo", "the main job: demo lane-change, turn and emergency-stop zones, table, pictures");
   demo->add_option("--scenarios", demo_scenarios, "folder with the *_demo.toml scenarios");
   CLI::App* solver_demo =
       app.add_subcommand("solver-demo", "the solver demo: single integrator and air3D");

@@ -215,7 +215,9 @@ int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, i
   const std::vector<Item> items = {
       {"lane_change_demo",
        {"", {"x_R", "y_C"}, {"y_E=0", "psi_E=0", "psi_C=0", "v_E=10", "v_C=10"}, ""}},
-      {"turn90_demo", {"", {"x_R", "y_R"}, {"psi_E=0", "psi_C=3.14159265", "v_E=8", "v_C=8"}, ""}}};
+      {"turn90_demo", {"", {"x_R", "y_R"}, {"psi_E=0", "psi_C=3.14159265", "v_E=8", "v_C=8"}, ""}},
+      {"emergency_stop_demo",
+       {"", {"x_R", "y_C"}, {"y_E=0", "psi_E=0", "psi_C=0", "v_E=7.5", "v_C=7.5"}, ""}}};
   for (const Item& it : items) {
     ComputeRequest req;
     req.scenario = (sd / (std::string(it.name) + ".toml")).string();
@@ -229,7 +231,7 @@ int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, i
   std::vector<std::string> files;
   for (const Item& it : items) files.push_back((od / (std::string(it.name) + ".h5")).string());
   run_volume(files);
-  fmt::print("paper (7D lane change / 6D turn, RTX 3090): 30.3 % / 24.0 %\n\n");
+  fmt::print("paper (7D lane change / 6D turn, RTX 3090): 30.3 % / 24.0 %; no emergency stop\n\n");
   for (Item it : items) {
     it.plot.file = (od / (std::string(it.name) + ".h5")).string();
     it.plot.out = (od / (std::string(it.name) + ".png")).string();

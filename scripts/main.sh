@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs the dependencies, builds hjzones (Release) and runs the main job on the embedded
-# default scenarios: the demo lane-change and turn zones with their baselines, the volume
-# table and a slice picture of each.
+# default scenarios: the demo lane-change, turn and emergency-stop zones with their baselines, the
+# volume table and a slice picture of each.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh

@@ -2,7 +2,11 @@
 // generic over its ego and joint systems. The joint grid is stored in the joint system's
 // `storage_order` (the longest axis last, so that the solver's lines are long); results are
 // returned in the joint model's axis order. With a constraint c (reach-avoid), the ego's solve
-// and the zone's solves hold V >= c (on the joint grid, c of the ego's coordinates).
+// holds V_E >= c: from the collision on, the ego keeps c <= 0 until it completes the maneuver.
+// Before the collision its path is not constrained: a superset of the constrained zone, chosen
+// because the joint grid resolves a narrow constraint set (an emergency stop's lane, 2 dy wide,
+// is 3 nodes of y_E) too coarsely for the dissipation (on the emergency stop's demo grid the
+// joint constraint shrank the zone from 10.3 % to 0.3 % of the grid).
 #pragma once
 
 #include <algorithm>
@@ -286,42 +290,15 @@ class ZoneEngine {
     record(sum, sum.ego, solve(ego_grid_, model_.ego, o, std::span<float>(v), h));
   }
 
-  // The ego's coordinates of a joint point in storage order.
-  static Point<float, NE> ego_point(const Point<float, NJ>& stored) {
-    const Point<float, NJ> q = StoredJoint::to_system(stored);
-    Point<float, NE> e;
-    for (int j = 0; j < NE; ++j)
-      e.x[j] = q.x[ego_axes[j]], e.sin[j] = q.sin[ego_axes[j]], e.cos[j] = q.cos[ego_axes[j]];
-    return e;
-  }
-
-  // The constraint c of the ego's coordinates on the storage line with slow indices idx.
-  void constraint_line(std::span<const int> idx, std::span<float> c) const {
-    Point<float, NJ> pt{};
-    for (int k = 0; k + 1 < NJ; ++k) tab_.fill(pt, k, idx[k]);
-    for (std::size_t i = 0; i < c.size(); ++i) {
-      tab_.fill(pt, NJ - 1, int(i));
-      c[i] = model_.constraint(ego_point(pt));
-    }
-  }
-
-  // The zone's hooks: the constraint of a reach-avoid maneuver, and the target.
-  void add_constraint(SolveHooks<float>& h) const {
-    if constexpr (constrained)
-      h.constraint_line = [this](std::span<const int> idx, std::span<float> c) {
-        constraint_line(idx, c);
-      };
-  }
+  // The zone's target hook, on the storage lines.
   void add_target(SolveHooks<float>& h, const std::vector<float>& ve) const {
     h.target_line = [this, &ve](std::span<const int> idx, std::span<float> g) {
       target_line(idx, ve, g);
     };
-    add_constraint(h);
   }
 
-  // The target max(V_E lifted, G_col) on the storage line with slow indices idx (and c, for a
-  // reach-avoid maneuver, so that the initial values hold V >= c). Written as a per-point copy
-  // of the line's Point, like the stage kernel, so the loop vectorises.
+  // The target max(V_E lifted, G_col) on the storage line with slow indices idx. Written as a
+  // per-point copy of the line's Point, like the stage kernel, so the loop vectorises.
   void target_line(std::span<const int> idx, std::span<const float> ve, std::span<float> g) const {
     Point<float, NJ> pt{};
     std::int64_t e = 0;
@@ -335,7 +312,6 @@ class ZoneEngine {
         Point<float, NJ> q = pt;
         tab_.fill(q, NJ - 1, i);
         g[i] = std::max(ego_at(i), model_.collision(StoredJoint::to_system(q)));
-        if constexpr (constrained) g[i] = std::max(g[i], model_.constraint(ego_point(q)));
       }
     };
     if (last == 0)  // the contiguous axis is not an ego axis (both shipped models)
@@ -407,7 +383,6 @@ class ZoneEngine {
       if (k > 0) {
         const std::string label = "zone " + std::to_string(k) + "/" + std::to_string(K);
         SolveHooks<float> h = hooks(label, "sweep", k, &out.zone);
-        add_constraint(h);
         record(
             out.summary, out.summary.zone,
             solve(grid_, joint_, resumed(joint_options(t, ReachMode::Set), resume_k ? r : nullptr),

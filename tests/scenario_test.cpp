@@ -132,6 +132,29 @@ TEST(ScenarioParse, MinimalLaneChangeGivesTheDocumentedDefaults) {
   EXPECT_EQ(hjzones::point_count(s.axes), 1890000);
 }
 
+TEST(ScenarioParse, EmergencyStopReadsItsTableAndChecksTheStopSpeed) {
+  const std::string stop = "[scenario]\nmaneuver = \"emergency_stop\"\n";
+  const Scenario d = hjzones::parse_scenario(stop, "e.toml");
+  ASSERT_TRUE(std::holds_alternative<maneuvers::EmergencyStop>(d.maneuver));
+  EXPECT_DOUBLE_EQ(d.horizon, 3.0);
+  EXPECT_DOUBLE_EQ(std::get<maneuvers::EmergencyStop>(d.maneuver).stop_speed, 0.5);
+  EXPECT_DOUBLE_EQ(std::get<maneuvers::EmergencyStop>(d.maneuver).lane_tolerance, 0.8);
+  expect_axis(d.axes[1], "y_E", "m", -1.6, 1.6, 5, false);
+  expect_axis(d.axes[2], "y_C", "m", -5.4, 5.4, 7, false);
+  const Scenario s = hjzones::parse_scenario(
+      stop + "[emergency_stop]\nstop_speed = 1.5\ntolerance = 0.5\n", "e.toml");
+  EXPECT_DOUBLE_EQ(std::get<maneuvers::EmergencyStop>(s.maneuver).stop_speed, 1.5);
+  EXPECT_DOUBLE_EQ(std::get<maneuvers::EmergencyStop>(s.maneuver).lane_tolerance, 0.5);
+  expect_contains(parse_error(stop + "[emergency_stop]\nstop_speed = 0\n"),
+                  {"bad.toml:4", "'emergency_stop.stop_speed'", "> 0"});
+  expect_contains(parse_error(stop + "[ego]\nspeed_min = 1\n[emergency_stop]\nstop_speed = 1\n"),
+                  {"bad.toml:6", "'emergency_stop.stop_speed'", "above ego.speed_min"});
+  expect_contains(parse_error(stop + "[emergency_stop]\ntarget_lane = 3\n"),
+                  {"bad.toml:4", "'emergency_stop.target_lane'", "unknown key"});
+  expect_contains(parse_error(stop + "[lane_change]\ntolerance = 1\n"),
+                  {"bad.toml:3", "[lane_change]", "this scenario is a \"emergency_stop\""});
+}
+
 TEST(ScenarioParse, RightManeuversMirrorTheLateralDefaults) {
   const Scenario t = hjzones::parse_scenario(
       "[scenario]\nmaneuver = \"turn\"\n[turn]\ntarget_heading = -1.5707963267948966\n", "r.toml");
@@ -573,6 +596,8 @@ TEST(ScenarioFiles, ShippedScenariosLoadAndValidate) {
       {"turn90_fine.toml", "turn", 4.0, {61, 63, 15, 24, 9, 9}, 112061880},
       {"lane_change_demo.toml", "lane_change", 3.0, {30, 7, 9, 5, 8, 5, 5}, 1890000},
       {"turn90_demo.toml", "turn", 4.0, {31, 32, 8, 12, 4, 4}, 1523712},
+      {"emergency_stop.toml", "emergency_stop", 3.0, {35, 7, 19, 7, 16, 7, 7}, 25546640},
+      {"emergency_stop_demo.toml", "emergency_stop", 3.0, {21, 5, 7, 5, 8, 5, 5}, 735000},
   };
   for (const Expected& e : files) {
     SCOPED_TRACE(e.file);
@@ -594,7 +619,8 @@ TEST(ScenarioFiles, ShippedScenariosLoadAndValidate) {
   }
   // The demos spell out the defaults: a file with only the maneuver gives the same grid.
   for (const auto& [demo, maneuver] :
-       {std::pair{"lane_change_demo.toml", "lane_change"}, std::pair{"turn90_demo.toml", "turn"}}) {
+       {std::pair{"lane_change_demo.toml", "lane_change"}, std::pair{"turn90_demo.toml", "turn"},
+        std::pair{"emergency_stop_demo.toml", "emergency_stop"}}) {
     SCOPED_TRACE(demo);
     const Scenario s = hjzones::load_scenario(std::string(HJZONES_SCENARIO_DIR) + "/" + demo);
     const Scenario d = hjzones::parse_scenario(

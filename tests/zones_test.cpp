@@ -124,6 +124,52 @@ TEST(Zones, HandCheckedContenders) {
   EXPECT_LT(interpolate(s.axes, z.baseline, unfinished), 0);
 }
 
+// A small emergency stop (lane frame) on an upwind + RK1 grid; v_E nodes 0, 3.75, ..., 15.
+Scenario small_stop(double horizon, double tolerance) {
+  Scenario s = default_scenario(maneuvers::EmergencyStop{.lane_tolerance = tolerance});
+  s.horizon = horizon;
+  s.axes[0] = {"x_R", "m", -20, 20, 11, false};
+  s.axes[2] = {"y_C", "m", -4, 4, 5, false};
+  s.solver.scheme = SpatialScheme::Upwind1;
+  s.solver.rk_order = 1;
+  s.ego_snapshots = 50;
+  return s;
+}
+
+// Against kinematics: braking at 6 m/s^2 the ego needs (v_E - 0.5) / 6 s to stop, so within
+// 1 s no state at v_E >= 11.25 m/s can complete the stop; an ego already stopped, in its lane's
+// centre and touching the contender is in the zone. A tighter lane never enlarges the zone
+// (the constraint only raises V_E; the scheme is monotone up to order_tolerance), and here it
+// removes states.
+TEST(Zones, EmergencyStopAgreesWithKinematicsAndItsLaneConstraint) {
+  ZoneOptions o;
+  o.baseline = true;
+  const Scenario tight = small_stop(1.0, 0.8);
+  const ZoneValues z = compute_zone(tight, o);
+  const ZoneValues loose = compute_zone(small_stop(1.0, 100.0), {});
+  const Grid<7> grid(tight.axes);
+  std::size_t unstoppable = 0, removed = 0;
+  for (std::int64_t f = 0; f < grid.size(); ++f) {
+    const auto idx = grid.multi_index(f);
+    const double x_R = grid.coordinate(0, idx[0]), y_E = grid.coordinate(1, idx[1]);
+    const double y_C = grid.coordinate(2, idx[2]), psi_E = grid.coordinate(3, idx[3]);
+    const double v_E = grid.coordinate(5, idx[5]);
+    if (v_E >= 11) {
+      ASSERT_GT(z.zone[f], 0) << f;
+      ++unstoppable;
+    }
+    if (v_E == 0 && y_E == 0 && psi_E == 0 && std::hypot(x_R, y_C - y_E) <= 2.5) {
+      EXPECT_LE(z.zone[f], 0) << f;
+    }
+    ASSERT_GE(z.zone[f], loose.zone[f] - order_tolerance(tight, f, loose.zone[f])) << f;
+    removed += loose.zone[f] <= 0 && z.zone[f] > 0;
+    ASSERT_GE(z.zone[f], z.baseline[f] - order_tolerance(tight, f, z.baseline[f])) << f;
+  }
+  EXPECT_EQ(unstoppable, std::size_t(grid.size()) * 2 / 5);
+  EXPECT_GT(removed, 0u);
+  EXPECT_GT(zone_fraction(z.zone), 0.0);
+}
+
 TEST(Zones, BoundaryContactsNameTheAxis) {
   const std::vector<Axis> axes = {{"x_R", "m", -1, 1, 3, false}, {"v_C", "m/s", 0, 1, 3, false}};
   std::vector<float> v(9, 1.0f);

@@ -24,7 +24,8 @@
 //   template <class T> T collision(const Point<T, NJ>&) const;   G_col, <= 0 iff they collide
 // and optionally
 //   template <class T> T constraint(const Point<T, NE>&) const;  c, > 0 where the ego breaks
-//                                              the task before completing it (reach-avoid)
+//                                              the task before completing it (reach-avoid on
+//                                              the ego's value V_E)
 #pragma once
 
 #include <array>

@@ -6,9 +6,9 @@
 // Maneuver set, a reach-avoid problem:
 //   G_E(v_E) = v_E - v_stop          <= 0 iff stopped (m/s);
 //   c(y_E)   = |y_E| - dy            > 0 where the ego has left its lane (m),
-// the constraint held on the ego's solve and on the joint solve: a trajectory that leaves the
-// lane before it stops does not complete the maneuver, and a state outside the lane is not one
-// from which it can be begun.
+// the constraint held by the ego's value V_E (zone_engine.hpp says why not on the joint grid): a
+// trajectory that leaves the lane after the collision and before it stops does not complete
+// the maneuver.
 #pragma once
 
 #include <array>
