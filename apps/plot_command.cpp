@@ -9,7 +9,7 @@
 #include "hjzones/output_file.hpp"
 #include "hjzones/plot.hpp"
 #include "hjzones/value_file.hpp"
-#include "hjzones/zones.hpp"
+#include "hjzones/zone_file.hpp"
 
 namespace hjzones::cli {
 namespace {
@@ -42,20 +42,13 @@ int run_plot(const PlotRequest& req) {
   check_output_file(req.out, "--out", {req.file});
 
   // A NaN node is neither inside nor outside: such a file is refused, not drawn as "safe".
-  auto dataset = [&](const char* name) {
-    std::vector<float> v = read_value_dataset(req.file, name);
-    if (const std::int64_t bad = count_non_finite(std::span<const float>(v)))
-      throw std::runtime_error(fmt::format(
-          "{}: dataset '{}' holds {} non-finite values of {}; the file is damaged or from a "
-          "failed solve",
-          req.file, name, bad, v.size()));
-    return v;
-  };
+  auto dataset = [&](const char* name) { return read_finite_dataset(req.file, name); };
   SlicePlot plot;
-  plot.zone = extract_slice(h.axes, dataset("value"), ax, ay, at);
-  const bool has_baseline =
-      std::find(h.datasets.begin(), h.datasets.end(), "baseline") != h.datasets.end();
-  if (has_baseline) plot.baseline = extract_slice(h.axes, dataset("baseline"), ax, ay, at);
+  plot.zone = extract_slice(h.axes, dataset(zone_file::value_dataset), ax, ay, at);
+  const bool has_baseline = std::find(h.datasets.begin(), h.datasets.end(),
+                                      zone_file::baseline_dataset) != h.datasets.end();
+  if (has_baseline)
+    plot.baseline = extract_slice(h.axes, dataset(zone_file::baseline_dataset), ax, ay, at);
   plot.title = where.empty() ? req.file : fmt::format("{} at {}", req.file, where);
   write_slice_plot(req.out, plot);
   fmt::print("wrote {} ({} x {} slice{})\n", req.out, h.axes[ax].name, h.axes[ay].name,

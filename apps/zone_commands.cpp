@@ -13,8 +13,8 @@
 #include "hjzones/output_file.hpp"
 #include "hjzones/progress.hpp"
 #include "hjzones/resources.hpp"
-#include "hjzones/value_file.hpp"
 #include "hjzones/zone_checkpoint.hpp"
+#include "hjzones/zone_file.hpp"
 #include "plot_command.hpp"
 
 namespace hjzones::cli {
@@ -32,21 +32,11 @@ void warn_boundary(const Scenario& sc, std::span<const float> v, const char* wha
                what, faces);
 }
 
-void print_plan(const ZonePlan& p, const ZoneOptions& o) {
-  std::string steps = fmt::format("ego {:.0f}, zone {:.0f}", p.ego_steps, p.zone_steps);
-  if (o.baseline) steps += fmt::format(", baseline {:.0f}", p.baseline_steps);
-  constexpr double mib = 1048576.0;
-  const double available = double(available_memory_bytes());
-  // The arrays on top of what the process holds already (libraries, the scenario).
-  const double peak = p.peak_bytes + double(peak_resident_bytes());
-  fmt::print(
-      "  plan: {} steps (joint dt {:.4g} s); peak memory at most {:.1f} MiB of {:.0f} MiB "
-      "available\n",
-      steps, p.joint_dt, peak / mib, available / mib);
-  if (peak > available)
-    fmt::print(stderr,
-               "hjzones: warning: the computation may need more memory than is "
-               "available now; it may swap\n");
+// Each line of a library report, indented under the command's heading.
+std::string indented(const std::string& report) {
+  std::string out = "  ";
+  for (char c : report) out += c == '\n' ? std::string("\n  ") : std::string(1, c);
+  return out;
 }
 
 std::string grid_text(const std::vector<Axis>& axes) {
@@ -82,14 +72,7 @@ int run_compute(const ComputeRequest& req) {
     bar->update(s);
   };
   opt.stop_requested = install_interrupt_handler();
-  const std::map<std::string, std::string> identity = {
-      {"scenario", sc.text},
-      {"method", std::string(to_string(req.method))},
-      {"baseline", req.baseline ? "yes" : "no"},
-      {"sweep_collision_times", std::to_string(sc.sweep_collision_times)},
-      {"solver", fmt::format("{} RK{} CFL {}", to_string(sc.solver.scheme), sc.solver.rk_order,
-                             sc.solver.cfl)},
-      {"program_version", "hjzones " HJZONES_VERSION}};
+  const std::map<std::string, std::string> identity = zone_file::identity(sc, opt);
   ZoneCheckpoint resume_from;
   if (req.resume) {
     resume_from = read_zone_checkpoint(checkpoint_path, identity);
@@ -121,7 +104,11 @@ int run_compute(const ComputeRequest& req) {
   // Planned with the hooks set: the checkpoints' copies and a resumed state count.
   const ZonePlan plan = plan_zone(sc, opt);
   check_zone_plan(plan, sc, opt);
-  print_plan(plan, opt);
+  fmt::print("{}\n", indented(plan.report()));
+  if (plan.exceeds_available_memory())
+    fmt::print(stderr,
+               "hjzones: warning: the computation may need more memory than is available now; it "
+               "may swap\n");
   std::fflush(stdout);  // the lines say the solve (and its Ctrl-C handling) has begun
   const ZoneValues z = compute_zone(sc, opt);
   bar.reset();
@@ -138,32 +125,11 @@ int run_compute(const ComputeRequest& req) {
     const int sig = interrupt_signal();
     return s.reason == StopReason::Interrupted ? 128 + (sig ? sig : SIGINT) : 1;
   }
-  fmt::print("  ego value: {} steps, {:.2f} s; zone: {} solve(s), {} steps, {:.2f} s", s.ego.steps,
-             s.ego.wall_seconds, s.zone_solves, s.zone.steps, s.zone.wall_seconds);
-  if (req.baseline)
-    fmt::print("; baseline: {} steps, {:.2f} s", s.baseline.steps, s.baseline.wall_seconds);
-  fmt::print("\n  total {:.2f} s, peak memory {:.1f} MiB\n", s.wall_seconds,
-             peak_resident_bytes() / 1048576.0);
+  fmt::print("{}\n", indented(s.report()));
   warn_boundary(sc, z.zone, "zone");
   if (req.baseline) warn_boundary(sc, z.baseline, "baseline zone");
 
-  ValueFileContents h;
-  h.axes = sc.axes;
-  h.time = sc.horizon;
-  h.attributes = {{"scenario", sc.text},
-                  {"scenario_file", req.scenario},
-                  {"maneuver", std::string(maneuver_name(sc.maneuver))},
-                  {"method", std::string(to_string(req.method))},
-                  {"sweep_collision_times", std::to_string(sc.sweep_collision_times)},
-                  {"scheme", std::string(to_string(sc.solver.scheme))},
-                  {"rk_order", std::to_string(sc.solver.rk_order)},
-                  {"cfl", fmt::format("{}", sc.solver.cfl)},
-                  {"dissipation", std::string(to_string(sc.solver.dissipation))},
-                  {"wall_seconds", fmt::format("{:.3f}", s.wall_seconds)},
-                  {"program_version", "hjzones " HJZONES_VERSION}};
-  std::vector<std::pair<std::string, std::span<const float>>> arrays = {{"value", z.zone}};
-  if (req.baseline) arrays.emplace_back("baseline", z.baseline);
-  write_value_file(req.out, h, arrays);
+  write_zone_file(req.out, sc, req.scenario, opt, z);
   std::filesystem::remove(checkpoint_path);
   fmt::print("  wrote {}\n", req.out);
   return 0;
@@ -172,31 +138,24 @@ int run_compute(const ComputeRequest& req) {
 int run_volume(const std::vector<std::string>& files) {
   fmt::print("{:<32} {:>10} {:>10} {:>8}\n", "zone file", "zone", "baseline", "ratio");
   int rc = 0;
-  // The fraction of nodes with V <= 0, or NaN (and an error) if the dataset holds NaN or
-  // infinite values: such a node is neither inside nor outside.
-  auto fraction = [&](const std::string& file, const char* dataset) {
-    const std::vector<float> v = read_value_dataset(file, dataset);
-    const std::int64_t bad = count_non_finite(std::span<const float>(v));
-    if (bad == 0) return zone_fraction(v);
-    fmt::print(stderr,
-               "hjzones: error: {}: dataset '{}' holds {} non-finite values of {}; its "
-               "volume is undefined\n",
-               file, dataset, bad, v.size());
-    rc = 1;
-    return std::numeric_limits<double>::quiet_NaN();
-  };
   for (const std::string& file : files) {
-    const ValueFileContents h = read_value_file_header(file);
-    const double zone = fraction(file, "value");
-    const bool has_base =
-        std::find(h.datasets.begin(), h.datasets.end(), "baseline") != h.datasets.end();
-    if (!has_base) {
-      fmt::print("{:<32} {:>9.2f}% {:>10} {:>8}\n", file, 100 * zone, "-", "-");
+    const ZoneFileVolume v = read_zone_volume(file);
+    for (const auto& [dataset, bad] :
+         {std::pair{zone_file::value_dataset, v.zone_non_finite},
+          std::pair{zone_file::baseline_dataset, v.baseline_non_finite}})
+      if (bad) {
+        fmt::print(stderr,
+                   "hjzones: error: {}: dataset '{}' holds {} non-finite values of {}; its volume "
+                   "is undefined\n",
+                   file, dataset, bad, v.points);
+        rc = 1;
+      }
+    if (!v.has_baseline) {
+      fmt::print("{:<32} {:>9.2f}% {:>10} {:>8}\n", file, 100 * v.zone, "-", "-");
       continue;
     }
-    const double base = fraction(file, "baseline");
-    fmt::print("{:<32} {:>9.2f}% {:>9.2f}% {:>7.1f}%\n", file, 100 * zone, 100 * base,
-               base > 0 || std::isnan(base) ? 100 * zone / base : 0.0);
+    fmt::print("{:<32} {:>9.2f}% {:>9.2f}% {:>7.1f}%\n", file, 100 * v.zone, 100 * v.baseline,
+               v.baseline > 0 || std::isnan(v.baseline) ? 100 * v.zone / v.baseline : 0.0);
   }
   fmt::print(
       "(fractions of the grid's nodes with V <= 0; ratio = zone / baseline, as in the "

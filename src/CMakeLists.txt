@@ -14,6 +14,7 @@ add_library(hjzones
   value_file.cpp
   value_file_read.cpp
   zone_checkpoint.cpp
+  zone_file.cpp
   zones.cpp
   solver_options.cpp
 )

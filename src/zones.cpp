@@ -79,6 +79,37 @@ ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options) {
   });
 }
 
+namespace {
+constexpr double mib = 1048576.0;
+// The arrays on top of what the process holds already (libraries, the scenario).
+double planned_peak(const ZonePlan& p) {
+  return p.peak_bytes + double(peak_resident_bytes());
+}
+}  // namespace
+
+std::string ZonePlan::report() const {
+  std::string steps = fmt::format("ego {:.0f}, zone {:.0f}", ego_steps, zone_steps);
+  if (baseline_steps > 0) steps += fmt::format(", baseline {:.0f}", baseline_steps);
+  return fmt::format(
+      "plan: {} steps (joint dt {:.4g} s); peak memory at most {:.1f} MiB of {:.0f} MiB "
+      "available",
+      steps, joint_dt, planned_peak(*this) / mib, double(available_memory_bytes()) / mib);
+}
+
+bool ZonePlan::exceeds_available_memory() const {
+  return planned_peak(*this) > double(available_memory_bytes());
+}
+
+std::string ZoneSummary::report() const {
+  std::string s =
+      fmt::format("ego value: {} steps, {:.2f} s; zone: {} solve(s), {} steps, {:.2f} s", ego.steps,
+                  ego.wall_seconds, zone_solves, zone.steps, zone.wall_seconds);
+  if (baseline.steps > 0)
+    s += fmt::format("; baseline: {} steps, {:.2f} s", baseline.steps, baseline.wall_seconds);
+  return s + fmt::format("\ntotal {:.2f} s, peak memory {:.1f} MiB", wall_seconds,
+                         double(peak_resident_bytes()) / mib);
+}
+
 double zone_fraction(std::span<const float> v) {
   std::int64_t inside = 0;
   for (float x : v) inside += x <= 0;

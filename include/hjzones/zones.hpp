@@ -54,6 +54,9 @@ struct ZoneSummary {
   int zone_solves = 0;               // backward joint solves for the zone (1 fused, K sweep)
   double wall_seconds = 0;
   StopReason reason = StopReason::ReachedHorizon;
+
+  // Two lines: each phase's steps and time, the total and the process's peak memory.
+  std::string report() const;
 };
 
 struct ZoneValues {
@@ -70,6 +73,12 @@ struct ZonePlan {
   double zone_steps = 0;      // fused: one solve; sweep: summed over its K solves
   double baseline_steps = 0;  // 0 without a baseline
   double peak_bytes = 0;      // upper bound of the arrays held at once
+
+  // One line: the steps of each phase, the joint step, and the peak memory (the arrays plus what
+  // the process holds already) against the memory available now.
+  std::string report() const;
+  // Whether that peak exceeds the memory available now (the computation may swap).
+  bool exceeds_available_memory() const;
 };
 // Throws std::invalid_argument naming the field for invalid scenario or options.
 ZonePlan plan_zone(const Scenario& scenario, const ZoneOptions& options);

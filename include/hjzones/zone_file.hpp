@@ -1,0 +1,67 @@
+// Zone files: value files (value_file.hpp; layout in docs/file-format.md) holding a zone's value
+// V on the scenario's joint grid (zone = {V <= 0}), optionally its baseline, the scenario's text
+// and the computation's settings. The dataset and attribute names live here only.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "hjzones/scenario.hpp"
+#include "hjzones/zones.hpp"
+
+namespace hjzones::zone_file {
+
+// Datasets.
+inline constexpr const char* value_dataset = "value";        // V of the maneuver zone
+inline constexpr const char* baseline_dataset = "baseline";  // V without the maneuver
+// Attributes besides the value file's own (strings).
+inline constexpr const char* scenario_attribute = "scenario";  // the scenario file's text
+inline constexpr const char* scenario_file_attribute = "scenario_file";
+inline constexpr const char* maneuver_attribute = "maneuver";  // e.g. "lane_change"
+inline constexpr const char* method_attribute = "method";      // "fused" or "sweep"
+inline constexpr const char* baseline_attribute = "baseline";  // "yes" or "no"
+inline constexpr const char* sweep_collision_times_attribute = "sweep_collision_times";
+inline constexpr const char* solver_attribute = "solver";  // "eno2 RK2 CFL 0.75"
+inline constexpr const char* wall_seconds_attribute = "wall_seconds";
+inline constexpr const char* program_version_attribute = "program_version";
+
+// "hjzones 0.1.0".
+std::string program_version();
+
+// The scheme's settings as attributes (scheme, rk_order, cfl, dissipation), as every value file
+// hjzones writes records them.
+std::map<std::string, std::string> scheme_attributes(const SolverOptions& solver);
+
+// What identifies a zone computation: the scenario's text, the method, the baseline, the sweep's
+// K, the scheme and the program. A checkpoint is resumed only by a computation of the same
+// identity, and a zone file records it.
+std::map<std::string, std::string> identity(const Scenario& scenario, const ZoneOptions& options);
+
+}  // namespace hjzones::zone_file
+
+namespace hjzones {
+
+// Writes the zone (and the baseline, if computed) of `scenario` to `path` atomically
+// (write_value_file); `scenario_file` is the path it was read from.
+void write_zone_file(const std::string& path, const Scenario& scenario,
+                     const std::string& scenario_file, const ZoneOptions& options,
+                     const ZoneValues& values);
+
+// The volumes a zone file holds: fractions of the grid's nodes with V <= 0, NaN where a dataset
+// holds non-finite values (such a node is neither inside nor outside; the file is damaged or
+// from a failed solve).
+struct ZoneFileVolume {
+  double zone = 0, baseline = 0;  // baseline: NaN if there is none
+  bool has_baseline = false;
+  std::int64_t zone_non_finite = 0, baseline_non_finite = 0;
+  std::int64_t points = 0;
+};
+ZoneFileVolume read_zone_volume(const std::string& path);
+
+// Reads one dataset of a value file, refusing (std::runtime_error naming the file and dataset) one
+// that holds a non-finite value.
+std::vector<float> read_finite_dataset(const std::string& path, const std::string& dataset);
+
+}  // namespace hjzones

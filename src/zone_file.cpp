@@ -1,0 +1,85 @@
+#include "hjzones/zone_file.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "hjzones/solve.hpp"
+#include "hjzones/value_file.hpp"
+
+namespace hjzones {
+namespace zone_file {
+
+std::string program_version() {
+  return "hjzones " HJZONES_VERSION;
+}
+
+std::map<std::string, std::string> scheme_attributes(const SolverOptions& o) {
+  return {{"scheme", std::string(to_string(o.scheme))},
+          {"rk_order", std::to_string(o.rk_order)},
+          {"cfl", fmt::format("{}", o.cfl)},
+          {"dissipation", std::string(to_string(o.dissipation))}};
+}
+
+std::map<std::string, std::string> identity(const Scenario& sc, const ZoneOptions& o) {
+  return {{scenario_attribute, sc.text},
+          {method_attribute, std::string(to_string(o.method))},
+          {baseline_attribute, o.baseline ? "yes" : "no"},
+          {sweep_collision_times_attribute, std::to_string(sc.sweep_collision_times)},
+          {solver_attribute, fmt::format("{} RK{} CFL {}", to_string(sc.solver.scheme),
+                                         sc.solver.rk_order, sc.solver.cfl)},
+          {program_version_attribute, program_version()}};
+}
+
+}  // namespace zone_file
+
+void write_zone_file(const std::string& path, const Scenario& sc, const std::string& scenario_file,
+                     const ZoneOptions& o, const ZoneValues& z) {
+  using namespace zone_file;
+  ValueFileContents h;
+  h.axes = sc.axes;
+  h.time = sc.horizon;
+  h.attributes = scheme_attributes(sc.solver);
+  h.attributes.insert({{scenario_attribute, sc.text},
+                       {scenario_file_attribute, scenario_file},
+                       {maneuver_attribute, std::string(maneuver_name(sc.maneuver))},
+                       {method_attribute, std::string(to_string(o.method))},
+                       {sweep_collision_times_attribute, std::to_string(sc.sweep_collision_times)},
+                       {wall_seconds_attribute, fmt::format("{:.3f}", z.summary.wall_seconds)},
+                       {program_version_attribute, program_version()}});
+  std::vector<std::pair<std::string, std::span<const float>>> arrays = {{value_dataset, z.zone}};
+  if (o.baseline) arrays.emplace_back(baseline_dataset, z.baseline);
+  write_value_file(path, h, arrays);
+}
+
+ZoneFileVolume read_zone_volume(const std::string& path) {
+  using namespace zone_file;
+  const ValueFileContents h = read_value_file_header(path);
+  ZoneFileVolume out;
+  out.points = point_count(h.axes);
+  auto fraction = [&](const char* dataset, std::int64_t& bad) {
+    const std::vector<float> v = read_value_dataset(path, dataset);
+    bad = count_non_finite(std::span<const float>(v));
+    return bad ? std::numeric_limits<double>::quiet_NaN() : zone_fraction(v);
+  };
+  out.zone = fraction(value_dataset, out.zone_non_finite);
+  out.has_baseline =
+      std::find(h.datasets.begin(), h.datasets.end(), baseline_dataset) != h.datasets.end();
+  out.baseline = out.has_baseline ? fraction(baseline_dataset, out.baseline_non_finite)
+                                  : std::numeric_limits<double>::quiet_NaN();
+  return out;
+}
+
+std::vector<float> read_finite_dataset(const std::string& path, const std::string& dataset) {
+  std::vector<float> v = read_value_dataset(path, dataset);
+  if (const std::int64_t bad = count_non_finite(std::span<const float>(v)))
+    throw std::runtime_error(
+        fmt::format("{}: dataset '{}' holds {} non-finite values of {}; the file is damaged or "
+                    "from a failed solve",
+                    path, dataset, bad, v.size()));
+  return v;
+}
+
+}  // namespace hjzones
