@@ -1,13 +1,20 @@
 // The shipped example problems of `hjzones solve`: a system, its default grid, its target and
-// horizon. Each is a few lines a user can copy to set up a system of their own.
+// horizon. Each is a few lines a user can copy to set up a system of their own. The list at the
+// end names them once: the command's help text, its dispatch and its error message come from it.
 #pragma once
 
 #include <array>
 #include <cmath>
 #include <functional>
 #include <numbers>
+#include <optional>
+#include <stdexcept>
 #include <string>
+#include <string_view>
+#include <tuple>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "hjzones/grid.hpp"
 #include "hjzones/systems/advection.hpp"
@@ -76,10 +83,43 @@ inline Example<systems::Air3D> air3d() {
           true};
 }
 
-inline const std::vector<std::string>& names() {
-  static const std::vector<std::string> n = {"advection1d", "advection2d", "single_integrator",
-                                             "dubins3d", "air3d"};
-  return n;
+// An example's spelling on the command line and the function that builds it.
+template <class Make>
+struct Named {
+  std::string_view name;
+  Make make;
+};
+template <class Make>
+Named(std::string_view, Make) -> Named<Make>;
+
+inline constexpr std::tuple all{Named{"advection1d", &advection1d},
+                                Named{"advection2d", &advection2d},
+                                Named{"single_integrator", &single_integrator},
+                                Named{"dubins3d", &dubins3d}, Named{"air3d", &air3d}};
+
+// "advection1d|advection2d|single_integrator|dubins3d|air3d".
+inline std::string names() {
+  return std::apply(
+      [](const auto&... e) {
+        std::string joined;
+        ((joined += (joined.empty() ? "" : "|") + std::string(e.name)), ...);
+        return joined;
+      },
+      all);
+}
+
+// Returns f(example) for the example called `name`; throws std::invalid_argument listing the
+// names when there is none. f returns the same type for every example.
+template <class F>
+auto with_example(std::string_view name, F&& f) {
+  using Result = decltype(f(std::get<0>(all).make()));
+  std::optional<Result> result;
+  std::apply(
+      [&](const auto&... e) { ((e.name == name && (result.emplace(f(e.make())), true)) || ...); },
+      all);
+  if (!result)
+    throw std::invalid_argument(fmt::format("EXAMPLE '{}' is not one of {}", name, names()));
+  return std::move(*result);
 }
 
 }  // namespace hjzones::examples

@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "bench_command.hpp"
+#include "examples.hpp"
 #include "hjzones/arguments.hpp"
 #include "hjzones/scenario.hpp"
 #include "hjzones/solver_options.hpp"
@@ -86,10 +87,7 @@ int main(int argc, char** argv) {
   std::optional<int> rk;
   std::optional<double> cfl, horizon, step_limit;
   CLI::App* solve = app.add_subcommand("solve", "solve a shipped example and write its value");
-  solve
-      ->add_option("EXAMPLE", req.example,
-                   "advection1d|advection2d|single_integrator|dubins3d|air3d")
-      ->required();
+  solve->add_option("EXAMPLE", req.example, examples::names())->required();
   solve->add_option("--points", axis_flags.points, "points per axis, comma separated");
   solve->add_option("--lower", axis_flags.lower, "lower bound per axis, comma separated");
   solve->add_option("--upper", axis_flags.upper,
@@ -99,7 +97,7 @@ int main(int argc, char** argv) {
   solve->add_option("--accuracy", accuracy,
                     "preset: low (upwind1+RK1) | medium (eno2+RK2, default) | high (weno5+RK3) "
                     "| very_high (weno5+RK3, CFL 0.5)");
-  solve->add_option("--scheme", scheme, "upwind1|eno2|weno5 (overrides --accuracy)");
+  solve->add_option("--scheme", scheme, fmt::format("{} (overrides --accuracy)", scheme_names()));
   solve->add_option("--rk", rk, "Runge-Kutta order 1|2|3 (overrides --accuracy)");
   solve->add_option("--cfl", cfl, "CFL number in (0, 1] (default 0.75)")
       ->check(number_check("--cfl", 0, true));

@@ -8,6 +8,7 @@
 #include "hjzones/arguments.hpp"
 #include "hjzones/output_file.hpp"
 #include "hjzones/plot.hpp"
+#include "hjzones/solve.hpp"
 #include "hjzones/value_file.hpp"
 #include "hjzones/zones.hpp"
 

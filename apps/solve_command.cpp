@@ -48,12 +48,12 @@ std::array<double, N> coordinates(const Grid<N>& grid, std::int64_t f) {
   return x;
 }
 
-// Prints the step estimate (refused above opt.step_limit) before the solve starts.
+// Prints the step estimate (refused above scheme.step_limit) before the solve starts.
 template <class Sys, int N>
-void estimate_and_check(const Grid<N>& grid, const Sys& sys, const SolverOptions& opt,
-                        const SolveRequest& req) {
-  const StepEstimate e = estimate_steps(grid, sys, opt);
-  check_step_limit(opt, e.dt, req.example);
+void estimate_and_check(const Grid<N>& grid, const Sys& sys, const SchemeOptions& scheme,
+                        const SolveProblem& problem, const SolveRequest& req) {
+  const StepEstimate e = estimate_steps(grid, sys, scheme, problem);
+  check_step_limit(scheme, problem, e.dt, req.example);
   if (!req.quiet) fmt::print("{}: about {:.0f} steps (dt {:.4g} s)\n", req.example, e.steps, e.dt);
 }
 
@@ -61,17 +61,20 @@ struct SolvedExample {
   std::vector<Axis> axes;
   std::vector<float> values;
   SolveSummary summary;
-  SolverOptions options;
+  SchemeOptions options;
+  SolveProblem problem;
 };
 
 template <class Sys>
 SolvedExample solve_example(examples::Example<Sys> ex, const SolveRequest& req) {
   constexpr int N = Sys::dimension;
   override_axes(ex, req);
-  SolverOptions opt = req.options;
-  opt.horizon = ex.horizon;
-  opt.mode = ex.tube ? ReachMode::Tube : ReachMode::Set;
+  const SchemeOptions& opt = req.options;
   opt.validate();
+  SolveProblem problem;
+  problem.horizon = ex.horizon;
+  problem.mode = ex.tube ? ReachMode::Tube : ReachMode::Set;
+  problem.validate();
   // The values and the solver's work arrays, before anything grid-sized is allocated.
   const double arrays = opt.rk_order == 3 ? 3 : 2;
   double points = 1;
@@ -79,7 +82,7 @@ SolvedExample solve_example(examples::Example<Sys> ex, const SolveRequest& req) 
   check_fits_in_memory(arrays * sizeof(float) * points,
                        fmt::format("example '{}' on {:.4g} grid points", req.example, points));
   const Grid<N> grid(ex.axes);
-  estimate_and_check(grid, ex.system, opt, req);
+  estimate_and_check(grid, ex.system, opt, problem, req);
 
   std::vector<float> v(grid.size());
   for (std::int64_t f = 0; f < grid.size(); ++f) v[f] = float(ex.target(coordinates(grid, f)));
@@ -88,21 +91,13 @@ SolvedExample solve_example(examples::Example<Sys> ex, const SolveRequest& req) 
   SolveHooks<float> hooks;
   hooks.on_step = [&](const StepInfo& s) { bar.update(s); };
   hooks.stop_requested = install_interrupt_handler();
-  const SolveSummary sum = solve(grid, ex.system, opt, std::span<float>(v), hooks);
+  const SolveSummary sum = solve(grid, ex.system, opt, problem, std::span<float>(v), hooks);
   bar.finish();
-  return {ex.axes, std::move(v), sum, opt};
+  return {ex.axes, std::move(v), sum, opt, problem};
 }
 
 SolvedExample solve_by_name(const SolveRequest& req) {
-  const std::string& e = req.example;
-  if (e == "advection1d") return solve_example(examples::advection1d(), req);
-  if (e == "advection2d") return solve_example(examples::advection2d(), req);
-  if (e == "single_integrator") return solve_example(examples::single_integrator(), req);
-  if (e == "dubins3d") return solve_example(examples::dubins3d(), req);
-  if (e == "air3d") return solve_example(examples::air3d(), req);
-  std::string list;
-  for (const auto& n : examples::names()) list += (list.empty() ? "" : "|") + n;
-  throw std::invalid_argument(fmt::format("EXAMPLE '{}' is not one of {}", e, list));
+  return examples::with_example(req.example, [&](auto ex) { return solve_example(ex, req); });
 }
 
 void print_summary(const std::string& name, const SolvedExample& r) {
@@ -111,10 +106,8 @@ void print_summary(const std::string& name, const SolvedExample& r) {
   for (const Axis& a : r.axes) grid += (grid.empty() ? "" : " x ") + std::to_string(a.points);
   fmt::print("{}: grid {} ({} points), {} + RK{}, CFL {}, {} LF, {}\n", name, grid,
              point_count(r.axes), to_string(r.options.scheme), r.options.rk_order, r.options.cfl,
-             to_string(r.options.dissipation), to_string(r.options.mode));
-  fmt::print(
-      "  {} after {} steps (dt {:.4g}) at s = {:.4g}; {:.3f} s wall; last max change {:.3g}\n",
-      to_string(s.reason), s.steps, s.dt, s.final_time, s.wall_seconds, s.last_max_change);
+             to_string(r.options.dissipation), to_string(r.problem.mode));
+  fmt::print("  {}\n", s.report());
   fmt::print("  zone (V <= 0): {:.2f} % of the grid; V in [{:.4g}, {:.4g}]\n",
              100 * zone_fraction(r.values), *std::min_element(r.values.begin(), r.values.end()),
              *std::max_element(r.values.begin(), r.values.end()));
@@ -137,7 +130,7 @@ void write(const std::string& path, const std::string& example, const SolvedExam
                   {"rk_order", std::to_string(r.options.rk_order)},
                   {"cfl", fmt::format("{}", r.options.cfl)},
                   {"dissipation", std::string(to_string(r.options.dissipation))},
-                  {"mode", std::string(to_string(r.options.mode))},
+                  {"mode", std::string(to_string(r.problem.mode))},
                   {"stop_reason", std::string(to_string(r.summary.reason))},
                   {"program_version", "hjzones " HJZONES_VERSION}};
   write_value_file(path, h, {{"value", std::span<const float>(r.values)}});

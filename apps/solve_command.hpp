@@ -15,7 +15,7 @@ struct SolveRequest {
   std::vector<double> upper;  // empty: default; for a periodic axis the end of the period
   std::optional<double> horizon;
   std::optional<ReachMode> mode;
-  SolverOptions options;  // scheme, rk, cfl, dissipation, threads already applied
+  SchemeOptions options;  // scheme, rk, cfl, dissipation, threads, step limit already applied
   bool quiet = false;
   std::string out;  // empty: write nothing
 };

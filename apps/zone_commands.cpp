@@ -13,6 +13,7 @@
 #include "hjzones/output_file.hpp"
 #include "hjzones/progress.hpp"
 #include "hjzones/resources.hpp"
+#include "hjzones/solve.hpp"
 #include "hjzones/value_file.hpp"
 #include "hjzones/zone_checkpoint.hpp"
 #include "plot_command.hpp"

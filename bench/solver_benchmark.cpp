@@ -40,7 +40,7 @@ template <class Sys, int N>
 struct Problem {
   Grid<N> grid;
   Sys sys;
-  detail::AxisTables<T, N> tab;
+  AxisTables<T, N> tab;
   std::array<T, N> alpha{};
   T dt = 0;
   AlignedArray<T> in, out;
@@ -140,17 +140,17 @@ void set_counters(benchmark::State& state, std::int64_t points) {
       pts, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 
-template <SpatialScheme S, class Sys, int N>
+template <class S, class Sys, int N>
 using Kernel = detail::StageKernel<S, Dissipation::GlobalLF, ReachMode::Set, Sys, T, N>;
 
 // solve()'s RK1 stage into p.out; returns the step's change.
-template <SpatialScheme S, class Sys, int N>
+template <class S, class Sys, int N>
 T fast_stage(Problem<Sys, N>& p, int threads) {
   const Kernel<S, Sys, N> kernel(p.grid, p.sys, p.tab, p.alpha);
   return kernel.run(p.in.data(), p.in.data(), p.out.data(), p.in.data(), {0, 1, p.dt}, threads);
 }
 
-template <SpatialScheme S, class Sys, int N>
+template <class S, class Sys, int N>
 void bm_stage(benchmark::State& state, Problem<Sys, N>& (*get)(), int threads) {
   Problem<Sys, N>& p = get();
   const Kernel<S, Sys, N> kernel(p.grid, p.sys, p.tab, p.alpha);
@@ -163,14 +163,14 @@ void bm_stage(benchmark::State& state, Problem<Sys, N>& (*get)(), int threads) {
   set_counters(state, p.grid.size());
 }
 
-template <SpatialScheme S, class Sys, int N>
+template <class S, class Sys, int N>
 void bm_reference(benchmark::State& state, Problem<Sys, N>& (*get)()) {
   Problem<Sys, N>& p = get();
   const std::span<const T> u = std::as_const(p.in).span();
   std::vector<T> ref;
   for (auto _ : state) {
-    ref = reference::euler_stage<Sys, T, N>(p.grid, p.sys, S, Dissipation::GlobalLF, ReachMode::Set,
-                                            p.alpha, u, p.dt);
+    ref = reference::euler_stage<Sys, T, N>(p.grid, p.sys, S::id, Dissipation::GlobalLF,
+                                            ReachMode::Set, p.alpha, u, p.dt);
     benchmark::DoNotOptimize(ref.data());
     benchmark::ClobberMemory();
   }
@@ -182,10 +182,11 @@ void bm_reference(benchmark::State& state, Problem<Sys, N>& (*get)()) {
   state.counters["max_diff"] = diff;
 }
 
-template <SpatialScheme S, class Sys, int N>
-void register_scheme(const std::string& label, const char* scheme, Problem<Sys, N>& (*big)(),
+template <class S, class Sys, int N>
+void register_scheme(const std::string& label, Problem<Sys, N>& (*big)(),
                      Problem<Sys, N>& (*small)(), const std::string& big_shape,
                      const std::string& small_shape) {
+  const std::string scheme(S::name);
   for (const int threads : {1, 2})
     benchmark::RegisterBenchmark(
         ("stage/" + label + "/" + big_shape + "/" + scheme + "/threads:" + std::to_string(threads))
@@ -213,9 +214,8 @@ void register_scheme(const std::string& label, const char* scheme, Problem<Sys, 
 template <class Sys, int N>
 void register_grid(const std::string& label, Problem<Sys, N>& (*big)(), Problem<Sys, N>& (*small)(),
                    const std::string& big_shape, const std::string& small_shape) {
-  register_scheme<SpatialScheme::Upwind1>(label, "upwind1", big, small, big_shape, small_shape);
-  register_scheme<SpatialScheme::ENO2>(label, "eno2", big, small, big_shape, small_shape);
-  register_scheme<SpatialScheme::WENO5>(label, "weno5", big, small, big_shape, small_shape);
+  Schemes::for_each(
+      [&]<class S>() { register_scheme<S, Sys, N>(label, big, small, big_shape, small_shape); });
 }
 
 }  // namespace

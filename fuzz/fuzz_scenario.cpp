@@ -39,7 +39,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   require(s.text == text && s.source == "fuzz.toml", "the scenario keeps its text and source");
   require(s.axes.size() == hjzones::joint_axis_names(s.maneuver).size(),
           "one axis per joint-model dimension");
-  require(s.solver.horizon == s.horizon, "solver.horizon is the scenario's horizon");
   try {
     s.validate();
   } catch (const std::exception& e) {

@@ -15,6 +15,7 @@ add_library(hjzones
   value_file_read.cpp
   zone_checkpoint.cpp
   zones.cpp
+  solve_summary.cpp
   solver_options.cpp
 )
 target_include_directories(hjzones PUBLIC ${PROJECT_SOURCE_DIR}/include)

@@ -471,7 +471,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
     Accuracy accuracy = Accuracy::Medium;
     r.choice(*t, "solver", "accuracy", "low|medium|high|very_high", parse_accuracy, accuracy);
     s.solver.apply(accuracy);
-    r.choice(*t, "solver", "scheme", "upwind1|eno2|weno5", parse_scheme, s.solver.scheme);
+    r.choice(*t, "solver", "scheme", scheme_names(), parse_scheme, s.solver.scheme);
     r.integer(*t, "solver", "rk_order", 1, 3, s.solver.rk_order);
     r.number(
         *t, "solver", "cfl", "in (0, 1]", [](double v) { return v > 0 && v <= 1; }, s.solver.cfl);
@@ -486,7 +486,6 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
   } else {
     s.solver.apply(Accuracy::Medium);
   }
-  s.solver.horizon = s.horizon;
 
   s.validate();
   return s;

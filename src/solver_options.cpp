@@ -2,12 +2,15 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include <fmt/format.h>
 
+#include "hjzones/schemes.hpp"
+
 namespace hjzones {
 
-void SolverOptions::apply(Accuracy preset) {
+void SchemeOptions::apply(Accuracy preset) {
   switch (preset) {
     case Accuracy::Low:
       scheme = SpatialScheme::Upwind1, rk_order = 1, cfl = 0.75;
@@ -24,16 +27,24 @@ void SolverOptions::apply(Accuracy preset) {
   }
 }
 
-void SolverOptions::validate() const {
-  auto fail = [](const std::string& msg) { throw std::invalid_argument("solver options: " + msg); };
+namespace {
+[[noreturn]] void fail(const std::string& msg) {
+  throw std::invalid_argument("solver options: " + msg);
+}
+}  // namespace
+
+void SchemeOptions::validate() const {
   if (rk_order < 1 || rk_order > 3) fail(fmt::format("rk_order = {} must be 1, 2 or 3", rk_order));
   if (!(cfl > 0.0 && cfl <= 1.0)) fail(fmt::format("cfl = {} must be in (0, 1]", cfl));
-  if (!(horizon > 0.0) || !std::isfinite(horizon))
-    fail(fmt::format("horizon = {} must be a finite number > 0", horizon));
   if (threads < 0 || threads > max_threads)
     fail(
         fmt::format("threads = {} must be in [0, {}] (0: OpenMP's default)", threads, max_threads));
   if (!(step_limit >= 1)) fail(fmt::format("step_limit = {} must be >= 1", step_limit));
+}
+
+void SolveProblem::validate() const {
+  if (!(horizon > 0.0) || !std::isfinite(horizon))
+    fail(fmt::format("horizon = {} must be a finite number > 0", horizon));
   if (max_steps < 1) fail(fmt::format("max_steps = {} must be >= 1", max_steps));
   if (!(start_time >= 0.0 && start_time <= horizon))
     fail(fmt::format("start_time = {} must be in [0, horizon = {}]", start_time, horizon));
@@ -48,15 +59,19 @@ void SolverOptions::validate() const {
 }
 
 std::string_view to_string(SpatialScheme s) {
-  switch (s) {
-    case SpatialScheme::Upwind1:
-      return "upwind1";
-    case SpatialScheme::ENO2:
-      return "eno2";
-    case SpatialScheme::WENO5:
-      return "weno5";
-  }
-  return "?";
+  return with_scheme(s, []<class S>() { return S::name; });
+}
+int ghost_width(SpatialScheme s) {
+  return with_scheme(s, []<class S>() { return S::ghost_width; });
+}
+std::string_view scheme_names() {
+  static const std::string names = [] {
+    std::string joined;
+    for (std::string_view n : Schemes::names)
+      joined += (joined.empty() ? "" : "|") + std::string(n);
+    return joined;
+  }();
+  return names;
 }
 std::string_view to_string(Dissipation d) {
   return d == Dissipation::GlobalLF ? "global" : "local";
@@ -64,18 +79,6 @@ std::string_view to_string(Dissipation d) {
 std::string_view to_string(ReachMode m) {
   return m == ReachMode::Set ? "set" : "tube";
 }
-std::string_view to_string(StopReason r) {
-  switch (r) {
-    case StopReason::ReachedHorizon:
-      return "reached horizon";
-    case StopReason::Interrupted:
-      return "interrupted";
-    case StopReason::MaxSteps:
-      return "max_steps reached";
-  }
-  return "?";
-}
-
 namespace {
 [[noreturn]] void bad(std::string_view what, std::string_view got, std::string_view allowed) {
   throw std::invalid_argument(fmt::format("{} '{}' is not one of {}", what, got, allowed));
@@ -83,10 +86,9 @@ namespace {
 }  // namespace
 
 SpatialScheme parse_scheme(std::string_view s) {
-  if (s == "upwind1") return SpatialScheme::Upwind1;
-  if (s == "eno2") return SpatialScheme::ENO2;
-  if (s == "weno5") return SpatialScheme::WENO5;
-  bad("scheme", s, "upwind1|eno2|weno5");
+  for (std::size_t i = 0; i < Schemes::size; ++i)
+    if (s == Schemes::names[i]) return Schemes::ids[i];
+  bad("scheme", s, scheme_names());
 }
 Dissipation parse_dissipation(std::string_view s) {
   if (s == "global") return Dissipation::GlobalLF;

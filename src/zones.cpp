@@ -32,10 +32,7 @@ void ZoneOptions::validate() const {
   if (joint_max_steps < 0) fail(fmt::format("joint_max_steps = {} must be >= 0", joint_max_steps));
   if (!(checkpoint_every_seconds >= 0))
     fail(fmt::format("checkpoint_every_seconds = {} must be >= 0", checkpoint_every_seconds));
-  SolverOptions s = solver;
-  s.horizon = horizon;
-  s.snapshot_times.clear();
-  s.validate();
+  solver.validate();
 }
 
 ZoneOptions zone_options(const Scenario& s) {

@@ -36,12 +36,13 @@ Errors advect(int n, bool periodic, SpatialScheme scheme, int rk, double (*l)(do
   };
   std::vector<double> v(grid.size());
   for (std::int64_t f = 0; f < grid.size(); ++f) v[f] = exact(f, 0);
-  SolverOptions opt;
+  SchemeOptions opt;
   opt.scheme = scheme;
   opt.rk_order = rk;
   opt.cfl = 0.5;
-  opt.horizon = 0.5;
-  solve(grid, sys, opt, std::span<double>(v));
+  SolveProblem problem;
+  problem.horizon = 0.5;
+  solve(grid, sys, opt, problem, std::span<double>(v));
   Errors e;
   std::int64_t counted = 0;
   for (std::int64_t f = 0; f < grid.size(); ++f) {

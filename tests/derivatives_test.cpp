@@ -1,5 +1,7 @@
-// The line kernels of derivatives.hpp against formulas written out independently here, and
-// exact reproduction of the polynomials each scheme must reproduce.
+// The schemes' line kernels against formulas written out independently here and against their
+// own point kernels, exact reproduction of the polynomials each scheme must reproduce, and the
+// boundary policy's extrapolation.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <random>
@@ -7,23 +9,22 @@
 
 #include <gtest/gtest.h>
 
-#include "hjzones/derivatives.hpp"
+#include "hjzones/boundary.hpp"
+#include "hjzones/schemes.hpp"
 
 namespace hjzones {
 namespace {
 
-using detail::one_sided_derivatives;
-
 // Runs the line kernel on u (with 3 values of margin at each end) and returns dm, dp at the
 // interior points i = 3 .. n-4.
-template <SpatialScheme S>
+template <class S>
 std::pair<std::vector<double>, std::vector<double>> kernel(const std::vector<double>& u, double h) {
-  constexpr int g = ghost_width(S);
+  constexpr int g = S::ghost_width;
   const int n = int(u.size()) - 6;
   const double* lines[2 * g + 1];
   for (int j = 0; j <= 2 * g; ++j) lines[j] = u.data() + 3 + j - g;
   std::vector<double> dm(n), dp(n);
-  one_sided_derivatives<S>(lines, n, 1.0 / h, dm.data(), dp.data());
+  S::derivatives_on_line(lines, n, 1.0 / h, dm.data(), dp.data());
   return {dm, dp};
 }
 
@@ -60,7 +61,7 @@ std::vector<double> random_line(int n, unsigned seed) {
 TEST(Derivatives, Upwind1MatchesDifferenceQuotients) {
   const auto u = random_line(40, 1);
   const double h = 0.1;
-  const auto [dm, dp] = kernel<SpatialScheme::Upwind1>(u, h);
+  const auto [dm, dp] = kernel<schemes::Upwind1>(u, h);
   for (std::size_t i = 0; i < dm.size(); ++i) {
     EXPECT_DOUBLE_EQ(dm[i], (u[i + 3] - u[i + 2]) / h);
     EXPECT_DOUBLE_EQ(dp[i], (u[i + 4] - u[i + 3]) / h);
@@ -70,7 +71,7 @@ TEST(Derivatives, Upwind1MatchesDifferenceQuotients) {
 TEST(Derivatives, Eno2MatchesNewtonDividedDifferences) {
   const auto u = random_line(40, 2);
   const double h = 0.25;
-  const auto [dm, dp] = kernel<SpatialScheme::ENO2>(u, h);
+  const auto [dm, dp] = kernel<schemes::ENO2>(u, h);
   for (std::size_t i = 0; i < dm.size(); ++i) {
     const std::size_t c = i + 3;
     // Second divided differences D2_j = (u_{j+1} - 2u_j + u_{j-1}) / (2 h^2); ENO picks the
@@ -86,7 +87,7 @@ TEST(Derivatives, Eno2MatchesNewtonDividedDifferences) {
 TEST(Derivatives, Weno5MatchesTextbookForm) {
   const auto u = random_line(60, 3);
   const double h = 0.05;
-  const auto [dm, dp] = kernel<SpatialScheme::WENO5>(u, h);
+  const auto [dm, dp] = kernel<schemes::WENO5>(u, h);
   for (std::size_t i = 0; i < dm.size(); ++i) {
     const std::size_t c = i + 3;
     auto d = [&](std::size_t j) { return (u[j] - u[j - 1]) / h; };  // difference ending at j
@@ -99,7 +100,7 @@ TEST(Derivatives, Weno5MatchesTextbookForm) {
 
 // Exactness: first order on linear functions, ENO2 and WENO5 on quadratics (every candidate
 // stencil interpolates a quadratic exactly, so any convex combination does too).
-template <SpatialScheme S>
+template <class S>
 double max_error_on_polynomial(const std::array<double, 3>& coeff) {
   const double h = 0.1, x0 = -1.3;
   std::vector<double> u(30);
@@ -118,11 +119,11 @@ double max_error_on_polynomial(const std::array<double, 3>& coeff) {
 }
 
 TEST(Derivatives, ReproducePolynomialsOfTheirOrder) {
-  EXPECT_LT(max_error_on_polynomial<SpatialScheme::Upwind1>({0.7, -2.0, 0.0}), 1e-12);
-  EXPECT_LT(max_error_on_polynomial<SpatialScheme::ENO2>({0.7, -2.0, 3.0}), 1e-11);
-  EXPECT_LT(max_error_on_polynomial<SpatialScheme::WENO5>({0.7, -2.0, 3.0}), 1e-11);
+  EXPECT_LT(max_error_on_polynomial<schemes::Upwind1>({0.7, -2.0, 0.0}), 1e-12);
+  EXPECT_LT(max_error_on_polynomial<schemes::ENO2>({0.7, -2.0, 3.0}), 1e-11);
+  EXPECT_LT(max_error_on_polynomial<schemes::WENO5>({0.7, -2.0, 3.0}), 1e-11);
   // and not one order more: first order misses the curvature of a quadratic by ~h * u''/2.
-  EXPECT_NEAR(max_error_on_polynomial<SpatialScheme::Upwind1>({0.7, -2.0, 3.0}), 0.3, 1e-9);
+  EXPECT_NEAR(max_error_on_polynomial<schemes::Upwind1>({0.7, -2.0, 3.0}), 0.3, 1e-9);
 }
 
 TEST(Derivatives, Weno5IsFifthOrderOnSmoothData) {
@@ -133,17 +134,47 @@ TEST(Derivatives, Weno5IsFifthOrderOnSmoothData) {
     const double* lines[7];
     for (int j = 0; j < 7; ++j) lines[j] = u.data() + 3 + j;
     double dm, dp;
-    one_sided_derivatives<SpatialScheme::WENO5>(lines, 1, 1.0 / h, &dm, &dp);
+    schemes::WENO5::derivatives_on_line(lines, 1, 1.0 / h, &dm, &dp);
     return std::abs(dm - std::cos(0.3));
   };
   const double order = std::log2(err(0.04) / err(0.02));
   EXPECT_GT(order, 4.5);
 }
 
+// Each scheme's line kernel (the solver's) equals its point kernel (the reference solver's) on
+// random data, in float and double: the two differ only in multiplying by 1/h where the point
+// formula divides by h, so they agree to a few units in the last place of the derivative scale.
+template <class T>
+void expect_line_kernels_match_point_kernels(T tol) {
+  Schemes::for_each([tol]<class S>() {
+    constexpr int g = S::ghost_width;
+    const auto d = random_line(64 + 2 * g, 7 + g);
+    const std::vector<T> u(d.begin(), d.end());
+    const int n = int(u.size()) - 2 * g;
+    const T h = T(0.05);
+    const T* lines[2 * g + 1];
+    for (int j = 0; j <= 2 * g; ++j) lines[j] = u.data() + j;
+    std::vector<T> dm(n), dp(n);
+    S::derivatives_on_line(lines, n, T(1) / h, dm.data(), dp.data());
+    for (int i = 0; i < n; ++i) {
+      std::array<T, 2 * g + 1> v;
+      std::copy_n(u.begin() + i, 2 * g + 1, v.begin());
+      const auto [pm, pp] = S::derivatives_at_point(v, h);
+      EXPECT_NEAR(dm[i], pm, tol / h) << S::name << " " << i;
+      EXPECT_NEAR(dp[i], pp, tol / h) << S::name << " " << i;
+    }
+  });
+}
+
+TEST(Derivatives, LineKernelsMatchPointKernels) {
+  expect_line_kernels_match_point_kernels<double>(1e-13);
+  expect_line_kernels_match_point_kernels<float>(2e-5f);
+}
+
 TEST(Derivatives, GhostExtrapolationGrowsAwayFromZero) {
-  EXPECT_DOUBLE_EQ(detail::extrapolate_away_from_zero(2.0, 1.5, 1), 2.5);
-  EXPECT_DOUBLE_EQ(detail::extrapolate_away_from_zero(2.0, 2.5, 2), 3.0);     // positive: grows
-  EXPECT_DOUBLE_EQ(detail::extrapolate_away_from_zero(-1.0, -0.5, 3), -2.5);  // negative: falls
+  EXPECT_DOUBLE_EQ(extrapolate_away_from_zero(2.0, 1.5, 1), 2.5);
+  EXPECT_DOUBLE_EQ(extrapolate_away_from_zero(2.0, 2.5, 2), 3.0);     // positive: grows
+  EXPECT_DOUBLE_EQ(extrapolate_away_from_zero(-1.0, -0.5, 3), -2.5);  // negative: falls
 }
 
 }  // namespace

@@ -46,12 +46,12 @@ TEST(Guards, StepEstimateEqualsTheStepsTaken) {
   const Grid<2> g = square(41, 2.0);
   const systems::SingleIntegrator sys{1.0};
   for (const std::vector<double>& snaps : {std::vector<double>{}, {0.1, 0.25, 0.3}, {0.05, 0.5}}) {
-    SolverOptions o;
+    SolveProblem o;
     o.horizon = 0.5;
     o.snapshot_times = snaps;
     std::vector<float> v = disc(g);
-    const StepEstimate e = estimate_steps(g, sys, o);
-    const SolveSummary s = solve(g, sys, o, std::span<float>(v));
+    const StepEstimate e = estimate_steps(g, sys, SchemeOptions{}, o);
+    const SolveSummary s = solve(g, sys, SchemeOptions{}, o, std::span<float>(v));
     EXPECT_EQ(e.steps, s.steps) << snaps.size() << " snapshots";
     EXPECT_DOUBLE_EQ(e.dt, s.dt);
   }
@@ -63,43 +63,45 @@ TEST(Guards, StepLimitRefusesRunawaySolves) {
   const systems::SingleIntegrator sys{1.0};
   std::vector<float> v = disc(g);
   const std::vector<float> before = v;
-  SolverOptions o;
-  o.horizon = 1e300;
-  std::string m = message_of([&] { solve(g, sys, o, std::span<float>(v)); });
+  SchemeOptions o;
+  SolveProblem p;
+  p.horizon = 1e300;
+  std::string m = message_of([&] { solve(g, sys, o, p, std::span<float>(v)); });
   EXPECT_NE(m.find("step_limit = 100000"), std::string::npos) << m;
   EXPECT_NE(m.find("1e+300"), std::string::npos) << m;
-  o.horizon = 1;
+  p.horizon = 1;
   o.cfl = 1e-300;
-  m = message_of([&] { solve(g, sys, o, std::span<float>(v)); });
+  m = message_of([&] { solve(g, sys, o, p, std::span<float>(v)); });
   EXPECT_NE(m.find("step_limit"), std::string::npos) << m;
   EXPECT_EQ(v, before);  // refused before touching the values
   // Asked for explicitly, a long solve runs: 20 steps at CFL 0.1 (dt = 0.01 s) over 0.2 s.
-  o.horizon = 0.2;
+  p.horizon = 0.2;
   o.cfl = 0.1;
   o.step_limit = 10;
-  EXPECT_THROW(solve(g, sys, o, std::span<float>(v)), std::invalid_argument);
+  EXPECT_THROW(solve(g, sys, o, p, std::span<float>(v)), std::invalid_argument);
   o.step_limit = 20;
-  EXPECT_EQ(solve(g, sys, o, std::span<float>(v)).steps, 20);
+  EXPECT_EQ(solve(g, sys, o, p, std::span<float>(v)).steps, 20);
 }
 
 TEST(Guards, NonFiniteValuesAreAnErrorNamingTheStep) {
   const Grid<2> g = square(21, 2.0);
   std::vector<float> v = disc(g);
   v[5] = std::numeric_limits<float>::quiet_NaN();
-  SolverOptions o;
+  SolveProblem o;
   o.horizon = 0.5;
-  std::string m =
-      message_of([&] { solve(g, systems::SingleIntegrator{1.0}, o, std::span<float>(v)); });
+  std::string m = message_of(
+      [&] { solve(g, systems::SingleIntegrator{1.0}, SchemeOptions{}, o, std::span<float>(v)); });
   EXPECT_NE(m.find("1 non-finite"), std::string::npos) << m;
   // Finite input whose first step overflows.
   v = disc(g);
   for (float& x : v) x *= 1.4e38f;  // finite (below 3.3e38), but its first step overflows
-  m = message_of([&] { solve(g, systems::SingleIntegrator{1.0}, o, std::span<float>(v)); });
+  m = message_of(
+      [&] { solve(g, systems::SingleIntegrator{1.0}, SchemeOptions{}, o, std::span<float>(v)); });
   EXPECT_NE(m.find("non-finite (NaN or infinity) at step 1"), std::string::npos) << m;
 }
 
 TEST(Guards, ThreadCountsAreBounded) {
-  SolverOptions o;
+  SchemeOptions o;
   o.threads = max_threads;
   EXPECT_NO_THROW(o.validate());
   o.threads = max_threads + 1;
@@ -151,7 +153,6 @@ TEST(Guards, RunawayZonesAreRefusedUpFront) {
   };
   Scenario s = small_turn();
   s.horizon = 1e300;
-  s.solver.horizon = s.horizon;
   EXPECT_NE(refusal(s).find("step_limit"), std::string::npos) << refusal(s);
   s = small_turn();
   s.contender.speed_max = 1e9;

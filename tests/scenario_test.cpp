@@ -90,7 +90,6 @@ TEST(ScenarioParse, MinimalTurnGivesTheDocumentedDefaults) {
   EXPECT_EQ(s.text, text);
   EXPECT_EQ(s.maneuver, Maneuver::Turn);
   EXPECT_DOUBLE_EQ(s.horizon, 4.0);
-  EXPECT_DOUBLE_EQ(s.solver.horizon, 4.0);
   EXPECT_EQ(s.completion, Completion::ByHorizon);
   EXPECT_DOUBLE_EQ(s.collision_radius, 2.5);
   EXPECT_DOUBLE_EQ(s.safety_buffer, 0.0);
@@ -115,7 +114,6 @@ TEST(ScenarioParse, MinimalLaneChangeGivesTheDocumentedDefaults) {
   const Scenario s = hjzones::parse_scenario("[scenario]\nmaneuver = \"lane_change\"\n", "m.toml");
   EXPECT_EQ(s.maneuver, Maneuver::LaneChange);
   EXPECT_DOUBLE_EQ(s.horizon, 3.0);
-  EXPECT_DOUBLE_EQ(s.solver.horizon, 3.0);
   EXPECT_EQ(s.completion, Completion::ByHorizon);
   EXPECT_DOUBLE_EQ(s.collision_radius, 2.5);
   EXPECT_DOUBLE_EQ(s.target_lane, 3.6);
@@ -208,7 +206,6 @@ ego_snapshots = 50
   EXPECT_EQ(s.text, text);
   EXPECT_EQ(s.maneuver, Maneuver::LaneChange);
   EXPECT_DOUBLE_EQ(s.horizon, 2.5);
-  EXPECT_DOUBLE_EQ(s.solver.horizon, 2.5);
   EXPECT_EQ(s.completion, Completion::AtHorizon);
   EXPECT_DOUBLE_EQ(s.collision_radius, 3.0);
   EXPECT_DOUBLE_EQ(s.safety_buffer, 0.5);

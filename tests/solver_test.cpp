@@ -44,12 +44,14 @@ Grid<3> air3d_grid(int n) {
 double single_integrator_error(int n, SpatialScheme s, int rk) {
   const Grid<2> grid = square(n, 2.0);
   auto v = sample<double>(grid, [](auto x) { return std::hypot(x[0], x[1]) - 0.5; });
-  SolverOptions opt;
+  SchemeOptions opt;
+  SolveProblem problem;
   opt.scheme = s;
   opt.rk_order = rk;
-  opt.mode = ReachMode::Tube;
-  opt.horizon = 0.8;
-  const SolveSummary sum = solve(grid, systems::SingleIntegrator{1.0}, opt, std::span<double>(v));
+  problem.mode = ReachMode::Tube;
+  problem.horizon = 0.8;
+  const SolveSummary sum =
+      solve(grid, systems::SingleIntegrator{1.0}, opt, problem, std::span<double>(v));
   EXPECT_EQ(sum.reason, StopReason::ReachedHorizon);
   EXPECT_DOUBLE_EQ(sum.final_time, 0.8);
   const auto exact = sample<double>(grid, [](auto x) { return std::hypot(x[0], x[1]) - 1.3; });
@@ -78,20 +80,21 @@ TEST(Solver, DubinsTubeBelowSetAndMonotoneInTime) {
                                          Axis{"theta", "rad", -pi, pi, 24, true}});
   const auto l = sample<float>(grid, [](auto x) { return std::hypot(x[0], x[1]) - 1.0; });
   for (const auto scheme : {SpatialScheme::Upwind1, SpatialScheme::ENO2}) {
-    SolverOptions opt;
+    SchemeOptions opt;
+    SolveProblem problem;
     opt.scheme = scheme;
     opt.rk_order = scheme == SpatialScheme::Upwind1 ? 1 : 2;
-    opt.horizon = 1.5;
-    opt.snapshot_times = {0.5, 1.0, 1.5};
+    problem.horizon = 1.5;
+    problem.snapshot_times = {0.5, 1.0, 1.5};
     auto set = l, tube = l;
-    solve(grid, systems::DubinsCar{}, opt, std::span<float>(set));
-    opt.mode = ReachMode::Tube;
+    solve(grid, systems::DubinsCar{}, opt, problem, std::span<float>(set));
+    problem.mode = ReachMode::Tube;
     std::vector<std::vector<float>> snaps;
     SolveHooks<float> hooks;
     hooks.on_snapshot = [&](double, std::span<const float> v) {
       snaps.emplace_back(v.begin(), v.end());
     };
-    solve(grid, systems::DubinsCar{}, opt, std::span<float>(tube), hooks);
+    solve(grid, systems::DubinsCar{}, opt, problem, std::span<float>(tube), hooks);
     ASSERT_EQ(snaps.size(), 3u);
     const float tol = scheme == SpatialScheme::Upwind1 ? 1e-5f : float(0.1 * grid.spacing(0));
     std::size_t strictly_below = 0;
@@ -116,14 +119,15 @@ TEST(Solver, TimeVaryingTargetMatchesSweepOfSeparateSolves) {
   };
   const systems::SingleIntegrator sys{0.5};
   for (const auto scheme : {SpatialScheme::Upwind1, SpatialScheme::ENO2}) {
-    SolverOptions opt;
+    SchemeOptions opt;
+    SolveProblem problem;
     opt.scheme = scheme;
     opt.rk_order = scheme == SpatialScheme::Upwind1 ? 1 : 2;
-    opt.horizon = 1.0;
+    problem.horizon = 1.0;
     auto probe = g(0);
-    const double dt = solve(grid, sys, opt, std::span<double>(probe)).dt;
+    const double dt = solve(grid, sys, opt, problem, std::span<double>(probe)).dt;
     const int steps = 12;
-    opt.horizon = steps * dt;
+    problem.horizon = steps * dt;
 
     auto fused = g(0);
     SolveHooks<double> hooks;
@@ -133,15 +137,15 @@ TEST(Solver, TimeVaryingTargetMatchesSweepOfSeparateSolves) {
       ASSERT_EQ(idx.size(), 1u);
       for (std::size_t i = 0; i < line.size(); ++i) line[i] = gs[idx[0] * line.size() + i];
     };
-    const SolveSummary fs = solve(grid, sys, opt, std::span<double>(fused), hooks);
+    const SolveSummary fs = solve(grid, sys, opt, problem, std::span<double>(fused), hooks);
     ASSERT_EQ(fs.steps, steps);
 
-    std::vector<double> sweep = g(opt.horizon);
+    std::vector<double> sweep = g(problem.horizon);
     for (int k = 0; k < steps; ++k) {
       auto v = g(k * dt);
-      SolverOptions o = opt;
+      SolveProblem o = problem;
       o.horizon = (steps - k) * dt;
-      solve(grid, sys, o, std::span<double>(v));
+      solve(grid, sys, opt, o, std::span<double>(v));
       for (std::size_t i = 0; i < v.size(); ++i) sweep[i] = std::min(sweep[i], v[i]);
     }
     double diff = 0;
@@ -165,10 +169,11 @@ TEST(Solver, TargetInLastStageEqualsASeparatePassAfterEachStep) {
   };
   const systems::SingleIntegrator sys{0.7};
   for (const int rk : {1, 2, 3}) {
-    SolverOptions opt;
+    SchemeOptions opt;
+    SolveProblem problem;
     opt.scheme = SpatialScheme::WENO5;
     opt.rk_order = rk;
-    opt.horizon = 0.6;
+    problem.horizon = 0.6;
     auto fused = g(0);
     SolveHooks<double> hooks;
     std::vector<double> gs;
@@ -176,14 +181,14 @@ TEST(Solver, TargetInLastStageEqualsASeparatePassAfterEachStep) {
     hooks.target_line = [&](std::span<const int> idx, std::span<double> line) {
       std::copy_n(gs.begin() + idx[0] * line.size(), line.size(), line.begin());
     };
-    const SolveSummary fs = solve(grid, sys, opt, std::span<double>(fused), hooks);
+    const SolveSummary fs = solve(grid, sys, opt, problem, std::span<double>(fused), hooks);
 
     auto plain = g(0);
-    SolverOptions one = opt;
+    SolveProblem one = problem;
     one.max_steps = 1;
     int steps = 0;
-    while (one.start_time < opt.horizon) {
-      const SolveSummary s = solve(grid, sys, one, std::span<double>(plain));
+    while (one.start_time < problem.horizon) {
+      const SolveSummary s = solve(grid, sys, opt, one, std::span<double>(plain));
       const auto gt = g(s.final_time);
       for (std::size_t i = 0; i < plain.size(); ++i) plain[i] = std::min(plain[i], gt[i]);
       one.start_time = s.final_time;
@@ -207,23 +212,24 @@ TEST(Solver, ConstraintInLastStageEqualsASeparatePassAfterEachStep) {
   };
   const systems::SingleIntegrator sys{0.7};
   for (const int rk : {1, 2, 3}) {
-    SolverOptions opt;
+    SchemeOptions opt;
+    SolveProblem problem;
     opt.scheme = SpatialScheme::ENO2;
     opt.rk_order = rk;
-    opt.horizon = 0.6;
+    problem.horizon = 0.6;
     std::vector<double> fused(l.size());
     for (std::size_t i = 0; i < l.size(); ++i) fused[i] = std::max(l[i], c[i]);
     auto plain = fused;
     SolveHooks<double> hooks;
     hooks.target_line = line_of(l);
     hooks.constraint_line = line_of(c);
-    const SolveSummary fs = solve(grid, sys, opt, std::span<double>(fused), hooks);
+    const SolveSummary fs = solve(grid, sys, opt, problem, std::span<double>(fused), hooks);
 
-    SolverOptions one = opt;
+    SolveProblem one = problem;
     one.max_steps = 1;
     int steps = 0;
-    while (one.start_time < opt.horizon) {
-      one.start_time = solve(grid, sys, one, std::span<double>(plain)).final_time;
+    while (one.start_time < problem.horizon) {
+      one.start_time = solve(grid, sys, opt, one, std::span<double>(plain)).final_time;
       for (std::size_t i = 0; i < plain.size(); ++i)
         plain[i] = std::max(std::min(plain[i], l[i]), c[i]);
       ++steps;
@@ -245,18 +251,19 @@ TEST(Solver, ConstraintMakesTheReachSetGoAroundAWall) {
     return std::min(0.1 - std::abs(x[0]), 0.8 - std::abs(x[1]));
   });
   const systems::SingleIntegrator sys{1.0};
-  SolverOptions opt;
-  opt.horizon = 2.0;
-  opt.mode = ReachMode::Tube;
+  SchemeOptions opt;
+  SolveProblem problem;
+  problem.horizon = 2.0;
+  problem.mode = ReachMode::Tube;
   auto free = l;
-  solve(grid, sys, opt, std::span<float>(free));
+  solve(grid, sys, opt, problem, std::span<float>(free));
   std::vector<float> walled(l.size());
   for (std::size_t i = 0; i < l.size(); ++i) walled[i] = std::max(l[i], c[i]);
   SolveHooks<float> hooks;
   hooks.constraint_line = [&](std::span<const int> idx, std::span<float> line) {
     std::copy_n(c.begin() + idx[0] * line.size(), line.size(), line.begin());
   };
-  solve(grid, sys, opt, std::span<float>(walled), hooks);
+  solve(grid, sys, opt, problem, std::span<float>(walled), hooks);
   auto at = [&](const std::vector<float>& v, double x, double y) {
     return v[grid.flat_index({int(std::lround((x + 2) / 0.05)), int(std::lround((y + 2) / 0.05))})];
   };
@@ -277,11 +284,12 @@ TEST(Solver, PeriodicAxisWrapsIndependentlyOfItsOrigin) {
                                            Axis{"theta", "rad", lo, lo + 2 * pi, 32, true}});
     auto v = sample<double>(
         grid, [](auto x) { return std::hypot(x[0] - 1, x[1]) - 0.8 + 0.3 * std::cos(x[2]); });
-    SolverOptions opt;
+    SchemeOptions opt;
+    SolveProblem problem;
     opt.scheme = SpatialScheme::WENO5;
     opt.rk_order = 3;
-    opt.horizon = 0.7;
-    solve(grid, systems::DubinsCar{}, opt, std::span<double>(v));
+    problem.horizon = 0.7;
+    solve(grid, systems::DubinsCar{}, opt, problem, std::span<double>(v));
     return v;
   };
   const auto a = run(-pi), b = run(0.0);
@@ -295,14 +303,15 @@ TEST(Solver, ResultsIdenticalForAnyThreadCount) {
   const systems::Air3D sys;
   const auto l = sample<float>(grid, [&](auto x) { return sys.target(x[0], x[1]); });
   for (const auto d : {Dissipation::GlobalLF, Dissipation::LocalLF}) {
-    SolverOptions opt;
+    SchemeOptions opt;
+    SolveProblem problem;
     opt.dissipation = d;
-    opt.horizon = 0.5;
+    problem.horizon = 0.5;
     auto one = l, two = l;
     opt.threads = 1;
-    solve(grid, sys, opt, std::span<float>(one));
+    solve(grid, sys, opt, problem, std::span<float>(one));
     opt.threads = 2;
-    solve(grid, sys, opt, std::span<float>(two));
+    solve(grid, sys, opt, problem, std::span<float>(two));
     ASSERT_EQ(one, two);
   }
 }
@@ -310,21 +319,22 @@ TEST(Solver, ResultsIdenticalForAnyThreadCount) {
 // One Euler step of the fast kernel against the plain reference loop, for every combination.
 template <class Sys, int N>
 void expect_matches_reference(const Grid<N>& grid, const Sys& sys, const std::vector<double>& u0) {
-  const detail::AxisTables<double, N> tab(grid);
+  const AxisTables<double, N> tab(grid);
   for (auto scheme : {SpatialScheme::Upwind1, SpatialScheme::ENO2, SpatialScheme::WENO5})
     for (auto diss : {Dissipation::GlobalLF, Dissipation::LocalLF})
       for (auto mode : {ReachMode::Set, ReachMode::Tube}) {
-        SolverOptions opt;
+        SchemeOptions opt;
+        SolveProblem problem;
         opt.scheme = scheme;
         opt.dissipation = diss;
-        opt.mode = mode;
+        problem.mode = mode;
         opt.rk_order = 1;
         const auto [rate, alpha] = dissipation_bounds(grid, sys, tab, diss, 1);
-        opt.horizon = 0.9 * opt.cfl / rate;  // exactly one (shortened) step
+        problem.horizon = 0.9 * opt.cfl / rate;  // exactly one (shortened) step
         auto fast = u0;
-        ASSERT_EQ(solve(grid, sys, opt, std::span<double>(fast)).steps, 1);
+        ASSERT_EQ(solve(grid, sys, opt, problem, std::span<double>(fast)).steps, 1);
         const auto ref = reference::euler_stage<Sys, double, N>(grid, sys, scheme, diss, mode,
-                                                                alpha, u0, opt.horizon);
+                                                                alpha, u0, problem.horizon);
         for (std::size_t i = 0; i < ref.size(); ++i)
           ASSERT_NEAR(fast[i], ref[i], 1e-12 * (1 + std::abs(ref[i])))
               << to_string(scheme) << " " << to_string(diss) << " " << to_string(mode) << " " << i;
@@ -353,16 +363,46 @@ TEST(Solver, StopFlagInterruptsBeforeTheNextStep) {
   SolveHooks<float> hooks;
   hooks.stop_requested = &stop;
   hooks.on_step = [&](const StepInfo& s) { stop = s.steps == 3; };
-  SolverOptions opt;
+  SchemeOptions opt;
+  SolveProblem problem;
   const SolveSummary sum =
-      solve(grid, systems::SingleIntegrator{}, opt, std::span<float>(v), hooks);
+      solve(grid, systems::SingleIntegrator{}, opt, problem, std::span<float>(v), hooks);
   EXPECT_EQ(sum.reason, StopReason::Interrupted);
   EXPECT_EQ(sum.steps, 3);
   EXPECT_NEAR(sum.final_time, 3 * sum.dt, 1e-12);
 }
 
+// A scheme value outside the Schemes list is refused where the scheme is dispatched, before the
+// values are touched, never run as another scheme; its name and ghost width are refused too.
+TEST(Solver, UnknownSchemeThrowsAtTheDispatchPoint) {
+  const Grid<2> grid = square(9, 1.0);
+  auto v = sample<double>(grid, [](auto x) { return std::hypot(x[0], x[1]) - 0.3; });
+  const auto before = v;
+  for (const SpatialScheme bad : {static_cast<SpatialScheme>(7), SpatialScheme::Count}) {
+    SchemeOptions opt;
+    opt.scheme = bad;
+    const std::string expected =
+        "scheme = " + std::to_string(int(bad)) + " is not one of upwind1|eno2|weno5";
+    try {
+      solve(grid, systems::SingleIntegrator{}, opt, SolveProblem{}, std::span<double>(v));
+      FAIL() << "no exception";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(e.what(), expected);
+    }
+    EXPECT_EQ(v, before);
+    auto reference_stage = [&] {
+      reference::euler_stage<systems::SingleIntegrator, double, 2>(
+          grid, {}, bad, Dissipation::GlobalLF, ReachMode::Set, {1.0, 1.0}, v, 0.1);
+    };
+    EXPECT_THROW(reference_stage(), std::invalid_argument);
+    EXPECT_THROW(to_string(bad), std::invalid_argument);
+    EXPECT_THROW(ghost_width(bad), std::invalid_argument);
+  }
+}
+
 TEST(Solver, OptionsValidateNamesTheField) {
-  SolverOptions opt;
+  SchemeOptions opt;
+  SolveProblem problem;
   opt.cfl = 1.5;
   try {
     opt.validate();
@@ -371,11 +411,12 @@ TEST(Solver, OptionsValidateNamesTheField) {
     EXPECT_NE(std::string(e.what()).find("cfl"), std::string::npos);
   }
   opt = {};
-  opt.snapshot_times = {0.5, 0.2};
-  EXPECT_THROW(opt.validate(), std::invalid_argument);
+  problem.snapshot_times = {0.5, 0.2};
+  EXPECT_THROW(problem.validate(), std::invalid_argument);
   const Grid<2> grid = square(5, 1.0);
   std::vector<float> wrong(7);
-  EXPECT_THROW(solve(grid, systems::SingleIntegrator{}, SolverOptions{}, std::span<float>(wrong)),
+  EXPECT_THROW(solve(grid, systems::SingleIntegrator{}, SchemeOptions{}, SolveProblem{},
+                     std::span<float>(wrong)),
                std::invalid_argument);
 }
 
@@ -392,18 +433,19 @@ TEST(Solver, ResumedFromCheckpointMatchesUninterrupted) {
   const systems::Air3D sys;
   const auto l = sample<float>(grid, [&](auto x) { return sys.target(x[0], x[1]); });
   for (int rk : {1, 2, 3}) {
-    SolverOptions opt;
+    SchemeOptions opt;
+    SolveProblem problem;
     opt.rk_order = rk;
-    opt.mode = ReachMode::Tube;
-    opt.horizon = 0.4;
-    opt.snapshot_times = {0.1, 0.3};
+    problem.mode = ReachMode::Tube;
+    problem.horizon = 0.4;
+    problem.snapshot_times = {0.1, 0.3};
     std::vector<std::vector<float>> snaps_full, snaps_resumed;
     auto full = l;
     SolveHooks<float> h;
     h.on_snapshot = [&](double, std::span<const float> v) {
       snaps_full.emplace_back(v.begin(), v.end());
     };
-    const SolveSummary all = solve(grid, sys, opt, std::span<float>(full), h);
+    const SolveSummary all = solve(grid, sys, opt, problem, std::span<float>(full), h);
 
     std::atomic<bool> stop{false};
     double saved_time = -1;
@@ -419,15 +461,16 @@ TEST(Solver, ResumedFromCheckpointMatchesUninterrupted) {
       saved.assign(v.begin(), v.end());
     };
     auto part = l;
-    ASSERT_EQ(solve(grid, sys, opt, std::span<float>(part), first).reason, StopReason::Interrupted);
+    ASSERT_EQ(solve(grid, sys, opt, problem, std::span<float>(part), first).reason,
+              StopReason::Interrupted);
     ASSERT_GT(saved_time, 0.1);  // the first snapshot was taken before the stop
     ASSERT_LT(saved_time, 0.3);
 
-    SolverOptions again = opt;
+    SolveProblem again = problem;
     again.start_time = saved_time;
     SolveHooks<float> second;
     second.on_snapshot = first.on_snapshot;
-    const SolveSummary rest = solve(grid, sys, again, std::span<float>(saved), second);
+    const SolveSummary rest = solve(grid, sys, opt, again, std::span<float>(saved), second);
     EXPECT_EQ(rest.reason, StopReason::ReachedHorizon);
     EXPECT_EQ(7 + rest.steps, all.steps);
     EXPECT_EQ(saved, full) << "rk " << rk;

@@ -6,7 +6,7 @@
 #include <chrono>
 #include <string>
 
-#include "hjzones/solve.hpp"
+#include "hjzones/solve_summary.hpp"
 
 namespace hjzones {
 

@@ -45,9 +45,9 @@ struct Scenario {
   // psi_C is periodic on [-pi, pi); the speed axes span [speed_min, speed_max] of their vehicle.
   std::vector<Axis> axes;
 
-  // scheme, rk_order, cfl, dissipation, threads; parse_scenario also sets solver.horizon to
-  // horizon (the sweep and the fused solve set their own horizons and snapshot times).
-  SolverOptions solver;
+  // scheme, rk_order, cfl, dissipation, threads, step_limit (each solve's horizon, mode and
+  // snapshot times are set by the zone computation from `horizon`).
+  SchemeOptions solver;
   int sweep_collision_times = 10;  // K of --method sweep
   int ego_snapshots = 200;         // stored ego-value snapshots, interpolated in time
 

@@ -17,19 +17,16 @@
 #include <omp.h>
 
 #include "hjzones/aligned_array.hpp"
+#include "hjzones/axis_tables.hpp"
 #include "hjzones/detail/stage_kernel.hpp"
 #include "hjzones/grid.hpp"
+#include "hjzones/line_function.hpp"
+#include "hjzones/schemes.hpp"
+#include "hjzones/solve_summary.hpp"
 #include "hjzones/solver_options.hpp"
 #include "hjzones/system.hpp"
 
 namespace hjzones {
-
-struct StepInfo {
-  int steps;
-  double time;  // time-to-go reached
-  double horizon;
-  double dt;
-};
 
 template <class T>
 struct SolveHooks {
@@ -39,18 +36,18 @@ struct SolveHooks {
   // g) fills g with the target on the grid line whose slow indices (axes 0..N-2) are idx. It is
   // called from the solver's threads at once, so it must only read what target_at prepared.
   std::function<void(double s)> target_at;
-  detail::LineTarget<T> target_line;
+  LineFunction<T> target_line;
   // A state constraint c(x) <= 0 that trajectories must keep until they reach the target
   // (reach-avoid): V <- max(V, c) after the target's imposition, in the same pass. Filled like
   // target_line; c does not vary with s. The initial values should already satisfy V >= c.
-  detail::LineTarget<T> constraint_line;
-  // When the solve lands on one of SolverOptions::snapshot_times.
+  LineFunction<T> constraint_line;
+  // When the solve lands on one of SolveProblem::snapshot_times.
   std::function<void(double s, std::span<const T> values)> on_snapshot;
   // After every step (progress display).
   std::function<void(const StepInfo&)> on_step;
   // Polled once per step; when it reads true the solve stops with StopReason::Interrupted.
   const std::atomic<bool>* stop_requested = nullptr;
-  // Receives V at time-to-go s, a state from which SolverOptions::start_time = s resumes the
+  // Receives V at time-to-go s, a state from which SolveProblem::start_time = s resumes the
   // solve bit for bit: after a step once `checkpoint_every_seconds` of wall time have passed
   // since the last one (0: never on time), and when the solve is interrupted.
   std::function<void(double s, std::span<const T> values)> on_checkpoint;
@@ -61,8 +58,8 @@ struct SolveHooks {
 // (global LF), and the per-axis maxima max_x alpha_k(x). One pass over the coordinates only.
 template <class Sys, class T, int N>
 std::pair<double, std::array<T, N>> dissipation_bounds(const Grid<N>& grid, const Sys& sys,
-                                                       const detail::AxisTables<T, N>& tab,
-                                                       Dissipation d, int threads) {
+                                                       const AxisTables<T, N>& tab, Dissipation d,
+                                                       int threads) {
   const int n = grid.points(N - 1);
   const std::int64_t lines = grid.size() / n;
   std::array<T, N> amax{};
@@ -99,45 +96,47 @@ std::pair<double, std::array<T, N>> dissipation_bounds(const Grid<N>& grid, cons
   return {d == Dissipation::GlobalLF ? global_sum : local_max, amax};
 }
 
-// The steps a solve takes with CFL step dt from opt.start_time to opt.horizon, landing on each
-// snapshot time (the stepping loop of solve_with, counted without running it).
-inline double count_steps(const SolverOptions& opt, double dt) {
-  double steps = 0, s = opt.start_time;
+// The steps a solve takes with CFL step dt from problem.start_time to problem.horizon, landing
+// on each snapshot time (the stepping loop of solve_with, counted without running it).
+inline double count_steps(const SolveProblem& problem, double dt) {
+  double steps = 0, s = problem.start_time;
   auto interval = [&](double stop) {
     if (stop <= s) return;
     steps += std::max(1.0, std::ceil((stop - s) / (dt * (1 + 1e-9))));
     s = stop;
   };
-  for (double t : opt.snapshot_times) interval(t);
-  interval(opt.horizon);
+  for (double t : problem.snapshot_times) interval(t);
+  interval(problem.horizon);
   return steps;
 }
 
-// The CFL time step of `opt` on `grid` and the steps to the horizon, from one pass over the
+// The CFL time step of `scheme` on `grid` and the steps of `problem`, from one pass over the
 // coordinates (nothing grid-sized is allocated).
 struct StepEstimate {
   double dt = 0;
   double steps = 0;
 };
 template <class Sys, int N>
-StepEstimate estimate_steps(const Grid<N>& grid, const Sys& sys, const SolverOptions& opt) {
-  const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
-  const detail::AxisTables<float, N> tab(grid);
-  const double rate = dissipation_bounds(grid, sys, tab, opt.dissipation, threads).first;
-  const double dt = rate > 0 ? opt.cfl / rate : opt.horizon;
-  return {dt, count_steps(opt, dt)};
+StepEstimate estimate_steps(const Grid<N>& grid, const Sys& sys, const SchemeOptions& scheme,
+                            const SolveProblem& problem) {
+  const int threads = scheme.threads > 0 ? scheme.threads : omp_get_max_threads();
+  const AxisTables<float, N> tab(grid);
+  const double rate = dissipation_bounds(grid, sys, tab, scheme.dissipation, threads).first;
+  const double dt = rate > 0 ? scheme.cfl / rate : problem.horizon;
+  return {dt, count_steps(problem, dt)};
 }
 
-// Throws std::invalid_argument when a solve with CFL step dt would take more than
-// opt.step_limit steps; `what` names the solve.
-inline void check_step_limit(const SolverOptions& opt, double dt, const std::string& what) {
-  const double steps = count_steps(opt, dt);
-  if (!(steps <= opt.step_limit))
+// Throws std::invalid_argument when `problem` solved with CFL step dt would take more than
+// scheme.step_limit steps; `what` names the solve.
+inline void check_step_limit(const SchemeOptions& scheme, const SolveProblem& problem, double dt,
+                             const std::string& what) {
+  const double steps = count_steps(problem, dt);
+  if (!(steps <= scheme.step_limit))
     throw std::invalid_argument(fmt::format(
         "{}: the CFL step dt = {:.3g} s needs about {:.3g} steps to reach the horizon {:.6g} s, "
         "more than step_limit = {:.0f}; check the horizon, speed, steering and cfl values, or "
         "raise the limit (--step-limit, or solver.step_limit in a scenario)",
-        what, dt, steps, opt.horizon, opt.step_limit));
+        what, dt, steps, problem.horizon, scheme.step_limit));
 }
 
 // Entries of a value array that are NaN or infinite, counted in parallel (threads 0: OpenMP's
@@ -153,36 +152,38 @@ std::int64_t count_non_finite(std::span<const T> v, int threads = 0) {
 
 namespace detail {
 
-template <SpatialScheme S, Dissipation D, ReachMode M, class Sys, class T, int N>
-SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SolverOptions& opt,
-                        std::span<T> values, const SolveHooks<T>& hooks) {
+template <class Scheme, Dissipation D, ReachMode M, class Sys, class T, int N>
+SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SchemeOptions& scheme,
+                        const SolveProblem& problem, std::span<T> values,
+                        const SolveHooks<T>& hooks) {
   const auto start = std::chrono::steady_clock::now();
-  const int threads = opt.threads > 0 ? opt.threads : omp_get_max_threads();
+  const int threads = scheme.threads > 0 ? scheme.threads : omp_get_max_threads();
   const AxisTables<T, N> tab(grid);
   const auto [rate, alpha] = dissipation_bounds(grid, sys, tab, D, threads);
-  const double cfl_dt = rate > 0 ? opt.cfl / rate : opt.horizon;
-  check_step_limit(opt, cfl_dt, "solve");
+  const double cfl_dt = rate > 0 ? scheme.cfl / rate : problem.horizon;
+  check_step_limit(scheme, problem, cfl_dt, "solve");
   if (const std::int64_t bad = count_non_finite(std::span<const T>(values), threads))
     throw std::invalid_argument(fmt::format(
         "solve: the initial values hold {} non-finite entries (NaN or infinity) of {}; the "
         "target overflows on this grid (check the axis bounds)",
         bad, values.size()));
-  const StageKernel<S, D, M, Sys, T, N> kernel(grid, sys, tab, alpha);
+  const StageKernel<Scheme, D, M, Sys, T, N> kernel(grid, sys, tab, alpha);
 
   const std::size_t size = values.size();
-  AlignedArray<T> work1(size), work2(opt.rk_order == 3 ? size : 0);
+  AlignedArray<T> work1(size), work2(scheme.rk_order == 3 ? size : 0);
   T* u = values.data();
   T* b = work1.data();
   T* cbuf = work2.data();
 
   SolveSummary sum;
   sum.dt = cfl_dt;
-  double s = opt.start_time;
+  double s = problem.start_time;
   std::size_t next_snap = 0;
-  while (next_snap < opt.snapshot_times.size() && opt.snapshot_times[next_snap] <= s) ++next_snap;
+  while (next_snap < problem.snapshot_times.size() && problem.snapshot_times[next_snap] <= s)
+    ++next_snap;
   auto last_checkpoint = start;
-  while (s < opt.horizon) {
-    if (sum.steps >= opt.max_steps) {
+  while (s < problem.horizon) {
+    if (sum.steps >= problem.max_steps) {
       sum.reason = StopReason::MaxSteps;
       break;
     }
@@ -191,19 +192,19 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SolverOptions
       if (hooks.on_checkpoint) hooks.on_checkpoint(s, std::span<const T>(u, size));
       break;
     }
-    const double stop =
-        next_snap < opt.snapshot_times.size() ? opt.snapshot_times[next_snap] : opt.horizon;
+    const double stop = next_snap < problem.snapshot_times.size()
+                            ? problem.snapshot_times[next_snap]
+                            : problem.horizon;
     // Land exactly on `stop`; avoid a sliver step when rounding leaves a tiny remainder.
     const bool lands = stop - s <= sum.dt * (1 + 1e-9);
     const double step = lands ? stop - s : sum.dt;
     const double s_next = lands ? stop : s + step;
     const T dt = T(step);
-    const detail::LineTarget<T>* target = hooks.target_line ? &hooks.target_line : nullptr;
-    const detail::LineTarget<T>* constraint =
-        hooks.constraint_line ? &hooks.constraint_line : nullptr;
+    const LineFunction<T>* target = hooks.target_line ? &hooks.target_line : nullptr;
+    const LineFunction<T>* constraint = hooks.constraint_line ? &hooks.constraint_line : nullptr;
     if (target && hooks.target_at) hooks.target_at(s_next);
     T change = 0;
-    switch (opt.rk_order) {
+    switch (scheme.rk_order) {
       case 1:  // u_new = u + dt F(u); ping-pong between u and b
         change = kernel.run(u, u, b, u, {0, 1, dt}, threads, target, constraint);
         std::swap(u, b);
@@ -218,7 +219,7 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SolverOptions
         change =
             kernel.run(cbuf, u, u, u, {T(1.0 / 3), T(2.0 / 3), dt}, threads, target, constraint);
     }
-    sum.stages += opt.rk_order;
+    sum.stages += scheme.rk_order;
     s = s_next;
     ++sum.steps;
     sum.last_max_change = double(change);
@@ -230,12 +231,12 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SolverOptions
           "the speed limits)",
           sum.steps, s, step));
     std::span<T> current(u, size);
-    if (lands && next_snap < opt.snapshot_times.size()) {
+    if (lands && next_snap < problem.snapshot_times.size()) {
       if (hooks.on_snapshot) hooks.on_snapshot(s, current);
       ++next_snap;
     }
-    if (hooks.on_step) hooks.on_step({sum.steps, s, opt.horizon, step});
-    if (hooks.on_checkpoint && hooks.checkpoint_every_seconds > 0 && s < opt.horizon) {
+    if (hooks.on_step) hooks.on_step({sum.steps, s, problem.horizon, step});
+    if (hooks.on_checkpoint && hooks.checkpoint_every_seconds > 0 && s < problem.horizon) {
       const auto now = std::chrono::steady_clock::now();
       if (std::chrono::duration<double>(now - last_checkpoint).count() >=
           hooks.checkpoint_every_seconds) {
@@ -253,34 +254,29 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SolverOptions
 
 }  // namespace detail
 
-// Solves in place: `values` holds the target l on entry and V(., s_final) on return.
-// The schemes are dispatched here, once, to a compile-time kernel.
+// Solves `problem` in place with `scheme`: `values` holds the target l on entry and
+// V(., s_final) on return. The schemes are dispatched here, once, to a compile-time kernel; a
+// scheme value outside the Schemes list throws std::invalid_argument.
 template <class Sys, class T, int N>
 requires System<Sys, T> &&(Sys::dimension == N) SolveSummary
-    solve(const Grid<N>& grid, const Sys& sys, const SolverOptions& opt, std::span<T> values,
-          const SolveHooks<T>& hooks = {}) {
-  opt.validate();
+    solve(const Grid<N>& grid, const Sys& sys, const SchemeOptions& scheme,
+          const SolveProblem& problem, std::span<T> values, const SolveHooks<T>& hooks = {}) {
+  scheme.validate();
+  problem.validate();
   if (values.size() != static_cast<std::size_t>(grid.size()))
     throw std::invalid_argument("solve: values has " + std::to_string(values.size()) +
                                 " entries, the grid has " + std::to_string(grid.size()));
-  auto by_mode = [&]<SpatialScheme S, Dissipation D>() {
-    return opt.mode == ReachMode::Set
-               ? detail::solve_with<S, D, ReachMode::Set>(grid, sys, opt, values, hooks)
-               : detail::solve_with<S, D, ReachMode::Tube>(grid, sys, opt, values, hooks);
+  auto by_mode = [&]<class S, Dissipation D>() {
+    return problem.mode == ReachMode::Set
+               ? detail::solve_with<S, D, ReachMode::Set>(grid, sys, scheme, problem, values, hooks)
+               : detail::solve_with<S, D, ReachMode::Tube>(grid, sys, scheme, problem, values,
+                                                           hooks);
   };
-  auto by_diss = [&]<SpatialScheme S>() {
-    return opt.dissipation == Dissipation::GlobalLF
+  return with_scheme(scheme.scheme, [&]<class S>() {
+    return scheme.dissipation == Dissipation::GlobalLF
                ? by_mode.template operator()<S, Dissipation::GlobalLF>()
                : by_mode.template operator()<S, Dissipation::LocalLF>();
-  };
-  switch (opt.scheme) {
-    case SpatialScheme::Upwind1:
-      return by_diss.template operator()<SpatialScheme::Upwind1>();
-    case SpatialScheme::ENO2:
-      return by_diss.template operator()<SpatialScheme::ENO2>();
-    default:
-      return by_diss.template operator()<SpatialScheme::WENO5>();
-  }
+  });
 }
 
 }  // namespace hjzones

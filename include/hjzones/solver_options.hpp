@@ -1,14 +1,17 @@
-// Settings of one level-set solve, with documented defaults and validate().
+// Settings of one level-set solve, split into how to solve (SchemeOptions: the numerical method
+// and its resources) and what to solve (SolveProblem: the interval, the mode, where to stop),
+// each with documented defaults and validate().
 #pragma once
 
-#include <string>
 #include <string_view>
 #include <vector>
 
 namespace hjzones {
 
-// Spatial derivative schemes (Osher & Fedkiw 2003, ch. 3). Stencil half-widths 1, 2, 3.
-enum class SpatialScheme { Upwind1, ENO2, WENO5 };
+// Spatial derivative schemes, each defined once in include/hjzones/schemes/ and listed in
+// include/hjzones/schemes.hpp (docs/numerics.md). `Count` is not a scheme: it counts them, so
+// that a scheme added here but missing from the list fails to compile.
+enum class SpatialScheme { Upwind1, ENO2, WENO5, Count };
 // Lax-Friedrichs dissipation: one coefficient per axis for the whole grid, or per point.
 enum class Dissipation { GlobalLF, LocalLF };
 // Backward reachable set, or tube (the right-hand side clamped to min(H, 0)).
@@ -20,54 +23,51 @@ enum class Accuracy { Low, Medium, High, VeryHigh };
 // More OpenMP threads than this are refused (libgomp fails on 100000 threads).
 inline constexpr int max_threads = 1024;
 
-struct SolverOptions {
+// How to solve: the same for every solve of a computation (a scenario's [solver] table).
+struct SchemeOptions {
   SpatialScheme scheme = SpatialScheme::ENO2;
   int rk_order = 2;   // TVD Runge-Kutta order, 1..3 (Shu & Osher 1988)
   double cfl = 0.75;  // dt = cfl / max_x sum_i alpha_i(x) / h_i, in (0, 1]
   Dissipation dissipation = Dissipation::GlobalLF;
-  ReachMode mode = ReachMode::Set;
-  double horizon = 1.0;                // final time-to-go s, > 0
-  std::vector<double> snapshot_times;  // increasing, in (0, horizon]; solver lands on each
-  int threads = 0;                     // OpenMP threads, 0..max_threads; 0 = OpenMP's default
+  int threads = 0;  // OpenMP threads, 0..max_threads; 0 = OpenMP's default
   // Refused before anything is allocated when the CFL step needs more steps than this to reach
   // the horizon (a horizon of 1e300 s, a speed of 1e9 m/s or a CFL of 1e-300 would never end).
   // The shipped scenarios need 100 to 300 steps per solve; raise it to run a longer solve.
   double step_limit = 100000;
-  int max_steps = 100000000;  // stops the solve after this many steps (StopReason::MaxSteps)
-  double start_time = 0.0;    // resume: the values hold V at this time-to-go, in [0, horizon]
 
   void apply(Accuracy preset);
+  // Throws std::invalid_argument naming the offending field and its constraint. An unknown
+  // scheme is refused where the scheme is dispatched (with_scheme).
+  void validate() const;
+};
+
+// What to solve: one solve's interval in time-to-go, its mode and where it stops.
+struct SolveProblem {
+  double horizon = 1.0;  // final time-to-go s, > 0
+  ReachMode mode = ReachMode::Set;
+  std::vector<double> snapshot_times;  // increasing, in (0, horizon]; solver lands on each
+  double start_time = 0.0;    // resume: the values hold V at this time-to-go, in [0, horizon]
+  int max_steps = 100000000;  // stops the solve after this many steps (StopReason::MaxSteps)
+
   // Throws std::invalid_argument naming the offending field and its constraint.
   void validate() const;
 };
 
+// The spellings and ghost widths come from the scheme list (include/hjzones/schemes.hpp); an
+// unknown scheme value throws std::invalid_argument.
 std::string_view to_string(SpatialScheme s);
+// Number of ghost values per side a scheme needs on a non-periodic axis.
+int ghost_width(SpatialScheme s);
+// The allowed scheme spellings, "upwind1|eno2|weno5".
+std::string_view scheme_names();
+
 std::string_view to_string(Dissipation d);
 std::string_view to_string(ReachMode m);
-// Parse the command-line spellings (upwind1|eno2|weno5, global|local, set|tube,
+// Parse the command-line spellings (scheme_names(), global|local, set|tube,
 // low|medium|high|very_high); throw std::invalid_argument listing the allowed values.
 SpatialScheme parse_scheme(std::string_view s);
 Dissipation parse_dissipation(std::string_view s);
 ReachMode parse_mode(std::string_view s);
 Accuracy parse_accuracy(std::string_view s);
-
-// Number of ghost values per side a scheme needs on a non-periodic axis.
-constexpr int ghost_width(SpatialScheme s) {
-  return s == SpatialScheme::Upwind1 ? 1 : s == SpatialScheme::ENO2 ? 2 : 3;
-}
-
-enum class StopReason { ReachedHorizon, Interrupted, MaxSteps };
-std::string_view to_string(StopReason r);
-
-// Returned by every solve.
-struct SolveSummary {
-  int steps = 0;
-  double final_time = 0.0;  // time-to-go s reached
-  double wall_seconds = 0.0;
-  double last_max_change = 0.0;  // max_x |V_new - V_old| over the last step
-  double dt = 0.0;               // the CFL step (the last step of an interval may be shorter)
-  StopReason reason = StopReason::ReachedHorizon;
-  int stages = 0;  // Runge-Kutta stages evaluated (each one pass over the grid)
-};
 
 }  // namespace hjzones

@@ -11,7 +11,7 @@
 
 #include "hjzones/aligned_array.hpp"
 #include "hjzones/scenario.hpp"
-#include "hjzones/solve.hpp"
+#include "hjzones/solve_summary.hpp"
 
 namespace hjzones {
 
@@ -37,7 +37,7 @@ struct ZoneOptions {
   Completion completion = Completion::ByHorizon;
   int sweep_collision_times = 10;  // K: collision times k T / K, k = 0..K; at most 10000
   int ego_snapshots = 200;  // V_E stored at this many uniform times, linear in between; <= 100000
-  SolverOptions solver;     // scheme, rk_order, cfl, dissipation, threads
+  SchemeOptions solver;     // scheme, rk_order, cfl, dissipation, threads, step_limit
   // Progress of each phase ("ego", "zone", "baseline", "zone k/K").
   std::function<void(const std::string& phase, const StepInfo&)> on_step;
   const std::atomic<bool>* stop_requested = nullptr;

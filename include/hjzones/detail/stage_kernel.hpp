@@ -1,11 +1,12 @@
 // One Runge-Kutta stage of the Lax-Friedrichs scheme, line by line along the contiguous axis:
 //   out = c0 * base + c1 * (in + dt * F(in)),
-//   F = H(x, (Dm + Dp) / 2) + sum_i alpha_i (Dp_i - Dm_i) / 2        (numerics.md)
-// clamped to min(F, 0) for a tube. Every grid line needs only its own 2g + 1 neighbour lines per
-// axis; ghost values beyond non-periodic boundaries are computed for the line being processed
-// (never for the whole array). Scratch per thread: (2 N + 2 g + 3) lines + 2 g values.
-// An optional time-varying target g and state constraint c are imposed in the same pass:
-// out = max(min(out, g), c).
+//   F = H(x, (Dm + Dp) / 2) + sum_i alpha_i (Dp_i - Dm_i) / 2,
+// the Lax-Friedrichs right-hand side of V_s = +H(x, grad V) in time-to-go s (hence the plus sign
+// on the dissipation; docs/numerics.md), clamped to min(F, 0) for a tube. Every grid line needs
+// only its own 2g + 1 neighbour lines per axis; ghost values beyond non-periodic boundaries are
+// computed for the line being processed (never for the whole array). Scratch per thread: (2 N + 2 g
+// + 3) lines + 2 g values. An optional time-varying target g and state constraint c are imposed in
+// the same pass: out = max(min(out, g), c).
 #pragma once
 
 #include <algorithm>
@@ -19,31 +20,14 @@
 
 #include <omp.h>
 
-#include "hjzones/derivatives.hpp"
+#include "hjzones/axis_tables.hpp"
+#include "hjzones/boundary.hpp"
 #include "hjzones/grid.hpp"
+#include "hjzones/line_function.hpp"
+#include "hjzones/schemes.hpp"
 #include "hjzones/system.hpp"
 
 namespace hjzones::detail {
-
-// Per-axis coordinate, sin and cos tables in the solve's scalar type.
-template <class T, int N>
-struct AxisTables {
-  std::array<std::vector<T>, N> x, sin, cos;
-  explicit AxisTables(const Grid<N>& grid) {
-    for (int k = 0; k < N; ++k)
-      for (int i = 0; i < grid.points(k); ++i) {
-        const double c = grid.coordinate(k, i);
-        x[k].push_back(T(c));
-        sin[k].push_back(T(std::sin(c)));
-        cos[k].push_back(T(std::cos(c)));
-      }
-  }
-  void fill(Point<T, N>& p, int k, int i) const {
-    p.x[k] = x[k][i];
-    p.sin[k] = sin[k][i];
-    p.cos[k] = cos[k][i];
-  }
-};
 
 // Visits every grid line (all axes but the last fixed) as (line number, indices of axes 0..N-2).
 template <int N, class F>
@@ -72,10 +56,10 @@ struct StageCoefficients {
   T c0 = 0, c1 = 1, dt = 0;
 };
 
-// Where the stencil value j (0..2g) of node i of an axis comes from, precomputed per axis so
-// that a line needs no modulo: the node i + offset (wrapped on a periodic axis) if dist == 0,
-// else the ghost dist nodes beyond the edge node i + offset, whose inner neighbour is
-// i + inner.
+// Where the stencil value j (0..2g) of node i of an axis comes from (boundary_source of node
+// i + j - g, relative to i), precomputed per axis so that a line needs no modulo: the node
+// i + offset if dist == 0, else the ghost dist nodes beyond the edge node i + offset, whose inner
+// neighbour is i + inner.
 struct StencilSource {
   int offset = 0, inner = 0, dist = 0;
 };
@@ -85,28 +69,16 @@ inline std::vector<StencilSource> stencil_sources(const Axis& axis, int g) {
   std::vector<StencilSource> out(std::size_t(nk) * w);
   for (int i = 0; i < nk; ++i)
     for (int j = 0; j < w; ++j) {
-      const int ii = i + j - g;
-      StencilSource& s = out[std::size_t(i) * w + j];
-      if (axis.periodic) {
-        s.offset = ((ii % nk) + nk) % nk - i;
-      } else if (ii >= 0 && ii < nk) {
-        s.offset = ii - i;
-      } else {
-        s.offset = (ii < 0 ? 0 : nk - 1) - i;
-        s.inner = (ii < 0 ? 1 : nk - 2) - i;
-        s.dist = ii < 0 ? -ii : ii - (nk - 1);
-      }
+      const BoundarySource b = boundary_source(axis, i + j - g);
+      out[std::size_t(i) * w + j] = {b.node - i, b.inner - i, b.dist};
     }
   return out;
 }
 
-// Fills g with the target on the grid line whose slow indices (axes 0..N-2) are idx.
-template <class T>
-using LineTarget = std::function<void(std::span<const int> idx, std::span<T> g)>;
-
-template <SpatialScheme S, Dissipation D, ReachMode M, class Sys, class T, int N>
+// Scheme: a struct of the Schemes list (schemes.hpp).
+template <class Scheme, Dissipation D, ReachMode M, class Sys, class T, int N>
 class StageKernel {
-  static constexpr int g = ghost_width(S);
+  static constexpr int g = Scheme::ghost_width;
   static constexpr int w = 2 * g + 1;
 
  public:
@@ -115,6 +87,10 @@ class StageKernel {
       : grid_(grid), sys_(sys), tab_(tables), alpha_(alpha), n_(grid.points(N - 1)) {
     for (int k = 0; k < N; ++k) inv_h_[k] = T(1.0 / grid.spacing(k));
     for (int k = 0; k + 1 < N; ++k) sources_[k] = stencil_sources(grid.axis(k), g);
+    for (int m = 1; m <= g; ++m) {
+      ghost_sources_[2 * (m - 1)] = boundary_source(grid.axis(N - 1), -m);
+      ghost_sources_[2 * (m - 1) + 1] = boundary_source(grid.axis(N - 1), n_ - 1 + m);
+    }
   }
 
   // Returns max |out - old| over the grid if `old` is given (the step's change; infinite if a
@@ -122,7 +98,8 @@ class StageKernel {
   // With `target`, out = min(out, g); with `constraint`, then out = max(out, c) (the change
   // includes both).
   T run(const T* in, const T* base, T* out, const T* old, StageCoefficients<T> c, int threads,
-        const LineTarget<T>* target = nullptr, const LineTarget<T>* constraint = nullptr) const {
+        const LineFunction<T>* target = nullptr,
+        const LineFunction<T>* constraint = nullptr) const {
     const std::int64_t lines = grid_.size() / n_;
     T change = 0;
 #pragma omp parallel num_threads(threads) reduction(max : change)
@@ -145,8 +122,8 @@ class StageKernel {
 
  private:
   T process_line(std::int64_t line, const std::array<int, N>& idx, const T* in, const T* base,
-                 T* out, const T* old, StageCoefficients<T> c, const LineTarget<T>* target,
-                 const LineTarget<T>* constraint, T* scratch) const {
+                 T* out, const T* old, StageCoefficients<T> c, const LineFunction<T>* target,
+                 const LineFunction<T>* constraint, T* scratch) const {
     const int n = n_;
     T* dm = scratch;                  // dm[k * n + i]
     T* dp = scratch + N * n;          // dp[k * n + i]
@@ -171,23 +148,19 @@ class StageKernel {
           lines[j] = gl;
         }
       }
-      one_sided_derivatives<S>(lines, n, inv_h_[k], dm + k * n, dp + k * n);
+      Scheme::derivatives_on_line(lines, n, inv_h_[k], dm + k * n, dp + k * n);
     }
 
     // Contiguous axis: copy the line once into `ext` with its ghost values.
     const T* u = in + off;
     std::copy_n(u, n, ext + g);
+    auto at = [u](int j) { return u[j]; };
     for (int m = 1; m <= g; ++m) {
-      if (grid_.axis(N - 1).periodic) {
-        ext[g - m] = u[((-m % n) + n) % n];
-        ext[g + n - 1 + m] = u[(m - 1) % n];
-      } else {
-        ext[g - m] = extrapolate_away_from_zero(u[0], u[1], m);
-        ext[g + n - 1 + m] = extrapolate_away_from_zero(u[n - 1], u[n - 2], m);
-      }
+      ext[g - m] = boundary_value<T>(ghost_sources_[2 * (m - 1)], at);
+      ext[g + n - 1 + m] = boundary_value<T>(ghost_sources_[2 * (m - 1) + 1], at);
     }
     for (int j = 0; j < w; ++j) lines[j] = ext + j;
-    one_sided_derivatives<S>(lines, n, inv_h_[N - 1], dm + (N - 1) * n, dp + (N - 1) * n);
+    Scheme::derivatives_on_line(lines, n, inv_h_[N - 1], dm + (N - 1) * n, dp + (N - 1) * n);
 
     // The Hamiltonian and dissipation for the whole line, in a branch-free loop the compiler
     // vectorises (the per-point Point is a copy, so iterations are independent).
@@ -257,6 +230,8 @@ class StageKernel {
   std::array<T, N> inv_h_{};
   int n_;
   std::array<std::vector<StencilSource>, N> sources_;  // axes 0..N-2
+  // The contiguous axis' ghosts m = 1..g: [2 (m - 1)] below node 0, [2 (m - 1) + 1] above n - 1.
+  std::array<BoundarySource, 2 * g> ghost_sources_;
 };
 
 }  // namespace hjzones::detail

@@ -92,18 +92,18 @@ class ZoneEngine {
     ZonePlan p;
     p.joint_points = grid_.size();
     p.ego_points = ego_grid_.size();
-    const StepEstimate ego = estimate_steps(ego_grid_, model_.ego, ego_options());
+    const StepEstimate ego = estimate_steps(ego_grid_, model_.ego, opt_.solver, ego_problem());
     p.ego_steps = ego.steps;
     p.ego_dt = ego.dt;
-    const SolverOptions fused = joint_options(opt_.horizon, fused_mode());
-    const StepEstimate joint = estimate_steps(grid_, joint_, fused);
+    const SolveProblem fused = joint_problem(opt_.horizon, fused_mode());
+    const StepEstimate joint = estimate_steps(grid_, joint_, opt_.solver, fused);
     p.joint_dt = joint.dt;
     if (opt_.method == ConvolutionMethod::Fused) {
       p.zone_steps = joint.steps;
     } else {
       const int K = opt_.sweep_collision_times;
       for (int k = 1; k <= K; ++k)
-        p.zone_steps += count_steps(joint_options(opt_.horizon * k / K, ReachMode::Set), joint.dt);
+        p.zone_steps += count_steps(joint_problem(opt_.horizon * k / K, ReachMode::Set), joint.dt);
     }
     if (opt_.baseline) p.baseline_steps = joint.steps;
     // Arrays held at once, in joint-grid units J and ego-grid units E (4 bytes a point): the
@@ -172,11 +172,10 @@ class ZoneEngine {
     return e;
   }
 
-  SolverOptions joint_options(double horizon, ReachMode mode) const {
-    SolverOptions o = opt_.solver;
+  SolveProblem joint_problem(double horizon, ReachMode mode) const {
+    SolveProblem o;
     o.horizon = horizon;
     o.mode = mode;
-    o.snapshot_times.clear();
     if (opt_.joint_max_steps > 0) o.max_steps = opt_.joint_max_steps;
     return o;
   }
@@ -229,7 +228,7 @@ class ZoneEngine {
   }
   bool resuming_later_phase() const { return opt_.resume && opt_.resume->phase == "baseline"; }
 
-  SolverOptions resumed(SolverOptions o, const ZoneCheckpoint* r) const {
+  SolveProblem resumed(SolveProblem o, const ZoneCheckpoint* r) const {
     if (r) o.start_time = r->time;
     return o;
   }
@@ -241,10 +240,10 @@ class ZoneEngine {
     if (s.reason != StopReason::ReachedHorizon) sum.reason = s.reason;
   }
 
-  SolverOptions ego_options() const {
-    SolverOptions o = joint_options(
-        opt_.horizon, opt_.completion == Completion::ByHorizon ? ReachMode::Tube : ReachMode::Set);
-    o.max_steps = opt_.solver.max_steps;  // joint_max_steps is for the joint solves only
+  SolveProblem ego_problem() const {  // joint_max_steps is for the joint solves only
+    SolveProblem o;
+    o.horizon = opt_.horizon;
+    o.mode = opt_.completion == Completion::ByHorizon ? ReachMode::Tube : ReachMode::Set;
     const EgoSnapshots times(0, opt_.ego_snapshots, opt_.horizon);
     for (int j = 1; j < times.count(); ++j) o.snapshot_times.push_back(times.time(j));
     o.snapshot_times.back() = opt_.horizon;
@@ -258,7 +257,7 @@ class ZoneEngine {
     fill_grid(
         ego_grid_, ego_tab_, threads_, [&](const auto& p) { return model_.completion(p); }, v0);
     std::vector<float> v(v0.begin(), v0.end());
-    const SolverOptions o = ego_options();
+    const SolveProblem o = ego_problem();
     // Not interruptible: it is short, and a stop request then takes effect at the first joint
     // step, which leaves a checkpoint to resume from.
     SolveHooks<float> h;
@@ -267,7 +266,7 @@ class ZoneEngine {
     h.on_snapshot = [&](double, std::span<const float> s) {
       std::copy(s.begin(), s.end(), ego_->at_index(next++).begin());
     };
-    record(sum, sum.ego, solve(ego_grid_, model_.ego, o, std::span<float>(v), h));
+    record(sum, sum.ego, solve(ego_grid_, model_.ego, opt_.solver, o, std::span<float>(v), h));
   }
 
   // The target max(V_E lifted, G_col) on the storage line with slow indices idx. Written as a
@@ -329,7 +328,7 @@ class ZoneEngine {
     h.target_at = [&](double s) { ego_->interpolate(s, ve); };
     h.target_line = [&](std::span<const int> idx, std::span<float> g) { target_line(idx, ve, g); };
     record(out.summary, out.summary.zone,
-           solve(grid_, joint_, resumed(joint_options(opt_.horizon, fused_mode()), r),
+           solve(grid_, joint_, opt_.solver, resumed(joint_problem(opt_.horizon, fused_mode()), r),
                  std::span<float>(out.zone), h));
   }
 
@@ -355,10 +354,10 @@ class ZoneEngine {
       }
       if (k > 0) {
         const std::string label = "zone " + std::to_string(k) + "/" + std::to_string(K);
-        record(
-            out.summary, out.summary.zone,
-            solve(grid_, joint_, resumed(joint_options(t, ReachMode::Set), resume_k ? r : nullptr),
-                  std::span<float>(v), hooks(label, "sweep", k, &out.zone)));
+        record(out.summary, out.summary.zone,
+               solve(grid_, joint_, opt_.solver,
+                     resumed(joint_problem(t, ReachMode::Set), resume_k ? r : nullptr),
+                     std::span<float>(v), hooks(label, "sweep", k, &out.zone)));
         ++out.summary.zone_solves;
       }
       if (out.summary.reason != StopReason::ReachedHorizon) break;
@@ -381,9 +380,10 @@ class ZoneEngine {
       // The zone is finished: keep it, whatever happens to the baseline solve.
       if (opt_.on_checkpoint) checkpoint("baseline", 0, 0, out.baseline, &out.zone);
     }
-    record(out.summary, out.summary.baseline,
-           solve(grid_, joint_, resumed(joint_options(opt_.horizon, ReachMode::Tube), r),
-                 std::span<float>(out.baseline), hooks("baseline", "baseline", 0, &out.zone)));
+    record(
+        out.summary, out.summary.baseline,
+        solve(grid_, joint_, opt_.solver, resumed(joint_problem(opt_.horizon, ReachMode::Tube), r),
+              std::span<float>(out.baseline), hooks("baseline", "baseline", 0, &out.zone)));
   }
 
   const Model& model_;

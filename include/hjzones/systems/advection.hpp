@@ -1,5 +1,5 @@
 // Constant-velocity advection x' = c (no inputs): H(x, p) = p . c.
-// Exact solution of dV/ds = H: V(x, s) = l(x + c s) (numerics.md's sign check).
+// Exact solution of dV/ds = H: V(x, s) = l(x + c s), the sign check of docs/numerics.md.
 #pragma once
 
 #include <array>
