@@ -320,7 +320,7 @@ TEST(Solver, ResultsIdenticalForAnyThreadCount) {
 template <class Sys, int N>
 void expect_matches_reference(const Grid<N>& grid, const Sys& sys, const std::vector<double>& u0) {
   const AxisTables<double, N> tab(grid);
-  for (auto scheme : {SpatialScheme::Upwind1, SpatialScheme::ENO2, SpatialScheme::WENO5})
+  for (const SpatialScheme scheme : Schemes::ids)
     for (auto diss : {Dissipation::GlobalLF, Dissipation::LocalLF})
       for (auto mode : {ReachMode::Set, ReachMode::Tube}) {
         SchemeOptions opt;
@@ -398,6 +398,22 @@ TEST(Solver, UnknownSchemeThrowsAtTheDispatchPoint) {
     EXPECT_THROW(to_string(bad), std::invalid_argument);
     EXPECT_THROW(ghost_width(bad), std::invalid_argument);
   }
+}
+
+// The summary's report names every figure it holds, in one line.
+TEST(Solver, SummaryReportsItself) {
+  SolveSummary s;
+  s.steps = 438;
+  s.stages = 1314;
+  s.dt = 0.0064012;
+  s.final_time = 2.8;
+  s.wall_seconds = 1.0534;
+  s.last_max_change = 0.0095391;
+  EXPECT_EQ(s.report(),
+            "reached horizon after 438 steps (1314 stages, dt 0.006401) at s = 2.8; 1.053 s wall; "
+            "last max change 0.00954");
+  s.reason = StopReason::Interrupted;
+  EXPECT_EQ(s.report().rfind("interrupted after 438 steps", 0), 0u) << s.report();
 }
 
 TEST(Solver, OptionsValidateNamesTheField) {

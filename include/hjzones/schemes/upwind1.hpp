@@ -1,4 +1,4 @@
-// First-order upwind differences (Osher & Fedkiw 2003, eq. 3.6 and its mirror image):
+// First-order one-sided differences (Osher & Fedkiw 2003, ch. 3):
 //   Dm = (u_i - u_{i-1}) / h,   Dp = (u_{i+1} - u_i) / h.
 // Monotone with RK1 at CFL <= 1; the reference the higher-order schemes are compared with.
 #pragma once

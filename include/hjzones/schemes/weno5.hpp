@@ -26,8 +26,10 @@ struct WENO5 {
   static constexpr int ghost_width = 3;
 
   // The WENO5 approximation from the five first differences v1..v5 (already divided by h).
+  // Always inlined: only inlined into the line kernel's loop can it be vectorised (left to the
+  // compiler's heuristics it stayed a call per point in some translation units).
   template <class T>
-  static T approximation(T v1, T v2, T v3, T v4, T v5) {
+  [[gnu::always_inline]] static T approximation(T v1, T v2, T v3, T v4, T v5) {
     const T p1 = v1 * T(1.0 / 3) - v2 * T(7.0 / 6) + v3 * T(11.0 / 6);
     const T p2 = -v2 * T(1.0 / 6) + v3 * T(5.0 / 6) + v4 * T(1.0 / 3);
     const T p3 = v3 * T(1.0 / 3) + v4 * T(5.0 / 6) - v5 * T(1.0 / 6);
