@@ -1,6 +1,6 @@
 // First-order one-sided differences (Osher & Fedkiw 2003, ch. 3):
 //   Dm = (u_i - u_{i-1}) / h,   Dp = (u_{i+1} - u_i) / h.
-// Monotone with RK1 at CFL <= 1; the reference the higher-order schemes are compared with.
+// Monotone with RK1 at CFL <= 1: the orderings the tests check exactly hold for it.
 #pragma once
 
 #include <array>
