@@ -13,6 +13,7 @@
 #include "hjzones/output_file.hpp"
 #include "hjzones/progress.hpp"
 #include "hjzones/resources.hpp"
+#include "hjzones/solve.hpp"
 #include "hjzones/zone_checkpoint.hpp"
 #include "hjzones/zone_file.hpp"
 #include "plot_command.hpp"

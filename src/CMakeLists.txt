@@ -16,6 +16,7 @@ add_library(hjzones
   zone_checkpoint.cpp
   zone_file.cpp
   zones.cpp
+  solve_summary.cpp
   solver_options.cpp
 )
 target_include_directories(hjzones PUBLIC ${PROJECT_SOURCE_DIR}/include)

@@ -16,7 +16,7 @@ std::string program_version() {
   return "hjzones " HJZONES_VERSION;
 }
 
-std::map<std::string, std::string> scheme_attributes(const SolverOptions& o) {
+std::map<std::string, std::string> scheme_attributes(const SchemeOptions& o) {
   return {{"scheme", std::string(to_string(o.scheme))},
           {"rk_order", std::to_string(o.rk_order)},
           {"cfl", fmt::format("{}", o.cfl)},

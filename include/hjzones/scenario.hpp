@@ -38,9 +38,9 @@ struct Scenario {
   // axis spans [-pi, pi), the speed axes [speed_min, speed_max] of their vehicle.
   std::vector<Axis> axes;
 
-  // scheme, rk_order, cfl, dissipation, threads, step_limit (each solve of a zone sets its own
-  // horizon, mode and snapshot times).
-  SolverOptions solver;
+  // scheme, rk_order, cfl, dissipation, threads, step_limit (each solve's horizon, mode and
+  // snapshot times are set by the zone computation from `horizon`).
+  SchemeOptions solver;
   int sweep_collision_times = 10;  // K of --method sweep
   int ego_snapshots = 200;         // stored ego-value snapshots, interpolated in time
 

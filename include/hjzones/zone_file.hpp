@@ -32,7 +32,7 @@ std::string program_version();
 
 // The scheme's settings as attributes (scheme, rk_order, cfl, dissipation), as every value file
 // hjzones writes records them.
-std::map<std::string, std::string> scheme_attributes(const SolverOptions& solver);
+std::map<std::string, std::string> scheme_attributes(const SchemeOptions& solver);
 
 // What identifies a zone computation: the scenario's text, the method, the baseline, the sweep's
 // K, the scheme and the program. A checkpoint is resumed only by a computation of the same

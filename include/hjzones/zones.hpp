@@ -11,7 +11,7 @@
 
 #include "hjzones/aligned_array.hpp"
 #include "hjzones/scenario.hpp"
-#include "hjzones/solve.hpp"
+#include "hjzones/solve_summary.hpp"
 
 namespace hjzones {
 
