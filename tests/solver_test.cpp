@@ -1,6 +1,7 @@
 // The solver against analytic solutions, the plain reference loop, and its own invariants.
 #include <atomic>
 #include <cmath>
+#include <functional>
 #include <numbers>
 #include <vector>
 
@@ -160,6 +161,21 @@ TEST(Solver, TimeVaryingTargetMatchesSweepOfSeparateSolves) {
   }
 }
 
+// Solves one step at a time (max_steps = 1, resumed from start_time), calling after(s) with the
+// time-to-go reached after each step; returns the number of steps.
+template <class Sys>
+int solve_step_by_step(const Grid<2>& grid, const Sys& sys, const SchemeOptions& opt,
+                       SolveProblem problem, std::vector<double>& v,
+                       const std::function<void(double)>& after) {
+  problem.max_steps = 1;
+  int steps = 0;
+  for (const double horizon = problem.horizon; problem.start_time < horizon; ++steps) {
+    problem.start_time = solve(grid, sys, opt, problem, std::span<double>(v)).final_time;
+    after(problem.start_time);
+  }
+  return steps;
+}
+
 // The target imposed inside the last Runge-Kutta stage against a plain loop: one step at a
 // time (max_steps = 1, resumed from start_time), then V <- min(V, g(., s)) over the array.
 TEST(Solver, TargetInLastStageEqualsASeparatePassAfterEachStep) {
@@ -184,16 +200,10 @@ TEST(Solver, TargetInLastStageEqualsASeparatePassAfterEachStep) {
     const SolveSummary fs = solve(grid, sys, opt, problem, std::span<double>(fused), hooks);
 
     auto plain = g(0);
-    SolveProblem one = problem;
-    one.max_steps = 1;
-    int steps = 0;
-    while (one.start_time < problem.horizon) {
-      const SolveSummary s = solve(grid, sys, opt, one, std::span<double>(plain));
-      const auto gt = g(s.final_time);
+    const int steps = solve_step_by_step(grid, sys, opt, problem, plain, [&](double s) {
+      const auto gt = g(s);
       for (std::size_t i = 0; i < plain.size(); ++i) plain[i] = std::min(plain[i], gt[i]);
-      one.start_time = s.final_time;
-      ++steps;
-    }
+    });
     ASSERT_EQ(steps, fs.steps) << "rk " << rk;
     for (std::size_t i = 0; i < plain.size(); ++i) ASSERT_EQ(fused[i], plain[i]) << rk << " " << i;
   }
@@ -225,15 +235,10 @@ TEST(Solver, ConstraintInLastStageEqualsASeparatePassAfterEachStep) {
     hooks.constraint_line = line_of(c);
     const SolveSummary fs = solve(grid, sys, opt, problem, std::span<double>(fused), hooks);
 
-    SolveProblem one = problem;
-    one.max_steps = 1;
-    int steps = 0;
-    while (one.start_time < problem.horizon) {
-      one.start_time = solve(grid, sys, opt, one, std::span<double>(plain)).final_time;
+    const int steps = solve_step_by_step(grid, sys, opt, problem, plain, [&](double) {
       for (std::size_t i = 0; i < plain.size(); ++i)
         plain[i] = std::max(std::min(plain[i], l[i]), c[i]);
-      ++steps;
-    }
+    });
     ASSERT_EQ(steps, fs.steps) << "rk " << rk;
     for (std::size_t i = 0; i < plain.size(); ++i) ASSERT_EQ(fused[i], plain[i]) << rk << " " << i;
   }
