@@ -349,6 +349,7 @@ Scenario default_scenario(const ManeuverSpec& maneuver) {
             a.lower = s.contender.speed_min, a.upper = s.contender.speed_max;
           s.axes.push_back(a);
         }
+        s.solver.dissipation = M::default_dissipation;
       },
       maneuver);
   s.solver.apply(Accuracy::Medium);

@@ -137,6 +137,7 @@ TEST(ScenarioParse, EmergencyStopReadsItsTableAndChecksTheStopSpeed) {
   const Scenario d = hjzones::parse_scenario(stop, "e.toml");
   ASSERT_TRUE(std::holds_alternative<maneuvers::EmergencyStop>(d.maneuver));
   EXPECT_DOUBLE_EQ(d.horizon, 3.0);
+  EXPECT_EQ(d.solver.dissipation, hjzones::Dissipation::LocalLF);  // the maneuver's default
   EXPECT_DOUBLE_EQ(std::get<maneuvers::EmergencyStop>(d.maneuver).stop_speed, 0.5);
   EXPECT_DOUBLE_EQ(std::get<maneuvers::EmergencyStop>(d.maneuver).lane_tolerance, 0.8);
   expect_axis(d.axes[1], "y_E", "m", -1.6, 1.6, 5, false);
@@ -596,8 +597,8 @@ TEST(ScenarioFiles, ShippedScenariosLoadAndValidate) {
       {"turn90_fine.toml", "turn", 4.0, {61, 63, 15, 24, 9, 9}, 112061880},
       {"lane_change_demo.toml", "lane_change", 3.0, {30, 7, 9, 5, 8, 5, 5}, 1890000},
       {"turn90_demo.toml", "turn", 4.0, {31, 32, 8, 12, 4, 4}, 1523712},
-      {"emergency_stop.toml", "emergency_stop", 3.0, {35, 7, 19, 7, 16, 7, 7}, 25546640},
-      {"emergency_stop_demo.toml", "emergency_stop", 3.0, {21, 5, 7, 5, 8, 5, 5}, 735000},
+      {"emergency_stop.toml", "emergency_stop", 3.0, {43, 7, 19, 7, 16, 7, 7}, 31385872},
+      {"emergency_stop_demo.toml", "emergency_stop", 3.0, {26, 5, 7, 5, 8, 5, 5}, 910000},
   };
   for (const Expected& e : files) {
     SCOPED_TRACE(e.file);

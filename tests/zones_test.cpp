@@ -130,8 +130,9 @@ Scenario small_stop(double horizon, double tolerance) {
   s.horizon = horizon;
   s.axes[0] = {"x_R", "m", -20, 20, 11, false};
   s.axes[2] = {"y_C", "m", -4, 4, 5, false};
-  s.solver.scheme = SpatialScheme::Upwind1;
+  s.solver.scheme = SpatialScheme::Upwind1;  // with global LF and RK1: a monotone scheme
   s.solver.rk_order = 1;
+  s.solver.dissipation = Dissipation::GlobalLF;
   s.ego_snapshots = 50;
   return s;
 }

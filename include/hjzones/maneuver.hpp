@@ -10,6 +10,7 @@
 //                                              // declares ego_axes, axis_names, storage_order
 //   static constexpr double default_horizon;   // s
 //   static systems::VehicleLimits default_limits();           // both vehicles
+//   static constexpr Dissipation default_dissipation;         // the [solver] table's default
 //   static constexpr std::array<Parameter<M>, P> parameters;  // its TOML table's keys
 //   static constexpr std::array<AxisDefault, NJ> axes;        // default joint grid, joint order
 //   bool mirrored() const;      // a right-hand maneuver: the lateral axes' defaults mirror
@@ -32,6 +33,8 @@
 #include <cmath>
 #include <string>
 #include <string_view>
+
+#include "hjzones/solver_options.hpp"
 
 namespace hjzones {
 

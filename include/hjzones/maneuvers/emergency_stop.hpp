@@ -29,6 +29,11 @@ struct EmergencyStop {
   using Joint = systems::LaneFrameJoint;          // the joint model it runs on
   static constexpr double default_horizon = 3.0;  // s
   static systems::VehicleLimits default_limits() { return {}; }
+  // Local Lax-Friedrichs: its dissipation across y_E is |v_E sin psi_E| at each node, 0 at
+  // psi_E = 0, where the lane constraint's kink sits; the global coefficient (8.5 m/s on the
+  // default grid) eroded the zone to 10.3 % of the demo grid and 0.07 % of the full one
+  // (33.8 % and 33.9 % with local LF).
+  static constexpr Dissipation default_dissipation = Dissipation::LocalLF;
 
   double stop_speed = 0.5;      // m/s, v_stop: at most this counts as stopped
   double lane_tolerance = 0.8;  // m, dy: the ego's centre within this of its lane's centre
@@ -39,11 +44,12 @@ struct EmergencyStop {
        constraints::positive},
   }};
 
-  // Symmetric about the ego's lane; x_R covers 3 s of closing at 15 m/s and the stopping
-  // distance; y_C the lanes on both sides. docs/scenarios.md explains the bounds.
+  // Symmetric about the ego's lane; x_R covers a contender closing from behind or oncoming for
+  // 3 s at 15 m/s and the ego's travel while it stops; y_C the lanes on both sides.
+  // docs/scenarios.md explains the bounds.
   static constexpr double pi = std::numbers::pi;
   static constexpr std::array<AxisDefault, 7> axes{{
-      {"x_R", "m", -50.0, 50.0, 21},
+      {"x_R", "m", -50.0, 75.0, 26},
       {"y_E", "m", -1.6, 1.6, 5},
       {"y_C", "m", -5.4, 5.4, 7},
       {"psi_E", "rad", -0.6, 0.6, 5},

@@ -27,6 +27,7 @@ struct LaneChange {
   using Joint = systems::LaneFrameJoint;          // the joint model it runs on
   static constexpr double default_horizon = 3.0;  // s
   static systems::VehicleLimits default_limits() { return {}; }
+  static constexpr Dissipation default_dissipation = Dissipation::GlobalLF;
 
   double target_lane = 3.6;     // m, y_des (its sign gives the side: > 0 is to the left)
   double lane_tolerance = 0.8;  // m, dy
