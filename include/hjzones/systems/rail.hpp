@@ -3,8 +3,8 @@
 // 90-degree turn (maneuvers/turn.hpp); docs/zones.md states the models.
 //
 // The ego drives on a rail of constant radius: curvature kappa = turn_sign / radius,
-// turn_sign = +1 for a left turn (psi increasing), -1 for a right turn. zones.md allows a
-// heading-dependent curvature kappa(psi_E); when one is needed it will be a tabulated per-axis
+// turn_sign = +1 for a left turn (psi increasing), -1 for a right turn. Should a turn need a
+// heading-dependent curvature kappa(psi_E), it will be a tabulated per-axis
 // array (one value per psi_E grid node, like the sin/cos tables), never a std::function
 // called per point. The ego's steering is then fixed by the rail, delta_E = atan(d_E kappa);
 // the constructor checks that it is within the ego's steer_max.

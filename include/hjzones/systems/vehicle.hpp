@@ -10,8 +10,8 @@
 //          [accel_min, accel_max]  otherwise.
 // The tolerance is speed_tolerance() = 1e-6 (speed_max - speed_min): grid nodes sit exactly on
 // the speed bounds, and a node that lands a rounding error inside must still count as on them.
-// The saturation is part of the model (zones.md section 1, "Speed bounds are part of the
-// model"): it belongs in the Hamiltonian, not in the grid's boundary extrapolation.
+// The saturation is part of the model (docs/zones.md: a vehicle cannot reverse or exceed its top
+// speed): it belongs in the Hamiltonian, not in the grid's boundary extrapolation.
 //
 // Closed forms (both players minimise):
 //   min_{|delta| <= steer_max} p v tan(delta) / d = -|p v| tan(steer_max) / d
