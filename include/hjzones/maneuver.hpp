@@ -17,6 +17,19 @@
 //                               // what the parameters cannot be with this ego (or nothing)
 //   Model model(const systems::VehicleLimits& ego, const systems::VehicleLimits& contender,
 //               double r_col) const;
+//   std::array<double, NJ> joint_state(const Pose& ego, const Pose& contender,
+//                                      const Frame& reference) const;
+//   WorldPoses world_poses(const std::array<double, NJ>& joint, const Frame& reference) const;
+//                               // world poses (world.hpp) to joint coordinates and back; the
+//                               // reference is the maneuver's frame in the world (the lane, the
+//                               // rail's start; docs/zones.md, "Frames")
+//   EgoTrajectory<NE> reference_trajectory(const systems::VehicleLimits& ego,
+//                                          const std::array<double, NE>& start, double horizon,
+//                                          ...) const;
+//                               // the ego's fixed trajectory that completes the maneuver (the
+//                               // paper's Table I protocol), integrated by simulate_ego; the
+//                               // trailing parameters (speed profile, braking) are the
+//                               // maneuver's own, with defaults
 //
 // and its Model (what the zone engine runs):
 //   Ego ego; Joint joint;                      systems (system.hpp)

@@ -9,17 +9,24 @@
 // the constraint held by the ego's value V_E (zone_engine.hpp says why not on the joint grid): a
 // trajectory that leaves the lane after the collision and before it stops does not complete
 // the maneuver.
+//
+// Frame: the lane frame of a lane reference (a point on the ego lane's centre line and the
+// lane's direction), as for the lane change.
 #pragma once
 
 #include <array>
 #include <numbers>
 #include <optional>
+#include <stdexcept>
+#include <string>
 #include <string_view>
 
 #include <fmt/format.h>
 
 #include "hjzones/maneuver.hpp"
 #include "hjzones/systems/lane_frame.hpp"
+#include "hjzones/systems/vehicle.hpp"
+#include "hjzones/world.hpp"
 
 namespace hjzones::maneuvers {
 
@@ -61,6 +68,37 @@ struct EmergencyStop {
                             fmt::format("emergency_stop.stop_speed = {} m/s must be above "
                                         "ego.speed_min = {} m/s",
                                         stop_speed, ego.speed_min)};
+  }
+
+  // The joint state of the ego's and the contender's world poses in the lane frame of `lane`,
+  // and back (the ego placed at the lane reference's position along the road):
+  // systems::lane_frame_joint_state and lane_frame_world_poses say the conventions.
+  std::array<double, 7> joint_state(const Pose& ego, const Pose& contender,
+                                    const Frame& lane) const {
+    return systems::lane_frame_joint_state(ego, contender, lane);
+  }
+  WorldPoses world_poses(const std::array<double, 7>& z, const Frame& lane) const {
+    return systems::lane_frame_world_poses(z, lane);
+  }
+
+  // The ego's fixed trajectory of the paper's Table I protocol (the ego follows a trajectory
+  // that completes the maneuver, the contender is adversarial): from start = (y_E, psi_E, v_E)
+  // over [0, horizon], braking at `deceleration` (m/s^2, > 0; none: full braking,
+  // -ego.accel_min) down to ego.speed_min, lane tracking onto the lane's centre so that the
+  // constraint |y_E| <= dy holds on the way. Throws std::invalid_argument for a deceleration
+  // that is not > 0.
+  EgoTrajectory<3> reference_trajectory(const systems::VehicleLimits& ego,
+                                        const std::array<double, 3>& start, double horizon,
+                                        std::optional<double> deceleration = {}) const {
+    if (deceleration && !(*deceleration > 0))
+      throw std::invalid_argument("emergency_stop: deceleration must be > 0, got " +
+                                  std::to_string(*deceleration));
+    const double accel = deceleration ? -*deceleration : ego.accel_min;
+    return simulate_ego(
+        systems::LaneFrameEgo(ego), start, horizon, reference_step,
+        [&](const std::array<double, 3>& z) {
+          return systems::VehicleInputs<double>{accel, systems::lane_tracking_steer(ego, z, 0.0)};
+        });
   }
 
   struct Model {

@@ -3,6 +3,9 @@
 // lane frame (systems/lane_frame.hpp), collision in the lane frame's plane.
 //
 // Maneuver set: G_E(y_E) = |y_E - y_des| - dy, <= 0 iff the ego is in the target lane.
+//
+// Frame: the lane frame of a lane reference (a point on the ego lane's centre line and the
+// lane's direction); the target lane's centre is target_lane to its left.
 #pragma once
 
 #include <array>
@@ -12,6 +15,8 @@
 
 #include "hjzones/maneuver.hpp"
 #include "hjzones/systems/lane_frame.hpp"
+#include "hjzones/systems/vehicle.hpp"
+#include "hjzones/world.hpp"
 
 namespace hjzones::maneuvers {
 
@@ -52,6 +57,31 @@ struct LaneChange {
 
   bool mirrored() const { return target_lane < 0; }
   std::optional<ParameterProblem> check(const systems::VehicleLimits&) const { return {}; }
+
+  // The joint state of the ego's and the contender's world poses in the lane frame of `lane`,
+  // and back (the ego placed at the lane reference's position along the road):
+  // systems::lane_frame_joint_state and lane_frame_world_poses say the conventions.
+  std::array<double, 7> joint_state(const Pose& ego, const Pose& contender,
+                                    const Frame& lane) const {
+    return systems::lane_frame_joint_state(ego, contender, lane);
+  }
+  WorldPoses world_poses(const std::array<double, 7>& z, const Frame& lane) const {
+    return systems::lane_frame_world_poses(z, lane);
+  }
+
+  // The ego's fixed trajectory of the paper's Table I protocol (the ego follows a trajectory
+  // that completes the maneuver, the contender is adversarial): from start = (y_E, psi_E, v_E)
+  // over [0, horizon], lane tracking onto the target lane's centre at the constant
+  // acceleration `accel` (m/s^2; 0 keeps the speed), saturated at the speed bounds.
+  EgoTrajectory<3> reference_trajectory(const systems::VehicleLimits& ego,
+                                        const std::array<double, 3>& start, double horizon,
+                                        double accel = 0.0) const {
+    return simulate_ego(systems::LaneFrameEgo(ego), start, horizon, reference_step,
+                        [&](const std::array<double, 3>& z) {
+                          return systems::VehicleInputs<double>{
+                              accel, systems::lane_tracking_steer(ego, z, target_lane)};
+                        });
+  }
 
   struct Model {
     systems::LaneFrameEgo ego;

@@ -6,6 +6,11 @@
 // scale of G_col, so that max(V_E, G_col) has no plateau of a fraction of a metre that the
 // grid's dissipation would erode (on the demo grid it halved the zone even where the turn was
 // already complete).
+//
+// Frame: the rail's start, the ego's pose where the rail begins (psi_E = 0); its heading is the
+// joint frame's x axis, and the rail's centre lies rail_radius to its left for a left turn, to
+// its right for a right one. The ego at rail heading psi_E sits at centre + R turn_sign
+// (sin(h + psi_E), -cos(h + psi_E)), h the start's heading, with world heading h + psi_E.
 #pragma once
 
 #include <array>
@@ -18,6 +23,8 @@
 
 #include "hjzones/maneuver.hpp"
 #include "hjzones/systems/rail.hpp"
+#include "hjzones/systems/vehicle.hpp"
+#include "hjzones/world.hpp"
 
 namespace hjzones::maneuvers {
 
@@ -69,6 +76,51 @@ struct Turn {
         fmt::format("the rail of radius turn.rail_radius = {} m needs a steering angle "
                     "atan(wheelbase / radius) = {:.4f} rad above ego.steer_max = {} rad",
                     rail_radius, std::atan(ego.wheelbase / rail_radius), ego.steer_max)};
+  }
+
+  // The joint state (x_R, y_R, psi_E, psi_C, v_E, v_C) of the ego's and the contender's world
+  // poses: x_R, y_R the contender's position relative to the ego's in the frame of
+  // `rail_start`, psi_C its heading relative to the start's in [-pi, pi). psi_E is the heading
+  // reached along the rail, the ego's heading relative to the start's and not wrapped: a world
+  // heading cannot tell laps apart, so psi_E is taken with turn_sign psi_E in [-pi/2, 3 pi/2),
+  // from a quarter turn before the start to three quarters past it (the default psi_E axis
+  // and every target_heading lie within). The ego's position enters only through x_R, y_R.
+  std::array<double, 6> joint_state(const Pose& ego, const Pose& contender,
+                                    const Frame& rail_start) const {
+    constexpr double quarter = pi / 2;
+    const double s = turn_sign();
+    const double ahead = s * (ego.heading - rail_start.heading);  // along the turn, mod 2 pi
+    const std::array<double, 2> r =
+        to_frame({0.0, 0.0, rail_start.heading}, contender.x - ego.x, contender.y - ego.y);
+    return {r[0],
+            r[1],
+            s * (wrap_angle(ahead - quarter) + quarter),
+            wrap_angle(contender.heading - rail_start.heading),
+            ego.speed,
+            contender.speed};
+  }
+  // The world poses of a joint state: the ego on the rail at the point of heading psi_E, the
+  // contender at (x_R, y_R) from it in the start's frame. Headings in [-pi, pi).
+  WorldPoses world_poses(const std::array<double, 6>& z, const Frame& rail_start) const {
+    const double s = turn_sign(), h = rail_start.heading, psi = h + z[2];
+    const std::array<double, 2> centre = from_frame(rail_start, 0.0, s * rail_radius);
+    const Pose ego{centre[0] + s * rail_radius * std::sin(psi),
+                   centre[1] - s * rail_radius * std::cos(psi), wrap_angle(psi), z[4]};
+    const std::array<double, 2> c = from_frame({ego.x, ego.y, h}, z[0], z[1]);
+    return {ego, {c[0], c[1], wrap_angle(h + z[3]), z[5]}};
+  }
+
+  // The ego's fixed trajectory of the paper's Table I protocol (the ego follows a trajectory
+  // that completes the maneuver, the contender is adversarial): from start = (psi_E, v_E) over
+  // [0, horizon], along the rail (which fixes the steering) at the constant acceleration
+  // `accel` (m/s^2; 0 keeps the speed), saturated at the speed bounds.
+  EgoTrajectory<2> reference_trajectory(const systems::VehicleLimits& ego,
+                                        const std::array<double, 2>& start, double horizon,
+                                        double accel = 0.0) const {
+    const systems::RailEgo rail(ego, rail_radius, turn_sign());
+    return simulate_ego(rail, start, horizon, reference_step, [&](const std::array<double, 2>&) {
+      return systems::VehicleInputs<double>{accel, rail.rail_steer};
+    });
   }
 
   struct Model {

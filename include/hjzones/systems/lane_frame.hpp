@@ -26,8 +26,15 @@
 // and caches tan(steer_max) / wheelbase (the only trigonometric value the Hamiltonian needs
 // that the grid's sin/cos tables do not provide). After changing a limit in place, construct
 // the system anew; validate() detects a stale cache.
+//
+// The frame (docs/zones.md, "Frames"): a lane reference, a point on the ego lane's centre line
+// and the lane's direction, is the lane frame's origin and x axis; lane_frame_joint_state and
+// lane_frame_world_poses convert world poses to joint coordinates and back, and
+// lane_tracking_steer steers the ego onto a lateral offset (the lane change's and the emergency
+// stop's reference trajectories).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <stdexcept>
@@ -36,6 +43,7 @@
 
 #include "hjzones/system.hpp"
 #include "hjzones/systems/vehicle.hpp"
+#include "hjzones/world.hpp"
 
 namespace hjzones::systems {
 
@@ -48,6 +56,7 @@ inline T lane_frame_collision(T x_R, T y_E, T y_C, T r_col) {
 
 struct LaneFrameEgo {
   static constexpr int dimension = 3;
+  static constexpr int speed_axis = 2;  // v_E
   VehicleLimits ego;
   double ego_turn_gain;  // tan(ego.steer_max) / ego.wheelbase, cached
 
@@ -162,5 +171,49 @@ struct LaneFrameJoint {
             u.contender.accel};
   }
 };
+
+// The joint state (x_R, y_E, y_C, psi_E, psi_C, v_E, v_C) of two world poses in the lane frame
+// of `lane`: positions along and to the left of the lane's centre line, headings relative to
+// the lane's direction in [-pi, pi).
+inline std::array<double, 7> lane_frame_joint_state(const Pose& ego, const Pose& contender,
+                                                    const Frame& lane) {
+  const std::array<double, 2> e = to_frame(lane, ego.x, ego.y);
+  const std::array<double, 2> c = to_frame(lane, contender.x, contender.y);
+  return {c[0] - e[0],
+          e[1],
+          c[1],
+          wrap_angle(ego.heading - lane.heading),
+          wrap_angle(contender.heading - lane.heading),
+          ego.speed,
+          contender.speed};
+}
+
+// The world poses of a joint state in the lane frame of `lane`. The ego's position along the
+// road is not part of the state: the ego is placed at the lane reference's, and the contender
+// x_R ahead of it. Headings in [-pi, pi).
+inline WorldPoses lane_frame_world_poses(const std::array<double, 7>& z, const Frame& lane) {
+  const std::array<double, 2> e = from_frame(lane, 0.0, z[1]);
+  const std::array<double, 2> c = from_frame(lane, z[0], z[2]);
+  return {{e[0], e[1], wrap_angle(lane.heading + z[3]), z[5]},
+          {c[0], c[1], wrap_angle(lane.heading + z[4]), z[6]}};
+}
+
+// Steering (not yet clipped to steer_max) that takes the ego of state z = (y_E, psi_E, v_E)
+// onto the line y = y_target: a reference heading psi_ref = psi_max tanh(k_y (y_target - y_E)
+// / (psi_max max(v_E, v_floor))), i.e. a lateral speed of about k_y times the offset, smoothly
+// saturated at psi_max, tracked at the yaw rate k_psi (psi_ref - psi_E). k_y = 1.5 1/s settles
+// a lane width in about a second and a half; k_psi = 4 1/s is faster, so that the heading
+// follows its reference; psi_max = 0.4 rad keeps the ego within the default psi_E axes
+// (+-0.6 rad); v_floor = 1 m/s bounds the reference's gain near standstill, where the ego
+// hardly moves sideways anyway.
+inline double lane_tracking_steer(const VehicleLimits& ego, const std::array<double, 3>& z,
+                                  double y_target) {
+  constexpr double k_y = 1.5, k_psi = 4.0, psi_max = 0.4, v_floor = 1.0;
+  const double v = z[2];
+  const double psi_ref =
+      psi_max * std::tanh(k_y * (y_target - z[0]) / (psi_max * std::max(v, v_floor)));
+  if (v == 0) return 0.0;  // at standstill steering does nothing
+  return std::atan(ego.wheelbase * k_psi * (psi_ref - z[1]) / v);  // psi' = v tan(delta) / d
+}
 
 }  // namespace hjzones::systems

@@ -64,6 +64,7 @@ inline double rail_curvature(const VehicleLimits& ego, double radius, int turn_s
 
 struct RailEgo {
   static constexpr int dimension = 2;
+  static constexpr int speed_axis = 1;  // v_E
   VehicleLimits ego;
   double radius;
   int turn_sign;

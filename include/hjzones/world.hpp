@@ -1,0 +1,132 @@
+// What the maneuvers share for work outside the grid (verification, queries): poses in the
+// world, the reference frame a maneuver's zone coordinates are measured in, and the ego's
+// reference trajectory with its integrator.
+//
+// World frame: x east, y north, headings counter-clockwise from x, in radians. A maneuver maps
+// the world poses of the ego and of another object, and its reference Frame (the lane for the
+// lane change and the emergency stop, the rail's start for the turn), to its joint coordinates
+// (joint_state) and back (world_poses); maneuver.hpp lists the members and docs/zones.md,
+// "Frames", the conventions.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "hjzones/system.hpp"
+#include "hjzones/systems/vehicle.hpp"
+
+namespace hjzones {
+
+// A vehicle in the world: position (m), heading (rad), speed (m/s).
+struct Pose {
+  double x, y, heading, speed;
+};
+
+// The ego's and the other object's poses, as world_poses returns them.
+struct WorldPoses {
+  Pose ego, contender;
+};
+
+// A maneuver's reference in the world: an origin (m) and the direction (rad) of its x axis.
+struct Frame {
+  double x, y, heading;
+};
+
+// The angle a + 2 pi k in [-pi, pi).
+inline double wrap_angle(double a) {
+  constexpr double two_pi = 2 * std::numbers::pi;
+  const double w = a - two_pi * std::floor((a + std::numbers::pi) / two_pi);
+  return w < std::numbers::pi ? w : w - two_pi;  // floor's rounding can land on +pi
+}
+
+// Coordinates of a world point in `frame`: along its x axis and to its left.
+inline std::array<double, 2> to_frame(const Frame& frame, double x, double y) {
+  const double c = std::cos(frame.heading), s = std::sin(frame.heading);
+  const double dx = x - frame.x, dy = y - frame.y;
+  return {c * dx + s * dy, -s * dx + c * dy};
+}
+
+// The world point at coordinates (along, left) of `frame`.
+inline std::array<double, 2> from_frame(const Frame& frame, double along, double left) {
+  const double c = std::cos(frame.heading), s = std::sin(frame.heading);
+  return {frame.x + c * along - s * left, frame.y + s * along + c * left};
+}
+
+// The sampled ego states of a reference trajectory and the inputs between them: inputs[k] is
+// held over [k step, (k + 1) step] and takes states[k] to states[k + 1]; states.size() =
+// inputs.size() + 1, the last state at the horizon. States are in the ego model's coordinates.
+template <int N>
+struct EgoTrajectory {
+  double step;  // s
+  std::vector<std::array<double, N>> states;
+  std::vector<systems::VehicleInputs<double>> inputs;
+};
+
+// The integration step of the reference trajectories (s): the controllers' gains are a few
+// 1/s, so 0.01 s resolves them, and RK4 at it is accurate far beyond what a zone grid resolves.
+inline constexpr double reference_step = 0.01;
+
+// The point x with sin and cos of each coordinate, as the models' dynamics take it.
+template <int N>
+Point<double, N> trig_point(const std::array<double, N>& x) {
+  Point<double, N> p;
+  for (int k = 0; k < N; ++k) p.x[k] = x[k], p.sin[k] = std::sin(x[k]), p.cos[k] = std::cos(x[k]);
+  return p;
+}
+
+// The ego's trajectory over [0, horizon] from `start` under the inputs control(state), each
+// held for one step of at most max_step (the horizon divided evenly) and integrated with RK4.
+// Inputs are clipped to the admissible set at the step's start: |steer| <= steer_max and the
+// acceleration in admissible_accel(v), narrowed further so that the speed does not cross its
+// bounds within the step (the discrete form of the model's speed saturation). Ego is an ego
+// model (LaneFrameEgo, RailEgo): limits in `ego`, the speed at axis `speed_axis`.
+template <class Ego, class Control>
+EgoTrajectory<Ego::dimension> simulate_ego(const Ego& ego,
+                                           const std::array<double, Ego::dimension>& start,
+                                           double horizon, double max_step, Control control) {
+  constexpr int N = Ego::dimension;
+  if (!(horizon > 0 && std::isfinite(horizon)))
+    throw std::invalid_argument("simulate_ego: horizon must be > 0, got " +
+                                std::to_string(horizon));
+  if (!(max_step > 0))
+    throw std::invalid_argument("simulate_ego: step must be > 0, got " + std::to_string(max_step));
+  const auto steps = static_cast<std::size_t>(std::ceil(horizon / max_step));
+  const double h = horizon / double(steps);
+  const systems::VehicleLimits& lim = ego.ego;
+
+  EgoTrajectory<N> out{h, {start}, {}};
+  out.states.reserve(steps + 1);
+  out.inputs.reserve(steps);
+  auto f = [&](const std::array<double, N>& x, const systems::VehicleInputs<double>& u) {
+    return ego.dynamics(trig_point<N>(x), u);
+  };
+  auto plus = [](std::array<double, N> x, const std::array<double, N>& k, double w) {
+    for (int i = 0; i < N; ++i) x[i] += w * k[i];
+    return x;
+  };
+  for (std::size_t n = 0; n < steps; ++n) {
+    const std::array<double, N>& x = out.states.back();
+    const double v = x[Ego::speed_axis];
+    systems::VehicleInputs<double> u = control(x);
+    const systems::AccelInterval<double> a = systems::admissible_accel(lim, v);
+    u.accel = std::clamp(u.accel, std::max(a.lo, std::min(0.0, (lim.speed_min - v) / h)),
+                         std::min(a.hi, std::max(0.0, (lim.speed_max - v) / h)));
+    u.steer = std::clamp(u.steer, -lim.steer_max, lim.steer_max);
+    const auto k1 = f(x, u);
+    const auto k2 = f(plus(x, k1, h / 2), u);
+    const auto k3 = f(plus(x, k2, h / 2), u);
+    const auto k4 = f(plus(x, k3, h), u);
+    std::array<double, N> next = x;
+    for (int i = 0; i < N; ++i) next[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+    out.inputs.push_back(u);
+    out.states.push_back(next);
+  }
+  return out;
+}
+
+}  // namespace hjzones
