@@ -207,7 +207,7 @@ Case joint_turn_case(bool right) {
   const double radius = right ? 15.0 : 20.0, kappa = right ? -1 / 15.0 : 1 / 20.0;
   const systems::RailJoint sys(le, lc, radius, right ? -1 : 1);
   Case c;
-  c.name = right ? "JointTurnRight" : "RailJoint";
+  c.name = right ? "RailJointRight" : "RailJoint";
   c.n = 6, c.m = 3;  // u = (a_E, a_C, delta_C)
   c.f = [lc, kappa](const Vec& x, const Vec& u) {
     const double ve = x[4], vc = x[5];
@@ -379,7 +379,7 @@ INSTANTIATE_TEST_SUITE_P(Maneuver, ManeuverSystem, ::testing::ValuesIn(all_cases
 
 // The ego coordinates of a joint model move exactly as the ego model says, and the Hamiltonian
 // restricted to the ego costates is the ego model's.
-TEST(ManeuverSystems, JointLaneChangeEgoComponentsAreTheEgoModel) {
+TEST(ManeuverSystems, LaneFrameJointEgoComponentsAreTheEgoModel) {
   const VehicleLimits le{}, lc = other_limits;
   const systems::LaneFrameEgo ego(le);
   const systems::LaneFrameJoint joint(le, lc);
@@ -413,7 +413,7 @@ TEST(ManeuverSystems, JointLaneChangeEgoComponentsAreTheEgoModel) {
   }
 }
 
-TEST(ManeuverSystems, JointTurnEgoComponentsAreTheRailModel) {
+TEST(ManeuverSystems, RailJointEgoComponentsAreTheRailModel) {
   const VehicleLimits le = maneuvers::Turn::default_limits(), lc = other_limits;
   for (int sign : {1, -1}) {
     const systems::RailEgo ego(le, 20.0, sign);
