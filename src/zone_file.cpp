@@ -54,6 +54,45 @@ void write_zone_file(const std::string& path, const Scenario& sc, const std::str
   write_value_file(path, h, arrays);
 }
 
+ZoneFile read_zone_file(const std::string& path) {
+  using namespace zone_file;
+  ZoneFile f;
+  f.header = read_value_file_header(path);
+  auto fail = [&](const std::string& why) {
+    throw std::runtime_error(fmt::format("{}: not a zone file: {}", path, why));
+  };
+  auto attribute = [&](const char* name) {
+    const auto it = f.header.attributes.find(name);
+    if (it == f.header.attributes.end()) fail(fmt::format("attribute '{}' is missing", name));
+    return it->second;
+  };
+  const auto& sets = f.header.datasets;
+  if (std::find(sets.begin(), sets.end(), value_dataset) == sets.end())
+    fail(fmt::format("dataset '{}' is missing", value_dataset));
+  try {
+    f.scenario = parse_scenario(attribute(scenario_attribute),
+                                fmt::format("{} (attribute '{}')", path, scenario_attribute));
+  } catch (const std::invalid_argument& e) {
+    fail(e.what());
+  }
+  const std::string maneuver = attribute(maneuver_attribute);
+  if (maneuver != maneuver_name(f.scenario.maneuver))
+    fail(fmt::format("attribute '{}' is \"{}\" but the scenario's maneuver is \"{}\"",
+                     maneuver_attribute, maneuver, maneuver_name(f.scenario.maneuver)));
+  const std::vector<Axis>& axes = f.header.axes;
+  bool same = axes.size() == f.scenario.axes.size();
+  for (std::size_t k = 0; same && k < axes.size(); ++k) {
+    const Axis &a = axes[k], &b = f.scenario.axes[k];
+    same = a.name == b.name && a.points == b.points && a.lower == b.lower && a.upper == b.upper &&
+           a.periodic == b.periodic;
+  }
+  if (!same) fail("its axes differ from its scenario's grid");
+  f.zone = read_finite_dataset(path, value_dataset);
+  if (std::find(sets.begin(), sets.end(), baseline_dataset) != sets.end())
+    f.baseline = read_finite_dataset(path, baseline_dataset);
+  return f;
+}
+
 ZoneFileVolume read_zone_volume(const std::string& path) {
   using namespace zone_file;
   const ValueFileContents h = read_value_file_header(path);

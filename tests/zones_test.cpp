@@ -1,11 +1,15 @@
 // The temporal convolution and the zones' ordering properties on small grids.
 #include <cmath>
+#include <filesystem>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "hjzones/interpolate.hpp"
+#include "hjzones/value_file.hpp"
+#include "hjzones/zone_file.hpp"
 #include "hjzones/zones.hpp"
 
 namespace hjzones {
@@ -169,6 +173,63 @@ TEST(Zones, EmergencyStopAgreesWithKinematicsAndItsLaneConstraint) {
   EXPECT_EQ(unstoppable, std::size_t(grid.size()) * 2 / 5);
   EXPECT_GT(removed, 0u);
   EXPECT_GT(zone_fraction(z.zone), 0.0);
+}
+
+// A zone file reads back as written: the values bit for bit, the scenario from its stored text;
+// a file whose attributes or axes contradict its scenario is refused, naming what differs.
+TEST(ZoneFile, ReadsBackWhatWasWrittenAndRefusesALyingFile) {
+  const Scenario s = parse_scenario(R"([scenario]
+maneuver = "turn"
+horizon = 0.5
+[grid.x_R]
+points = 9
+[grid.y_R]
+points = 9
+[grid.psi_C]
+points = 6
+[grid.v_E]
+points = 3
+[grid.v_C]
+points = 3
+[solver]
+accuracy = "low"
+ego_snapshots = 10
+)",
+                                    "small.toml");
+  ZoneOptions o;
+  o.baseline = true;
+  const ZoneValues z = compute_zone(s, o);
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "hjzones_zone_file_test.h5").string();
+  write_zone_file(path, s, "small.toml", o, z);
+  const ZoneFile f = read_zone_file(path);
+  EXPECT_EQ(f.zone, z.zone);
+  EXPECT_EQ(f.baseline, z.baseline);
+  EXPECT_EQ(maneuver_name(f.scenario.maneuver), "turn");
+  EXPECT_EQ(f.scenario.text, s.text);
+  EXPECT_EQ(f.header.attributes.at(zone_file::scenario_file_attribute), "small.toml");
+
+  auto refusal = [&](auto edit) {
+    ValueFileContents h = f.header;
+    edit(h);
+    write_value_file(path, h,
+                     {{zone_file::value_dataset, std::span<const float>(f.zone)},
+                      {zone_file::baseline_dataset, std::span<const float>(f.baseline)}});
+    try {
+      read_zone_file(path);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  std::string m = refusal([](ValueFileContents& h) { h.attributes["maneuver"] = "lane_change"; });
+  EXPECT_NE(m.find("attribute 'maneuver' is \"lane_change\""), std::string::npos) << m;
+  m = refusal([](ValueFileContents& h) { h.axes[0].upper = 80; });
+  EXPECT_NE(m.find("axes differ"), std::string::npos) << m;
+  m = refusal([](ValueFileContents& h) { h.attributes.erase("scenario"); });
+  EXPECT_NE(m.find("attribute 'scenario' is missing"), std::string::npos) << m;
+  EXPECT_NE(m.find(path), std::string::npos) << m;
+  std::filesystem::remove(path);
 }
 
 TEST(Zones, BoundaryContactsNameTheAxis) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "hjzones/scenario.hpp"
+#include "hjzones/value_file.hpp"
 #include "hjzones/zones.hpp"
 
 namespace hjzones::zone_file {
@@ -48,6 +49,19 @@ namespace hjzones {
 void write_zone_file(const std::string& path, const Scenario& scenario,
                      const std::string& scenario_file, const ZoneOptions& options,
                      const ZoneValues& values);
+
+// A zone file read back: its header (axes, time, attributes, datasets), the scenario it was
+// computed from (parsed from the stored text), and the zone's and the baseline's values (the
+// baseline empty if the file has none), in the joint model's axis order.
+struct ZoneFile {
+  ValueFileContents header;
+  Scenario scenario;
+  std::vector<float> zone, baseline;
+};
+// Throws std::runtime_error naming the file and what is wrong: not a value file, no `value`
+// dataset, a missing or unparsable scenario, a `maneuver` attribute or axes that disagree with
+// the scenario, a non-finite value.
+ZoneFile read_zone_file(const std::string& path);
 
 // The volumes a zone file holds: fractions of the grid's nodes with V <= 0, NaN where a dataset
 // holds non-finite values (such a node is neither inside nor outside; the file is damaged or
