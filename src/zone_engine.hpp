@@ -407,10 +407,9 @@ class ZoneEngine {
       // The zone is finished: keep it, whatever happens to the baseline solve.
       if (opt_.on_checkpoint) checkpoint("baseline", 0, 0, out.baseline, &out.zone);
     }
-    record(
-        out.summary, out.summary.baseline,
-        solve(grid_, joint_, sc_.solver, resumed(joint_problem(sc_.horizon, ReachMode::Tube), r),
-              std::span<float>(out.baseline), hooks("baseline", "baseline", 0, &out.zone)));
+    record(out.summary, out.summary.baseline,
+           solve(grid_, joint_, sc_.solver, resumed(joint_problem(sc_.horizon, ReachMode::Tube), r),
+                 std::span<float>(out.baseline), hooks("baseline", "baseline", 0, &out.zone)));
   }
 
   const Model& model_;
