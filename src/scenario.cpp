@@ -418,7 +418,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
   for (std::string_view table : tables)
     if (const toml::table* t = r.table(root, "", table); t && table != name)
       r.fail(*t, fmt::format("table [{}] is only allowed when scenario.maneuver = \"{}\" (this "
-                             "scenario is a \"{}\")",
+                             "scenario's maneuver is \"{}\")",
                              table, table, name));
   const toml::table* ego = r.table(root, "", "ego");
   read_vehicle(r, ego, "ego", s.ego);

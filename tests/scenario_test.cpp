@@ -152,8 +152,9 @@ TEST(ScenarioParse, EmergencyStopReadsItsTableAndChecksTheStopSpeed) {
                   {"bad.toml:6", "'emergency_stop.stop_speed'", "above ego.speed_min"});
   expect_contains(parse_error(stop + "[emergency_stop]\ntarget_lane = 3\n"),
                   {"bad.toml:4", "'emergency_stop.target_lane'", "unknown key"});
-  expect_contains(parse_error(stop + "[lane_change]\ntolerance = 1\n"),
-                  {"bad.toml:3", "[lane_change]", "this scenario is a \"emergency_stop\""});
+  expect_contains(
+      parse_error(stop + "[lane_change]\ntolerance = 1\n"),
+      {"bad.toml:3", "[lane_change]", "this scenario's maneuver is \"emergency_stop\""});
 }
 
 TEST(ScenarioParse, RightManeuversMirrorTheLateralDefaults) {
