@@ -49,7 +49,7 @@ struct Scenario {
 };
 
 // The scenario a file with only `[scenario] maneuver = ...` describes: the maneuver's default
-// parameters, horizon, vehicle limits and grid (mirrored for a right-hand maneuver).
+// parameters, horizon, vehicle limits, dissipation and grid (mirrored for a right-hand maneuver).
 Scenario default_scenario(const ManeuverSpec& maneuver);
 // The joint axes whose bounds are model limits (the speeds), by name.
 std::vector<std::string> speed_axis_names(const Scenario& s);
