@@ -96,4 +96,13 @@ void validate_axes(const std::vector<Axis>& axes, const std::string& context) {
   }
 }
 
+bool same_nodes(const std::vector<Axis>& a, const std::vector<Axis>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (a[k].name != b[k].name || a[k].points != b[k].points || a[k].lower != b[k].lower ||
+        a[k].upper != b[k].upper || a[k].periodic != b[k].periodic)
+      return false;
+  return true;
+}
+
 }  // namespace hjzones

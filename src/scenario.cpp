@@ -328,6 +328,35 @@ void read_maneuver(const Reader& r, const toml::table* t, const toml::table* ego
 
 }  // namespace
 
+namespace {
+
+// The maneuver's default grid, mirrored for a right-hand maneuver, the speed axes spanning the
+// vehicles' speed limits.
+std::vector<Axis> default_axes(const ManeuverSpec& maneuver, const systems::VehicleLimits& ego,
+                               const systems::VehicleLimits& contender) {
+  return std::visit(
+      [&](const auto& m) {
+        std::vector<Axis> axes;
+        for (const AxisDefault& d : std::decay_t<decltype(m)>::axes) {
+          Axis a{.name = std::string(d.name),
+                 .unit = std::string(d.unit),
+                 .lower = d.lower,
+                 .upper = d.upper,
+                 .points = d.points,
+                 .periodic = d.role == AxisRole::Periodic};
+          if (m.mirrored() && d.lateral) a.lower = -d.upper, a.upper = -d.lower;
+          if (d.role == AxisRole::EgoSpeed) a.lower = ego.speed_min, a.upper = ego.speed_max;
+          if (d.role == AxisRole::ContenderSpeed)
+            a.lower = contender.speed_min, a.upper = contender.speed_max;
+          axes.push_back(a);
+        }
+        return axes;
+      },
+      maneuver);
+}
+
+}  // namespace
+
 Scenario default_scenario(const ManeuverSpec& maneuver) {
   Scenario s;
   s.maneuver = maneuver;
@@ -336,22 +365,10 @@ Scenario default_scenario(const ManeuverSpec& maneuver) {
         using M = std::decay_t<decltype(m)>;
         s.horizon = M::default_horizon;
         s.ego = s.contender = M::default_limits();
-        for (const AxisDefault& d : M::axes) {
-          Axis a{.name = std::string(d.name),
-                 .unit = std::string(d.unit),
-                 .lower = d.lower,
-                 .upper = d.upper,
-                 .points = d.points,
-                 .periodic = d.role == AxisRole::Periodic};
-          if (m.mirrored() && d.lateral) a.lower = -d.upper, a.upper = -d.lower;
-          if (d.role == AxisRole::EgoSpeed) a.lower = s.ego.speed_min, a.upper = s.ego.speed_max;
-          if (d.role == AxisRole::ContenderSpeed)
-            a.lower = s.contender.speed_min, a.upper = s.contender.speed_max;
-          s.axes.push_back(a);
-        }
         s.solver.dissipation = M::default_dissipation;
       },
       maneuver);
+  s.axes = default_axes(maneuver, s.ego, s.contender);
   s.solver.apply(Accuracy::Medium);
   return s;
 }
@@ -425,8 +442,9 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
   read_vehicle(r, r.table(root, "", "contender"), "contender", s.contender);
   std::visit([&](auto& m) { read_maneuver(r, r.table(root, "", name), ego, s.ego, m); },
              s.maneuver);
-  // The maneuver's parameters decide the mirroring of the default grid.
-  s.axes = default_scenario(s.maneuver).axes;
+  // The maneuver's parameters decide the mirroring of the default grid, the vehicles' limits
+  // the speed axes (which [grid.<axis>] cannot bound).
+  s.axes = default_axes(s.maneuver, s.ego, s.contender);
 
   // [grid.<axis>] overrides the maneuver's defaults.
   const std::vector<std::string> names = joint_axis_names(s.maneuver);
@@ -447,12 +465,6 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
       read_axis(r, *t, "grid." + a.name, a, roles[k], contender ? s.contender : s.ego,
                 contender ? "contender" : "ego");
     }
-  }
-  for (std::size_t k = 0; k < s.axes.size(); ++k) {
-    Axis& a = s.axes[k];
-    if (roles[k] == AxisRole::EgoSpeed) a.lower = s.ego.speed_min, a.upper = s.ego.speed_max;
-    if (roles[k] == AxisRole::ContenderSpeed)
-      a.lower = s.contender.speed_min, a.upper = s.contender.speed_max;
   }
 
   if (const toml::table* t = r.table(root, "", "solver")) {

@@ -214,12 +214,7 @@ class ZoneEngine {
       throw std::invalid_argument("resume: the checkpoint's phase '" + c.phase +
                                   "' does not belong to this computation (method " +
                                   std::string(to_string(opt_.method)) + ")");
-    bool same = c.axes.size() == std::size_t(NJ);
-    for (int k = 0; same && k < NJ; ++k) {
-      const Axis &a = c.axes[k], &b = grid_.axis(k);
-      same = a.name == b.name && a.points == b.points && a.lower == b.lower && a.upper == b.upper &&
-             a.periodic == b.periodic;
-    }
+    const bool same = same_nodes(c.axes, grid_.axis_list());
     const std::size_t n = grid_.size();
     const bool zone_needed = c.phase != "zone";
     if (!same || c.current.size() != n || (zone_needed && c.zone.size() != n))

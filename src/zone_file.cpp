@@ -79,14 +79,7 @@ ZoneFile read_zone_file(const std::string& path) {
   if (maneuver != maneuver_name(f.scenario.maneuver))
     fail(fmt::format("attribute '{}' is \"{}\" but the scenario's maneuver is \"{}\"",
                      maneuver_attribute, maneuver, maneuver_name(f.scenario.maneuver)));
-  const std::vector<Axis>& axes = f.header.axes;
-  bool same = axes.size() == f.scenario.axes.size();
-  for (std::size_t k = 0; same && k < axes.size(); ++k) {
-    const Axis &a = axes[k], &b = f.scenario.axes[k];
-    same = a.name == b.name && a.points == b.points && a.lower == b.lower && a.upper == b.upper &&
-           a.periodic == b.periodic;
-  }
-  if (!same) fail("its axes differ from its scenario's grid");
+  if (!same_nodes(f.header.axes, f.scenario.axes)) fail("its axes differ from its scenario's grid");
   f.zone = read_finite_dataset(path, value_dataset);
   if (std::find(sets.begin(), sets.end(), baseline_dataset) != sets.end())
     f.baseline = read_finite_dataset(path, baseline_dataset);

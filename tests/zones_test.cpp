@@ -130,7 +130,9 @@ TEST(Zones, HandCheckedContenders) {
 
 // A small emergency stop (lane frame) on an upwind + RK1 grid; v_E nodes 0, 3.75, ..., 15.
 Scenario small_stop(double horizon, double tolerance) {
-  Scenario s = default_scenario(maneuvers::EmergencyStop{.lane_tolerance = tolerance});
+  maneuvers::EmergencyStop stop;
+  stop.lane_tolerance = tolerance;
+  Scenario s = default_scenario(stop);
   s.horizon = horizon;
   s.axes[0] = {"x_R", "m", -20, 20, 11, false};
   s.axes[2] = {"y_C", "m", -4, 4, 5, false};

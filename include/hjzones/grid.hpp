@@ -76,6 +76,9 @@ class Grid {
 
 // Runtime-rank helpers shared by file I/O and the command line.
 std::int64_t point_count(const std::vector<Axis>& axes);
+// Whether two axis lists describe the same nodes: names, points, bounds and periodicity (units
+// are labels, not compared).
+bool same_nodes(const std::vector<Axis>& a, const std::vector<Axis>& b);
 // Row-major strides of a runtime-rank grid (the formula above Grid).
 std::vector<std::int64_t> row_major_strides(const std::vector<Axis>& axes);
 // Rank 1..7, each axis valid (Axis::validate), names unique. Throws std::invalid_argument.

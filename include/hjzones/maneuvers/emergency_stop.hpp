@@ -24,16 +24,16 @@
 #include <fmt/format.h>
 
 #include "hjzones/maneuver.hpp"
+#include "hjzones/maneuvers/lane_frame_maneuver.hpp"
 #include "hjzones/systems/lane_frame.hpp"
 #include "hjzones/systems/vehicle.hpp"
 #include "hjzones/world.hpp"
 
 namespace hjzones::maneuvers {
 
-struct EmergencyStop {
+struct EmergencyStop : LaneFrameManeuver {
   static constexpr std::string_view name = "emergency_stop";
   static constexpr std::string_view title = "emergency stop";
-  using Joint = systems::LaneFrameJoint;          // the joint model it runs on
   static constexpr double default_horizon = 3.0;  // s
   static systems::VehicleLimits default_limits() { return {}; }
   // Local Lax-Friedrichs: its dissipation across y_E is |v_E sin psi_E| at each node, 0 at
@@ -76,17 +76,6 @@ struct EmergencyStop {
                                         stop_speed, ego.speed_min)};
   }
 
-  // The joint state of the ego's and the contender's world poses in the lane frame of `lane`,
-  // and back (the ego placed at the lane reference's position along the road):
-  // systems::lane_frame_joint_state and lane_frame_world_poses say the conventions.
-  std::array<double, 7> joint_state(const Pose& ego, const Pose& contender,
-                                    const Frame& lane) const {
-    return systems::lane_frame_joint_state(ego, contender, lane);
-  }
-  WorldPoses world_poses(const std::array<double, 7>& z, const Frame& lane) const {
-    return systems::lane_frame_world_poses(z, lane);
-  }
-
   // The ego's fixed trajectory of the paper's Table I protocol (the ego follows a trajectory
   // that completes the maneuver, the contender is adversarial): from start = (y_E, psi_E, v_E)
   // over [0, horizon], braking at `deceleration` (m/s^2, > 0; none: full braking,
@@ -107,10 +96,8 @@ struct EmergencyStop {
         });
   }
 
-  struct Model {
-    systems::LaneFrameEgo ego;  // (y_E, psi_E, v_E)
-    Joint joint;
-    double v_stop, dy, r_col;
+  struct Model : LaneFrameZoneModel {
+    double v_stop, dy;
     template <class T>
     T completion(const Point<T, 3>& z) const {
       return z.x[2] - T(v_stop);
@@ -119,15 +106,12 @@ struct EmergencyStop {
     T constraint(const Point<T, 3>& z) const {
       return std::abs(z.x[0]) - T(dy);
     }
-    template <class T>
-    T collision(const Point<T, 7>& z) const {
-      return systems::lane_frame_collision(z.x[0], z.x[1], z.x[2], T(r_col));
-    }
   };
   Model model(const systems::VehicleLimits& ego, const systems::VehicleLimits& contender,
               double r_col) const {
-    return {systems::LaneFrameEgo(ego), systems::LaneFrameJoint(ego, contender), stop_speed,
-            lane_tolerance, r_col};
+    return {{systems::LaneFrameEgo(ego), systems::LaneFrameJoint(ego, contender), r_col},
+            stop_speed,
+            lane_tolerance};
   }
 };
 

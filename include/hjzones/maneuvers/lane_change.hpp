@@ -14,6 +14,7 @@
 #include <string_view>
 
 #include "hjzones/maneuver.hpp"
+#include "hjzones/maneuvers/lane_frame_maneuver.hpp"
 #include "hjzones/systems/lane_frame.hpp"
 #include "hjzones/systems/vehicle.hpp"
 #include "hjzones/world.hpp"
@@ -26,10 +27,9 @@ inline T lane_change_completion(T y_E, T y_des, T dy) {
   return std::abs(y_E - y_des) - dy;
 }
 
-struct LaneChange {
+struct LaneChange : LaneFrameManeuver {
   static constexpr std::string_view name = "lane_change";
   static constexpr std::string_view title = "lane change";
-  using Joint = systems::LaneFrameJoint;          // the joint model it runs on
   static constexpr double default_horizon = 3.0;  // s
   static systems::VehicleLimits default_limits() { return {}; }
   static constexpr Dissipation default_dissipation = Dissipation::GlobalLF;
@@ -59,17 +59,6 @@ struct LaneChange {
   bool mirrored() const { return target_lane < 0; }
   std::optional<ParameterProblem> check(const systems::VehicleLimits&) const { return {}; }
 
-  // The joint state of the ego's and the contender's world poses in the lane frame of `lane`,
-  // and back (the ego placed at the lane reference's position along the road):
-  // systems::lane_frame_joint_state and lane_frame_world_poses say the conventions.
-  std::array<double, 7> joint_state(const Pose& ego, const Pose& contender,
-                                    const Frame& lane) const {
-    return systems::lane_frame_joint_state(ego, contender, lane);
-  }
-  WorldPoses world_poses(const std::array<double, 7>& z, const Frame& lane) const {
-    return systems::lane_frame_world_poses(z, lane);
-  }
-
   // The ego's fixed trajectory of the paper's Table I protocol (the ego follows a trajectory
   // that completes the maneuver, the contender is adversarial): from start = (y_E, psi_E, v_E)
   // over [0, horizon], lane tracking onto the target lane's centre at the constant
@@ -84,23 +73,18 @@ struct LaneChange {
                         });
   }
 
-  struct Model {
-    systems::LaneFrameEgo ego;
-    Joint joint;
-    double y_des, dy, r_col;
+  struct Model : LaneFrameZoneModel {
+    double y_des, dy;
     template <class T>
     T completion(const Point<T, 3>& z) const {
       return lane_change_completion(z.x[0], T(y_des), T(dy));
     }
-    template <class T>
-    T collision(const Point<T, 7>& z) const {
-      return systems::lane_frame_collision(z.x[0], z.x[1], z.x[2], T(r_col));
-    }
   };
   Model model(const systems::VehicleLimits& ego, const systems::VehicleLimits& contender,
               double r_col) const {
-    return {systems::LaneFrameEgo(ego), systems::LaneFrameJoint(ego, contender), target_lane,
-            lane_tolerance, r_col};
+    return {{systems::LaneFrameEgo(ego), systems::LaneFrameJoint(ego, contender), r_col},
+            target_lane,
+            lane_tolerance};
   }
 };
 

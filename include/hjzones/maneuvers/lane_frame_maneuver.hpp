@@ -1,0 +1,40 @@
+// What the maneuvers on the lane frame (the lane change, the emergency stop) share: the joint
+// model, the conversion of world poses to its coordinates and back, and in their zone models
+// the ego and joint systems and the collision level function. Each maneuver derives from these
+// and adds its own maneuver set.
+#pragma once
+
+#include <array>
+
+#include "hjzones/system.hpp"
+#include "hjzones/systems/lane_frame.hpp"
+#include "hjzones/world.hpp"
+
+namespace hjzones::maneuvers {
+
+struct LaneFrameManeuver {
+  using Joint = systems::LaneFrameJoint;  // the joint model it runs on
+
+  // The joint state of the ego's and the contender's world poses in the lane frame of `lane`,
+  // and back (the ego placed at the lane reference's position along the road):
+  // systems::lane_frame_joint_state and lane_frame_world_poses say the conventions.
+  std::array<double, 7> joint_state(const Pose& ego, const Pose& contender,
+                                    const Frame& lane) const {
+    return systems::lane_frame_joint_state(ego, contender, lane);
+  }
+  WorldPoses world_poses(const std::array<double, 7>& z, const Frame& lane) const {
+    return systems::lane_frame_world_poses(z, lane);
+  }
+};
+
+struct LaneFrameZoneModel {
+  systems::LaneFrameEgo ego;  // (y_E, psi_E, v_E)
+  systems::LaneFrameJoint joint;
+  double r_col;
+  template <class T>
+  T collision(const Point<T, 7>& z) const {
+    return systems::lane_frame_collision(z.x[0], z.x[1], z.x[2], T(r_col));
+  }
+};
+
+}  // namespace hjzones::maneuvers
