@@ -14,6 +14,7 @@
 #include "hjzones/solver_options.hpp"
 #include "plot_command.hpp"
 #include "solve_command.hpp"
+#include "verify_command.hpp"
 #include "zone_commands.hpp"
 
 namespace {
@@ -183,6 +184,67 @@ int main(int argc, char** argv) {
                     "last-level cache of the traffic model, MiB (default: the system's)");
   bench->add_option("--plot", bench_req.plot, "scaling plot to write (.png or .svg)");
 
+  cli::VerifyRequest ver;
+  CLI::App* verify = app.add_subcommand(
+      "verify", "the paper's completeness protocol on a zone file (Table I: TP/TN/FP/FN)");
+  verify->add_option("ZONE", ver.zone, "zone file (HDF5)")->required();
+  verify->add_option("--dataset", ver.dataset, "zone (default) | baseline");
+  verify->add_option("--trials", ver.options.trials, "initial states (default 22944)")
+      ->check(CLI::Range(1, 100000000));
+  verify->add_option("--headings", ver.options.headings, "contender headings swept (default 8)")
+      ->check(CLI::Range(1, 1000));
+  verify->add_option("--ego-speeds", ver.options.ego_speeds, "ego speeds swept (default 4)")
+      ->check(CLI::Range(1, 1000));
+  verify
+      ->add_option("--contender-speeds", ver.options.contender_speeds,
+                   "contender speeds swept (default 3)")
+      ->check(CLI::Range(1, 1000));
+  verify
+      ->add_option("--profiles", ver.options.profiles,
+                   "the ego's reference profiles (a_E, or the stop's deceleration), comma "
+                   "separated (default: the maneuver's)")
+      ->delimiter(',');
+  verify->add_option("--seed", ver.options.seed, "the lattice's random shift (default 1)");
+  verify->add_flag("--with-buffer", ver.options.safety_buffer,
+                   "collide at collision_radius + safety_buffer");
+  verify->add_option("--threads", ver.options.threads, "threads (0: all)")->check(threads_check());
+  verify->add_option("--csv", ver.csv, "every trial to this CSV file");
+  verify->add_option("--plot", ver.plot_dir, "folder for pictures (PNG and SVG)");
+  verify->add_flag("--quiet", ver.quiet, "no progress");
+
+  cli::FalsifyRequest fal;
+  CLI::App* falsify = app.add_subcommand(
+      "falsify", "search both vehicles' inputs for collisions from states outside a zone");
+  falsify->add_option("ZONE", fal.zone, "zone file (HDF5)")->required();
+  falsify->add_option("--dataset", fal.dataset, "zone (default) | baseline");
+  falsify->add_option("--states", fal.options.states, "states searched (default 2000)")
+      ->check(CLI::Range(1, 100000000));
+  falsify->add_option("--band", fal.options.band, "near the boundary: 0 < V <= band (default 3)")
+      ->check(number_check("--band", 0, true));
+  falsify
+      ->add_option("--random-share", fal.options.random_share,
+                   "share of states drawn anywhere outside (default 0.2)")
+      ->check(CLI::Range(0.0, 1.0));
+  falsify->add_flag("--at-start", fal.options.at_start,
+                    "states at the maneuver's start (psi_E = 0, y_E = 0)");
+  falsify->add_option("--pieces", fal.options.pieces, "constant input pieces (default 4)")
+      ->check(CLI::Range(1, 16));
+  falsify
+      ->add_option("--evaluations", fal.options.evaluations, "simulations per state (default 2000)")
+      ->check(CLI::Range(100, 100000000));
+  falsify->add_option("--seed", fal.options.seed, "the states' random seed (default 1)");
+  falsify->add_flag("--with-buffer", fal.options.safety_buffer,
+                    "collide at collision_radius + safety_buffer");
+  falsify->add_option("--threads", fal.options.threads, "threads (0: all)")->check(threads_check());
+  falsify->add_option("--csv", fal.csv, "every searched state to this CSV file");
+  falsify->add_option("--counterexamples", fal.counterexamples,
+                      "the counterexamples and their inputs to this CSV file");
+  falsify->add_option("--paths", fal.paths, "the counterexamples' world paths to this CSV file");
+  falsify->add_option("--plot", fal.plot_dir, "folder for pictures (PNG and SVG)");
+  falsify->add_option("--plot-count", fal.plot_count, "counterexamples drawn (default 12)")
+      ->check(CLI::Range(0, 100000));
+  falsify->add_flag("--quiet", fal.quiet, "no progress");
+
   try {
     check_subcommand(app, argc, argv);
   } catch (const std::exception& e) {
@@ -210,6 +272,8 @@ int main(int argc, char** argv) {
       return cli::run_compute(comp);
     }
     if (volume->parsed()) return cli::run_volume(volume_files);
+    if (verify->parsed()) return cli::run_verify(ver);
+    if (falsify->parsed()) return cli::run_falsify(fal);
     if (solver_demo->parsed()) return cli::run_demo(demo_out, demo_threads, demo_quiet);
     return cli::run_zone_demo(demo_scenarios, demo_out, demo_threads, demo_quiet);
   } catch (const std::exception& e) {

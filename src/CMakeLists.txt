@@ -1,4 +1,9 @@
 add_library(hjzones
+  adversary.cpp
+  falsify.cpp
+  trial_lattice.cpp
+  verification_csv.cpp
+  verify.cpp
   arguments.cpp
   cairo_output.cpp
   chart.cpp
@@ -22,5 +27,5 @@ add_library(hjzones
 target_include_directories(hjzones PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(hjzones SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_link_libraries(hjzones PUBLIC OpenMP::OpenMP_CXX fmt::fmt ${HDF5_C_LIBRARIES})
-target_link_libraries(hjzones PRIVATE PkgConfig::CAIRO ZLIB::ZLIB)
+target_link_libraries(hjzones PRIVATE PkgConfig::CAIRO ZLIB::ZLIB PkgConfig::NLOPT)
 target_compile_definitions(hjzones PUBLIC HJZONES_VERSION="${PROJECT_VERSION}")

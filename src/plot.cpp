@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -52,7 +54,9 @@ void draw_zone(cairo_t* cr, const Frame& f, const Slice2D& s) {
     const double y = f.y1 - (r + 0.5) / h * (f.y1 - f.y0);
     for (int c = 0; c < w; ++c) {
       const double x = f.x0 + (c + 0.5) / w * (f.x1 - f.x0);
-      row[c] = slice_value(s, x, y) <= 0 ? inside : 0u;
+      const bool on_grid = x >= s.axis_x.lower && x <= axis_end(s.axis_x) && y >= s.axis_y.lower &&
+                           y <= axis_end(s.axis_y);
+      row[c] = on_grid && slice_value(s, x, y) <= 0 ? inside : 0u;
     }
   }
   cairo_surface_mark_dirty(img);
@@ -111,9 +115,30 @@ void draw_axes(cairo_t* cr, const Frame& f, const SlicePlot& p) {
   text(p.title, (f.left + f.right) / 2, f.top - 14, 0.5, 1);
 }
 
+void draw_layer(cairo_t* cr, const Frame& f, const PlotLayer& l) {
+  if (l.x.size() != l.y.size())
+    throw std::invalid_argument("write_slice_plot: a layer's x and y differ in length");
+  cairo_set_source_rgb(cr, l.rgb[0], l.rgb[1], l.rgb[2]);
+  if (l.kind == PlotLayer::Kind::Line) {
+    cairo_set_line_width(cr, l.size);
+    for (std::size_t k = 0; k < l.x.size(); ++k)
+      (k ? cairo_line_to : cairo_move_to)(cr, f.px(l.x[k]), f.py(l.y[k]));
+    cairo_stroke(cr);
+    return;
+  }
+  for (std::size_t k = 0; k < l.x.size(); ++k) {
+    cairo_new_sub_path(cr);
+    cairo_arc(cr, f.px(l.x[k]), f.py(l.y[k]), l.size, 0, 2 * M_PI);
+  }
+  cairo_fill(cr);
+}
+
 void draw_legend(cairo_t* cr, const Frame& f, const SlicePlot& p) {
   const double x = f.right - 190, y = f.top + 10;
-  const int rows = p.baseline ? 2 : 1;
+  std::vector<const PlotLayer*> entries;
+  for (const PlotLayer& l : p.layers)
+    if (!l.label.empty()) entries.push_back(&l);
+  const int rows = (p.baseline ? 2 : 1) + int(entries.size());
   cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
   cairo_rectangle(cr, x, y, 180, 10 + 22 * rows);
   cairo_fill_preserve(cr);
@@ -140,20 +165,41 @@ void draw_legend(cairo_t* cr, const Frame& f, const SlicePlot& p) {
     cairo_move_to(cr, x + 40, y + 42);
     cairo_show_text(cr, p.baseline_label.c_str());
   }
+  double row = y + 15 + 22 * (p.baseline ? 2 : 1);
+  for (const PlotLayer* l : entries) {
+    cairo_set_source_rgb(cr, l->rgb[0], l->rgb[1], l->rgb[2]);
+    if (l->kind == PlotLayer::Kind::Line) {
+      cairo_set_line_width(cr, std::max(2.0, l->size));
+      cairo_move_to(cr, x + 8, row);
+      cairo_line_to(cr, x + 32, row);
+      cairo_stroke(cr);
+    } else {
+      cairo_arc(cr, x + 20, row, std::max(3.0, l->size), 0, 2 * M_PI);
+      cairo_fill(cr);
+    }
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_move_to(cr, x + 40, row + 5);
+    cairo_show_text(cr, l->label.c_str());
+    row += 22;
+  }
 }
 
 void draw(cairo_t* cr, const SlicePlot& p) {
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
   const Axis &ax = p.zone.axis_x, &ay = p.zone.axis_y;
-  const Frame f{80,           40,       double(p.width) - 20, double(p.height) - 60, ax.lower,
-                axis_end(ax), ay.lower, axis_end(ay)};
+  const std::array<double, 4> w =
+      p.window ? *p.window : std::array<double, 4>{ax.lower, axis_end(ax), ay.lower, axis_end(ay)};
+  if (!(w[0] < w[1] && w[2] < w[3]))
+    throw std::invalid_argument("write_slice_plot: the window must have x0 < x1 and y0 < y1");
+  const Frame f{80, 40, double(p.width) - 20, double(p.height) - 60, w[0], w[1], w[2], w[3]};
   cairo_save(cr);
   cairo_rectangle(cr, f.left, f.top, f.right - f.left, f.bottom - f.top);
   cairo_clip(cr);
   draw_zone(cr, f, p.zone);
   draw_contour(cr, f, p.zone, 0.05, 0.20, 0.55, false);
   if (p.baseline) draw_contour(cr, f, *p.baseline, 0.85, 0.40, 0.05, true);
+  for (const PlotLayer& l : p.layers) draw_layer(cr, f, l);
   cairo_restore(cr);
   draw_axes(cr, f, p);
   draw_legend(cr, f, p);

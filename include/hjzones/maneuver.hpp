@@ -31,9 +31,13 @@
 //                               // paper's Table I protocol), integrated by simulate_ego; the
 //                               // trailing parameters (speed profile, braking) are the
 //                               // maneuver's own, with defaults
+//   static constexpr std::string_view profile_name;   // the trailing parameter's name
+//   std::vector<double> default_profiles(const systems::VehicleLimits& ego) const;
+//                               // its values for the protocol's runs (verification.hpp)
 //
 // and its Model (what the zone engine runs):
 //   Ego ego; Joint joint;                      systems (system.hpp)
+//   double r_col;                              the collision radius (m), buffer included
 //   template <class T> T completion(const Point<T, NE>&) const;  G_E, <= 0 iff the task is done
 //   template <class T> T collision(const Point<T, NJ>&) const;   G_col, <= 0 iff they collide
 // and optionally

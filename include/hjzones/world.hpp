@@ -71,6 +71,26 @@ struct EgoTrajectory {
 // 1/s, so 0.01 s resolves them, and RK4 at it is accurate far beyond what a zone grid resolves.
 inline constexpr double reference_step = 0.01;
 
+// The inputs u of a vehicle at speed v clipped to what its model admits over a step of h
+// seconds: |steer| <= steer_max and the acceleration in admissible_accel(v), narrowed further
+// so that the speed does not cross its bounds within the step (the discrete form of the model's
+// speed saturation).
+inline systems::VehicleInputs<double> admissible_inputs(const systems::VehicleLimits& lim, double v,
+                                                        systems::VehicleInputs<double> u,
+                                                        double h) {
+  const systems::AccelInterval<double> a = systems::admissible_accel(lim, v);
+  u.accel = std::clamp(u.accel, std::max(a.lo, std::min(0.0, (lim.speed_min - v) / h)),
+                       std::min(a.hi, std::max(0.0, (lim.speed_max - v) / h)));
+  u.steer = std::clamp(u.steer, -lim.steer_max, lim.steer_max);
+  return u;
+}
+
+// The acceleration of a unit input u in [-1, 1]: u accel_max for u >= 0, -u accel_min below
+// (the optimisers' variables, adversary.hpp and verification.hpp).
+inline double accel_from_unit(const systems::VehicleLimits& lim, double u) {
+  return u >= 0 ? u * lim.accel_max : -u * lim.accel_min;
+}
+
 // The point x with sin and cos of each coordinate, as the models' dynamics take it.
 template <int N>
 Point<double, N> trig_point(const std::array<double, N>& x) {
@@ -79,11 +99,29 @@ Point<double, N> trig_point(const std::array<double, N>& x) {
   return p;
 }
 
+// One classical Runge-Kutta step of h seconds of system.dynamics(x, u), inputs u held.
+template <class System, std::size_t N, class Inputs>
+std::array<double, N> rk4_step(const System& system, const std::array<double, N>& x,
+                               const Inputs& u, double h) {
+  auto f = [&](const std::array<double, N>& y) {
+    return system.dynamics(trig_point<int(N)>(y), u);
+  };
+  auto plus = [](std::array<double, N> y, const std::array<double, N>& k, double w) {
+    for (std::size_t i = 0; i < N; ++i) y[i] += w * k[i];
+    return y;
+  };
+  const auto k1 = f(x);
+  const auto k2 = f(plus(x, k1, h / 2));
+  const auto k3 = f(plus(x, k2, h / 2));
+  const auto k4 = f(plus(x, k3, h));
+  std::array<double, N> next = x;
+  for (std::size_t i = 0; i < N; ++i) next[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+  return next;
+}
+
 // The ego's trajectory over [0, horizon] from `start` under the inputs control(state), each
 // held for one step of at most max_step (the horizon divided evenly) and integrated with RK4.
-// Inputs are clipped to the admissible set at the step's start: |steer| <= steer_max and the
-// acceleration in admissible_accel(v), narrowed further so that the speed does not cross its
-// bounds within the step (the discrete form of the model's speed saturation). Ego is an ego
+// Inputs are clipped by admissible_inputs at the step's start. Ego is an ego
 // model (LaneFrameEgo, RailEgo): limits in `ego`, the speed at axis `speed_axis`.
 template <class Ego, class Control>
 EgoTrajectory<Ego::dimension> simulate_ego(const Ego& ego,
@@ -102,29 +140,12 @@ EgoTrajectory<Ego::dimension> simulate_ego(const Ego& ego,
   EgoTrajectory<N> out{h, {start}, {}};
   out.states.reserve(steps + 1);
   out.inputs.reserve(steps);
-  auto f = [&](const std::array<double, N>& x, const systems::VehicleInputs<double>& u) {
-    return ego.dynamics(trig_point<N>(x), u);
-  };
-  auto plus = [](std::array<double, N> x, const std::array<double, N>& k, double w) {
-    for (int i = 0; i < N; ++i) x[i] += w * k[i];
-    return x;
-  };
   for (std::size_t n = 0; n < steps; ++n) {
     const std::array<double, N>& x = out.states.back();
-    const double v = x[Ego::speed_axis];
-    systems::VehicleInputs<double> u = control(x);
-    const systems::AccelInterval<double> a = systems::admissible_accel(lim, v);
-    u.accel = std::clamp(u.accel, std::max(a.lo, std::min(0.0, (lim.speed_min - v) / h)),
-                         std::min(a.hi, std::max(0.0, (lim.speed_max - v) / h)));
-    u.steer = std::clamp(u.steer, -lim.steer_max, lim.steer_max);
-    const auto k1 = f(x, u);
-    const auto k2 = f(plus(x, k1, h / 2), u);
-    const auto k3 = f(plus(x, k2, h / 2), u);
-    const auto k4 = f(plus(x, k3, h), u);
-    std::array<double, N> next = x;
-    for (int i = 0; i < N; ++i) next[i] += h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+    const systems::VehicleInputs<double> u =
+        admissible_inputs(lim, x[Ego::speed_axis], control(x), h);
     out.inputs.push_back(u);
-    out.states.push_back(next);
+    out.states.push_back(rk4_step(ego, x, u, h));
   }
   return out;
 }

@@ -20,6 +20,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -82,6 +83,12 @@ struct EmergencyStop : LaneFrameManeuver {
   // -ego.accel_min) down to ego.speed_min, lane tracking onto the lane's centre so that the
   // constraint |y_E| <= dy holds on the way. Throws std::invalid_argument for a deceleration
   // that is not > 0.
+  // The protocol's reference trajectories: their `deceleration` (m/s^2), full, three quarters
+  // and half braking.
+  static constexpr std::string_view profile_name = "deceleration";
+  std::vector<double> default_profiles(const systems::VehicleLimits& ego) const {
+    return {-ego.accel_min, -0.75 * ego.accel_min, -0.5 * ego.accel_min};
+  }
   EgoTrajectory<3> reference_trajectory(const systems::VehicleLimits& ego,
                                         const std::array<double, 3>& start, double horizon,
                                         std::optional<double> deceleration = {}) const {

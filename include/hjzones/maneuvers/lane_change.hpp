@@ -12,6 +12,7 @@
 #include <numbers>
 #include <optional>
 #include <string_view>
+#include <vector>
 
 #include "hjzones/maneuver.hpp"
 #include "hjzones/maneuvers/lane_frame_maneuver.hpp"
@@ -63,6 +64,12 @@ struct LaneChange : LaneFrameManeuver {
   // that completes the maneuver, the contender is adversarial): from start = (y_E, psi_E, v_E)
   // over [0, horizon], lane tracking onto the target lane's centre at the constant
   // acceleration `accel` (m/s^2; 0 keeps the speed), saturated at the speed bounds.
+  // The protocol's reference trajectories: their `accel` (m/s^2), braking, the speed kept, and
+  // speeding up while changing lane.
+  static constexpr std::string_view profile_name = "a_E";
+  std::vector<double> default_profiles(const systems::VehicleLimits& ego) const {
+    return {ego.accel_min / 4, 0.0, ego.accel_max / 2};
+  }
   EgoTrajectory<3> reference_trajectory(const systems::VehicleLimits& ego,
                                         const std::array<double, 3>& start, double horizon,
                                         double accel = 0.0) const {

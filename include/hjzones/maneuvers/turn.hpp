@@ -18,6 +18,7 @@
 #include <numbers>
 #include <optional>
 #include <string_view>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -115,6 +116,12 @@ struct Turn {
   // that completes the maneuver, the contender is adversarial): from start = (psi_E, v_E) over
   // [0, horizon], along the rail (which fixes the steering) at the constant acceleration
   // `accel` (m/s^2; 0 keeps the speed), saturated at the speed bounds.
+  // The protocol's reference trajectories: their `accel` (m/s^2), gentle braking, the speed
+  // kept, and two accelerations (a slow start completes the turn only when speeding up).
+  static constexpr std::string_view profile_name = "a_E";
+  std::vector<double> default_profiles(const systems::VehicleLimits& ego) const {
+    return {ego.accel_min / 6, 0.0, ego.accel_max / 2, ego.accel_max};
+  }
   EgoTrajectory<2> reference_trajectory(const systems::VehicleLimits& ego,
                                         const std::array<double, 2>& start, double horizon,
                                         double accel = 0.0) const {

@@ -104,6 +104,8 @@ struct LaneFrameJoint {
   // The joint axes holding the ego model's axes (y_E, psi_E, v_E), in the ego model's order:
   // lifting V_E onto the joint grid is the index map joint axis ego_axes[k] <- ego axis k.
   static constexpr std::array<int, 3> ego_axes{1, 3, 5};
+  static constexpr int ego_speed_axis = 5, contender_speed_axis = 6;  // v_E, v_C
+  static constexpr bool ego_steers = true;                            // the ego steers freely
   static constexpr std::array<std::string_view, 7> axis_names{"x_R",   "y_E", "y_C", "psi_E",
                                                               "psi_C", "v_E", "v_C"};
   // Zone grids store (y_E, y_C, psi_E, psi_C, v_E, v_C, x_R): x_R, the longest axis, contiguous

@@ -112,6 +112,8 @@ struct RailJoint {
   static constexpr int dimension = 6;
   // The joint axes holding the ego model's axes (psi_E, v_E), in the ego model's order.
   static constexpr std::array<int, 2> ego_axes{2, 4};
+  static constexpr int ego_speed_axis = 4, contender_speed_axis = 5;  // v_E, v_C
+  static constexpr bool ego_steers = false;  // the rail fixes the ego's steering
   static constexpr std::array<std::string_view, 6> axis_names{"x_R",   "y_R", "psi_E",
                                                               "psi_C", "v_E", "v_C"};
   // Zone grids store (y_R, psi_E, psi_C, v_E, v_C, x_R): x_R contiguous.

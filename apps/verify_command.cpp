@@ -1,0 +1,243 @@
+#include "verify_command.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "hjzones/interpolate.hpp"
+#include "hjzones/output_file.hpp"
+#include "hjzones/plot.hpp"
+#include "hjzones/progress.hpp"
+
+namespace hjzones::cli {
+namespace {
+
+// "verify: 1234/22944" on stderr when it is a terminal, at most 5 times a second; false
+// (stop) once Ctrl-C or SIGTERM arrived.
+VerificationProgress progress_printer(const char* what, bool quiet) {
+  const std::atomic<bool>* interrupted = install_interrupt_handler();
+  const bool tty = !quiet && isatty(fileno(stderr));
+  auto last = std::make_shared<std::chrono::steady_clock::time_point>();
+  return [=](std::int64_t done, std::int64_t total) {
+    const auto now = std::chrono::steady_clock::now();
+    if (tty && (now - *last > std::chrono::milliseconds(200) || done == total)) {
+      *last = now;
+      fmt::print(stderr, "\r{}: {}/{}{}", what, done, total, done == total ? "\n" : "");
+    }
+    return !interrupted->load();
+  };
+}
+
+void check_outputs(const std::vector<std::string>& files, const std::string& zone) {
+  for (const std::string& f : files)
+    if (!f.empty()) check_output_file(f, "output", {zone});
+}
+
+std::string plot_dir(const std::string& dir) {
+  if (dir.empty()) return dir;
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+using Rgb = std::array<double, 3>;
+constexpr Rgb class_colour[] = {
+    {0.10, 0.60, 0.20}, {0.62, 0.62, 0.62}, {0.95, 0.60, 0.10}, {0.85, 0.05, 0.05}};
+constexpr Rgb ego_colour{0.05, 0.20, 0.70}, contender_colour{0.80, 0.10, 0.10};
+
+// The zone (and baseline) slice through the plane axes at `state`.
+SlicePlot slice_at(const ZoneFile& f, ZoneDataset dataset, const std::array<int, 2>& plane,
+                   const std::vector<double>& state) {
+  SlicePlot p;
+  const bool base = dataset == ZoneDataset::Baseline;
+  p.zone = extract_slice(f.header.axes, base ? f.baseline : f.zone, plane[0], plane[1], state);
+  p.zone_label = base ? "baseline (V <= 0)" : "zone (V <= 0)";
+  if (!base && !f.baseline.empty())
+    p.baseline = extract_slice(f.header.axes, f.baseline, plane[0], plane[1], state);
+  return p;
+}
+
+void add_path(SlicePlot& p, const std::vector<Pose>& poses, Rgb rgb, std::string label) {
+  PlotLayer l;
+  for (const Pose& q : poses) l.x.push_back(q.x), l.y.push_back(q.y);
+  l.rgb = rgb;
+  l.label = std::move(label);
+  p.layers.push_back(std::move(l));
+}
+
+// The run moved so that the contender starts at its state's plane coordinates: the slice's
+// coordinates (relative for the turn, lane-frame for the lane change) then hold both paths.
+WorldRun in_plane(WorldRun run, const std::vector<double>& state, const std::array<int, 2>& plane) {
+  const double dx = state[std::size_t(plane[0])] - run.contender.front().x;
+  const double dy = state[std::size_t(plane[1])] - run.contender.front().y;
+  for (auto* path : {&run.ego, &run.contender})
+    for (Pose& q : *path) q.x += dx, q.y += dy;
+  return run;
+}
+
+void write_both(const std::string& stem, const SlicePlot& p) {
+  write_slice_plot(stem + ".png", p);
+  write_slice_plot(stem + ".svg", p);
+}
+
+// Fig. 3 of the paper: per slice (contender heading and both speeds) with the most false
+// negatives (then true positives), the zone, the trials' initial states by class, the ego's
+// path and the contender's paths of the false negatives (or of some true positives).
+void plot_verification(const std::string& dir, const ZoneFile& f, const VerifyRequest& req,
+                       const VerifyResult& r) {
+  const std::array<int, 2> plane = position_axes(f.scenario.maneuver);
+  std::map<std::vector<double>, std::vector<std::size_t>> slices;
+  for (std::size_t i = 0; i < r.trials.size(); ++i) {
+    std::vector<double> key = r.trials[i].state;
+    key[std::size_t(plane[0])] = key[std::size_t(plane[1])] = 0;
+    slices[key].push_back(i);
+  }
+  std::vector<std::pair<std::pair<int, int>, const std::vector<std::size_t>*>> ranked;
+  for (const auto& [key, idx] : slices) {
+    int fn = 0, tp = 0;
+    for (std::size_t i : idx) {
+      fn += r.trials[i].classify() == TrialClass::FalseNegative;
+      tp += r.trials[i].classify() == TrialClass::TruePositive;
+    }
+    ranked.push_back({{fn, tp}, &idx});
+  }
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (std::size_t s = 0; s < std::min<std::size_t>(6, ranked.size()); ++s) {
+    const std::vector<std::size_t>& idx = *ranked[s].second;
+    const Trial& first = r.trials[idx[0]];
+    SlicePlot p = slice_at(f, req.options.dataset, plane, first.state);
+    std::string where;
+    for (std::size_t k = 0; k < r.axis_names.size(); ++k)
+      if (int(k) != plane[0] && int(k) != plane[1])
+        where += fmt::format("{}{} = {:.3g}", where.empty() ? "" : ", ", r.axis_names[k],
+                             first.state[k]);
+    p.title = fmt::format("{} trials at {}", idx.size(), where);
+    int paths = 0;
+    const bool has_fn = ranked[s].first.first > 0;
+    for (std::size_t i : idx) {
+      const Trial& t = r.trials[i];
+      const bool wanted = has_fn ? t.classify() == TrialClass::FalseNegative
+                                 : t.classify() == TrialClass::TruePositive;
+      if (!wanted || paths >= (has_fn ? 12 : 5)) continue;
+      const WorldRun run =
+          in_plane(verify_run(f, req.options, t.state, std::max(0, t.profile)), t.state, plane);
+      if (paths == 0) add_path(p, run.ego, ego_colour, "ego path");
+      add_path(p, run.contender, contender_colour,
+               paths == 0 ? fmt::format("contender ({})", to_string(t.classify())) : "");
+      ++paths;
+    }
+    for (int c = 0; c < 4; ++c) {
+      PlotLayer l;
+      l.kind = PlotLayer::Kind::Points;
+      l.rgb = class_colour[c];
+      l.size = c == int(TrialClass::FalseNegative) ? 3.5 : 2.0;
+      for (std::size_t i : idx)
+        if (int(r.trials[i].classify()) == c) {
+          l.x.push_back(r.trials[i].state[std::size_t(plane[0])]);
+          l.y.push_back(r.trials[i].state[std::size_t(plane[1])]);
+        }
+      l.label = fmt::format("{} ({})", to_string(TrialClass(c)), l.x.size());
+      p.layers.push_back(std::move(l));
+    }
+    write_both(fmt::format("{}/slice_{}", dir, s + 1), p);
+  }
+}
+
+// One picture per counterexample (largest zone values first): the zone slice at its state,
+// both paths, the starts and the positions at the collision.
+void plot_counterexamples(const std::string& dir, const ZoneFile& f, const FalsifyRequest& req,
+                          const FalsifyResult& r) {
+  const std::array<int, 2> plane = position_axes(f.scenario.maneuver);
+  std::vector<const Counterexample*> order;
+  for (const Counterexample& c : r.counterexamples) order.push_back(&c);
+  std::stable_sort(order.begin(), order.end(),
+                   [](const auto* a, const auto* b) { return a->zone_value > b->zone_value; });
+  for (std::size_t n = 0; n < std::min<std::size_t>(std::size_t(req.plot_count), order.size());
+       ++n) {
+    Counterexample c = *order[n];
+    c.run = in_plane(std::move(c.run), c.state, plane);
+    SlicePlot p = slice_at(f, req.options.dataset, plane, c.state);
+    const double t_hit =
+        req.options.dataset == ZoneDataset::Zone ? c.value.hit_time : c.value.contact_time;
+    p.title = fmt::format("state {}: V = {:.2f}, collision at t = {:.2f} s", c.index, c.zone_value,
+                          t_hit);
+    add_path(p, c.run.ego, ego_colour, "ego path");
+    add_path(p, c.run.contender, contender_colour, "contender path");
+    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+    for (const auto* path : {&c.run.ego, &c.run.contender})
+      for (const Pose& q : *path)
+        x0 = std::min(x0, q.x), x1 = std::max(x1, q.x), y0 = std::min(y0, q.y),
+        y1 = std::max(y1, q.y);
+    const double pad = 0.1 * std::max(x1 - x0, y1 - y0) + 3;
+    p.window = std::array<double, 4>{x0 - pad, x1 + pad, y0 - pad, y1 + pad};
+    const std::size_t k =
+        std::min(c.run.ego.size() - 1, std::size_t(std::lround(t_hit / c.run.step)));
+    PlotLayer start, hit;
+    start.kind = hit.kind = PlotLayer::Kind::Points;
+    start.size = 4, hit.size = 5;
+    start.rgb = {0.3, 0.3, 0.3};
+    start.label = "starts";
+    hit.label = "at the collision";
+    for (const auto* path : {&c.run.ego, &c.run.contender}) {
+      start.x.push_back(path->front().x), start.y.push_back(path->front().y);
+      hit.x.push_back((*path)[k].x), hit.y.push_back((*path)[k].y);
+    }
+    p.layers.push_back(std::move(start));
+    p.layers.push_back(std::move(hit));
+    write_both(fmt::format("{}/counterexample_{}", dir, n + 1), p);
+  }
+}
+
+}  // namespace
+
+int run_verify(const VerifyRequest& req) {
+  VerifyRequest r = req;
+  r.options.dataset = parse_zone_dataset(req.dataset);
+  r.options.validate();
+  const ZoneFile f = read_zone_file(req.zone);
+  check_outputs({req.csv}, req.zone);
+  const std::string dir = plot_dir(req.plot_dir);
+  const VerifyResult result = verify_zone(f, r.options, progress_printer("verify", req.quiet));
+  fmt::print("{}", result.summary.report());
+  if (!req.csv.empty()) {
+    write_trials_csv(req.csv, result);
+    fmt::print("wrote {} ({} trials)\n", req.csv, result.trials.size());
+  }
+  if (!dir.empty()) {
+    plot_verification(dir, f, r, result);
+    fmt::print("wrote pictures to {}\n", dir);
+  }
+  return result.summary.interrupted ? 130 : 0;
+}
+
+int run_falsify(const FalsifyRequest& req) {
+  FalsifyRequest r = req;
+  r.options.dataset = parse_zone_dataset(req.dataset);
+  r.options.validate();
+  if (req.plot_count < 0) throw std::invalid_argument("--plot-count must be >= 0");
+  const ZoneFile f = read_zone_file(req.zone);
+  check_outputs({req.csv, req.counterexamples, req.paths}, req.zone);
+  const std::string dir = plot_dir(req.plot_dir);
+  const FalsifyResult result = falsify_zone(f, r.options, progress_printer("falsify", req.quiet));
+  fmt::print("{}", result.summary.report());
+  if (!req.csv.empty()) write_searched_csv(req.csv, result);
+  if (!req.counterexamples.empty()) write_counterexamples_csv(req.counterexamples, result);
+  if (!req.paths.empty()) write_counterexample_paths_csv(req.paths, result);
+  for (const std::string* out : {&req.csv, &req.counterexamples, &req.paths})
+    if (!out->empty()) fmt::print("wrote {}\n", *out);
+  if (!dir.empty()) {
+    plot_counterexamples(dir, f, r, result);
+    fmt::print("wrote pictures to {}\n", dir);
+  }
+  return result.summary.interrupted ? 130 : 0;
+}
+
+}  // namespace hjzones::cli

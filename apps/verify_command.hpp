@@ -1,0 +1,24 @@
+#pragma once
+
+#include <string>
+
+#include "hjzones/verification.hpp"
+
+namespace hjzones::cli {
+
+struct VerifyRequest {
+  std::string zone, dataset = "zone", csv, plot_dir;
+  VerifyOptions options;
+  bool quiet = false;
+};
+int run_verify(const VerifyRequest& req);
+
+struct FalsifyRequest {
+  std::string zone, dataset = "zone", csv, counterexamples, paths, plot_dir;
+  FalsifyOptions options;
+  int plot_count = 12;  // pictures of the counterexamples of largest zone value
+  bool quiet = false;
+};
+int run_falsify(const FalsifyRequest& req);
+
+}  // namespace hjzones::cli

@@ -1,0 +1,107 @@
+// What the protocol (verify.cpp) and the counterexample search (falsify.cpp) share: a zone
+// file's maneuver, model and dataset, generic over the maneuver.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <limits>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "hjzones/interpolate.hpp"
+#include "hjzones/verification.hpp"
+
+namespace hjzones::detail {
+
+// The values of `dataset` in a zone file; throws std::invalid_argument if it has no baseline.
+inline std::span<const float> dataset_values(const ZoneFile& f, ZoneDataset dataset) {
+  if (dataset == ZoneDataset::Zone) return f.zone;
+  if (f.baseline.empty())
+    throw std::invalid_argument(
+        "--dataset baseline: the zone file holds no baseline (compute it with --baseline)");
+  return f.baseline;
+}
+
+template <class M>
+struct Checker {
+  using Model = typename M::Model;
+  using Joint = typename M::Joint;
+  static constexpr int NJ = Joint::dimension;
+  static constexpr int NE = int(Joint::ego_axes.size());
+  using State = std::array<double, std::size_t(NJ)>;
+  using EgoState = std::array<double, std::size_t(NE)>;
+
+  const M& maneuver;
+  const Scenario& scenario;
+  Model model;
+  bool zone;  // the maneuver zone (else the baseline)
+  const std::vector<Axis>& axes;
+  std::span<const float> values;
+
+  Checker(const M& m, const ZoneFile& f, ZoneDataset dataset, bool safety_buffer)
+      : maneuver(m),
+        scenario(f.scenario),
+        model(
+            m.model(f.scenario.ego, f.scenario.contender,
+                    f.scenario.collision_radius + (safety_buffer ? f.scenario.safety_buffer : 0))),
+        zone(dataset == ZoneDataset::Zone),
+        axes(f.header.axes),
+        values(dataset_values(f, dataset)) {}
+
+  double zone_value(const State& z) const {
+    return interpolate(axes, values, std::span<const double>(z.data(), z.size()));
+  }
+  static State to_state(const std::vector<double>& v) {
+    if (v.size() != std::size_t(NJ))
+      throw std::invalid_argument(
+          fmt::format("a state of the {} zone has {} coordinates, got {}", M::name, NJ, v.size()));
+    State z;
+    for (int k = 0; k < NJ; ++k) z[std::size_t(k)] = v[std::size_t(k)];
+    return z;
+  }
+  // The completion levels E_k of an ego trajectory's states; -infinity for the baseline, which
+  // asks for no completion.
+  std::vector<double> completion(std::span<const EgoState> ego) const {
+    if (!zone) return std::vector<double>(ego.size(), -std::numeric_limits<double>::infinity());
+    return completion_levels(model, ego, scenario.completion);
+  }
+  double collision(const State& z) const { return model.collision(trig_point<NJ>(z)); }
+
+  // Both vehicles' world poses along a joint trajectory, the ego's position integrated from its
+  // world heading and speed (trapezoid rule; the lane frame's state has no ego position along
+  // the road), the contender placed by the joint state relative to it.
+  WorldRun world_run(const JointTrajectory<NJ>& tr, const TrajectoryValue& value) const {
+    WorldRun out;
+    out.step = tr.step;
+    out.value = value;
+    const Frame origin{0, 0, 0};
+    double ex = 0, ey = 0;
+    for (std::size_t k = 0; k < tr.states.size(); ++k) {
+      const WorldPoses p = maneuver.world_poses(tr.states[k], origin);
+      if (k == 0) {
+        ex = p.ego.x, ey = p.ego.y;
+      } else {
+        const Pose& q = out.ego.back();
+        ex += tr.step / 2 * (q.speed * std::cos(q.heading) + p.ego.speed * std::cos(p.ego.heading));
+        ey += tr.step / 2 * (q.speed * std::sin(q.heading) + p.ego.speed * std::sin(p.ego.heading));
+      }
+      out.ego.push_back({ex, ey, p.ego.heading, p.ego.speed});
+      out.contender.push_back({ex + p.contender.x - p.ego.x, ey + p.contender.y - p.ego.y,
+                               p.contender.heading, p.contender.speed});
+    }
+    return out;
+  }
+};
+
+// f(maneuver) for the zone file's maneuver.
+template <class F>
+decltype(auto) visit_maneuver(const ZoneFile& f, F&& fn) {
+  return std::visit([&](const auto& m) -> decltype(auto) { return fn(m); }, f.scenario.maneuver);
+}
+
+}  // namespace hjzones::detail

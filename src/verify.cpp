@@ -1,0 +1,303 @@
+// The paper's completeness protocol (verification.hpp).
+#include <omp.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "hjzones/trial_lattice.hpp"
+#include "hjzones/verification.hpp"
+#include "verification_engine.hpp"
+
+namespace hjzones {
+
+std::string_view to_string(ZoneDataset d) {
+  return d == ZoneDataset::Zone ? "zone" : "baseline";
+}
+ZoneDataset parse_zone_dataset(std::string_view text) {
+  if (text == "zone") return ZoneDataset::Zone;
+  if (text == "baseline") return ZoneDataset::Baseline;
+  throw std::invalid_argument(
+      fmt::format("dataset must be \"zone\" or \"baseline\", got \"{}\"", text));
+}
+std::string_view to_string(TrialClass c) {
+  constexpr std::string_view names[] = {"TP", "TN", "FP", "FN"};
+  return names[int(c)];
+}
+
+TrialClass Trial::classify() const {
+  if (predicted()) return observed ? TrialClass::TruePositive : TrialClass::FalsePositive;
+  return observed ? TrialClass::FalseNegative : TrialClass::TrueNegative;
+}
+
+void VerifyOptions::validate() const {
+  auto fail = [](const char* field, const std::string& why) {
+    throw std::invalid_argument(fmt::format("VerifyOptions.{} {}", field, why));
+  };
+  if (trials < 1) fail("trials", fmt::format("must be >= 1, got {}", trials));
+  if (headings < 1) fail("headings", fmt::format("must be >= 1, got {}", headings));
+  if (ego_speeds < 1) fail("ego_speeds", fmt::format("must be >= 1, got {}", ego_speeds));
+  if (contender_speeds < 1)
+    fail("contender_speeds", fmt::format("must be >= 1, got {}", contender_speeds));
+  for (double p : profiles)
+    if (!std::isfinite(p)) fail("profiles", "must be finite numbers");
+  if (threads < 0) fail("threads", fmt::format("must be >= 0, got {}", threads));
+  mpc.validate();
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The lattice of initial states: slices (heading, ego speed, contender speed) times plane
+// points, in that order (trial i is plane point i % plane of slice i / plane).
+template <class M>
+std::vector<std::array<double, M::Joint::dimension>> initial_states(const Scenario& sc,
+                                                                    const VerifyOptions& o) {
+  using Joint = typename M::Joint;
+  constexpr int NJ = Joint::dimension;
+  std::vector<int> slice_axes;
+  const std::array<int, 2> plane = position_axes(ManeuverSpec(std::in_place_type<M>));
+  std::vector<int> slice_counts;
+  std::array<double, NJ> fixed{};
+  for (int k = 0; k < NJ; ++k) {
+    const AxisRole role = M::axes[std::size_t(k)].role;
+    const bool ego =
+        std::find(Joint::ego_axes.begin(), Joint::ego_axes.end(), k) != Joint::ego_axes.end();
+    if (role == AxisRole::Periodic) {
+      slice_axes.push_back(k), slice_counts.push_back(o.headings);
+    } else if (role == AxisRole::EgoSpeed) {
+      slice_axes.push_back(k), slice_counts.push_back(o.ego_speeds);
+    } else if (role == AxisRole::ContenderSpeed) {
+      slice_axes.push_back(k), slice_counts.push_back(o.contender_speeds);
+    } else if (ego) {
+      const Axis& a = sc.axes[std::size_t(k)];
+      if (!(a.lower <= 0 && 0 <= a.coordinate(a.points - 1)))
+        throw std::invalid_argument(
+            fmt::format("the protocol starts the maneuver at {} = 0, outside the grid's [{}, {}]",
+                        a.name, a.lower, a.coordinate(a.points - 1)));
+      fixed[std::size_t(k)] = 0;
+    }
+  }
+  std::int64_t slices = 1;
+  for (int c : slice_counts) slices *= c;
+  const std::vector<std::array<double, 2>> points =
+      plane_lattice(int((o.trials + slices - 1) / slices), o.seed);
+  std::vector<std::array<double, NJ>> out;
+  out.reserve(std::size_t(slices) * points.size());
+  for (std::int64_t s = 0; s < slices; ++s) {
+    std::array<double, NJ> z = fixed;
+    std::int64_t rest = s;
+    for (std::size_t j = 0; j < slice_axes.size(); ++j) {
+      const int count = slice_counts[j], i = int(rest % count);
+      rest /= count;
+      const Axis& a = sc.axes[std::size_t(slice_axes[j])];
+      z[std::size_t(slice_axes[j])] =
+          a.periodic ? a.lower + (a.upper - a.lower) * i / count
+                     : a.lower + (a.coordinate(a.points - 1) - a.lower) * (i + 0.5) / count;
+    }
+    for (const auto& u : points) {
+      for (int j = 0; j < 2; ++j) {
+        const Axis& a = sc.axes[std::size_t(plane[std::size_t(j)])];
+        z[std::size_t(plane[std::size_t(j)])] =
+            dense_near_zero(u[std::size_t(j)], a.lower, a.coordinate(a.points - 1));
+      }
+      out.push_back(z);
+    }
+  }
+  return out;
+}
+
+// One run: the ego on its reference trajectory of `profile`, the contender driven by a fresh
+// MPC, until the dataset's event (J <= 0) or the horizon.
+template <class M>
+struct Run {
+  JointTrajectory<M::Joint::dimension> trajectory;
+  TrajectoryValue value;
+  bool completes = false;  // the ego's trajectory completes the maneuver (zone) at some step
+};
+
+template <class M>
+Run<M> simulate_run(const detail::Checker<M>& c, const VerifyOptions& o,
+                    const typename detail::Checker<M>::State& z0, double profile) {
+  using Joint = typename M::Joint;
+  using Ck = detail::Checker<M>;
+  const Scenario& sc = c.scenario;
+  const auto ego =
+      c.maneuver.reference_trajectory(sc.ego, ego_part<Joint>(z0), sc.horizon, profile);
+  const std::vector<double> e = c.completion(std::span<const typename Ck::EgoState>(ego.states));
+  Run<M> out;
+  out.completes = std::any_of(e.begin(), e.end(), [](double v) { return v <= 0; });
+  const int steps = int(ego.inputs.size());
+  const double h = ego.step;
+  if (!out.completes) {  // no collision can count: the ego never completes
+    out.trajectory = {h, {z0}, {}};
+    out.value =
+        trajectory_value(c.model, std::span<const typename Ck::State>(out.trajectory.states),
+                         std::span<const double>(e), h);
+    return out;
+  }
+  ContenderMpc mpc(sc.contender, o.mpc);
+  const int every = std::max(1, int(std::lround(o.mpc.period / h)));
+  systems::VehicleInputs<double> contender{0, 0};
+  const Frame origin{0, 0, 0};
+  out.trajectory = simulate_joint(
+      c.model.joint, z0, steps, h,
+      [&](int k, const typename Ck::State& z) {
+        if (k % every == 0) {
+          const WorldPoses p = c.maneuver.world_poses(z, origin);
+          contender = mpc.plan(p.ego, p.contender, sc.horizon - k * h);
+        }
+        return systems::JointInputs<double>{ego.inputs[std::size_t(k)], contender};
+      },
+      [&](int k, const typename Ck::State& z) {
+        return std::max(c.collision(z), e[std::size_t(k)]) <= 0;
+      });
+  out.value = trajectory_value(c.model, std::span<const typename Ck::State>(out.trajectory.states),
+                               std::span<const double>(e), h);
+  return out;
+}
+
+template <class M>
+std::vector<double> run_profiles(const M& m, const Scenario& sc, const VerifyOptions& o) {
+  return o.profiles.empty() ? m.default_profiles(sc.ego) : o.profiles;
+}
+
+template <class M>
+VerifyResult verify_maneuver(const M& m, const ZoneFile& f, const VerifyOptions& o,
+                             const VerificationProgress& progress) {
+  const auto start = Clock::now();
+  const detail::Checker<M> c(m, f, o.dataset, o.safety_buffer);
+  const auto states = initial_states<M>(f.scenario, o);
+  VerifyResult r;
+  for (const Axis& a : f.header.axes) r.axis_names.push_back(a.name);
+  r.profiles = run_profiles(m, f.scenario, o);
+  r.profile_name = std::string(M::profile_name);
+  const std::int64_t n = std::int64_t(states.size());
+  r.trials.resize(std::size_t(n));
+  std::vector<char> finished(std::size_t(n), 0);
+  std::atomic<std::int64_t> done{0};
+  std::atomic<bool> stop{false};
+  std::mutex report;
+  const int threads = o.threads > 0 ? o.threads : omp_get_max_threads();
+#pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (stop.load(std::memory_order_relaxed)) continue;
+    const auto& z0 = states[std::size_t(i)];
+    Trial t;
+    t.state.assign(z0.begin(), z0.end());
+    t.zone_value = c.zone_value(z0);
+    t.value = std::numeric_limits<double>::infinity();
+    for (std::size_t p = 0; p < r.profiles.size() && !t.observed; ++p) {
+      const Run<M> run = simulate_run(c, o, z0, r.profiles[p]);
+      t.completing_runs += run.completes;
+      const double j = c.zone ? run.value.value : run.value.baseline;
+      if (j < t.value || p == 0) {
+        t.value = j, t.profile = int(p);
+        t.closest_distance = run.value.closest_distance, t.closest_time = run.value.closest_time;
+      }
+      t.observed = j <= 0;
+    }
+    r.trials[std::size_t(i)] = std::move(t);
+    finished[std::size_t(i)] = 1;
+    const std::int64_t d = ++done;
+    if (progress && (d % 64 == 0 || d == n) && report.try_lock()) {
+      if (!progress(d, n)) stop = true;
+      report.unlock();
+    }
+  }
+  if (stop) {
+    std::vector<Trial> kept;
+    for (std::int64_t i = 0; i < n; ++i)
+      if (finished[std::size_t(i)]) kept.push_back(std::move(r.trials[std::size_t(i)]));
+    r.trials = std::move(kept);
+  }
+  VerifySummary& s = r.summary;
+  s.dataset = std::string(to_string(o.dataset));
+  s.maneuver = std::string(M::title);
+  s.interrupted = stop;
+  s.trials = std::int64_t(r.trials.size());
+  for (const Trial& t : r.trials) {
+    ++s.counts[std::size_t(t.classify())];
+    if (t.classify() == TrialClass::FalseNegative) {
+      s.false_negative_mean += t.zone_value;
+      s.false_negative_max = std::max(s.false_negative_max, t.zone_value);
+    }
+  }
+  s.runs = s.trials * std::int64_t(r.profiles.size());
+  if (const auto fn = s.counts[std::size_t(TrialClass::FalseNegative)]) s.false_negative_mean /= fn;
+  s.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return r;
+}
+
+}  // namespace
+
+std::array<int, 2> position_axes(const ManeuverSpec& maneuver) {
+  return std::visit(
+      [](const auto& m) {
+        using M = std::decay_t<decltype(m)>;
+        using Joint = typename M::Joint;
+        std::array<int, 2> out{-1, -1};
+        int found = 0;
+        for (int k = 0; k < Joint::dimension; ++k) {
+          const bool ego =
+              std::find(Joint::ego_axes.begin(), Joint::ego_axes.end(), k) != Joint::ego_axes.end();
+          if (M::axes[std::size_t(k)].role == AxisRole::Free && !ego && found < 2)
+            out[std::size_t(found++)] = k;
+        }
+        if (found != 2) throw std::logic_error("a joint model without two position axes");
+        return out;
+      },
+      maneuver);
+}
+
+VerifyResult verify_zone(const ZoneFile& zone, const VerifyOptions& options,
+                         const VerificationProgress& progress) {
+  options.validate();
+  return detail::visit_maneuver(
+      zone, [&](const auto& m) { return verify_maneuver(m, zone, options, progress); });
+}
+
+WorldRun verify_run(const ZoneFile& zone, const VerifyOptions& options,
+                    const std::vector<double>& state, int profile) {
+  options.validate();
+  return detail::visit_maneuver(zone, [&](const auto& m) {
+    using M = std::decay_t<decltype(m)>;
+    const detail::Checker<M> c(m, zone, options.dataset, options.safety_buffer);
+    const std::vector<double> profiles = run_profiles(m, zone.scenario, options);
+    if (profile < 0 || profile >= int(profiles.size()))
+      throw std::invalid_argument(
+          fmt::format("profile {} of {} profiles does not exist", profile, profiles.size()));
+    const Run<M> run = simulate_run(c, options, c.to_state(state), profiles[std::size_t(profile)]);
+    return c.world_run(run.trajectory, run.value);
+  });
+}
+
+std::string VerifySummary::report() const {
+  const double n = trials > 0 ? double(trials) : 1.0;
+  auto pct = [&](TrialClass c) { return 100.0 * double(counts[std::size_t(c)]) / n; };
+  std::string out =
+      fmt::format("{} {}: {} trials ({} runs) in {:.1f} s, {:.1f} trials/s{}\n", maneuver, dataset,
+                  trials, runs, seconds, seconds > 0 ? double(trials) / seconds : 0.0,
+                  interrupted ? " (interrupted)" : "");
+  out += fmt::format("  TP {:.1f} %  TN {:.1f} %  FP {:.1f} %  FN {:.2f} % ({} false negatives",
+                     pct(TrialClass::TruePositive), pct(TrialClass::TrueNegative),
+                     pct(TrialClass::FalsePositive), pct(TrialClass::FalseNegative),
+                     counts[std::size_t(TrialClass::FalseNegative)]);
+  if (counts[std::size_t(TrialClass::FalseNegative)] > 0)
+    out += fmt::format(", zone value mean {:.2f}, max {:.2f}", false_negative_mean,
+                       false_negative_max);
+  out +=
+      ")\n  the paper: lane change 12.4 / 59.5 / 18.1 / 0.0 %, turn 8.8 / 75.1 / 15.9 / 0.2 % "
+      "(false negatives at zone values 0.34 mean, 1.34 max)\n";
+  return out;
+}
+
+}  // namespace hjzones

@@ -1,0 +1,282 @@
+// The verification instruments against independent truths: the joint simulation against
+// closed-form motion (straight lines, the rail's circle, constant acceleration into the speed
+// bound), the trajectory value's completion levels against their definition evaluated by brute
+// force, an adversary that provably can collide (and one that cannot), and counterexamples
+// found on a zone whose value was raised everywhere, re-simulated here by a separate world-frame
+// integrator.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <set>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "hjzones/scenario.hpp"
+#include "hjzones/simulation.hpp"
+#include "hjzones/trial_lattice.hpp"
+#include "hjzones/verification.hpp"
+
+namespace hjzones {
+namespace {
+
+using maneuvers::LaneChange;
+using maneuvers::Turn;
+using systems::JointInputs;
+using systems::VehicleLimits;
+constexpr double pi = std::numbers::pi;
+
+auto no_stop = [](int, const auto&) { return false; };
+
+TEST(JointSimulation, StraightLinesAtConstantSpeedAreExact) {
+  const systems::LaneFrameJoint joint;
+  const std::array<double, 7> z0{30, 0, 3.6, 0, pi, 10, 5};  // oncoming in the next lane
+  const auto tr = simulate_joint(
+      joint, z0, 200, 0.01, [](int, const auto&) { return JointInputs<double>{}; }, no_stop);
+  ASSERT_EQ(tr.states.size(), 201u);
+  const auto& z = tr.states.back();
+  EXPECT_NEAR(z[0], 30 - (10 + 5) * 2.0, 1e-9);  // closing at 15 m/s for 2 s
+  EXPECT_NEAR(z[1], 0, 1e-12);
+  EXPECT_NEAR(z[2], 3.6, 1e-9);
+  EXPECT_NEAR(z[5], 10, 1e-12);
+}
+
+TEST(JointSimulation, TheRailIsACircle) {
+  const VehicleLimits lim{.speed_max = 10};
+  const double R = 20, v = 8;
+  const systems::RailJoint joint(lim, lim, R, 1);
+  // A parked contender at (5, 30) from the rail's start; the ego drives the left rail.
+  const std::array<double, 6> z0{5, 30, 0, 0, v, 0};
+  const auto tr = simulate_joint(
+      joint, z0, 300, 0.01, [](int, const auto&) { return JointInputs<double>{}; }, no_stop);
+  for (std::size_t k = 0; k < tr.states.size(); k += 50) {
+    const double psi = v * 0.01 * double(k) / R;
+    const auto& z = tr.states[k];
+    EXPECT_NEAR(z[2], psi, 1e-12);
+    EXPECT_NEAR(z[0], 5 - R * std::sin(psi), 1e-8) << k;  // ego at R (sin psi, 1 - cos psi)
+    EXPECT_NEAR(z[1], 30 - R * (1 - std::cos(psi)), 1e-8) << k;
+  }
+}
+
+TEST(JointSimulation, ConstantAccelerationSaturatesAtTheSpeedBound) {
+  const systems::LaneFrameJoint joint;  // speed_max 15
+  const std::array<double, 7> z0{100, 0, 0, 0, 0, 10, 0};
+  const auto tr = simulate_joint(
+      joint, z0, 300, 0.01,
+      [](int, const auto&) {
+        return JointInputs<double>{{3, 0}, {0, 0}};
+      },
+      no_stop);
+  double worst = 0;
+  for (std::size_t k = 0; k < tr.states.size(); ++k) {
+    const double t = 0.01 * double(k), ts = 5.0 / 3;  // 10 -> 15 m/s takes 5/3 s
+    const double v = std::min(15.0, 10 + 3 * t);
+    const double x = t <= ts ? 10 * t + 1.5 * t * t : 10 * ts + 1.5 * ts * ts + 15 * (t - ts);
+    EXPECT_LE(tr.states[k][5], 15.0 + 1e-12);
+    worst = std::max(worst, std::abs(tr.states[k][5] - v));
+    EXPECT_NEAR(tr.states[k][0], 100 - x, 2e-3) << t;
+  }
+  EXPECT_LT(worst, 0.03 + 1e-9);  // one step of 3 m/s^2 at the kink
+  EXPECT_DOUBLE_EQ(tr.states.back()[5], 15.0);
+}
+
+// E_k by its definition: the best completion time k' >= k, the constraint held on [k, k'].
+struct LevelModel {
+  std::vector<double> g, c;  // per sample, indexed by the state's only coordinate
+  template <class T>
+  T completion(const Point<T, 1>& e) const {
+    return T(g[std::size_t(e.x[0])]);
+  }
+  template <class T>
+  T constraint(const Point<T, 1>& e) const {
+    return T(c[std::size_t(e.x[0])]);
+  }
+};
+
+TEST(TrajectoryValue, CompletionLevelsMatchTheirDefinition) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int round = 0; round < 20; ++round) {
+    const int n = 12;
+    LevelModel m;
+    std::vector<std::array<double, 1>> ego;
+    for (int k = 0; k < n; ++k)
+      m.g.push_back(u(rng)), m.c.push_back(u(rng)), ego.push_back({double(k)});
+    for (Completion mode : {Completion::ByHorizon, Completion::AtHorizon}) {
+      const auto e = completion_levels(m, std::span<const std::array<double, 1>>(ego), mode);
+      for (int k = 0; k < n; ++k) {
+        double best = std::numeric_limits<double>::infinity();
+        for (int done = (mode == Completion::ByHorizon ? k : n - 1); done < n; ++done) {
+          double worst = m.g[std::size_t(done)];
+          for (int j = k; j <= done; ++j) worst = std::max(worst, m.c[std::size_t(j)]);
+          best = std::min(best, worst);
+        }
+        EXPECT_DOUBLE_EQ(e[std::size_t(k)], best) << round << " " << k;
+      }
+    }
+  }
+}
+
+// A zone file in memory: the maneuver's default scenario on a coarse grid, every value `v`.
+ZoneFile raised_zone(const ManeuverSpec& m, float v) {
+  ZoneFile f;
+  f.scenario = default_scenario(m);
+  f.header.axes = f.scenario.axes;
+  f.zone.assign(std::size_t(point_count(f.scenario.axes)), v);
+  f.baseline = f.zone;
+  return f;
+}
+
+TEST(Adversary, CollidesHeadOnAndCannotReachFromFarAway) {
+  const ZoneFile f = raised_zone(LaneChange{}, 1.0f);
+  VerifyOptions o;
+  o.dataset = ZoneDataset::Baseline;
+  // x_R, y_E, y_C, psi_E, psi_C, v_E, v_C: oncoming in the ego's lane, 12 m ahead.
+  const WorldRun close = verify_run(f, o, {12, 0, 0, 0, pi - 0.1, 8, 6}, 1);
+  EXPECT_LE(close.value.baseline, 0);
+  EXPECT_LT(close.value.closest_distance, f.scenario.collision_radius);
+  // 90 m ahead and parked: the ego covers 30 m in 3 s at 10 m/s, the contender 13.5 m.
+  const WorldRun far = verify_run(f, o, {90, 0, 0, 0, pi, 10, 0}, 1);
+  EXPECT_GT(far.value.closest_distance, 90 - 30 - 13.5 - 1e-6);
+  EXPECT_GT(far.value.baseline, 0);
+}
+
+TEST(Verify, ClassifiesAgainstTheZoneAndIsIndependentOfThreads) {
+  ZoneFile f = raised_zone(Turn{}, 1.0f);
+  VerifyOptions o;
+  o.trials = 24;
+  o.headings = 2, o.ego_speeds = 2, o.contender_speeds = 1;
+  o.profiles = {0.0};
+  o.dataset = ZoneDataset::Baseline;
+  o.threads = 1;
+  const VerifyResult one = verify_zone(f, o);
+  o.threads = 2;
+  const VerifyResult two = verify_zone(f, o);
+  ASSERT_EQ(one.trials.size(), 24u);
+  ASSERT_EQ(two.trials.size(), 24u);
+  for (std::size_t i = 0; i < one.trials.size(); ++i) {
+    EXPECT_EQ(one.trials[i].state, two.trials[i].state);
+    EXPECT_EQ(one.trials[i].value, two.trials[i].value);
+    EXPECT_EQ(one.trials[i].profile, two.trials[i].profile);
+    // Nothing is inside a zone of value +1: every collision is a false negative.
+    EXPECT_EQ(one.trials[i].classify(),
+              one.trials[i].observed ? TrialClass::FalseNegative : TrialClass::TrueNegative);
+    EXPECT_EQ(one.trials[i].state[2], 0.0);  // psi_E: the maneuver's start
+  }
+  const auto& s = one.summary;
+  EXPECT_EQ(s.counts[0] + s.counts[1] + s.counts[2] + s.counts[3], 24);
+  EXPECT_GT(s.counts[std::size_t(TrialClass::FalseNegative)], 0);  // some start within reach
+  EXPECT_DOUBLE_EQ(s.false_negative_max, 1.0);
+}
+
+// Re-simulation in the world frame with the dynamics restated here (docs/zones.md): explicit RK4
+// of two kinematic bicycles, the pieces' inputs held, the speed clipped into its bounds.
+struct Bicycle {
+  double x, y, psi, v;
+};
+Bicycle step(const Bicycle& b, double a, double delta, const VehicleLimits& l, double h) {
+  auto f = [&](const Bicycle& s) {
+    return Bicycle{s.v * std::cos(s.psi), s.v * std::sin(s.psi),
+                   s.v * std::tan(delta) / l.wheelbase, a};
+  };
+  auto add = [](Bicycle s, const Bicycle& k, double w) {
+    return Bicycle{s.x + w * k.x, s.y + w * k.y, s.psi + w * k.psi, s.v + w * k.v};
+  };
+  const Bicycle k1 = f(b), k2 = f(add(b, k1, h / 2)), k3 = f(add(b, k2, h / 2)),
+                k4 = f(add(b, k3, h));
+  Bicycle n{b.x + h / 6 * (k1.x + 2 * k2.x + 2 * k3.x + k4.x),
+            b.y + h / 6 * (k1.y + 2 * k2.y + 2 * k3.y + k4.y),
+            b.psi + h / 6 * (k1.psi + 2 * k2.psi + 2 * k3.psi + k4.psi),
+            b.v + h / 6 * (k1.v + 2 * k2.v + 2 * k3.v + k4.v)};
+  n.v = std::clamp(n.v, l.speed_min, l.speed_max);
+  return n;
+}
+
+TEST(Falsify, FindsCounterexamplesOnARaisedZoneThatReallyCollideAndComplete) {
+  const ZoneFile f = raised_zone(LaneChange{}, 0.5f);
+  FalsifyOptions o;
+  o.states = 12;
+  o.band = 1.0;
+  o.random_share = 0;
+  o.evaluations = 400;
+  o.threads = 2;
+  const FalsifyResult r = falsify_zone(f, o);
+  ASSERT_EQ(r.searched.size(), 12u);
+  ASSERT_GE(r.counterexamples.size(), 1u);
+  const Scenario& sc = f.scenario;
+  const double y_des = std::get<LaneChange>(sc.maneuver).target_lane;
+  const double dy = std::get<LaneChange>(sc.maneuver).lane_tolerance;
+  for (const Counterexample& c : r.counterexamples) {
+    EXPECT_TRUE(r.searched[std::size_t(c.index)].counterexample);
+    EXPECT_DOUBLE_EQ(c.zone_value, 0.5);
+    // x_R, y_E, y_C, psi_E, psi_C, v_E, v_C
+    Bicycle e{0, c.state[1], c.state[3], c.state[5]};
+    Bicycle k{c.state[0], c.state[2], c.state[4], c.state[6]};
+    const double h = 0.001;
+    const int steps = int(std::lround(sc.horizon / h));
+    double hit = -1, completed_after_hit = false;
+    double closest = 1e9;
+    for (int n = 0; n <= steps; ++n) {
+      const double d = std::hypot(k.x - e.x, k.y - e.y);
+      closest = std::min(closest, d);
+      if (hit < 0 && d <= sc.collision_radius + 0.02) hit = n * h;
+      if (hit >= 0 && std::abs(e.y - y_des) <= dy + 0.02) completed_after_hit = true;
+      if (n == steps) break;
+      const auto& in = c.inputs[std::size_t(
+          std::min<int>(int(c.inputs.size()) - 1, int(n * h / c.piece_seconds)))];
+      e = step(e, in[0], in[1], sc.ego, h);
+      k = step(k, in[2], in[3], sc.contender, h);
+    }
+    EXPECT_GE(hit, 0) << "state " << c.index << " closest " << closest;
+    EXPECT_TRUE(completed_after_hit) << "state " << c.index;
+    EXPECT_LE(c.value.value, 0);
+  }
+}
+
+TEST(TrialLattice, PointsAreDistinctShiftedAndDenseNearZero) {
+  const auto a = plane_lattice(239, 1), b = plane_lattice(239, 1), c = plane_lattice(239, 2);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, c);
+  std::set<std::array<double, 2>> unique(a.begin(), a.end());
+  EXPECT_EQ(unique.size(), 239u);
+  for (const auto& p : a)
+    for (double u : p) EXPECT_TRUE(u >= 0 && u < 1);
+  // Each row of a rank-1 lattice with generator (1, a), a coprime with n, holds one point.
+  std::set<int> rows;
+  for (const auto& p : a) rows.insert(int(std::floor(p[1] * 239 + 1e-9)) % 239);
+  EXPECT_EQ(rows.size(), 239u);
+  EXPECT_DOUBLE_EQ(dense_near_zero(0.5, -50, 95), 0);
+  EXPECT_DOUBLE_EQ(dense_near_zero(1.0, -50, 95), 95);
+  EXPECT_DOUBLE_EQ(dense_near_zero(0.0, -50, 95), -50);
+  EXPECT_DOUBLE_EQ(dense_near_zero(0.75, -50, 95), 95 * 0.25);
+  EXPECT_DOUBLE_EQ(dense_near_zero(0.5, 2, 4), 3);  // 0 outside: uniform
+}
+
+TEST(VerificationOptions, NameTheBadField) {
+  VerifyOptions v;
+  v.trials = 0;
+  EXPECT_THROW(v.validate(), std::invalid_argument);
+  FalsifyOptions f;
+  f.band = -1;
+  try {
+    f.validate();
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("band"), std::string::npos);
+  }
+  ContenderMpcOptions m;
+  m.prediction_step = 1;
+  EXPECT_THROW(m.validate(), std::invalid_argument);
+  ZoneFile nobase = raised_zone(Turn{}, 1.0f);
+  nobase.baseline.clear();
+  VerifyOptions b;
+  b.dataset = ZoneDataset::Baseline;
+  EXPECT_THROW(verify_zone(nobase, b), std::invalid_argument);
+  EXPECT_THROW(parse_zone_dataset("both"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hjzones
