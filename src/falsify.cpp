@@ -71,6 +71,7 @@ class Search {
       const double v = c_.zone_value(z);
       if (v > 0 && (!near || v <= o_.band)) {
         SearchedState s;
+        s.index = index;
         s.state.assign(z.begin(), z.end());
         s.zone_value = v;
         s.near_boundary = near;
@@ -254,7 +255,7 @@ FalsifyResult falsify_maneuver(const M& m, const ZoneFile& f, const FalsifyOptio
   for (int i = 0; i < n; ++i) {
     if (!finished[std::size_t(i)]) continue;
     if (found[std::size_t(i)]) {
-      found[std::size_t(i)]->index = int(kept.size());
+      found[std::size_t(i)]->searched = int(kept.size());
       r.counterexamples.push_back(std::move(*found[std::size_t(i)]));
     }
     kept.push_back(std::move(r.searched[std::size_t(i)]));
@@ -272,7 +273,7 @@ FalsifyResult falsify_maneuver(const M& m, const ZoneFile& f, const FalsifyOptio
   s.histogram.assign(std::size_t(std::max(1.0, std::ceil(top / 0.5))), 0);
   for (const Counterexample& ce : r.counterexamples) {
     ++s.counterexamples;
-    s.near_counterexamples += r.searched[std::size_t(ce.index)].near_boundary;
+    s.near_counterexamples += r.searched[std::size_t(ce.searched)].near_boundary;
     s.max_value = std::max(s.max_value, ce.zone_value);
     s.mean_value += ce.zone_value;
     ++s.histogram[std::min(s.histogram.size() - 1, std::size_t(ce.zone_value / 0.5))];

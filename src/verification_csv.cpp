@@ -56,10 +56,9 @@ void write_trials_csv(const std::string& path, const VerifyResult& r) {
                "trial,{}zone_value,predicted,observed,class,profile,{},run_value,"
                "closest_distance,closest_time,completing_runs\n",
                state_header(r.axis_names), r.profile_name);
-    for (std::size_t i = 0; i < r.trials.size(); ++i) {
-      const Trial& t = r.trials[i];
+    for (const Trial& t : r.trials) {
       const double profile = t.profile >= 0 ? r.profiles[std::size_t(t.profile)] : 0.0;
-      fmt::print(f, "{},{}{:.6g},{},{},{},{},{:.6g},{:.6g},{:.6g},{:.4g},{}\n", i,
+      fmt::print(f, "{},{}{:.6g},{},{},{},{},{:.6g},{:.6g},{:.6g},{:.4g},{}\n", t.index,
                  state_row(t.state), t.zone_value, int(t.predicted()), int(t.observed),
                  to_string(t.classify()), t.profile, profile, t.value, t.closest_distance,
                  t.closest_time, t.completing_runs);
@@ -71,9 +70,8 @@ void write_searched_csv(const std::string& path, const FalsifyResult& r) {
   write_atomically(path, [&](std::FILE* f) {
     fmt::print(f, "state,{}zone_value,near_boundary,best_value,counterexample,evaluations\n",
                state_header(r.axis_names));
-    for (std::size_t i = 0; i < r.searched.size(); ++i) {
-      const SearchedState& s = r.searched[i];
-      fmt::print(f, "{},{}{:.6g},{},{:.6g},{},{}\n", i, state_row(s.state), s.zone_value,
+    for (const SearchedState& s : r.searched) {
+      fmt::print(f, "{},{}{:.6g},{},{:.6g},{},{}\n", s.index, state_row(s.state), s.zone_value,
                  int(s.near_boundary), s.best_value, int(s.counterexample), s.evaluations);
     }
   });

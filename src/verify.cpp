@@ -192,6 +192,7 @@ VerifyResult verify_maneuver(const M& m, const ZoneFile& f, const VerifyOptions&
     if (stop.load(std::memory_order_relaxed)) continue;
     const auto& z0 = states[std::size_t(i)];
     Trial t;
+    t.index = i;
     t.state.assign(z0.begin(), z0.end());
     t.zone_value = c.zone_value(z0);
     t.value = std::numeric_limits<double>::infinity();

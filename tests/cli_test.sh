@@ -56,6 +56,27 @@ grep -q "1 solve(s)" "$dir/log" && { echo "sweep ran one solve"; exit 1; }
 grep -q "tiny.h5 .*%.*%.*%" "$dir/vol"
 "$cli" plot "$dir/tiny.h5" --axes x_R,y_R --at psi_E=0,psi_C=0,v_E=5,v_C=5 --out "$dir/tiny.svg"
 test -s "$dir/tiny.svg"
+# verify and falsify end to end: the table, a CSV row per trial or state, pictures.
+"$cli" verify "$dir/tiny.h5" --trials 24 --headings 2 --ego-speeds 2 --contender-speeds 1 \
+  --profiles 0 --quiet --csv "$dir/trials.csv" --plot "$dir/vplots" >"$dir/ver"
+grep -q "TP .* TN .* FP .* FN" "$dir/ver"
+test "$(wc -l <"$dir/trials.csv")" -eq 25
+head -1 "$dir/trials.csv" | grep -q "^trial,x_R,y_R,psi_E,psi_C,v_E,v_C,zone_value,"
+test -s "$dir/vplots/slice_1.png" && test -s "$dir/vplots/slice_1.svg"
+"$cli" falsify "$dir/tiny.h5" --dataset baseline --states 6 --evaluations 200 --quiet \
+  --csv "$dir/states.csv" --counterexamples "$dir/ce.csv" --paths "$dir/paths.csv" \
+  --plot "$dir/fplots" >"$dir/fal"
+grep -q "6 states searched" "$dir/fal"
+test "$(wc -l <"$dir/states.csv")" -eq 7
+head -1 "$dir/ce.csv" | grep -q "^state,x_R,y_R,psi_E,psi_C,v_E,v_C,zone_value,value,"
+if "$cli" verify "$dir/tiny_sweep.h5" --dataset baseline --quiet 2>"$dir/err"; then
+  echo "expected failure for a missing baseline"; exit 1
+fi
+grep -q "holds no baseline" "$dir/err"
+if "$cli" falsify "$dir/tiny.h5" --dataset both --quiet 2>"$dir/err"; then
+  echo "expected failure for an unknown dataset"; exit 1
+fi
+grep -q '"both"' "$dir/err"
 # --accuracy replaces the scenario's solver; the file records what ran.
 "$cli" compute "$dir/tiny.toml" --accuracy low --quiet --out "$dir/tiny_low.h5" >"$dir/log" 2>&1
 grep -q "upwind1 + RK1" "$dir/log"

@@ -83,6 +83,29 @@ TEST(JointSimulation, ConstantAccelerationSaturatesAtTheSpeedBound) {
   EXPECT_DOUBLE_EQ(tr.states.back()[5], 15.0);
 }
 
+// The counterexample on scenarios/turn90_demo.toml, re-simulated: constant inputs a_E =
+// 0, a_C = -3 m/s^2, delta_C = -0.3 rad from (x_R 20, y_R 0, psi_E 0, psi_C pi, v_E 8, v_C 8)
+// bring the centres within 0.01 m at t = 1.66 s, and the ego completes its turn by 4 s.
+TEST(JointSimulation, ReproducesTheTurnDemoCounterexample) {
+  const Scenario sc = load_scenario(HJZONES_SCENARIO_DIR "/turn90_demo.toml");
+  const auto m = std::get<Turn>(sc.maneuver).model(sc.ego, sc.contender, sc.collision_radius);
+  const std::array<double, 6> z0{20, 0, 0, pi, 8, 8};
+  const auto tr = simulate_joint(
+      m.joint, z0, 400, 0.01,
+      [](int, const auto&) {
+        return JointInputs<double>{{0, 0}, {-3, -0.3}};
+      },
+      no_stop);
+  const TrajectoryValue v = trajectory_value(m, tr, sc.completion);
+  EXPECT_LT(v.closest_distance, 0.02);  // sampled every 0.01 s at 16 m/s closing speed
+  EXPECT_NEAR(v.closest_time, 1.66, 0.011);
+  EXPECT_NEAR(tr.states.back()[2], 1.60, 0.005);  // psi_E > pi/2: the turn is complete
+  // J = max(G_col, E) at the closest approach: E, the turn's completion level in metres of arc,
+  // reaches R (pi/2 - 1.60) = -0.58 m by the horizon.
+  EXPECT_NEAR(v.value, 20 * (pi / 2 - tr.states.back()[2]), 1e-9);
+  EXPECT_LT(v.value, -0.5);
+}
+
 // E_k by its definition: the best completion time k' >= k, the constraint held on [k, k'].
 struct LevelModel {
   std::vector<double> g, c;  // per sample, indexed by the state's only coordinate
@@ -210,7 +233,8 @@ TEST(Falsify, FindsCounterexamplesOnARaisedZoneThatReallyCollideAndComplete) {
   const double y_des = std::get<LaneChange>(sc.maneuver).target_lane;
   const double dy = std::get<LaneChange>(sc.maneuver).lane_tolerance;
   for (const Counterexample& c : r.counterexamples) {
-    EXPECT_TRUE(r.searched[std::size_t(c.index)].counterexample);
+    EXPECT_TRUE(r.searched[std::size_t(c.searched)].counterexample);
+    EXPECT_EQ(r.searched[std::size_t(c.searched)].index, c.index);
     EXPECT_DOUBLE_EQ(c.zone_value, 0.5);
     // x_R, y_E, y_C, psi_E, psi_C, v_E, v_C
     Bicycle e{0, c.state[1], c.state[3], c.state[5]};

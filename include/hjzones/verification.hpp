@@ -57,6 +57,7 @@ struct VerifyOptions {
 };
 
 struct Trial {
+  std::int64_t index = 0;     // in the lattice
   std::vector<double> state;  // joint coordinates at t = 0
   double zone_value = 0;      // the dataset's V at the state, interpolated multilinearly
   bool observed = false;      // a run collided (and then completed, for the zone)
@@ -123,6 +124,7 @@ struct FalsifyOptions {
 };
 
 struct SearchedState {
+  std::int64_t index = 0;  // its draw: the state depends on the seed and this only
   std::vector<double> state;
   double zone_value = 0;
   bool near_boundary = true;  // drawn for the band (else anywhere outside)
@@ -132,7 +134,8 @@ struct SearchedState {
 };
 
 struct Counterexample {
-  int index = 0;  // into FalsifyResult::searched
+  int searched = 0;        // its position in FalsifyResult::searched
+  std::int64_t index = 0;  // its draw (SearchedState::index)
   std::vector<double> state;
   double zone_value = 0;
   // Per piece: (a_E, delta_E, a_C, delta_C); the rail's delta_E is its fixed steering.
