@@ -210,6 +210,8 @@ int main(int argc, char** argv) {
   verify->add_option("--threads", ver.options.threads, "threads (0: all)")->check(threads_check());
   verify->add_option("--csv", ver.csv, "every trial to this CSV file");
   verify->add_option("--plot", ver.plot_dir, "folder for pictures (PNG and SVG)");
+  verify->add_flag("--resume", ver.resume,
+                   "keep the trials of the --csv file of an interrupted run and do the rest");
   verify->add_flag("--quiet", ver.quiet, "no progress");
 
   cli::FalsifyRequest fal;

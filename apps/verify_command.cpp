@@ -203,10 +203,24 @@ int run_verify(const VerifyRequest& req) {
   r.options.dataset = parse_zone_dataset(req.dataset);
   r.options.validate();
   const ZoneFile f = read_zone_file(req.zone);
+  if (req.resume && req.csv.empty()) throw std::invalid_argument("--resume needs --csv FILE");
+  std::vector<Trial> finished;
+  if (req.resume) {
+    std::vector<std::string> names;
+    for (const Axis& a : f.header.axes) names.push_back(a.name);
+    finished = read_trials_csv(req.csv, names);
+    fmt::print("resuming: {} trials finished in {}\n", finished.size(), req.csv);
+  }
   check_outputs({req.csv}, req.zone);
   const std::string dir = plot_dir(req.plot_dir);
-  const VerifyResult result = verify_zone(f, r.options, progress_printer("verify", req.quiet));
+  const VerifyResult result =
+      verify_zone(f, r.options, progress_printer("verify", req.quiet), finished);
   fmt::print("{}", result.summary.report());
+  if (result.summary.interrupted)
+    fmt::print(stderr, "hjzones: interrupted; {}\n",
+               req.csv.empty()
+                   ? "the finished trials are lost (no --csv)"
+                   : "the finished trials go to " + req.csv + "; continue with --resume");
   if (!req.csv.empty()) {
     write_trials_csv(req.csv, result);
     fmt::print("wrote {} ({} trials)\n", req.csv, result.trials.size());

@@ -9,6 +9,7 @@ namespace hjzones::cli {
 struct VerifyRequest {
   std::string zone, dataset = "zone", csv, plot_dir;
   VerifyOptions options;
+  bool resume = false;  // keep the finished trials of the --csv file of an interrupted run
   bool quiet = false;
 };
 int run_verify(const VerifyRequest& req);

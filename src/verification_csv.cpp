@@ -1,6 +1,9 @@
 // CSV files of the verification results (verification.hpp).
+#include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 
@@ -42,9 +45,20 @@ std::string state_header(const std::vector<std::string>& names) {
   for (const std::string& n : names) s += n + ",";
   return s;
 }
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out(1);
+  for (char c : line) {
+    if (c == ',')
+      out.emplace_back();
+    else
+      out.back().push_back(c);
+  }
+  return out;
+}
+
 std::string state_row(const std::vector<double>& z) {
   std::string s;
-  for (double v : z) s += fmt::format("{:.6g},", v);
+  for (double v : z) s += fmt::format("{},", v);
   return s;
 }
 
@@ -58,12 +72,54 @@ void write_trials_csv(const std::string& path, const VerifyResult& r) {
                state_header(r.axis_names), r.profile_name);
     for (const Trial& t : r.trials) {
       const double profile = t.profile >= 0 ? r.profiles[std::size_t(t.profile)] : 0.0;
-      fmt::print(f, "{},{}{:.6g},{},{},{},{},{:.6g},{:.6g},{:.6g},{:.4g},{}\n", t.index,
-                 state_row(t.state), t.zone_value, int(t.predicted()), int(t.observed),
-                 to_string(t.classify()), t.profile, profile, t.value, t.closest_distance,
-                 t.closest_time, t.completing_runs);
+      fmt::print(f, "{},{}{},{},{},{},{},{},{},{},{},{}\n", t.index, state_row(t.state),
+                 t.zone_value, int(t.predicted()), int(t.observed), to_string(t.classify()),
+                 t.profile, profile, t.value, t.closest_distance, t.closest_time,
+                 t.completing_runs);
     }
   });
+}
+
+std::vector<Trial> read_trials_csv(const std::string& path,
+                                   const std::vector<std::string>& axis_names) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(fmt::format("{}: cannot open", path));
+  const std::size_t n = axis_names.size(), columns = n + 11;
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> head = split(line);
+  if (head.size() != columns || head[0] != "trial" ||
+      !std::equal(axis_names.begin(), axis_names.end(), head.begin() + 1))
+    throw std::runtime_error(
+        fmt::format("{}:1: not a trials file of this zone (its columns differ)", path));
+  std::vector<Trial> out;
+  for (int row = 2; std::getline(in, line); ++row) {
+    const std::vector<std::string> f = split(line);
+    auto number = [&](std::size_t k) {
+      double v = 0;
+      const char* end = f[k].data() + f[k].size();
+      const auto res = std::from_chars(f[k].data(), end, v);
+      if (res.ec != std::errc() || res.ptr != end)
+        throw std::runtime_error(
+            fmt::format("{}:{}: column '{}': not a number: '{}'", path, row, head[k], f[k]));
+      return v;
+    };
+    if (f.size() != columns)
+      throw std::runtime_error(fmt::format("{}:{}: {} columns, expected {} (a truncated file?)",
+                                           path, row, f.size(), columns));
+    Trial t;
+    t.index = std::int64_t(number(0));
+    for (std::size_t k = 0; k < n; ++k) t.state.push_back(number(1 + k));
+    t.zone_value = number(n + 1);
+    t.observed = number(n + 3) != 0;
+    t.profile = int(number(n + 5));
+    t.value = number(n + 7);
+    t.closest_distance = number(n + 8);
+    t.closest_time = number(n + 9);
+    t.completing_runs = int(number(n + 10));
+    out.push_back(std::move(t));
+  }
+  return out;
 }
 
 void write_searched_csv(const std::string& path, const FalsifyResult& r) {

@@ -172,7 +172,8 @@ std::vector<double> run_profiles(const M& m, const Scenario& sc, const VerifyOpt
 
 template <class M>
 VerifyResult verify_maneuver(const M& m, const ZoneFile& f, const VerifyOptions& o,
-                             const VerificationProgress& progress) {
+                             const VerificationProgress& progress,
+                             const std::vector<Trial>& finished_before) {
   const auto start = Clock::now();
   const detail::Checker<M> c(m, f, o.dataset, o.safety_buffer);
   const auto states = initial_states<M>(f.scenario, o);
@@ -183,13 +184,24 @@ VerifyResult verify_maneuver(const M& m, const ZoneFile& f, const VerifyOptions&
   const std::int64_t n = std::int64_t(states.size());
   r.trials.resize(std::size_t(n));
   std::vector<char> finished(std::size_t(n), 0);
-  std::atomic<std::int64_t> done{0};
+  for (const Trial& t : finished_before) {
+    const std::size_t i = std::size_t(t.index);
+    if (t.index < 0 || t.index >= n ||
+        t.state != std::vector<double>(states[i].begin(), states[i].end()))
+      throw std::invalid_argument(fmt::format(
+          "resumed trial {} does not match this run's lattice (another zone file, seed or "
+          "lattice options)",
+          t.index));
+    r.trials[i] = t;
+    finished[i] = 1;
+  }
+  std::atomic<std::int64_t> done{std::int64_t(finished_before.size())};
   std::atomic<bool> stop{false};
   std::mutex report;
   const int threads = o.threads > 0 ? o.threads : omp_get_max_threads();
 #pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
   for (std::int64_t i = 0; i < n; ++i) {
-    if (stop.load(std::memory_order_relaxed)) continue;
+    if (stop.load(std::memory_order_relaxed) || finished[std::size_t(i)]) continue;
     const auto& z0 = states[std::size_t(i)];
     Trial t;
     t.index = i;
@@ -209,7 +221,7 @@ VerifyResult verify_maneuver(const M& m, const ZoneFile& f, const VerifyOptions&
     r.trials[std::size_t(i)] = std::move(t);
     finished[std::size_t(i)] = 1;
     const std::int64_t d = ++done;
-    if (progress && (d % 64 == 0 || d == n) && report.try_lock()) {
+    if (progress && report.try_lock()) {
       if (!progress(d, n)) stop = true;
       report.unlock();
     }
@@ -260,10 +272,10 @@ std::array<int, 2> position_axes(const ManeuverSpec& maneuver) {
 }
 
 VerifyResult verify_zone(const ZoneFile& zone, const VerifyOptions& options,
-                         const VerificationProgress& progress) {
+                         const VerificationProgress& progress, const std::vector<Trial>& finished) {
   options.validate();
   return detail::visit_maneuver(
-      zone, [&](const auto& m) { return verify_maneuver(m, zone, options, progress); });
+      zone, [&](const auto& m) { return verify_maneuver(m, zone, options, progress, finished); });
 }
 
 WorldRun verify_run(const ZoneFile& zone, const VerifyOptions& options,

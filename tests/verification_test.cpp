@@ -7,10 +7,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <random>
 #include <set>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -193,6 +195,40 @@ TEST(Verify, ClassifiesAgainstTheZoneAndIsIndependentOfThreads) {
   EXPECT_EQ(s.counts[0] + s.counts[1] + s.counts[2] + s.counts[3], 24);
   EXPECT_GT(s.counts[std::size_t(TrialClass::FalseNegative)], 0);  // some start within reach
   EXPECT_DOUBLE_EQ(s.false_negative_max, 1.0);
+}
+
+TEST(Verify, AnInterruptedRunResumedFromItsCsvEqualsAnUninterruptedOne) {
+  const ZoneFile f = raised_zone(Turn{}, 1.0f);
+  VerifyOptions o;
+  o.trials = 16;
+  o.headings = 2, o.ego_speeds = 1, o.contender_speeds = 1;
+  o.profiles = {0.0};
+  o.dataset = ZoneDataset::Baseline;
+  o.threads = 1;
+  const VerifyResult full = verify_zone(f, o);
+  const VerifyResult part =
+      verify_zone(f, o, [](std::int64_t done, std::int64_t) { return done < 5; });
+  ASSERT_TRUE(part.summary.interrupted);
+  ASSERT_GE(part.trials.size(), 5u);
+  ASSERT_LT(part.trials.size(), 16u);
+  const std::string csv = ::testing::TempDir() + "/hjzones_trials.csv";
+  write_trials_csv(csv, part);
+  const std::vector<Trial> back = read_trials_csv(csv, part.axis_names);
+  ASSERT_EQ(back.size(), part.trials.size());
+  const VerifyResult resumed = verify_zone(f, o, {}, back);
+  ASSERT_EQ(resumed.trials.size(), full.trials.size());
+  for (std::size_t i = 0; i < full.trials.size(); ++i) {
+    EXPECT_EQ(resumed.trials[i].state, full.trials[i].state);
+    EXPECT_EQ(resumed.trials[i].value, full.trials[i].value);
+    EXPECT_EQ(resumed.trials[i].zone_value, full.trials[i].zone_value);
+    EXPECT_EQ(resumed.trials[i].closest_time, full.trials[i].closest_time);
+  }
+  EXPECT_EQ(resumed.summary.counts, full.summary.counts);
+  // Trials of another lattice are refused.
+  VerifyOptions other = o;
+  other.seed = 2;
+  EXPECT_THROW(verify_zone(f, other, {}, back), std::invalid_argument);
+  std::remove(csv.c_str());
 }
 
 // Re-simulation in the world frame with the dynamics restated here (docs/zones.md): explicit RK4

@@ -86,8 +86,12 @@ struct VerifyResult {
   std::vector<Trial> trials;  // in lattice order
   VerifySummary summary;
 };
+// `finished`: trials of an earlier, interrupted run of the same zone and options (read back by
+// read_trials_csv), kept instead of simulated again; one whose state differs from the
+// lattice's is refused (std::invalid_argument: another zone, seed or lattice).
 VerifyResult verify_zone(const ZoneFile& zone, const VerifyOptions& options,
-                         const VerificationProgress& progress = {});
+                         const VerificationProgress& progress = {},
+                         const std::vector<Trial>& finished = {});
 
 // One run in the world (for pictures and tests): both vehicles' poses every step, the ego
 // starting at the origin with the maneuver's frame on the x axis, and the run's J.
@@ -173,6 +177,11 @@ std::array<int, 2> position_axes(const ManeuverSpec& maneuver);
 // counterexamples' world paths (both vehicles' poses at every reference step). Throw
 // std::runtime_error naming the path on I/O failure.
 void write_trials_csv(const std::string& path, const VerifyResult& result);
+// The trials of a CSV file write_trials_csv wrote, whose state columns must be `axis_names`;
+// std::runtime_error naming the file and line for anything else. Numbers are written in their
+// shortest round-trip form, so the trials read back equal those written.
+std::vector<Trial> read_trials_csv(const std::string& path,
+                                   const std::vector<std::string>& axis_names);
 void write_searched_csv(const std::string& path, const FalsifyResult& result);
 void write_counterexamples_csv(const std::string& path, const FalsifyResult& result);
 void write_counterexample_paths_csv(const std::string& path, const FalsifyResult& result);
