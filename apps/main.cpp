@@ -62,6 +62,17 @@ struct AxisFlags {
   }
 };
 
+// The flags verify and falsify share.
+void check_flags(CLI::App* app, std::string& zone, std::string& dataset, bool& buffer, int& threads,
+                 std::string& plot, bool& quiet) {
+  app->add_option("ZONE", zone, "zone file (HDF5)")->required();
+  app->add_option("--dataset", dataset, "zone (default) | baseline");
+  app->add_flag("--with-buffer", buffer, "collide at collision_radius + safety_buffer");
+  app->add_option("--threads", threads, "threads (0: all)")->check(threads_check());
+  app->add_option("--plot", plot, "folder for pictures (PNG and SVG)");
+  app->add_flag("--quiet", quiet, "no progress");
+}
+
 // A first argument that is neither a flag nor a subcommand, named (CLI11 would only say that
 // a subcommand is required).
 void check_subcommand(CLI::App& app, int argc, char** argv) {
@@ -187,8 +198,8 @@ int main(int argc, char** argv) {
   cli::VerifyRequest ver;
   CLI::App* verify = app.add_subcommand(
       "verify", "the paper's completeness protocol on a zone file (Table I: TP/TN/FP/FN)");
-  verify->add_option("ZONE", ver.zone, "zone file (HDF5)")->required();
-  verify->add_option("--dataset", ver.dataset, "zone (default) | baseline");
+  check_flags(verify, ver.zone, ver.dataset, ver.options.safety_buffer, ver.options.threads,
+              ver.plot_dir, ver.quiet);
   verify->add_option("--trials", ver.options.trials, "initial states (default 22944)")
       ->check(CLI::Range(1, 100000000));
   verify->add_option("--headings", ver.options.headings, "contender headings swept (default 8)")
@@ -205,20 +216,15 @@ int main(int argc, char** argv) {
                    "separated (default: the maneuver's)")
       ->delimiter(',');
   verify->add_option("--seed", ver.options.seed, "the lattice's random shift (default 1)");
-  verify->add_flag("--with-buffer", ver.options.safety_buffer,
-                   "collide at collision_radius + safety_buffer");
-  verify->add_option("--threads", ver.options.threads, "threads (0: all)")->check(threads_check());
   verify->add_option("--csv", ver.csv, "every trial to this CSV file");
-  verify->add_option("--plot", ver.plot_dir, "folder for pictures (PNG and SVG)");
   verify->add_flag("--resume", ver.resume,
                    "keep the trials of the --csv file of an interrupted run and do the rest");
-  verify->add_flag("--quiet", ver.quiet, "no progress");
 
   cli::FalsifyRequest fal;
   CLI::App* falsify = app.add_subcommand(
       "falsify", "search both vehicles' inputs for collisions from states outside a zone");
-  falsify->add_option("ZONE", fal.zone, "zone file (HDF5)")->required();
-  falsify->add_option("--dataset", fal.dataset, "zone (default) | baseline");
+  check_flags(falsify, fal.zone, fal.dataset, fal.options.safety_buffer, fal.options.threads,
+              fal.plot_dir, fal.quiet);
   falsify->add_option("--states", fal.options.states, "states searched (default 2000)")
       ->check(CLI::Range(1, 100000000));
   falsify->add_option("--band", fal.options.band, "near the boundary: 0 < V <= band (default 3)")
@@ -235,17 +241,12 @@ int main(int argc, char** argv) {
       ->add_option("--evaluations", fal.options.evaluations, "simulations per state (default 2000)")
       ->check(CLI::Range(100, 100000000));
   falsify->add_option("--seed", fal.options.seed, "the states' random seed (default 1)");
-  falsify->add_flag("--with-buffer", fal.options.safety_buffer,
-                    "collide at collision_radius + safety_buffer");
-  falsify->add_option("--threads", fal.options.threads, "threads (0: all)")->check(threads_check());
   falsify->add_option("--csv", fal.csv, "every searched state to this CSV file");
   falsify->add_option("--counterexamples", fal.counterexamples,
                       "the counterexamples and their inputs to this CSV file");
   falsify->add_option("--paths", fal.paths, "the counterexamples' world paths to this CSV file");
-  falsify->add_option("--plot", fal.plot_dir, "folder for pictures (PNG and SVG)");
   falsify->add_option("--plot-count", fal.plot_count, "counterexamples drawn (default 12)")
       ->check(CLI::Range(0, 100000));
-  falsify->add_flag("--quiet", fal.quiet, "no progress");
 
   try {
     check_subcommand(app, argc, argv);

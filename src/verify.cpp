@@ -239,6 +239,7 @@ VerifyResult verify_maneuver(const M& m, const ZoneFile& f, const VerifyOptions&
   s.trials = std::int64_t(r.trials.size());
   for (const Trial& t : r.trials) {
     ++s.counts[std::size_t(t.classify())];
+    s.completing += t.completing_runs > 0;
     if (t.classify() == TrialClass::FalseNegative) {
       s.false_negative_mean += t.zone_value;
       s.false_negative_max = std::max(s.false_negative_max, t.zone_value);
@@ -300,6 +301,9 @@ std::string VerifySummary::report() const {
       fmt::format("{} {}: {} trials ({} runs) in {:.1f} s, {:.1f} trials/s{}\n", maneuver, dataset,
                   trials, runs, seconds, seconds > 0 ? double(trials) / seconds : 0.0,
                   interrupted ? " (interrupted)" : "");
+  if (dataset == "zone")
+    out += fmt::format("  {} trials ({:.1f} %) have a run whose ego completes the maneuver\n",
+                       completing, 100.0 * double(completing) / n);
   out += fmt::format("  TP {:.1f} %  TN {:.1f} %  FP {:.1f} %  FN {:.2f} % ({} false negatives",
                      pct(TrialClass::TruePositive), pct(TrialClass::TrueNegative),
                      pct(TrialClass::FalsePositive), pct(TrialClass::FalseNegative),
