@@ -75,6 +75,7 @@ class Search {
         s.state.assign(z.begin(), z.end());
         s.zone_value = v;
         s.near_boundary = near;
+        s.at_box_face = c_.at_box_face(z);
         return s;
       }
     }
@@ -273,7 +274,10 @@ FalsifyResult falsify_maneuver(const M& m, const ZoneFile& f, const FalsifyOptio
   s.histogram.assign(std::size_t(std::max(1.0, std::ceil(top / 0.5))), 0);
   for (const Counterexample& ce : r.counterexamples) {
     ++s.counterexamples;
-    s.near_counterexamples += r.searched[std::size_t(ce.searched)].near_boundary;
+    const SearchedState& from = r.searched[std::size_t(ce.searched)];
+    s.near_counterexamples += from.near_boundary;
+    s.face_counterexamples += from.at_box_face;
+    if (!from.at_box_face) s.max_inner_value = std::max(s.max_inner_value, ce.zone_value);
     s.max_value = std::max(s.max_value, ce.zone_value);
     s.mean_value += ce.zone_value;
     ++s.histogram[std::min(s.histogram.size() - 1, std::size_t(ce.zone_value / 0.5))];
@@ -301,13 +305,17 @@ std::string FalsifySummary::report() const {
       "  counterexamples: {} ({:.1f} %; {} of them near the boundary)", counterexamples,
       states ? 100.0 * double(counterexamples) / double(states) : 0.0, near_counterexamples);
   if (counterexamples)
-    out += fmt::format(", zone value mean {:.2f}, max {:.2f}", mean_value, max_value);
+    out += fmt::format(
+        ", zone value mean {:.2f}, max {:.2f}\n  {} of them within a cell of a box face; the "
+        "largest zone value of the others {:.2f}",
+        mean_value, max_value, face_counterexamples, max_inner_value);
   out += "\n";
   if (counterexamples) {
-    out += "  by zone value:";
+    out += "  by zone value (empty bins left out):";
     for (std::size_t b = 0; b < histogram.size(); ++b)
-      out +=
-          fmt::format(" ({:.1f}, {:.1f}] {}", 0.5 * double(b), 0.5 * double(b + 1), histogram[b]);
+      if (histogram[b] > 0)
+        out +=
+            fmt::format(" ({:.1f}, {:.1f}] {}", 0.5 * double(b), 0.5 * double(b + 1), histogram[b]);
     out += "\n";
   }
   return out;

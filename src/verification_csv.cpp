@@ -68,14 +68,14 @@ void write_trials_csv(const std::string& path, const VerifyResult& r) {
   write_atomically(path, [&](std::FILE* f) {
     fmt::print(f,
                "trial,{}zone_value,predicted,observed,class,profile,{},run_value,"
-               "closest_distance,closest_time,completing_runs\n",
+               "closest_distance,closest_time,completing_runs,at_box_face\n",
                state_header(r.axis_names), r.profile_name);
     for (const Trial& t : r.trials) {
       const double profile = t.profile >= 0 ? r.profiles[std::size_t(t.profile)] : 0.0;
-      fmt::print(f, "{},{}{},{},{},{},{},{},{},{},{},{}\n", t.index, state_row(t.state),
+      fmt::print(f, "{},{}{},{},{},{},{},{},{},{},{},{},{}\n", t.index, state_row(t.state),
                  t.zone_value, int(t.predicted()), int(t.observed), to_string(t.classify()),
-                 t.profile, profile, t.value, t.closest_distance, t.closest_time,
-                 t.completing_runs);
+                 t.profile, profile, t.value, t.closest_distance, t.closest_time, t.completing_runs,
+                 int(t.at_box_face));
     }
   });
 }
@@ -84,7 +84,7 @@ std::vector<Trial> read_trials_csv(const std::string& path,
                                    const std::vector<std::string>& axis_names) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(fmt::format("{}: cannot open", path));
-  const std::size_t n = axis_names.size(), columns = n + 11;
+  const std::size_t n = axis_names.size(), columns = n + 12;
   std::string line;
   std::getline(in, line);
   std::vector<std::string> head = split(line);
@@ -117,6 +117,7 @@ std::vector<Trial> read_trials_csv(const std::string& path,
     t.closest_distance = number(n + 8);
     t.closest_time = number(n + 9);
     t.completing_runs = int(number(n + 10));
+    t.at_box_face = number(n + 11) != 0;
     out.push_back(std::move(t));
   }
   return out;
@@ -124,11 +125,14 @@ std::vector<Trial> read_trials_csv(const std::string& path,
 
 void write_searched_csv(const std::string& path, const FalsifyResult& r) {
   write_atomically(path, [&](std::FILE* f) {
-    fmt::print(f, "state,{}zone_value,near_boundary,best_value,counterexample,evaluations\n",
+    fmt::print(f,
+               "state,{}zone_value,near_boundary,at_box_face,best_value,counterexample,"
+               "evaluations\n",
                state_header(r.axis_names));
     for (const SearchedState& s : r.searched) {
-      fmt::print(f, "{},{}{:.6g},{},{:.6g},{},{}\n", s.index, state_row(s.state), s.zone_value,
-                 int(s.near_boundary), s.best_value, int(s.counterexample), s.evaluations);
+      fmt::print(f, "{},{}{:.6g},{},{},{:.6g},{},{}\n", s.index, state_row(s.state), s.zone_value,
+                 int(s.near_boundary), int(s.at_box_face), s.best_value, int(s.counterexample),
+                 s.evaluations);
     }
   });
 }

@@ -71,6 +71,18 @@ struct Checker {
     return completion_levels(model, ego, scenario.completion);
   }
   double collision(const State& z) const { return model.collision(trig_point<NJ>(z)); }
+  // Within one grid spacing of a face of the modelling box: a non-periodic axis that is not a
+  // speed (whose bounds are model limits, not the box's).
+  bool at_box_face(const State& z) const {
+    for (int k = 0; k < NJ; ++k) {
+      const Axis& a = axes[std::size_t(k)];
+      if (M::axes[std::size_t(k)].role != AxisRole::Free) continue;
+      const double x = z[std::size_t(k)], h = a.spacing();
+      const double cell = h * (1 - 1e-9);  // a state on the first interior node is not at the face
+      if (x - a.lower < cell || a.coordinate(a.points - 1) - x < cell) return true;
+    }
+    return false;
+  }
 
   // Both vehicles' world poses along a joint trajectory, the ego's position integrated from its
   // world heading and speed (trapezoid rule; the lane frame's state has no ego position along

@@ -207,6 +207,7 @@ VerifyResult verify_maneuver(const M& m, const ZoneFile& f, const VerifyOptions&
     t.index = i;
     t.state.assign(z0.begin(), z0.end());
     t.zone_value = c.zone_value(z0);
+    t.at_box_face = c.at_box_face(z0);
     t.value = std::numeric_limits<double>::infinity();
     for (std::size_t p = 0; p < r.profiles.size() && !t.observed; ++p) {
       const Run<M> run = simulate_run(c, o, z0, r.profiles[p]);
@@ -243,6 +244,9 @@ VerifyResult verify_maneuver(const M& m, const ZoneFile& f, const VerifyOptions&
     if (t.classify() == TrialClass::FalseNegative) {
       s.false_negative_mean += t.zone_value;
       s.false_negative_max = std::max(s.false_negative_max, t.zone_value);
+      s.face_false_negatives += t.at_box_face;
+      if (!t.at_box_face)
+        s.inner_false_negative_max = std::max(s.inner_false_negative_max, t.zone_value);
     }
   }
   s.runs = s.trials * std::int64_t(r.profiles.size());
@@ -309,8 +313,10 @@ std::string VerifySummary::report() const {
                      pct(TrialClass::FalsePositive), pct(TrialClass::FalseNegative),
                      counts[std::size_t(TrialClass::FalseNegative)]);
   if (counts[std::size_t(TrialClass::FalseNegative)] > 0)
-    out += fmt::format(", zone value mean {:.2f}, max {:.2f}", false_negative_mean,
-                       false_negative_max);
+    out += fmt::format(
+        ", zone value mean {:.2f}, max {:.2f}; {} within a cell of a box face, the largest value "
+        "of the others {:.2f}",
+        false_negative_mean, false_negative_max, face_false_negatives, inner_false_negative_max);
   out +=
       ")\n  the paper: lane change 12.4 / 59.5 / 18.1 / 0.0 %, turn 8.8 / 75.1 / 15.9 / 0.2 % "
       "(false negatives at zone values 0.34 mean, 1.34 max)\n";

@@ -64,7 +64,8 @@ struct Trial {
   int profile = -1;           // the run with the smallest J (the first to collide if one did)
   double value = 0;           // that run's J (J_baseline for the baseline)
   double closest_distance = 0, closest_time = 0;  // that run's closest approach (m, s)
-  int completing_runs = 0;  // runs whose ego completes the maneuver within the horizon
+  int completing_runs = 0;   // runs whose ego completes the maneuver within the horizon
+  bool at_box_face = false;  // within one cell of a box face (SearchedState::at_box_face)
   bool predicted() const { return zone_value <= 0; }
   TrialClass classify() const;
 };
@@ -72,9 +73,11 @@ struct Trial {
 struct VerifySummary {
   std::string dataset, maneuver;
   std::int64_t trials = 0, runs = 0;
-  std::int64_t completing = 0;  // trials with a run whose ego completes the maneuver
-  std::array<std::int64_t, 4> counts{};                    // by TrialClass
+  std::int64_t completing = 0;           // trials with a run whose ego completes the maneuver
+  std::array<std::int64_t, 4> counts{};  // by TrialClass
   double false_negative_mean = 0, false_negative_max = 0;  // zone values of the FN (0 if none)
+  std::int64_t face_false_negatives = 0;                   // FN within a cell of a box face
+  double inner_false_negative_max = 0;                     // the largest zone value of the other FN
   double seconds = 0;
   bool interrupted = false;
   std::string report() const;  // Table I with the paper's figures beside it
@@ -133,6 +136,8 @@ struct SearchedState {
   std::vector<double> state;
   double zone_value = 0;
   bool near_boundary = true;  // drawn for the band (else anywhere outside)
+  bool at_box_face = false;   // within one cell of a face of the modelling box (a non-periodic
+                              // axis that is not a speed), where the grid cuts the zone off
   double best_value = 0;      // the smallest J found (at search_step)
   bool counterexample = false;
   int evaluations = 0;
@@ -153,8 +158,10 @@ struct Counterexample {
 struct FalsifySummary {
   std::string dataset, maneuver;
   std::int64_t states = 0, near_boundary = 0, counterexamples = 0, near_counterexamples = 0;
-  double max_value = 0, mean_value = 0;  // zone values of the counterexamples
-  std::vector<std::int64_t> histogram;   // counterexamples by zone value, bins of 0.5 m
+  std::int64_t face_counterexamples = 0;  // at a box face (SearchedState::at_box_face)
+  double max_value = 0, mean_value = 0;   // zone values of the counterexamples
+  double max_inner_value = 0;             // of those not at a box face
+  std::vector<std::int64_t> histogram;    // counterexamples by zone value, bins of 0.5 m
   double seconds = 0;
   bool interrupted = false;
   std::string report() const;
