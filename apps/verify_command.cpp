@@ -121,6 +121,7 @@ void plot_verification(const std::string& dir, const ZoneFile& f, const VerifyRe
                              first.state[k]);
     p.title = fmt::format("{} trials at {}", idx.size(), where);
     int paths = 0;
+    std::vector<Pose> ego_path;  // the longest of the runs drawn: the others stop earlier
     const bool has_fn = ranked[s].first.first > 0;
     for (std::size_t i : idx) {
       const Trial& t = r.trials[i];
@@ -129,11 +130,12 @@ void plot_verification(const std::string& dir, const ZoneFile& f, const VerifyRe
       if (!wanted || paths >= (has_fn ? 12 : 5)) continue;
       const WorldRun run =
           in_plane(verify_run(f, req.options, t.state, std::max(0, t.profile)), t.state, plane);
-      if (paths == 0) add_path(p, run.ego, ego_colour, "ego path");
+      if (run.ego.size() > ego_path.size()) ego_path = run.ego;
       add_path(p, run.contender, contender_colour,
                paths == 0 ? fmt::format("contender ({})", to_string(t.classify())) : "");
       ++paths;
     }
+    if (!ego_path.empty()) add_path(p, ego_path, ego_colour, "ego path (longest run)");
     for (int c = 0; c < 4; ++c) {
       PlotLayer l;
       l.kind = PlotLayer::Kind::Points;

@@ -234,6 +234,8 @@ FalsifyResult falsify_maneuver(const M& m, const ZoneFile& f, const FalsifyOptio
                 {in.ego.accel, in.ego.steer, in.contender.accel, in.contender.steer});
           }
           ce.value = fine;
+          const double hit = c.zone ? fine.hit_time : fine.contact_time;
+          ce.leaves_box = c.leaves_box(tr.states, std::size_t(std::lround(hit / tr.step)));
           ce.run = c.world_run(tr, fine);
           found[std::size_t(i)] = std::move(ce);
         }
@@ -277,7 +279,9 @@ FalsifyResult falsify_maneuver(const M& m, const ZoneFile& f, const FalsifyOptio
     const SearchedState& from = r.searched[std::size_t(ce.searched)];
     s.near_counterexamples += from.near_boundary;
     s.face_counterexamples += from.at_box_face;
-    if (!from.at_box_face) s.max_inner_value = std::max(s.max_inner_value, ce.zone_value);
+    s.leaving_counterexamples += ce.leaves_box;
+    if (!from.at_box_face && !ce.leaves_box)
+      s.max_inner_value = std::max(s.max_inner_value, ce.zone_value);
     s.max_value = std::max(s.max_value, ce.zone_value);
     s.mean_value += ce.zone_value;
     ++s.histogram[std::min(s.histogram.size() - 1, std::size_t(ce.zone_value / 0.5))];
@@ -306,9 +310,9 @@ std::string FalsifySummary::report() const {
       states ? 100.0 * double(counterexamples) / double(states) : 0.0, near_counterexamples);
   if (counterexamples)
     out += fmt::format(
-        ", zone value mean {:.2f}, max {:.2f}\n  {} of them within a cell of a box face; the "
-        "largest zone value of the others {:.2f}",
-        mean_value, max_value, face_counterexamples, max_inner_value);
+        ", zone value mean {:.2f}, max {:.2f}\n  {} of them from within a cell of a box face, {} "
+        "leaving the box before the collision; the largest zone value of the others {:.2f}",
+        mean_value, max_value, face_counterexamples, leaving_counterexamples, max_inner_value);
   out += "\n";
   if (counterexamples) {
     out += "  by zone value (empty bins left out):";

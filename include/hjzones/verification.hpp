@@ -151,17 +151,20 @@ struct Counterexample {
   // Per piece: (a_E, delta_E, a_C, delta_C); the rail's delta_E is its fixed steering.
   std::vector<std::array<double, 4>> inputs;
   double piece_seconds = 0;
-  TrajectoryValue value;  // at the reference step
+  TrajectoryValue value;    // at the reference step
+  bool leaves_box = false;  // the trajectory leaves the modelling box before the collision (the
+                            // zone's model, cut off at the box, holds no such trajectory)
   WorldRun run;
 };
 
 struct FalsifySummary {
   std::string dataset, maneuver;
   std::int64_t states = 0, near_boundary = 0, counterexamples = 0, near_counterexamples = 0;
-  std::int64_t face_counterexamples = 0;  // at a box face (SearchedState::at_box_face)
-  double max_value = 0, mean_value = 0;   // zone values of the counterexamples
-  double max_inner_value = 0;             // of those not at a box face
-  std::vector<std::int64_t> histogram;    // counterexamples by zone value, bins of 0.5 m
+  std::int64_t face_counterexamples = 0;     // from a state at a box face (SearchedState)
+  std::int64_t leaving_counterexamples = 0;  // leaving the box (Counterexample::leaves_box)
+  double max_value = 0, mean_value = 0;      // zone values of the counterexamples
+  double max_inner_value = 0;                // of those neither at a box face nor leaving it
+  std::vector<std::int64_t> histogram;       // counterexamples by zone value, bins of 0.5 m
   double seconds = 0;
   bool interrupted = false;
   std::string report() const;
