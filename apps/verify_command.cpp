@@ -153,15 +153,20 @@ void plot_verification(const std::string& dir, const ZoneFile& f, const VerifyRe
   }
 }
 
-// One picture per counterexample (largest zone values first): the zone slice at its state,
-// both paths, the starts and the positions at the collision.
+// One picture per counterexample (largest zone values first, those the box explains last):
+// the zone slice at its state, both paths, the starts and the positions at the collision.
 void plot_counterexamples(const std::string& dir, const ZoneFile& f, const FalsifyRequest& req,
                           const FalsifyResult& r) {
   const std::array<int, 2> plane = position_axes(f.scenario.maneuver);
   std::vector<const Counterexample*> order;
   for (const Counterexample& c : r.counterexamples) order.push_back(&c);
-  std::stable_sort(order.begin(), order.end(),
-                   [](const auto* a, const auto* b) { return a->zone_value > b->zone_value; });
+  // Those the box explains (from a face, leaving it) after the others.
+  auto boxed = [&](const Counterexample* c) {
+    return c->leaves_box || r.searched[std::size_t(c->searched)].at_box_face;
+  };
+  std::stable_sort(order.begin(), order.end(), [&](const auto* a, const auto* b) {
+    return boxed(a) != boxed(b) ? !boxed(a) : a->zone_value > b->zone_value;
+  });
   for (std::size_t n = 0; n < std::min<std::size_t>(std::size_t(req.plot_count), order.size());
        ++n) {
     Counterexample c = *order[n];
