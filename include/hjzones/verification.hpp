@@ -72,7 +72,9 @@ struct Trial {
 
 struct VerifySummary {
   std::string dataset, maneuver;
-  std::int64_t trials = 0, runs = 0;
+  std::int64_t trials = 0;
+  std::int64_t runs = 0;  // runs simulated by this call (a trial stops at its first collision;
+                          // a run whose ego cannot complete the maneuver is not simulated)
   std::int64_t completing = 0;           // trials with a run whose ego completes the maneuver
   std::array<std::int64_t, 4> counts{};  // by TrialClass
   double false_negative_mean = 0, false_negative_max = 0;  // zone values of the FN (0 if none)
