@@ -1,14 +1,10 @@
 // The two-player counterexample search (verification.hpp).
-#include <omp.h>
 
 #include <nlopt.hpp>
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <exception>
-#include <mutex>
 #include <optional>
 #include <random>
 #include <stdexcept>
@@ -206,54 +202,33 @@ FalsifyResult falsify_maneuver(const M& m, const ZoneFile& f, const FalsifyOptio
   r.searched.resize(std::size_t(n));
   std::vector<std::optional<Counterexample>> found(static_cast<std::size_t>(n));
   std::vector<char> finished(std::size_t(n), 0);
-  std::atomic<std::int64_t> done{0};
-  std::atomic<bool> stop{false};
-  std::mutex report;
-  std::exception_ptr error;
-  const int threads = o.threads > 0 ? o.threads : omp_get_max_threads();
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-  for (int i = 0; i < n; ++i) {
-    if (stop.load(std::memory_order_relaxed)) continue;
-    try {
-      Search<M> search(c, o);
-      SearchedState s = search.draw(i, i < near);
-      const std::vector<double> plan = search.search(s);
-      if (s.best_value <= 0) {
-        JointTrajectory<M::Joint::dimension> tr;
-        const TrajectoryValue fine = search.evaluate(plan.data(), reference_step, &tr);
-        if (fine.value <= 0) {  // J_baseline for the baseline (no completion asked)
-          s.counterexample = true;
-          Counterexample ce;
-          ce.index = i;
-          ce.state = s.state;
-          ce.zone_value = s.zone_value;
-          ce.piece_seconds = f.scenario.horizon / o.pieces;
-          for (int p = 0; p < o.pieces; ++p) {
-            const auto in = search.inputs(plan.data(), p);
-            ce.inputs.push_back(
-                {in.ego.accel, in.ego.steer, in.contender.accel, in.contender.steer});
-          }
-          ce.value = fine;
-          const double hit = c.zone ? fine.hit_time : fine.contact_time;
-          ce.leaves_box = c.leaves_box(tr.states, std::size_t(std::lround(hit / tr.step)));
-          ce.run = c.world_run(tr, fine);
-          found[std::size_t(i)] = std::move(ce);
+  const bool stop = detail::for_each_item(n, o.threads, finished, progress, [&](std::int64_t i) {
+    Search<M> search(c, o);
+    SearchedState s = search.draw(int(i), i < near);
+    const std::vector<double> plan = search.search(s);
+    if (s.best_value <= 0) {
+      JointTrajectory<M::Joint::dimension> tr;
+      const TrajectoryValue fine = search.evaluate(plan.data(), reference_step, &tr);
+      if (fine.value <= 0) {  // J_baseline for the baseline (no completion asked)
+        s.counterexample = true;
+        Counterexample ce;
+        ce.index = i;
+        ce.state = s.state;
+        ce.zone_value = s.zone_value;
+        ce.piece_seconds = f.scenario.horizon / o.pieces;
+        for (int p = 0; p < o.pieces; ++p) {
+          const auto in = search.inputs(plan.data(), p);
+          ce.inputs.push_back({in.ego.accel, in.ego.steer, in.contender.accel, in.contender.steer});
         }
+        ce.value = fine;
+        const double hit = c.zone ? fine.hit_time : fine.contact_time;
+        ce.leaves_box = c.leaves_box(tr.states, std::size_t(std::lround(hit / tr.step)));
+        ce.run = c.world_run(tr, fine);
+        found[std::size_t(i)] = std::move(ce);
       }
-      r.searched[std::size_t(i)] = std::move(s);
-      finished[std::size_t(i)] = 1;
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(report);
-      if (!error) error = std::current_exception();
-      stop = true;
     }
-    const std::int64_t d = ++done;
-    if (progress && report.try_lock()) {
-      if (!progress(d, n)) stop = true;
-      report.unlock();
-    }
-  }
-  if (error) std::rethrow_exception(error);
+    r.searched[std::size_t(i)] = std::move(s);
+  });
   std::vector<SearchedState> kept;
   for (int i = 0; i < n; ++i) {
     if (!finished[std::size_t(i)]) continue;

@@ -2,9 +2,16 @@
 // file's maneuver, model and dataset, generic over the maneuver.
 #pragma once
 
+#include <omp.h>
+
+#include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
+#include <exception>
 #include <limits>
+#include <mutex>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -121,6 +128,39 @@ struct Checker {
     return out;
   }
 };
+
+// body(i) for every i in [0, n) whose finished[i] is 0, on `threads` threads (0: all), then
+// finished[i] = 1; progress(finished count, n) after each item, from one thread at a time,
+// false stopping the loop. The first exception a body throws stops it too and is rethrown
+// after it. Returns whether the loop was stopped before every item was finished.
+template <class Body>
+bool for_each_item(std::int64_t n, int threads, std::vector<char>& finished,
+                   const VerificationProgress& progress, Body body) {
+  std::atomic<std::int64_t> done{std::int64_t(std::count(finished.begin(), finished.end(), 1))};
+  std::atomic<bool> stop{false};
+  std::mutex report;
+  std::exception_ptr error;
+#pragma omp parallel for schedule(dynamic, 1) \
+    num_threads(threads > 0 ? threads : omp_get_max_threads())
+  for (std::int64_t i = 0; i < n; ++i) {
+    if (stop.load(std::memory_order_relaxed) || finished[std::size_t(i)]) continue;
+    try {
+      body(i);
+      finished[std::size_t(i)] = 1;
+    } catch (...) {  // an exception must not leave the parallel region
+      std::lock_guard<std::mutex> lock(report);
+      if (!error) error = std::current_exception();
+      stop = true;
+    }
+    const std::int64_t d = ++done;
+    if (progress && report.try_lock()) {
+      if (!progress(d, n)) stop = true;
+      report.unlock();
+    }
+  }
+  if (error) std::rethrow_exception(error);
+  return stop;
+}
 
 // f(maneuver) for the zone file's maneuver.
 template <class F>

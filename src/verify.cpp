@@ -1,12 +1,9 @@
 // The paper's completeness protocol (verification.hpp).
-#include <omp.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <exception>
-#include <mutex>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -196,49 +193,29 @@ VerifyResult verify_maneuver(const M& m, const ZoneFile& f, const VerifyOptions&
     r.trials[i] = t;
     finished[i] = 1;
   }
-  std::atomic<std::int64_t> done{std::int64_t(finished_before.size())};
-  std::atomic<bool> stop{false};
   std::atomic<std::int64_t> simulated{0};
-  std::mutex report;
-  std::exception_ptr error;
-  const int threads = o.threads > 0 ? o.threads : omp_get_max_threads();
-#pragma omp parallel for schedule(dynamic, 4) num_threads(threads)
-  for (std::int64_t i = 0; i < n; ++i) {
-    if (stop.load(std::memory_order_relaxed) || finished[std::size_t(i)]) continue;
-    try {
-      const auto& z0 = states[std::size_t(i)];
-      Trial t;
-      t.index = i;
-      t.state.assign(z0.begin(), z0.end());
-      t.zone_value = c.zone_value(z0);
-      t.at_box_face = c.at_box_face(z0);
-      t.value = std::numeric_limits<double>::infinity();
-      for (std::size_t p = 0; p < r.profiles.size() && !t.observed; ++p) {
-        const Run<M> run = simulate_run(c, o, z0, r.profiles[p]);
-        t.completing_runs += run.completes;
-        simulated += run.completes;
-        const double j = c.zone ? run.value.value : run.value.baseline;
-        if (j < t.value || p == 0) {
-          t.value = j, t.profile = int(p);
-          t.closest_distance = run.value.closest_distance;
-          t.closest_time = run.value.closest_time;
-        }
-        t.observed = j <= 0;
+  const bool stop = detail::for_each_item(n, o.threads, finished, progress, [&](std::int64_t i) {
+    const auto& z0 = states[std::size_t(i)];
+    Trial t;
+    t.index = i;
+    t.state.assign(z0.begin(), z0.end());
+    t.zone_value = c.zone_value(z0);
+    t.at_box_face = c.at_box_face(z0);
+    t.value = std::numeric_limits<double>::infinity();
+    for (std::size_t p = 0; p < r.profiles.size() && !t.observed; ++p) {
+      const Run<M> run = simulate_run(c, o, z0, r.profiles[p]);
+      t.completing_runs += run.completes;
+      simulated += run.completes;
+      const double j = c.zone ? run.value.value : run.value.baseline;
+      if (j < t.value || p == 0) {
+        t.value = j, t.profile = int(p);
+        t.closest_distance = run.value.closest_distance;
+        t.closest_time = run.value.closest_time;
       }
-      r.trials[std::size_t(i)] = std::move(t);
-      finished[std::size_t(i)] = 1;
-    } catch (...) {  // an exception must not leave the parallel region
-      std::lock_guard<std::mutex> lock(report);
-      if (!error) error = std::current_exception();
-      stop = true;
+      t.observed = j <= 0;
     }
-    const std::int64_t d = ++done;
-    if (progress && report.try_lock()) {
-      if (!progress(d, n)) stop = true;
-      report.unlock();
-    }
-  }
-  if (error) std::rethrow_exception(error);
+    r.trials[std::size_t(i)] = std::move(t);
+  });
   if (stop) {
     std::vector<Trial> kept;
     for (std::int64_t i = 0; i < n; ++i)
