@@ -37,7 +37,6 @@ struct ContenderMpc::Impl {
   systems::VehicleLimits limits;
   ContenderMpcOptions options;
   std::vector<double> last;  // the last plan, 2 pieces values; empty: none yet
-  double last_cost = std::numeric_limits<double>::infinity();
   // The prediction's problem.
   Pose ego{}, contender{};
   int samples = 0;
@@ -85,13 +84,6 @@ ContenderMpc::~ContenderMpc() = default;
 ContenderMpc::ContenderMpc(ContenderMpc&&) noexcept = default;
 ContenderMpc& ContenderMpc::operator=(ContenderMpc&&) noexcept = default;
 
-void ContenderMpc::reset() {
-  impl_->last.clear();
-}
-double ContenderMpc::predicted_distance() const {
-  return impl_->last_cost;
-}
-
 systems::VehicleInputs<double> ContenderMpc::plan(const Pose& ego, const Pose& contender,
                                                   double time_left) {
   Impl& m = *impl_;
@@ -136,7 +128,6 @@ systems::VehicleInputs<double> ContenderMpc::plan(const Pose& ego, const Pose& c
     }
   if (!(f <= best)) x = best_x, f = best;
   m.last = x;
-  m.last_cost = f;
   return {accel_from_unit(m.limits, x[0]), x[1] * m.limits.steer_max};
 }
 

@@ -44,10 +44,6 @@ class ContenderMpc {
   // cut at `time_left` seconds (the rest of the horizon, > 0). Within the input bounds; the
   // caller's simulation saturates the speed (admissible_inputs).
   systems::VehicleInputs<double> plan(const Pose& ego, const Pose& contender, double time_left);
-  // The cost of the last plan: the smallest predicted centre distance (m).
-  double predicted_distance() const;
-  // Forgets the last plan (the next one starts cold).
-  void reset();
 
  private:
   struct Impl;
