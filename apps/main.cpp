@@ -117,7 +117,8 @@ int main(int argc, char** argv) {
       ->add_option("--step-limit", step_limit,
                    "refuse a solve needing more steps than this (default 100000)")
       ->check(number_check("--step-limit", 1, false));
-  solve->add_option("--dissipation", dissipation, "global|local Lax-Friedrichs");
+  solve->add_option("--dissipation", dissipation,
+                    std::string(dissipation_names) + ": Lax-Friedrichs or per-axis Godunov");
   solve->add_option("--mode", mode, "set|tube (default: the example's)");
   solve->add_option("--threads", req.options.threads, "OpenMP threads (0: all)")
       ->check(threads_check());

@@ -478,7 +478,8 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
     r.integer(*t, "solver", "rk_order", 1, 3, s.solver.rk_order);
     r.number(
         *t, "solver", "cfl", "in (0, 1]", [](double v) { return v > 0 && v <= 1; }, s.solver.cfl);
-    r.choice(*t, "solver", "dissipation", "global|local", parse_dissipation, s.solver.dissipation);
+    r.choice(*t, "solver", "dissipation", dissipation_names, parse_dissipation,
+             s.solver.dissipation);
     r.integer(*t, "solver", "threads", 0, max_threads, s.solver.threads);
     r.number(
         *t, "solver", "step_limit", ">= 1 (steps per solve)", [](double v) { return v >= 1; },

@@ -74,7 +74,16 @@ std::string_view scheme_names() {
   return names;
 }
 std::string_view to_string(Dissipation d) {
-  return d == Dissipation::GlobalLF ? "global" : "local";
+  switch (d) {
+    case Dissipation::GlobalLF:
+      return "global";
+    case Dissipation::LocalLF:
+      return "local";
+    case Dissipation::Godunov:
+      return "godunov";
+  }
+  throw std::invalid_argument("dissipation = " + std::to_string(int(d)) + " is not one of " +
+                              std::string(dissipation_names));
 }
 std::string_view to_string(ReachMode m) {
   return m == ReachMode::Set ? "set" : "tube";
@@ -93,7 +102,8 @@ SpatialScheme parse_scheme(std::string_view s) {
 Dissipation parse_dissipation(std::string_view s) {
   if (s == "global") return Dissipation::GlobalLF;
   if (s == "local") return Dissipation::LocalLF;
-  bad("dissipation", s, "global|local");
+  if (s == "godunov") return Dissipation::Godunov;
+  bad("dissipation", s, dissipation_names);
 }
 ReachMode parse_mode(std::string_view s) {
   if (s == "set") return ReachMode::Set;

@@ -31,12 +31,16 @@ static_assert(System<systems::LaneFrameEgo, double> && System<systems::LaneFrame
 static_assert(System<systems::LaneFrameJoint, double> && System<systems::LaneFrameJoint, float>);
 static_assert(System<systems::RailEgo, double> && System<systems::RailEgo, float>);
 static_assert(System<systems::RailJoint, double> && System<systems::RailJoint, float>);
+static_assert(SeparableSystem<systems::LaneFrameEgo, float> &&
+              SeparableSystem<systems::LaneFrameJoint, float> &&
+              SeparableSystem<systems::RailEgo, float> &&
+              SeparableSystem<systems::RailJoint, float>);
 
 using Vec = std::array<double, 8>;  // a state, costate or input vector; the first n entries used
 struct Range {
   double lo, hi;
 };
-using Ranges = std::array<Range, 4>;
+using Ranges = std::array<Range, 8>;  // input ranges, or rate ranges per state axis
 
 template <int N>
 Point<double, N> point(const Vec& x) {
@@ -54,6 +58,12 @@ template <std::size_t N>
 Vec widen(const std::array<double, N>& a) {
   Vec r{};
   std::copy(a.begin(), a.end(), r.begin());
+  return r;
+}
+template <std::size_t N>
+Ranges ranges_of(const std::array<RateRange<double>, N>& a) {
+  Ranges r{};
+  for (std::size_t i = 0; i < N; ++i) r[i] = {a[i].lo, a[i].hi};
   return r;
 }
 
@@ -101,6 +111,7 @@ struct Case {
   std::function<Ranges(const Vec& x)> ranges;        // truth: admissible inputs
   std::function<double(const Vec& x, const Vec& p)> hamiltonian;
   std::function<Vec(const Vec& x)> bounds;
+  std::function<Ranges(const Vec& x)> rates;  // the system's rate_ranges, one per state axis
   std::function<Vec(const Vec& x, const Vec& p)> optimal;  // in the layout of f's inputs
   std::function<Vec(std::mt19937& rng, int k)> state;      // k selects the speed modes
   std::vector<SpeedAxis> speeds;
@@ -130,6 +141,7 @@ Case ego_lane_change_case() {
     return sys.hamiltonian(point<3>(x), head<3>(p));
   };
   c.bounds = [sys](const Vec& x) { return widen(sys.partial_bounds(point<3>(x))); };
+  c.rates = [sys](const Vec& x) { return ranges_of(sys.rate_ranges(point<3>(x))); };
   c.optimal = [sys](const Vec& x, const Vec& p) {
     const auto u = sys.optimal_inputs(point<3>(x), head<3>(p));
     return Vec{u.accel, u.steer};
@@ -164,6 +176,7 @@ Case joint_lane_change_case() {
     return sys.hamiltonian(point<7>(x), head<7>(p));
   };
   c.bounds = [sys](const Vec& x) { return widen(sys.partial_bounds(point<7>(x))); };
+  c.rates = [sys](const Vec& x) { return ranges_of(sys.rate_ranges(point<7>(x))); };
   c.optimal = [sys](const Vec& x, const Vec& p) {
     const auto u = sys.optimal_inputs(point<7>(x), head<7>(p));
     return Vec{u.ego.accel, u.ego.steer, u.contender.accel, u.contender.steer};
@@ -189,6 +202,7 @@ Case ego_rail_case() {
     return sys.hamiltonian(point<2>(x), head<2>(p));
   };
   c.bounds = [sys](const Vec& x) { return widen(sys.partial_bounds(point<2>(x))); };
+  c.rates = [sys](const Vec& x) { return ranges_of(sys.rate_ranges(point<2>(x))); };
   c.optimal = [sys](const Vec& x, const Vec& p) {
     return Vec{sys.optimal_inputs(point<2>(x), head<2>(p)).accel};
   };
@@ -225,6 +239,7 @@ Case joint_turn_case(bool right) {
     return sys.hamiltonian(point<6>(x), head<6>(p));
   };
   c.bounds = [sys](const Vec& x) { return widen(sys.partial_bounds(point<6>(x))); };
+  c.rates = [sys](const Vec& x) { return ranges_of(sys.rate_ranges(point<6>(x))); };
   c.optimal = [sys](const Vec& x, const Vec& p) {
     const auto u = sys.optimal_inputs(point<6>(x), head<6>(p));
     return Vec{u.ego.accel, u.contender.accel, u.contender.steer};
@@ -328,6 +343,31 @@ TEST_P(ManeuverSystem, PartialBoundsAreTightAndDominateDerivativesOfH) {
             << "state " << k << " axis " << i;
       }
     }
+  }
+}
+
+// The Godunov flux rests on H(x, p) = sum_i min(lo_i p_i, hi_i p_i) with [lo_i, hi_i] the range
+// of f_i over the inputs: both checked against the brute-force input grid.
+TEST_P(ManeuverSystem, RateRangesAreTheInputRangesOfEachAxisAndSumToH) {
+  const Case& c = GetParam();
+  std::mt19937 rng(13);
+  for (int k = 0; k < kStates; ++k) {
+    const Vec x = c.state(rng, k);
+    const Vec p = costate(rng, c.n);
+    const Ranges r = c.rates(x);
+    Vec lo, hi;
+    lo.fill(1e300), hi.fill(-1e300);
+    for_each_input(c, x, [&](const Vec& u) {
+      const Vec f = c.f(x, u);
+      for (int i = 0; i < c.n; ++i) lo[i] = std::min(lo[i], f[i]), hi[i] = std::max(hi[i], f[i]);
+    });
+    double sum = 0;
+    for (int i = 0; i < c.n; ++i) {
+      EXPECT_NEAR(r[i].lo, lo[i], 1e-9) << "state " << k << " axis " << i;
+      EXPECT_NEAR(r[i].hi, hi[i], 1e-9) << "state " << k << " axis " << i;
+      sum += std::min(r[i].lo * p[i], r[i].hi * p[i]);
+    }
+    EXPECT_NEAR(c.hamiltonian(x, p), sum, 1e-9 * (1 + std::abs(sum))) << "state " << k;
   }
 }
 

@@ -7,11 +7,13 @@
 
 #include <gtest/gtest.h>
 
+#include "hjzones/permuted_system.hpp"
 #include "hjzones/reference_solver.hpp"
 #include "hjzones/solve.hpp"
 #include "hjzones/systems/advection.hpp"
 #include "hjzones/systems/air3d.hpp"
 #include "hjzones/systems/dubins_car.hpp"
+#include "hjzones/systems/rail.hpp"
 #include "hjzones/systems/single_integrator.hpp"
 
 namespace hjzones {
@@ -325,8 +327,10 @@ TEST(Solver, ResultsIdenticalForAnyThreadCount) {
 template <class Sys, int N>
 void expect_matches_reference(const Grid<N>& grid, const Sys& sys, const std::vector<double>& u0) {
   const AxisTables<double, N> tab(grid);
+  std::vector<Dissipation> fluxes{Dissipation::GlobalLF, Dissipation::LocalLF};
+  if constexpr (SeparableSystem<Sys, double>) fluxes.push_back(Dissipation::Godunov);
   for (const SpatialScheme scheme : Schemes::ids)
-    for (auto diss : {Dissipation::GlobalLF, Dissipation::LocalLF})
+    for (auto diss : fluxes)
       for (auto mode : {ReachMode::Set, ReachMode::Tube}) {
         SchemeOptions opt;
         SolveProblem problem;
@@ -358,6 +362,19 @@ TEST(Solver, FastKernelMatchesPlainReferenceLoop) {
   systems::Advection<4> adv{{0.3, -1.0, 0.7, -0.2}};
   expect_matches_reference(g4, adv, sample<double>(g4, [](auto x) {
                              return std::cos(2 * x[0]) - x[1] * x[2] + std::sin(3 * x[3]);
+                           }));
+  // A zone's joint system, stored permuted: saturated speed faces, the rail's drift, a periodic
+  // heading, and the Godunov flux on every kind of axis.
+  const Grid<6> g6(std::array<Axis, 6>{
+      Axis{"y_R", "m", -8, 8, 5, false}, Axis{"psi_E", "rad", -0.4, 2.0, 4, false},
+      Axis{"psi_C", "rad", -pi, pi, 5, true}, Axis{"v_E", "m/s", 0, 10, 3, false},
+      Axis{"v_C", "m/s", 0, 10, 4, false}, Axis{"x_R", "m", -10, 10, 7, false}});
+  const systems::VehicleLimits lim{.speed_max = 10};
+  const PermutedSystem<systems::RailJoint, systems::RailJoint::storage_order> rail{
+      systems::RailJoint(lim, lim, 20.0, 1)};
+  expect_matches_reference(g6, rail, sample<double>(g6, [](auto x) {
+                             return std::hypot(x[5], x[0]) - 2.5 + 0.3 * std::sin(x[2] + x[1]) +
+                                    0.1 * x[3] * std::cos(x[4]);
                            }));
 }
 

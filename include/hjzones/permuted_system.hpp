@@ -40,6 +40,14 @@ struct PermutedSystem {
     for (int k = 0; k < N; ++k) out[k] = b[Order[k]];
     return out;
   }
+  template <class T>
+  requires SeparableSystem<Sys, T> std::array<RateRange<T>, N> rate_ranges(const Point<T, N>& q)
+  const {
+    const std::array<RateRange<T>, N> r = system.template rate_ranges<T>(to_system(q));
+    std::array<RateRange<T>, N> out;
+    for (int k = 0; k < N; ++k) out[k] = r[Order[k]];
+    return out;
+  }
 };
 
 // Storage position of each system axis: inverse(Order)[Order[k]] = k.

@@ -1,6 +1,6 @@
-// A plain, single-threaded, point-by-point evaluation of the Lax-Friedrichs right-hand side
-// F(u) and one explicit Euler stage. It gathers each stencil through index arithmetic and the
-// shared boundary policy (boundary.hpp), with no line buffers and no tables, and applies each
+// A plain, single-threaded, point-by-point evaluation of the right-hand side F(u) (Lax-Friedrichs
+// or Godunov) and one explicit Euler stage. It gathers each stencil through index arithmetic and
+// the shared boundary policy (boundary.hpp), with no line buffers and no tables, and applies each
 // scheme's per-point formula (derivatives_at_point): the slow and obvious reference that tests
 // compare the fast kernel with, and that benchmarks put next to it.
 #pragma once
@@ -39,8 +39,26 @@ Point<T, N> point_at(const Grid<N>& grid, const std::array<int, N>& idx) {
   return p;
 }
 
-// out = F(u) with dissipation coefficients `alpha` (global LF) or the system's partial bounds
-// at each point (local LF); clamped to min(F, 0) for a tube.
+// The Godunov flux of axis k from the one-sided derivatives a, b, by its definition (max of H_k
+// over [a, b] if a <= b, min over [b, a] otherwise), with H_k(q) = H(x, q e_k), read from the
+// system's hamiltonian rather than its rate ranges: for a separable H, H(x, q e_k) is the axis'
+// own term (every other term vanishes at p_j = 0), concave and piecewise linear with its kink at
+// 0, so the candidates a, b and 0 hold the extremes.
+template <class Sys, class T, int N>
+T godunov_by_definition(const Sys& sys, const Point<T, N>& x, int k, T a, T b) {
+  auto h = [&](T q) {
+    std::array<T, N> p{};
+    p[k] = q;
+    return sys.template hamiltonian<T>(x, p);
+  };
+  if (a > b) return std::min(h(a), h(b));
+  T best = std::max(h(a), h(b));
+  if (a < T(0) && T(0) < b) best = std::max(best, h(T(0)));
+  return best;
+}
+
+// out = F(u) with dissipation coefficients `alpha` (global LF), the system's partial bounds at
+// each point (local LF), or the Godunov flux; clamped to min(F, 0) for a tube.
 template <class Sys, class T, int N>
 void rhs(const Grid<N>& grid, const Sys& sys, SpatialScheme scheme, Dissipation diss,
          ReachMode mode, const std::array<T, N>& alpha, std::span<const T> u, std::span<T> out) {
@@ -56,10 +74,15 @@ void rhs(const Grid<N>& grid, const Sys& sys, SpatialScheme scheme, Dissipation 
         std::tie(dm[k], dp[k]) = S::derivatives_at_point(v, T(grid.spacing(k)));
         p[k] = (dm[k] + dp[k]) / 2;
       }
-      const std::array<T, N> a =
-          diss == Dissipation::GlobalLF ? alpha : sys.template partial_bounds<T>(x);
-      T r = sys.template hamiltonian<T>(x, p);
-      for (int k = 0; k < N; ++k) r += a[k] * (dp[k] - dm[k]) / 2;
+      T r = 0;
+      if (diss == Dissipation::Godunov) {
+        for (int k = 0; k < N; ++k) r += godunov_by_definition<Sys, T, N>(sys, x, k, dm[k], dp[k]);
+      } else {
+        const std::array<T, N> a =
+            diss == Dissipation::GlobalLF ? alpha : sys.template partial_bounds<T>(x);
+        r = sys.template hamiltonian<T>(x, p);
+        for (int k = 0; k < N; ++k) r += a[k] * (dp[k] - dm[k]) / 2;
+      }
       out[f] = mode == ReachMode::Tube ? std::min(r, T(0)) : r;
     }
   });

@@ -55,8 +55,9 @@ struct SolveHooks {
   double checkpoint_every_seconds = 0;
 };
 
-// Largest sum_k alpha_k(x) / h_k over the grid (local LF) or sum_k max_x alpha_k(x) / h_k
-// (global LF), and the per-axis maxima max_x alpha_k(x). One pass over the coordinates only.
+// Largest sum_k alpha_k(x) / h_k over the grid (local LF, Godunov) or sum_k max_x alpha_k(x) / h_k
+// (global LF), and the per-axis maxima max_x alpha_k(x): the CFL rate of each numerical
+// Hamiltonian. One pass over the coordinates only.
 template <class Sys, class T, int N>
 std::pair<double, std::array<T, N>> dissipation_bounds(const Grid<N>& grid, const Sys& sys,
                                                        const AxisTables<T, N>& tab, Dissipation d,
@@ -256,8 +257,9 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SchemeOptions
 }  // namespace detail
 
 // Solves `problem` in place with `scheme`: `values` holds the target l on entry and
-// V(., s_final) on return. The schemes are dispatched here, once, to a compile-time kernel; a
-// scheme value outside the Schemes list throws std::invalid_argument.
+// V(., s_final) on return. The schemes and numerical Hamiltonians are dispatched here, once, to a
+// compile-time kernel; a value outside their lists, or the Godunov flux for a system that is not
+// separable, throws std::invalid_argument.
 template <class Sys, class T, int N>
 requires System<Sys, T> &&(Sys::dimension == N) SolveSummary
     solve(const Grid<N>& grid, const Sys& sys, const SchemeOptions& scheme,
@@ -274,9 +276,21 @@ requires System<Sys, T> &&(Sys::dimension == N) SolveSummary
                                                            hooks);
   };
   return with_scheme(scheme.scheme, [&]<class S>() {
-    return scheme.dissipation == Dissipation::GlobalLF
-               ? by_mode.template operator()<S, Dissipation::GlobalLF>()
-               : by_mode.template operator()<S, Dissipation::LocalLF>();
+    switch (scheme.dissipation) {
+      case Dissipation::GlobalLF:
+        return by_mode.template operator()<S, Dissipation::GlobalLF>();
+      case Dissipation::LocalLF:
+        return by_mode.template operator()<S, Dissipation::LocalLF>();
+      case Dissipation::Godunov:
+        if constexpr (SeparableSystem<Sys, T>)
+          return by_mode.template operator()<S, Dissipation::Godunov>();
+        else
+          throw std::invalid_argument(
+              "dissipation = godunov needs a separable system (one that declares rate_ranges, "
+              "system.hpp); this system is not: use global or local");
+    }
+    throw std::invalid_argument("dissipation = " + std::to_string(int(scheme.dissipation)) +
+                                " is not one of " + std::string(dissipation_names));
   });
 }
 

@@ -12,8 +12,10 @@ namespace hjzones {
 // include/hjzones/schemes.hpp (docs/numerics.md). `Count` is not a scheme: it counts them, so
 // that a scheme added here but missing from the list fails to compile.
 enum class SpatialScheme { Upwind1, ENO2, WENO5, Count };
-// Lax-Friedrichs dissipation: one coefficient per axis for the whole grid, or per point.
-enum class Dissipation { GlobalLF, LocalLF };
+// The numerical Hamiltonian: Lax-Friedrichs with one dissipation coefficient per axis for the
+// whole grid (GlobalLF) or per point (LocalLF), or the per-axis Godunov flux of a separable
+// system (godunov.hpp), which adds no dissipation.
+enum class Dissipation { GlobalLF, LocalLF, Godunov };
 // Backward reachable set, or tube (the right-hand side clamped to min(H, 0)).
 enum class ReachMode { Set, Tube };
 // Accuracy presets: low = Upwind1 + RK1, medium = ENO2 + RK2, high = WENO5 + RK3 at CFL 0.75,
@@ -62,8 +64,10 @@ int ghost_width(SpatialScheme s);
 std::string_view scheme_names();
 
 std::string_view to_string(Dissipation d);
+// The allowed dissipation spellings, "global|local|godunov".
+inline constexpr std::string_view dissipation_names = "global|local|godunov";
 std::string_view to_string(ReachMode m);
-// Parse the command-line spellings (scheme_names(), global|local, set|tube,
+// Parse the command-line spellings (scheme_names(), dissipation_names, set|tube,
 // low|medium|high|very_high); throw std::invalid_argument listing the allowed values.
 SpatialScheme parse_scheme(std::string_view s);
 Dissipation parse_dissipation(std::string_view s);

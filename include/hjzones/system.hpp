@@ -9,6 +9,11 @@
 //       // b_i(x) >= max_p |dH/dp_i(x, p)|, e.g. max over the inputs of |f_i(x, u, d)|;
 //       // used as the Lax-Friedrichs dissipation alpha_i and for the CFL step
 // and may provide `optimal_inputs(x, p)` returning the maximising/minimising inputs.
+// A separable system (every player minimises, each axis' rate ranges over an interval of its
+// own) also provides
+//   template <class T> std::array<RateRange<T>, N> rate_ranges(const Point<T, N>& x) const;
+//       // [lo_i, hi_i] = the range of f_i(x, u) over the admissible inputs, so that
+//       // H(x, p) = sum_i min(lo_i p_i, hi_i p_i); the Godunov flux (godunov.hpp) needs it
 // See include/hjzones/systems/ for examples to copy.
 #pragma once
 
@@ -36,12 +41,24 @@ inline T optimise_bounded(Objective o, T c, T bound) {
   return o == Objective::Minimise ? -m : m;
 }
 
+// The range of one axis' rate f_i(x, u) over the admissible inputs, lo <= hi.
+template <class T>
+struct RateRange {
+  T lo;
+  T hi;
+};
+
 template <class S, class T>
 concept System = requires(const S& s, const Point<T, S::dimension>& x,
                           const std::array<T, S::dimension>& p) {
   { S::dimension } -> std::convertible_to<int>;
   { s.template hamiltonian<T>(x, p) } -> std::same_as<T>;
   { s.template partial_bounds<T>(x) } -> std::same_as<std::array<T, S::dimension>>;
+};
+
+template <class S, class T>
+concept SeparableSystem = System<S, T> && requires(const S& s, const Point<T, S::dimension>& x) {
+  { s.template rate_ranges<T>(x) } -> std::same_as<std::array<RateRange<T>, S::dimension>>;
 };
 
 }  // namespace hjzones

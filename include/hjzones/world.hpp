@@ -78,7 +78,7 @@ inline constexpr double reference_step = 0.01;
 inline systems::VehicleInputs<double> admissible_inputs(const systems::VehicleLimits& lim, double v,
                                                         systems::VehicleInputs<double> u,
                                                         double h) {
-  const systems::AccelInterval<double> a = systems::admissible_accel(lim, v);
+  const RateRange<double> a = systems::admissible_accel(lim, v);
   u.accel = std::clamp(u.accel, std::max(a.lo, std::min(0.0, (lim.speed_min - v) / h)),
                        std::min(a.hi, std::max(0.0, (lim.speed_max - v) / h)));
   u.steer = std::clamp(u.steer, -lim.steer_max, lim.steer_max);

@@ -1,10 +1,12 @@
-// One Runge-Kutta stage of the Lax-Friedrichs scheme, line by line along the contiguous axis:
+// One Runge-Kutta stage, line by line along the contiguous axis:
 //   out = c0 * base + c1 * (in + dt * F(in)),
-//   F = H(x, (Dm + Dp) / 2) + sum_i alpha_i (Dp_i - Dm_i) / 2,
-// the Lax-Friedrichs right-hand side of V_s = +H(x, grad V) in time-to-go s (hence the plus sign
-// on the dissipation; docs/numerics.md), clamped to min(F, 0) for a tube. Every grid line needs
-// only its own 2g + 1 neighbour lines per axis; ghost values beyond non-periodic boundaries are
-// computed for the line being processed (never for the whole array). Scratch per thread: (2 N + 2 g
+// F the numerical Hamiltonian of V_s = +H(x, grad V) in time-to-go s: Lax-Friedrichs,
+//   F = H(x, (Dm + Dp) / 2) + sum_i alpha_i (Dp_i - Dm_i) / 2
+// (hence the plus sign on the dissipation; docs/numerics.md), or for a separable system the
+// per-axis Godunov flux F = sum_i F_i(Dm_i, Dp_i) (godunov.hpp); clamped to min(F, 0) for a tube.
+// Every grid line needs only its own 2g + 1 neighbour lines per axis; ghost values beyond
+// non-periodic boundaries are computed for the line being processed (never for the whole array).
+// Scratch per thread: (2 N + 2 g
 // + 3) lines + 2 g values. An optional time-varying target g and state constraint c are imposed in
 // the same pass: out = max(min(out, g), c).
 #pragma once
@@ -22,6 +24,7 @@
 
 #include "hjzones/axis_tables.hpp"
 #include "hjzones/boundary.hpp"
+#include "hjzones/godunov.hpp"
 #include "hjzones/grid.hpp"
 #include "hjzones/line_function.hpp"
 #include "hjzones/schemes.hpp"
@@ -176,14 +179,21 @@ class StageKernel {
       q.x[N - 1] = tx[i];
       q.sin[N - 1] = ts[i];
       q.cos[N - 1] = tc[i];
-      std::array<T, N> p;
+      T rhs = 0;
+      if constexpr (D == Dissipation::Godunov) {
+        const std::array<RateRange<T>, N> rate = sys_.template rate_ranges<T>(q);
 #pragma GCC unroll 8
-      for (int k = 0; k < N; ++k) p[k] = T(0.5) * (dm[k * n + i] + dp[k * n + i]);
-      T rhs = sys_.template hamiltonian<T>(q, p);
+        for (int k = 0; k < N; ++k) rhs += godunov_flux(rate[k], dm[k * n + i], dp[k * n + i]);
+      } else {
+        std::array<T, N> p;
+#pragma GCC unroll 8
+        for (int k = 0; k < N; ++k) p[k] = T(0.5) * (dm[k * n + i] + dp[k * n + i]);
+        rhs = sys_.template hamiltonian<T>(q, p);
+      }
       if constexpr (D == Dissipation::GlobalLF) {
 #pragma GCC unroll 8
         for (int k = 0; k < N; ++k) rhs += alpha_[k] * T(0.5) * (dp[k * n + i] - dm[k * n + i]);
-      } else {
+      } else if constexpr (D == Dissipation::LocalLF) {
         const std::array<T, N> a = sys_.template partial_bounds<T>(q);
 #pragma GCC unroll 8
         for (int k = 0; k < N; ++k) rhs += a[k] * T(0.5) * (dp[k * n + i] - dm[k * n + i]);

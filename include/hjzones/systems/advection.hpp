@@ -26,6 +26,13 @@ struct Advection {
     for (int i = 0; i < N; ++i) b[i] = T(std::abs(velocity[i]));
     return b;
   }
+  // Separable (system.hpp): a drift without inputs.
+  template <class T>
+  std::array<RateRange<T>, N> rate_ranges(const Point<T, N>&) const {
+    std::array<RateRange<T>, N> r;
+    for (int i = 0; i < N; ++i) r[i] = {T(velocity[i]), T(velocity[i])};
+    return r;
+  }
 };
 
 }  // namespace hjzones::systems

@@ -84,6 +84,13 @@ struct LaneFrameEgo {
     const T v = x.x[2];
     return {std::abs(v * x.sin[1]), std::abs(v) * T(ego_turn_gain), max_abs_accel(ego, v)};
   }
+  // Separable (system.hpp): each axis' rate over the inputs.
+  template <class T>
+  std::array<RateRange<T>, 3> rate_ranges(const Point<T, 3>& x) const {
+    const T v = x.x[2], dy = v * x.sin[1];
+    return {RateRange<T>{dy, dy}, steering_rate_range(v, T(ego_turn_gain)),
+            admissible_accel(ego, v)};
+  }
   // The minimising inputs; 0 for an input whose coefficient vanishes (any value is optimal).
   template <class T>
   VehicleInputs<T> optimal_inputs(const Point<T, 3>& x, const std::array<T, 3>& p) const {
@@ -152,6 +159,19 @@ struct LaneFrameJoint {
             std::abs(vc) * T(contender_turn_gain),
             max_abs_accel(ego, ve),
             max_abs_accel(contender, vc)};
+  }
+  // Separable (system.hpp): each axis' rate over the inputs.
+  template <class T>
+  std::array<RateRange<T>, 7> rate_ranges(const Point<T, 7>& x) const {
+    const T ve = x.x[5], vc = x.x[6];
+    const T dx = vc * x.cos[4] - ve * x.cos[3], dye = ve * x.sin[3], dyc = vc * x.sin[4];
+    return {RateRange<T>{dx, dx},
+            RateRange<T>{dye, dye},
+            RateRange<T>{dyc, dyc},
+            steering_rate_range(ve, T(ego_turn_gain)),
+            steering_rate_range(vc, T(contender_turn_gain)),
+            admissible_accel(ego, ve),
+            admissible_accel(contender, vc)};
   }
   // The minimising inputs of both vehicles; 0 where a coefficient vanishes.
   template <class T>

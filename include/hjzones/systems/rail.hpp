@@ -96,6 +96,12 @@ struct RailEgo {
     const T v = x.x[1];
     return {std::abs(v * T(curvature)), max_abs_accel(ego, v)};
   }
+  // Separable (system.hpp): each axis' rate over the inputs.
+  template <class T>
+  std::array<RateRange<T>, 2> rate_ranges(const Point<T, 2>& x) const {
+    const T v = x.x[1], turn = v * T(curvature);
+    return {RateRange<T>{turn, turn}, admissible_accel(ego, v)};
+  }
   // The minimising acceleration, and the steering the rail imposes.
   template <class T>
   VehicleInputs<T> optimal_inputs(const Point<T, 2>& x, const std::array<T, 2>& p) const {
@@ -169,6 +175,16 @@ struct RailJoint {
             std::abs(vc) * T(contender_turn_gain),
             max_abs_accel(ego, ve),
             max_abs_accel(contender, vc)};
+  }
+  // Separable (system.hpp): each axis' rate over the inputs.
+  template <class T>
+  std::array<RateRange<T>, 6> rate_ranges(const Point<T, 6>& x) const {
+    const T ve = x.x[4], vc = x.x[5];
+    const T dx = vc * x.cos[3] - ve * x.cos[2], dy = vc * x.sin[3] - ve * x.sin[2];
+    const T turn = ve * T(curvature);
+    return {RateRange<T>{dx, dx},      RateRange<T>{dy, dy},
+            RateRange<T>{turn, turn},  steering_rate_range(vc, T(contender_turn_gain)),
+            admissible_accel(ego, ve), admissible_accel(contender, vc)};
   }
   // The minimising inputs (the ego's steering is the rail's); 0 where a coefficient vanishes.
   template <class T>

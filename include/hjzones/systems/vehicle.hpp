@@ -24,6 +24,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "hjzones/system.hpp"
+
 namespace hjzones::systems {
 
 struct VehicleLimits {
@@ -61,15 +63,10 @@ struct VehicleLimits {
   double speed_tolerance() const { return 1e-6 * (speed_max - speed_min); }
 };
 
-// The admissible acceleration interval [lo, hi] at speed v (always lo <= 0 <= hi).
+// The admissible acceleration interval [lo, hi] at speed v (always lo <= 0 <= hi): the rate
+// range of the speed axis.
 template <class T>
-struct AccelInterval {
-  T lo;
-  T hi;
-};
-
-template <class T>
-inline AccelInterval<T> admissible_accel(const VehicleLimits& l, T v) {
+inline RateRange<T> admissible_accel(const VehicleLimits& l, T v) {
   // Every operand loaded before the selects, so that they compile to blends (a conditional
   // load of a member would keep the solver's per-point loop from vectorising).
   const double tol = l.speed_tolerance();
@@ -87,21 +84,28 @@ inline T min_steering_term(T p, T v, T gain) {
 // min over a in A(v) of p a.
 template <class T>
 inline T min_accel_term(const VehicleLimits& l, T v, T p) {
-  const AccelInterval<T> a = admissible_accel(l, v);
+  const RateRange<T> a = admissible_accel(l, v);
   return std::min(p * a.lo, p * a.hi);
 }
 
 // max over a in A(v) of |a|: the partial bound of the speed coordinate.
 template <class T>
 inline T max_abs_accel(const VehicleLimits& l, T v) {
-  const AccelInterval<T> a = admissible_accel(l, v);
+  const RateRange<T> a = admissible_accel(l, v);
   return std::max(-a.lo, a.hi);
+}
+
+// The range of psi' = v tan(delta) / d over |delta| <= steer_max, gain = tan(steer_max) / d.
+template <class T>
+inline RateRange<T> steering_rate_range(T v, T gain) {
+  const T m = std::abs(v) * gain;
+  return {-m, m};
 }
 
 // A minimiser of p a over A(v); 0 (always admissible) where p = 0.
 template <class T>
 inline T argmin_accel(const VehicleLimits& l, T v, T p) {
-  const AccelInterval<T> a = admissible_accel(l, v);
+  const RateRange<T> a = admissible_accel(l, v);
   return p > T(0) ? a.lo : p < T(0) ? a.hi : T(0);
 }
 
