@@ -7,4 +7,4 @@ bash scripts/install-deps.sh
 # shellcheck disable=SC2086  # the flags are words
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release ${HJZONES_CMAKE_FLAGS:-}
 cmake --build build
-ctest --test-dir build --output-on-failure
+ctest --test-dir build --output-on-failure -j "$(nproc)"

@@ -187,6 +187,19 @@ class Reader {
     return n;
   }
 
+  // A boolean. Returns the node, or nullptr if absent.
+  const toml::node* boolean(const toml::table& t, const std::string& path, std::string_view key,
+                            bool& out) const {
+    const toml::node* n = t.get(key);
+    if (!n) return nullptr;
+    const auto* b = n->as_boolean();
+    if (!b)
+      fail(*n,
+           fmt::format("key '{}' must be true or false, got {}", dotted(path, key), describe(*n)));
+    out = b->get();
+    return n;
+  }
+
   // A string. Returns the node, or nullptr if absent.
   const toml::node* string(const toml::table& t, const std::string& path, std::string_view key,
                            std::string_view allowed, std::string& out) const {
@@ -373,6 +386,12 @@ Scenario default_scenario(const ManeuverSpec& maneuver) {
   return s;
 }
 
+double Scenario::zone_collision_radius() const {
+  const double margin =
+      std::visit([&](const auto& m) { return m.collision_cell_margin(axes); }, maneuver);
+  return collision_radius + safety_buffer + (cell_margin ? margin : 0.0);
+}
+
 std::vector<std::string> speed_axis_names(const Scenario& s) {
   const std::vector<AxisRole> roles = axis_roles(s.maneuver);
   std::vector<std::string> out;
@@ -427,9 +446,10 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
       s.completion);
 
   if (const toml::table* t = r.table(root, "", "collision")) {
-    r.check_keys(*t, "collision", {"radius", "safety_buffer"});
+    r.check_keys(*t, "collision", {"radius", "safety_buffer", "cell_margin"});
     r.number(*t, "collision", "radius", "> 0 (m)", positive, s.collision_radius);
     r.number(*t, "collision", "safety_buffer", ">= 0 (m)", non_negative, s.safety_buffer);
+    r.boolean(*t, "collision", "cell_margin", s.cell_margin);
   }
 
   for (std::string_view table : tables)
@@ -470,7 +490,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
   if (const toml::table* t = r.table(root, "", "solver")) {
     r.check_keys(*t, "solver",
                  {"accuracy", "scheme", "rk_order", "cfl", "dissipation", "threads", "step_limit",
-                  "sweep_collision_times", "ego_snapshots"});
+                  "sweep_collision_times", "ego_snapshots", "ego_refinement"});
     Accuracy accuracy = Accuracy::Medium;
     r.choice(*t, "solver", "accuracy", "low|medium|high|very_high", parse_accuracy, accuracy);
     s.solver.apply(accuracy);
@@ -487,6 +507,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
     r.integer(*t, "solver", "sweep_collision_times", 1, max_sweep_collision_times,
               s.sweep_collision_times);
     r.integer(*t, "solver", "ego_snapshots", 2, max_ego_snapshots, s.ego_snapshots);
+    r.integer(*t, "solver", "ego_refinement", 1, max_ego_refinement, s.ego_refinement);
   }
 
   s.validate();
@@ -585,6 +606,9 @@ void Scenario::validate() const {
   if (sweep_collision_times < 1 || sweep_collision_times > max_sweep_collision_times)
     fail("sweep_collision_times", fmt::format("must be in [1, {}], got {}",
                                               max_sweep_collision_times, sweep_collision_times));
+  if (ego_refinement < 1 || ego_refinement > max_ego_refinement)
+    fail("ego_refinement",
+         fmt::format("must be in [1, {}], got {}", max_ego_refinement, ego_refinement));
   if (ego_snapshots < 2 || ego_snapshots > max_ego_snapshots)
     fail("ego_snapshots",
          fmt::format("must be in [2, {}], got {}", max_ego_snapshots, ego_snapshots));

@@ -15,6 +15,7 @@
 #include <span>
 #include <vector>
 
+#include "hjzones/cell_minimum.hpp"
 #include "hjzones/detail/stage_kernel.hpp"
 #include "hjzones/permuted_system.hpp"
 #include "hjzones/solve.hpp"
@@ -83,11 +84,13 @@ class ZoneEngine {
         joint_{model.joint},
         system_grid_(scenario.axes),
         grid_(stored_axes(scenario.axes)),
-        ego_grid_(ego_grid_axes(scenario.axes)),
+        lifted_grid_(ego_grid_axes(scenario.axes, 1)),
+        ego_grid_(ego_grid_axes(scenario.axes, scenario.ego_refinement)),
         tab_(grid_),
         ego_tab_(ego_grid_) {
     threads_ = sc_.solver.threads > 0 ? sc_.solver.threads : omp_get_max_threads();
-    for (int j = 0; j < NE; ++j) ego_stride_in_joint_[position[ego_axes[j]]] = ego_grid_.stride(j);
+    for (int j = 0; j < NE; ++j)
+      ego_stride_in_joint_[position[ego_axes[j]]] = lifted_grid_.stride(j);
     if (opt.resume) check_resume(*opt.resume);
   }
 
@@ -170,10 +173,17 @@ class ZoneEngine {
     v.swap(out);
   }
 
-  static std::vector<Axis> ego_grid_axes(const std::vector<Axis>& joint) {
+  static std::vector<Axis> ego_grid_axes(const std::vector<Axis>& joint, int refinement) {
     std::vector<Axis> e;
     for (int k : ego_axes) e.push_back(joint[k]);
-    return e;
+    return refined_axes(e, refinement);
+  }
+
+  // V_E at time-to-go s on the joint grid's ego nodes, each the minimum over its cell of the
+  // finer ego grid (cell_minimum.hpp); `fine` is scratch of the fine grid's size.
+  void lifted_ego_value(double s, std::vector<float>& fine, std::vector<float>& out) const {
+    ego_->interpolate(s, fine);
+    cell_minimum(lifted_grid_, ego_grid_, sc_.ego_refinement, fine, out);
   }
 
   SolveProblem joint_problem(double horizon, ReachMode mode) const {
@@ -338,16 +348,16 @@ class ZoneEngine {
       return;
     }
     const ZoneCheckpoint* r = resuming("zone");
-    std::vector<float> ve(ego_grid_.size());
+    std::vector<float> fine(ego_grid_.size()), ve(lifted_grid_.size());
     if (r) {
       out.zone = r->current;
     } else {
       out.zone.resize(grid_.size());
-      ego_->interpolate(0, ve);
+      lifted_ego_value(0, fine, ve);
       assign_target(ve, out.zone);
     }
     SolveHooks<float> h = hooks("zone", "zone", 0, nullptr);
-    h.target_at = [&](double s) { ego_->interpolate(s, ve); };
+    h.target_at = [&](double s) { lifted_ego_value(s, fine, ve); };
     add_target(h, ve);
     record(out.summary, out.summary.zone,
            solve(grid_, joint_, sc_.solver, resumed(joint_problem(sc_.horizon, fused_mode()), r),
@@ -363,7 +373,7 @@ class ZoneEngine {
       return;
     }
     const ZoneCheckpoint* r = resuming("sweep");
-    std::vector<float> ve(ego_grid_.size()), v(grid_.size());
+    std::vector<float> fine(ego_grid_.size()), ve(lifted_grid_.size()), v(grid_.size());
     out.zone.assign(grid_.size(), std::numeric_limits<float>::infinity());
     int k0 = 0;
     if (r) k0 = r->sweep_index, out.zone = r->zone, v = r->current;
@@ -371,7 +381,7 @@ class ZoneEngine {
       const double t = sc_.horizon * k / K;
       const bool resume_k = r && k == k0;
       if (!resume_k) {
-        ego_->interpolate(sc_.horizon - t, ve);
+        lifted_ego_value(sc_.horizon - t, fine, ve);
         assign_target(ve, v);
       }
       if (k > 0) {
@@ -413,7 +423,8 @@ class ZoneEngine {
   StoredJoint joint_;
   Grid<NJ> system_grid_;  // the joint model's axis order (results)
   Grid<NJ> grid_;         // storage order (solves)
-  Grid<NE> ego_grid_;
+  Grid<NE> lifted_grid_;  // the joint grid's ego axes: V_E lifted to the joint nodes
+  Grid<NE> ego_grid_;     // the ego solve's grid, lifted_grid_ refined by ego_refinement
   AxisTables<float, NJ> tab_;
   AxisTables<float, NE> ego_tab_;
   std::array<std::int64_t, NJ> ego_stride_in_joint_{};

@@ -58,8 +58,8 @@ auto with_engine(const Scenario& scenario, const ZoneOptions& options, F&& f) {
                        fmt::format("the zone computation on {:.4g} grid points", points));
   return std::visit(
       [&](const auto& maneuver) {
-        const auto model = maneuver.model(scenario.ego, scenario.contender,
-                                          scenario.collision_radius + scenario.safety_buffer);
+        const auto model =
+            maneuver.model(scenario.ego, scenario.contender, scenario.zone_collision_radius());
         detail::ZoneEngine<std::decay_t<decltype(model)>> engine(model, scenario, options);
         return f(engine);
       },

@@ -39,8 +39,7 @@ TEST(GodunovFlux, IsTheExtremumOfTheAxisHamiltonianOverTheInterval) {
     if (k % 5 == 0) hi = lo;  // a drift axis
     if (k % 7 == 0) lo = 0;   // a saturated speed axis
     const double a = k % 11 == 0 ? 0.0 : d(rng), b = d(rng);
-    EXPECT_NEAR(godunov_flux(RateRange<double>{lo, hi}, a, b), flux_by_sampling(lo, hi, a, b),
-                1e-9)
+    EXPECT_NEAR(godunov_flux(RateRange<double>{lo, hi}, a, b), flux_by_sampling(lo, hi, a, b), 1e-9)
         << lo << " " << hi << " " << a << " " << b;
   }
 }
@@ -97,9 +96,9 @@ double box_value(const BoxIntegrator& sys, double x, double y, double s, double 
 }
 
 struct SetError {
-  int left_out = 0;             // nodes of the exact set with V_numeric > 0
-  int exact_nodes = 0;          // nodes of the exact set
-  double boundary_error = 0;    // max |V_numeric - V_exact| near the boundary, margin removed
+  int left_out = 0;           // nodes of the exact set with V_numeric > 0
+  int exact_nodes = 0;        // nodes of the exact set
+  double boundary_error = 0;  // max |V_numeric - V_exact| near the boundary, margin removed
 };
 
 // The solve from the disc target on an n x n grid; with `sound_sampling` the target is lowered by
@@ -109,13 +108,11 @@ SetError box_reach(int n, Dissipation flux, bool sound_sampling) {
   const double r = 0.3, horizon = 1.0;
   const Grid<2> grid(std::array<Axis, 2>{Axis{"x", "m", -2.5, 2.5, n, false},
                                          Axis{"y", "m", -2.5, 2.5, n, false}});
-  const double margin =
-      sound_sampling ? std::hypot(grid.spacing(0), grid.spacing(1)) / 2 : 0.0;
+  const double margin = sound_sampling ? std::hypot(grid.spacing(0), grid.spacing(1)) / 2 : 0.0;
   std::vector<float> v(grid.size());
   for (std::int64_t f = 0; f < grid.size(); ++f) {
     const auto i = grid.multi_index(f);
-    v[f] = float(box_value(sys, grid.coordinate(0, i[0]), grid.coordinate(1, i[1]), 0, r) -
-                 margin);
+    v[f] = float(box_value(sys, grid.coordinate(0, i[0]), grid.coordinate(1, i[1]), 0, r) - margin);
   }
   SchemeOptions opt;
   opt.dissipation = flux;

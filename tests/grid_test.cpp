@@ -1,5 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "hjzones/cell_minimum.hpp"
 #include "hjzones/grid.hpp"
 
 namespace hjzones {
@@ -33,6 +38,45 @@ TEST(Grid, InvalidAxesAreRejectedWithTheAxisName) {
   }
   EXPECT_THROW(Grid<1>(std::array<Axis, 1>{Axis{"x", "", 0, 1, 2, false}}), std::invalid_argument);
   EXPECT_THROW(Grid<2>(std::vector<Axis>{Axis{"x", "", 0, 1, 5, false}}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hjzones
+
+namespace hjzones {
+namespace {
+
+// The cell minimum against a search by coordinates: every fine node within half a coarse
+// spacing of the coarse node on each axis (periodic distance on the periodic axis).
+TEST(Grid, CellMinimumIsTheMinimumOverEachCoarseCellByCoordinates) {
+  for (int r : {1, 2, 3, 4}) {
+    const std::vector<Axis> coarse_axes{Axis{"a", "", -1, 2, 4, false},
+                                        Axis{"psi", "rad", 0, 6.283185307179586, 5, true}};
+    const std::vector<Axis> fine_axes = refined_axes(coarse_axes, r);
+    const Grid<2> coarse(std::array<Axis, 2>{coarse_axes[0], coarse_axes[1]});
+    const Grid<2> fine(std::array<Axis, 2>{fine_axes[0], fine_axes[1]});
+    ASSERT_EQ(fine.points(0), 3 * r + 1);
+    ASSERT_EQ(fine.points(1), 5 * r);
+    std::vector<float> v(fine.size());
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = float(std::sin(1.7 * double(i)) + 0.01 * i);
+    std::vector<float> out(coarse.size());
+    cell_minimum(coarse, fine, r, v, out);
+    for (std::int64_t c = 0; c < coarse.size(); ++c) {
+      const auto ci = coarse.multi_index(c);
+      float m = std::numeric_limits<float>::infinity();
+      for (std::int64_t f = 0; f < fine.size(); ++f) {
+        const auto fi = fine.multi_index(f);
+        bool in = true;
+        for (int k = 0; k < 2; ++k) {
+          double d = std::abs(fine.coordinate(k, fi[k]) - coarse.coordinate(k, ci[k]));
+          if (coarse.axis(k).periodic) d = std::min(d, 2 * 3.141592653589793 - d);
+          in = in && d <= coarse.spacing(k) / 2 + 1e-9;
+        }
+        if (in) m = std::min(m, v[f]);
+      }
+      EXPECT_EQ(out[c], m) << "r " << r << " node " << c;
+    }
+  }
 }
 
 }  // namespace

@@ -108,6 +108,29 @@ TEST(Zones, ManeuverZoneInsideBaselineAndGrowsWithHorizonAndRadius) {
   EXPECT_GT(zone_fraction(wider.zone), zone_fraction(z.zone));
 }
 
+// The sampling margins only ever add states: the collision cell margin widens r_col by half the
+// cell's (x_R, y_R) diagonal, and the zone grows with it and with the safety buffer. With the
+// Godunov flux on upwind1 + RK1 the scheme is monotone, so the zones nest exactly.
+TEST(Zones, CellMarginAndBufferOnlyGrowTheZone) {
+  Scenario s = small_turn();
+  s.solver.dissipation = Dissipation::Godunov;
+  s.ego_refinement = 4;
+  const ZoneValues plain = compute(s, ConvolutionMethod::Fused, false);
+  Scenario m = s;
+  m.cell_margin = true;
+  EXPECT_DOUBLE_EQ(m.zone_collision_radius(), 2.5 + std::hypot(4.0, 4.0) / 2);
+  const ZoneValues margin = compute(m, ConvolutionMethod::Fused, false);
+  m.safety_buffer = 1.0;
+  EXPECT_DOUBLE_EQ(m.zone_collision_radius(), 3.5 + std::hypot(4.0, 4.0) / 2);
+  const ZoneValues buffered = compute(m, ConvolutionMethod::Fused, false);
+  for (std::size_t i = 0; i < plain.zone.size(); ++i) {
+    ASSERT_LE(margin.zone[i], plain.zone[i] + 1e-5) << i;
+    ASSERT_LE(buffered.zone[i], margin.zone[i] + 1e-5) << i;
+  }
+  EXPECT_GT(zone_fraction(margin.zone), zone_fraction(plain.zone));
+  EXPECT_GT(zone_fraction(buffered.zone), zone_fraction(margin.zone));
+}
+
 TEST(Zones, HandCheckedContenders) {
   const Scenario s = small_turn();
   const ZoneValues z = compute(s, ConvolutionMethod::Fused, true);

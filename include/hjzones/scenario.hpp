@@ -19,6 +19,7 @@ enum class Completion { ByHorizon, AtHorizon };
 // Bounds of the sweep's K and of the stored ego snapshots (their memory grows with them).
 inline constexpr int max_sweep_collision_times = 10000;
 inline constexpr int max_ego_snapshots = 100000;
+inline constexpr int max_ego_refinement = 64;
 
 struct Scenario {
   std::string source;  // file name (for messages)
@@ -30,6 +31,10 @@ struct Scenario {
   double horizon = maneuvers::LaneChange::default_horizon;  // s
   double collision_radius = 2.5;                            // m, r_col
   double safety_buffer = 0.0;                               // m, added to r_col
+  // Sound sampling of the collision target on the joint grid: r_col is also widened by the
+  // largest change of the centre distance over a grid cell (the maneuver's
+  // collision_cell_margin), so that a node counts as colliding if any point of its cell does.
+  bool cell_margin = false;
   Completion completion = Completion::ByHorizon;
 
   systems::VehicleLimits ego, contender;
@@ -43,9 +48,16 @@ struct Scenario {
   SchemeOptions solver;
   int sweep_collision_times = 10;  // K of --method sweep
   int ego_snapshots = 200;         // stored ego-value snapshots, interpolated in time
+  // The ego value's grid divides each interval of the joint grid's ego axes into this many; a
+  // joint node takes the minimum over its cell (the maneuver's feasible set is thin in
+  // (psi_E, v_E), and values sampled only at the joint nodes lose most of it).
+  int ego_refinement = 1;
 
   // Throws std::invalid_argument naming the field and the violated constraint.
   void validate() const;
+  // The collision radius the zone computation uses: r_col + safety_buffer, plus the cell
+  // margin when it is on. Verification tests collisions at r_col (plus the buffer on request).
+  double zone_collision_radius() const;
 };
 
 // The scenario a file with only `[scenario] maneuver = ...` describes: the maneuver's default

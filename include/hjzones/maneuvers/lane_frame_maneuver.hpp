@@ -5,7 +5,9 @@
 #pragma once
 
 #include <array>
+#include <vector>
 
+#include "hjzones/grid.hpp"
 #include "hjzones/system.hpp"
 #include "hjzones/systems/lane_frame.hpp"
 #include "hjzones/world.hpp"
@@ -24,6 +26,11 @@ struct LaneFrameManeuver {
   }
   WorldPoses world_poses(const std::array<double, 7>& z, const Frame& lane) const {
     return systems::lane_frame_world_poses(z, lane);
+  }
+  // The largest change of the centre distance over a grid cell of (x_R, y_E, y_C).
+  static double collision_cell_margin(const std::vector<Axis>& axes) {
+    return systems::lane_frame_collision_cell_margin(axes[0].spacing(), axes[1].spacing(),
+                                                     axes[2].spacing());
   }
 };
 

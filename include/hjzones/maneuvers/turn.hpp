@@ -22,6 +22,7 @@
 
 #include <fmt/format.h>
 
+#include "hjzones/grid.hpp"
 #include "hjzones/maneuver.hpp"
 #include "hjzones/systems/rail.hpp"
 #include "hjzones/systems/vehicle.hpp"
@@ -129,6 +130,11 @@ struct Turn {
     return simulate_ego(rail, start, horizon, reference_step, [&](const std::array<double, 2>&) {
       return systems::VehicleInputs<double>{accel, rail.rail_steer};
     });
+  }
+
+  // The largest change of the centre distance over a grid cell (half its x_R, y_R diagonal).
+  static double collision_cell_margin(const std::vector<Axis>& axes) {
+    return systems::rail_collision_cell_margin(axes[0].spacing(), axes[1].spacing());
   }
 
   struct Model {

@@ -54,6 +54,12 @@ inline T lane_frame_collision(T x_R, T y_E, T y_C, T r_col) {
   return std::sqrt(x_R * x_R + dy * dy) - r_col;
 }
 
+// The largest change of lane_frame_collision over a grid cell of spacings hx, hye, hyc centred on
+// a node: over the cell x_R moves by up to hx / 2 and y_C - y_E by up to (hye + hyc) / 2.
+inline double lane_frame_collision_cell_margin(double hx, double hye, double hyc) {
+  return std::hypot(hx, hye + hyc) / 2;
+}
+
 struct LaneFrameEgo {
   static constexpr int dimension = 3;
   static constexpr int speed_axis = 2;  // v_E

@@ -46,6 +46,12 @@ inline T rail_collision(T x_R, T y_R, T r_col) {
   return std::sqrt(x_R * x_R + y_R * y_R) - r_col;
 }
 
+// The largest change of rail_collision over a grid cell of spacings hx, hy centred on a node:
+// the distance is 1-Lipschitz in (x_R, y_R), so half the cell's diagonal.
+inline double rail_collision_cell_margin(double hx, double hy) {
+  return std::hypot(hx, hy) / 2;
+}
+
 // Validates a rail (radius > 0, turn_sign = +/-1, drivable within the ego's steer_max) and
 // returns its curvature turn_sign / radius; throws std::invalid_argument naming context.
 inline double rail_curvature(const VehicleLimits& ego, double radius, int turn_sign,
