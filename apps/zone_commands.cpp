@@ -14,6 +14,7 @@
 #include "hjzones/progress.hpp"
 #include "hjzones/resources.hpp"
 #include "hjzones/solve.hpp"
+#include "hjzones/verification.hpp"
 #include "hjzones/zone_checkpoint.hpp"
 #include "hjzones/zone_file.hpp"
 #include "plot_command.hpp"
@@ -164,6 +165,9 @@ int run_volume(const std::vector<std::string>& files) {
   return rc;
 }
 
+// Trials of the demo's verification line: about 10 s per demo zone on two cores.
+constexpr int demo_verification_trials = 2000;
+
 int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, int threads,
                   bool quiet) {
   std::filesystem::create_directories(out_dir);
@@ -192,6 +196,22 @@ int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, i
   for (const Item& it : items) files.push_back((od / (std::string(it.name) + ".h5")).string());
   run_volume(files);
   fmt::print("paper (7D lane change / 6D turn, RTX 3090): 30.3 % / 24.0 %; no emergency stop\n\n");
+  // A short run of the paper's completeness protocol on each zone (hjzones verify runs it whole).
+  VerifyOptions check;
+  check.trials = demo_verification_trials;
+  check.threads = threads;
+  fmt::print(
+      "verification, the paper's protocol on {} initial states per zone (collide and "
+      "complete, yet outside the zone: a false negative):\n",
+      check.trials);
+  for (const std::string& file : files) {
+    const VerifySummary v = verify_zone(read_zone_file(file), check).summary;
+    const std::int64_t fn = v.counts[int(TrialClass::FalseNegative)];
+    fmt::print("  {:<36} {} trials, {} false negatives ({:.2f} %){}\n", file, v.trials, fn,
+               100.0 * double(fn) / double(v.trials),
+               fn ? fmt::format(", the largest at zone value {:.2f}", v.false_negative_max) : "");
+  }
+  fmt::print("\n");
   for (Item it : items) {
     it.plot.file = (od / (std::string(it.name) + ".h5")).string();
     it.plot.out = (od / (std::string(it.name) + ".png")).string();

@@ -68,10 +68,12 @@ void expect_default_solver(const Scenario& s) {
   EXPECT_EQ(s.solver.scheme, SpatialScheme::ENO2);
   EXPECT_EQ(s.solver.rk_order, 2);
   EXPECT_DOUBLE_EQ(s.solver.cfl, 0.75);
-  EXPECT_EQ(s.solver.dissipation, Dissipation::GlobalLF);
+  EXPECT_EQ(s.solver.dissipation, Dissipation::Godunov);  // every maneuver's default
   EXPECT_EQ(s.solver.threads, 0);
   EXPECT_EQ(s.sweep_collision_times, 10);
   EXPECT_EQ(s.ego_snapshots, 200);
+  EXPECT_EQ(s.ego_refinement, 4);
+  EXPECT_TRUE(s.cell_margin);
 }
 
 }  // namespace
@@ -137,7 +139,7 @@ TEST(ScenarioParse, EmergencyStopReadsItsTableAndChecksTheStopSpeed) {
   const Scenario d = hjzones::parse_scenario(stop, "e.toml");
   ASSERT_TRUE(std::holds_alternative<maneuvers::EmergencyStop>(d.maneuver));
   EXPECT_DOUBLE_EQ(d.horizon, 3.0);
-  EXPECT_EQ(d.solver.dissipation, hjzones::Dissipation::LocalLF);  // the maneuver's default
+  EXPECT_EQ(d.solver.dissipation, hjzones::Dissipation::Godunov);  // the maneuver's default
   EXPECT_DOUBLE_EQ(std::get<maneuvers::EmergencyStop>(d.maneuver).stop_speed, 0.5);
   EXPECT_DOUBLE_EQ(std::get<maneuvers::EmergencyStop>(d.maneuver).lane_tolerance, 0.8);
   expect_axis(d.axes[1], "y_E", "m", -1.6, 1.6, 5, false);
@@ -178,6 +180,7 @@ completion = "at_horizon"
 [collision]
 radius = 3
 safety_buffer = 0.5
+cell_margin = false
 [lane_change]
 target_lane = 3.5
 tolerance = 0.6
@@ -226,6 +229,7 @@ dissipation = "local"
 threads = 3
 sweep_collision_times = 4
 ego_snapshots = 50
+ego_refinement = 3
 )";
   const Scenario s = hjzones::parse_scenario(text, "all.toml");
   EXPECT_EQ(s.text, text);
@@ -234,6 +238,7 @@ ego_snapshots = 50
   EXPECT_EQ(s.completion, Completion::AtHorizon);
   EXPECT_DOUBLE_EQ(s.collision_radius, 3.0);
   EXPECT_DOUBLE_EQ(s.safety_buffer, 0.5);
+  EXPECT_FALSE(s.cell_margin);
   EXPECT_DOUBLE_EQ(std::get<maneuvers::LaneChange>(s.maneuver).target_lane, 3.5);
   EXPECT_DOUBLE_EQ(std::get<maneuvers::LaneChange>(s.maneuver).lane_tolerance, 0.6);
   expect_limits(s.ego, 2.5, -5, 2.5, 0.4, 1, 14);
@@ -253,6 +258,7 @@ ego_snapshots = 50
   EXPECT_EQ(s.solver.threads, 3);
   EXPECT_EQ(s.sweep_collision_times, 4);
   EXPECT_EQ(s.ego_snapshots, 50);
+  EXPECT_EQ(s.ego_refinement, 3);
 }
 
 TEST(ScenarioParse, EveryTurnKeyIsRead) {
@@ -417,6 +423,18 @@ TEST(ScenarioParse, ErrorsNameFileLineAndKey) {
        turn + "[solver]\nego_snapshots = 1\n",
        4,
        {"'solver.ego_snapshots'", "[2, 100000]"}},
+      {"ego_refinement",
+       turn + "[solver]\nego_refinement = 0\n",
+       4,
+       {"'solver.ego_refinement'", "[1, 64]"}},
+      {"cell_margin not a boolean",
+       turn + "[collision]\ncell_margin = 1\n",
+       4,
+       {"'collision.cell_margin'", "true or false"}},
+      {"dissipation",
+       turn + "[solver]\ndissipation = \"upwind\"\n",
+       4,
+       {"'solver.dissipation'", "global|local|godunov"}},
       {"threads", turn + "[solver]\nthreads = 100000\n", 4, {"'solver.threads'", "[0, 1024]"}},
       {"step_limit", turn + "[solver]\nstep_limit = 0\n", 4, {"'solver.step_limit'", ">= 1"}},
       {"sweep K",

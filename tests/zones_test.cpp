@@ -31,6 +31,9 @@ Scenario small_turn(double horizon = 1.5, double r_col = 2.5) {
   s.solver.scheme = SpatialScheme::Upwind1;
   s.solver.rk_order = 1;
   s.ego_snapshots = 50;
+  // Sampled at the nodes: CellMarginAndBufferOnlyGrowTheZone covers the sound sampling.
+  s.cell_margin = false;
+  s.ego_refinement = 1;
   return s;
 }
 
@@ -163,6 +166,8 @@ Scenario small_stop(double horizon, double tolerance) {
   s.solver.rk_order = 1;
   s.solver.dissipation = Dissipation::GlobalLF;
   s.ego_snapshots = 50;
+  s.cell_margin = false;
+  s.ego_refinement = 1;
   return s;
 }
 

@@ -34,7 +34,7 @@ struct Scenario {
   // Sound sampling of the collision target on the joint grid: r_col is also widened by the
   // largest change of the centre distance over a grid cell (the maneuver's
   // collision_cell_margin), so that a node counts as colliding if any point of its cell does.
-  bool cell_margin = false;
+  bool cell_margin = true;
   Completion completion = Completion::ByHorizon;
 
   systems::VehicleLimits ego, contender;
@@ -51,7 +51,7 @@ struct Scenario {
   // The ego value's grid divides each interval of the joint grid's ego axes into this many; a
   // joint node takes the minimum over its cell (the maneuver's feasible set is thin in
   // (psi_E, v_E), and values sampled only at the joint nodes lose most of it).
-  int ego_refinement = 1;
+  int ego_refinement = 4;
 
   // Throws std::invalid_argument naming the field and the violated constraint.
   void validate() const;

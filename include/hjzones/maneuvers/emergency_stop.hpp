@@ -37,11 +37,10 @@ struct EmergencyStop : LaneFrameManeuver {
   static constexpr std::string_view title = "emergency stop";
   static constexpr double default_horizon = 3.0;  // s
   static systems::VehicleLimits default_limits() { return {}; }
-  // Local Lax-Friedrichs: its dissipation across y_E is |v_E sin psi_E| at each node, 0 at
-  // psi_E = 0, where the lane constraint's kink sits; the global coefficient (8.5 m/s on the
-  // default grid) eroded the zone to 10.3 % of the demo grid and 0.07 % of the full one
-  // (33.8 % and 33.9 % with local LF).
-  static constexpr Dissipation default_dissipation = Dissipation::LocalLF;
+  // The Godunov flux adds no dissipation across the lane constraint's kink at psi_E = 0 (global
+  // Lax-Friedrichs eroded the zone to 10.3 % of the demo grid, local LF to 33.8 %; on the demo
+  // grid Godunov cut the protocol's false negatives from 16.8 % to 2.4 %, docs/results.md).
+  static constexpr Dissipation default_dissipation = Dissipation::Godunov;
 
   double stop_speed = 0.5;      // m/s, v_stop: at most this counts as stopped
   double lane_tolerance = 0.8;  // m, dy: the ego's centre within this of its lane's centre

@@ -33,7 +33,8 @@ struct LaneChange : LaneFrameManeuver {
   static constexpr std::string_view title = "lane change";
   static constexpr double default_horizon = 3.0;  // s
   static systems::VehicleLimits default_limits() { return {}; }
-  static constexpr Dissipation default_dissipation = Dissipation::GlobalLF;
+  // Lax-Friedrichs erodes the zone's thin sets (docs/results.md).
+  static constexpr Dissipation default_dissipation = Dissipation::Godunov;
 
   double target_lane = 3.6;     // m, y_des (its sign gives the side: > 0 is to the left)
   double lane_tolerance = 0.8;  // m, dy

@@ -44,7 +44,8 @@ struct Turn {
   using Joint = systems::RailJoint;               // the joint model it runs on
   static constexpr double default_horizon = 4.0;  // s
   static systems::VehicleLimits default_limits() { return {.speed_max = 10}; }
-  static constexpr Dissipation default_dissipation = Dissipation::GlobalLF;
+  // Lax-Friedrichs erodes the zone's thin sets (docs/results.md).
+  static constexpr Dissipation default_dissipation = Dissipation::Godunov;
 
   static constexpr double pi = std::numbers::pi;
   double rail_radius = 20.0;       // m
