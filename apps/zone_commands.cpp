@@ -138,7 +138,8 @@ int run_compute(const ComputeRequest& req) {
 }
 
 int run_volume(const std::vector<std::string>& files) {
-  fmt::print("{:<32} {:>10} {:>10} {:>8}\n", "zone file", "zone", "baseline", "ratio");
+  fmt::print("{:<32} {:>10} {:>10} {:>8} {:>12}\n", "zone file", "zone", "baseline", "ratio",
+             "start ratio");
   int rc = 0;
   for (const std::string& file : files) {
     const ZoneFileVolume v = read_zone_volume(file);
@@ -156,12 +157,14 @@ int run_volume(const std::vector<std::string>& files) {
       fmt::print("{:<32} {:>9.2f}% {:>10} {:>8}\n", file, 100 * v.zone, "-", "-");
       continue;
     }
-    fmt::print("{:<32} {:>9.2f}% {:>9.2f}% {:>7.1f}%\n", file, 100 * v.zone, 100 * v.baseline,
-               v.baseline > 0 || std::isnan(v.baseline) ? 100 * v.zone / v.baseline : 0.0);
+    auto ratio = [](double z, double b) { return b > 0 || std::isnan(b) ? 100 * z / b : 0.0; };
+    fmt::print("{:<32} {:>9.2f}% {:>9.2f}% {:>7.1f}% {:>11.1f}%\n", file, 100 * v.zone,
+               100 * v.baseline, ratio(v.zone, v.baseline), ratio(v.zone_start, v.baseline_start));
   }
   fmt::print(
-      "(fractions of the grid's nodes with V <= 0; ratio = zone / baseline, as in the "
-      "paper's Table II)\n");
+      "(fractions of the grid's nodes with V <= 0; ratio = zone / baseline, as in the paper's "
+      "Table II; start ratio: the same on the maneuver's start slice, psi_E = 0 and y_E = 0 in "
+      "the lane frame, V interpolated there)\n");
   return rc;
 }
 

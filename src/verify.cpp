@@ -65,17 +65,17 @@ std::vector<std::array<double, M::Joint::dimension>> initial_states(const Scenar
   const std::array<int, 2> plane = position_axes(ManeuverSpec(std::in_place_type<M>));
   std::vector<int> slice_counts;
   std::array<double, NJ> fixed{};
+  const std::vector<int> start = start_axes(ManeuverSpec(std::in_place_type<M>));
   for (int k = 0; k < NJ; ++k) {
     const AxisRole role = M::axes[std::size_t(k)].role;
-    const bool ego =
-        std::find(Joint::ego_axes.begin(), Joint::ego_axes.end(), k) != Joint::ego_axes.end();
+    const bool at_start = std::find(start.begin(), start.end(), k) != start.end();
     if (role == AxisRole::Periodic) {
       slice_axes.push_back(k), slice_counts.push_back(o.headings);
     } else if (role == AxisRole::EgoSpeed) {
       slice_axes.push_back(k), slice_counts.push_back(o.ego_speeds);
     } else if (role == AxisRole::ContenderSpeed) {
       slice_axes.push_back(k), slice_counts.push_back(o.contender_speeds);
-    } else if (ego) {
+    } else if (at_start) {
       const Axis& a = sc.axes[std::size_t(k)];
       if (!(a.lower <= 0 && 0 <= a.coordinate(a.points - 1)))
         throw std::invalid_argument(

@@ -2,12 +2,16 @@
 
 #include <algorithm>
 #include <limits>
+#include <optional>
 #include <stdexcept>
+#include <tuple>
 
 #include <fmt/format.h>
 
+#include "hjzones/maneuvers.hpp"
 #include "hjzones/solve.hpp"
 #include "hjzones/value_file.hpp"
+#include "hjzones/zones.hpp"
 
 namespace hjzones {
 namespace zone_file {
@@ -91,16 +95,23 @@ ZoneFileVolume read_zone_volume(const std::string& path) {
   const ValueFileContents h = read_value_file_header(path);
   ZoneFileVolume out;
   out.points = point_count(h.axes);
-  auto fraction = [&](const char* dataset, std::int64_t& bad) {
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  const auto m = h.attributes.find(maneuver_attribute);
+  const std::optional<ManeuverSpec> maneuver =
+      m == h.attributes.end() ? std::nullopt : make_maneuver(m->second);
+  // (fraction of the grid, fraction of the start slice)
+  auto fractions = [&](const char* dataset, std::int64_t& bad) {
     const std::vector<float> v = read_value_dataset(path, dataset);
     bad = count_non_finite(std::span<const float>(v));
-    return bad ? std::numeric_limits<double>::quiet_NaN() : zone_fraction(v);
+    if (bad) return std::pair{nan, nan};
+    return std::pair{zone_fraction(v),
+                     maneuver ? start_slice_fraction(h.axes, v, start_axes(*maneuver)) : nan};
   };
-  out.zone = fraction(value_dataset, out.zone_non_finite);
+  std::tie(out.zone, out.zone_start) = fractions(value_dataset, out.zone_non_finite);
   out.has_baseline =
       std::find(h.datasets.begin(), h.datasets.end(), baseline_dataset) != h.datasets.end();
-  out.baseline = out.has_baseline ? fraction(baseline_dataset, out.baseline_non_finite)
-                                  : std::numeric_limits<double>::quiet_NaN();
+  std::tie(out.baseline, out.baseline_start) =
+      out.has_baseline ? fractions(baseline_dataset, out.baseline_non_finite) : std::pair{nan, nan};
   return out;
 }
 

@@ -1,5 +1,7 @@
 #include "hjzones/zones.hpp"
 
+#include <algorithm>
+#include <limits>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -114,6 +116,41 @@ double zone_fraction(std::span<const float> v) {
   std::int64_t inside = 0;
   for (float x : v) inside += x <= 0;
   return v.empty() ? 0.0 : double(inside) / double(v.size());
+}
+
+double start_slice_fraction(const std::vector<Axis>& axes, std::span<const float> v,
+                            const std::vector<int>& fixed) {
+  const std::vector<std::int64_t> stride = row_major_strides(axes);
+  const int m = int(fixed.size());
+  std::int64_t base_offset = 0;
+  std::vector<double> weight(std::size_t(1) << m, 1.0);
+  std::vector<std::int64_t> corner(std::size_t(1) << m, 0);
+  for (int j = 0; j < m; ++j) {
+    const Axis& a = axes[std::size_t(fixed[j])];
+    const double t = (0.0 - a.lower) / a.spacing();
+    if (!(t >= 0 && t <= a.points - 1)) return std::numeric_limits<double>::quiet_NaN();
+    const int i = std::min(int(t), a.points - 2);
+    const double w = t - i;
+    base_offset += i * stride[std::size_t(fixed[j])];
+    for (std::size_t c = 0; c < weight.size(); ++c) {
+      const bool upper = (c >> j) & 1;
+      weight[c] *= upper ? w : 1 - w;
+      corner[c] += upper ? stride[std::size_t(fixed[j])] : 0;
+    }
+  }
+  std::int64_t inside = 0, nodes = 0;
+  for (std::int64_t f = 0; f < std::int64_t(v.size()); ++f) {
+    bool on_slice = true;  // the slice's nodes: index 0 on every fixed axis
+    for (int k : fixed)
+      on_slice = on_slice && (f / stride[std::size_t(k)]) % axes[std::size_t(k)].points == 0;
+    if (!on_slice) continue;
+    double value = 0;
+    for (std::size_t c = 0; c < weight.size(); ++c)
+      value += weight[c] * v[std::size_t(f + base_offset + corner[c])];
+    inside += value <= 0;
+    ++nodes;
+  }
+  return nodes ? double(inside) / double(nodes) : 0.0;
 }
 
 std::vector<BoundaryContact> boundary_contacts(const std::vector<Axis>& axes,

@@ -134,6 +134,24 @@ TEST(Zones, CellMarginAndBufferOnlyGrowTheZone) {
   EXPECT_GT(zone_fraction(buffered.zone), zone_fraction(margin.zone));
 }
 
+// The start slice of a linear V, interpolated between nodes around 0 on two fixed axes: exact.
+TEST(Zones, StartSliceFractionInterpolatesAcrossTheFixedAxes) {
+  const std::vector<Axis> axes{
+      {"a", "", -0.5, 2.5, 4, false}, {"b", "", -2, 2, 5, false}, {"c", "", -0.7, 0.5, 4, false}};
+  std::vector<float> v;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 5; ++j)
+      for (int k = 0; k < 4; ++k)
+        v.push_back(float((-2 + j) + 3 * (-0.5 + i) - (-0.7 + 0.4 * k) - 0.5));
+  // On a = c = 0: V = b - 0.5 <= 0 at b = -2, -1, 0.
+  EXPECT_DOUBLE_EQ(start_slice_fraction(axes, v, {0, 2}), 3.0 / 5);
+  EXPECT_TRUE(std::isnan(start_slice_fraction({{"a", "", 0.5, 2.5, 4, false}, axes[1], axes[2]}, v,
+                                              {0, 2})));  // 0 off axis a
+  // The maneuvers' start axes: psi_E for the turn, y_E and psi_E in the lane frame.
+  EXPECT_EQ(start_axes(maneuvers::Turn{}), (std::vector<int>{2}));
+  EXPECT_EQ(start_axes(maneuvers::LaneChange{}), (std::vector<int>{1, 3}));
+}
+
 TEST(Zones, HandCheckedContenders) {
   const Scenario s = small_turn();
   const ZoneValues z = compute(s, ConvolutionMethod::Fused, true);

@@ -66,6 +66,21 @@ inline std::vector<std::string> joint_axis_names(const ManeuverSpec& m) {
       m);
 }
 
+// The joint axes that the maneuver's start fixes at 0: the ego's axes other than its speed (psi_E;
+// and y_E in the lane frame). The verification protocol starts its trials there, and the volume
+// table reports the zone's start slice there.
+inline std::vector<int> start_axes(const ManeuverSpec& m) {
+  return std::visit(
+      [](const auto& x) {
+        using M = std::decay_t<decltype(x)>;
+        std::vector<int> out;
+        for (int k : M::Joint::ego_axes)
+          if (M::axes[std::size_t(k)].role == AxisRole::Free) out.push_back(k);
+        return out;
+      },
+      m);
+}
+
 // Storage axis k of a zone grid holds joint axis joint_storage_order(m)[k].
 inline std::vector<int> joint_storage_order(const ManeuverSpec& m) {
   return std::visit(

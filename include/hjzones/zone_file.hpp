@@ -68,6 +68,9 @@ ZoneFile read_zone_file(const std::string& path);
 // from a failed solve).
 struct ZoneFileVolume {
   double zone = 0, baseline = 0;  // baseline: NaN if there is none
+  // The same on the maneuver's start slice (start_axes at 0; zones.hpp, start_slice_fraction);
+  // NaN without a known maneuver attribute, or where a dataset holds non-finite values.
+  double zone_start = 0, baseline_start = 0;
   bool has_baseline = false;
   std::int64_t zone_non_finite = 0, baseline_non_finite = 0;
   std::int64_t points = 0;

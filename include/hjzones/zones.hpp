@@ -92,6 +92,11 @@ ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options = {
 
 // Fraction of grid nodes with value <= 0.
 double zone_fraction(std::span<const float> values);
+// The same on the slice x_k = 0 for every k in `fixed` (values on the grid of `axes`, row-major):
+// over the nodes of the other axes, V interpolated multilinearly across the fixed axes from the
+// nodes around 0. NaN if 0 lies outside a fixed axis.
+double start_slice_fraction(const std::vector<Axis>& axes, std::span<const float> values,
+                            const std::vector<int>& fixed);
 
 // Non-periodic axes on whose lower or upper face the zone (value <= 0) touches the grid's
 // boundary, skipping `physical` axes whose bounds are model limits (speeds).
