@@ -221,6 +221,27 @@ int main(int argc, char** argv) {
   verify->add_flag("--resume", ver.resume,
                    "keep the trials of the --csv file of an interrupted run and do the rest");
 
+  cli::CalibrateRequest cal;
+  CLI::App* calibrate = app.add_subcommand(
+      "calibrate",
+      "the smallest value margin with no miss in verify and falsify, confirmed on "
+      "other trials; writes the zone file with the margin applied");
+  calibrate->add_option("ZONE", cal.zone, "zone file (HDF5)")->required();
+  calibrate->add_option("--out", cal.out, "the calibrated zone file")->required();
+  calibrate->add_option("--trials", cal.options.verify.trials, "protocol trials (default 22944)")
+      ->check(CLI::Range(1, 100000000));
+  calibrate->add_option("--states", cal.options.falsify.states, "searched states (default 2000)")
+      ->check(CLI::Range(1, 100000000));
+  calibrate->add_option("--fit-seed", cal.options.fit_seed, "seed of the fitting set (default 1)");
+  calibrate->add_option("--confirm-seed", cal.options.confirm_seed,
+                        "seed of the confirming set (default 2)");
+  calibrate->add_option("--step", cal.options.step, "margin increments, m (default 0.05)");
+  calibrate->add_option("--max-rounds", cal.options.max_rounds, "rounds (default 12)");
+  calibrate->add_option("--max-margin", cal.options.max_margin, "largest margin, m (default 20)");
+  int cal_threads = 0;
+  calibrate->add_option("--threads", cal_threads, "threads (0: all)")->check(threads_check());
+  calibrate->add_flag("--quiet", cal.quiet, "no progress");
+
   cli::FalsifyRequest fal;
   CLI::App* falsify = app.add_subcommand(
       "falsify", "search both vehicles' inputs for collisions from states outside a zone");
@@ -278,6 +299,10 @@ int main(int argc, char** argv) {
     if (volume->parsed()) return cli::run_volume(volume_files);
     if (verify->parsed()) return cli::run_verify(ver);
     if (falsify->parsed()) return cli::run_falsify(fal);
+    if (calibrate->parsed()) {
+      cal.options.verify.threads = cal.options.falsify.threads = cal_threads;
+      return cli::run_calibrate(cal);
+    }
     if (solver_demo->parsed()) return cli::run_demo(demo_out, demo_threads, demo_quiet);
     return cli::run_zone_demo(demo_scenarios, demo_out, demo_threads, demo_quiet);
   } catch (const std::exception& e) {

@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -16,6 +18,8 @@
 #include "hjzones/output_file.hpp"
 #include "hjzones/plot.hpp"
 #include "hjzones/progress.hpp"
+#include "hjzones/zone_file.hpp"
+#include "zone_commands.hpp"
 
 namespace hjzones::cli {
 namespace {
@@ -259,6 +263,33 @@ int run_falsify(const FalsifyRequest& req) {
     fmt::print("wrote pictures to {}\n", dir);
   }
   return result.summary.interrupted ? 130 : 0;
+}
+
+int run_calibrate(const CalibrateRequest& req) {
+  req.options.validate();
+  const ZoneFile zone = read_zone_file(req.zone);
+  if (remove_stale_temporary(req.out))
+    fmt::print(stderr, "hjzones: removed {}.tmp, left by an interrupted write\n", req.out);
+  check_output_file(req.out, "--out", {req.zone});
+  const std::atomic<bool>* interrupted = install_interrupt_handler();
+  fmt::print("{}: calibrating the value margin (steps of {:.2f} m, at most {} rounds)\n", req.zone,
+             req.options.step, req.options.max_rounds);
+  std::fflush(stdout);
+  int rounds = 0;
+  const CalibrationSummary s = calibrate_zone(zone, req.options, [&](const CalibrationRound& r) {
+    fmt::print("  round {}: margin {:.2f} m, {:.0f} s: {} false negatives, {} counterexamples\n",
+               ++rounds, r.margin, r.seconds, r.fit.false_negatives, r.fit.counterexamples);
+    std::fflush(stdout);
+    if (interrupted->load()) throw std::runtime_error("interrupted");
+  });
+  fmt::print("{}\n", indented(s.report()));
+  if (!s.found) return 1;
+  write_calibrated_zone_file(req.out, zone, s.margin, s.report());
+  fmt::print(
+      "  wrote {} (value margin {:.2f} m; the scenario key [collision] value_margin = {} "
+      "makes compute apply it)\n",
+      req.out, zone.value_margin + s.margin, zone.value_margin + s.margin);
+  return s.confirmed() ? 0 : 1;
 }
 
 }  // namespace hjzones::cli

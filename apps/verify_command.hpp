@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "hjzones/calibration.hpp"
 #include "hjzones/verification.hpp"
 
 namespace hjzones::cli {
@@ -21,5 +22,12 @@ struct FalsifyRequest {
   bool quiet = false;
 };
 int run_falsify(const FalsifyRequest& req);
+
+struct CalibrateRequest {
+  std::string zone, out;
+  CalibrationOptions options;
+  bool quiet = false;
+};
+int run_calibrate(const CalibrateRequest& req);
 
 }  // namespace hjzones::cli

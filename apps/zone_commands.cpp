@@ -34,13 +34,6 @@ void warn_boundary(const Scenario& sc, std::span<const float> v, const char* wha
                what, faces);
 }
 
-// Each line of a library report, indented under the command's heading.
-std::string indented(const std::string& report) {
-  std::string out = "  ";
-  for (char c : report) out += c == '\n' ? std::string("\n  ") : std::string(1, c);
-  return out;
-}
-
 std::string grid_text(const std::vector<Axis>& axes) {
   std::string s;
   for (const Axis& a : axes) s += (s.empty() ? "" : " x ") + std::to_string(a.points);
@@ -135,6 +128,12 @@ int run_compute(const ComputeRequest& req) {
   std::filesystem::remove(checkpoint_path);
   fmt::print("  wrote {}\n", req.out);
   return 0;
+}
+
+std::string indented(const std::string& report) {
+  std::string out = "  ";
+  for (char c : report) out += c == '\n' ? std::string("\n  ") : std::string(1, c);
+  return out;
 }
 
 int run_volume(const std::vector<std::string>& files) {

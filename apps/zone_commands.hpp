@@ -24,6 +24,8 @@ struct ComputeRequest {
 
 int run_compute(const ComputeRequest& req);
 int run_volume(const std::vector<std::string>& files);
+// Each line of a library report, indented under the command's heading.
+std::string indented(const std::string& report);
 // The main job: every *_demo scenario (lane change, turn, emergency stop), fused with baseline,
 // the volume table and a picture each.
 int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, int threads,

@@ -4,6 +4,7 @@ add_library(hjzones
   trial_lattice.cpp
   verification_csv.cpp
   verify.cpp
+  calibrate.cpp
   arguments.cpp
   cairo_output.cpp
   chart.cpp

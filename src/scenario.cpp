@@ -446,10 +446,11 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
       s.completion);
 
   if (const toml::table* t = r.table(root, "", "collision")) {
-    r.check_keys(*t, "collision", {"radius", "safety_buffer", "cell_margin"});
+    r.check_keys(*t, "collision", {"radius", "safety_buffer", "cell_margin", "value_margin"});
     r.number(*t, "collision", "radius", "> 0 (m)", positive, s.collision_radius);
     r.number(*t, "collision", "safety_buffer", ">= 0 (m)", non_negative, s.safety_buffer);
     r.boolean(*t, "collision", "cell_margin", s.cell_margin);
+    r.number(*t, "collision", "value_margin", ">= 0 (m)", non_negative, s.value_margin);
   }
 
   for (std::string_view table : tables)
@@ -542,6 +543,8 @@ void Scenario::validate() const {
     fail("collision_radius", fmt::format("must be finite and > 0 m, got {}", collision_radius));
   if (!non_negative(safety_buffer))
     fail("safety_buffer", fmt::format("must be finite and >= 0 m, got {}", safety_buffer));
+  if (!non_negative(value_margin))
+    fail("value_margin", fmt::format("must be finite and >= 0 m, got {}", value_margin));
 
   for (const auto* v : {&ego, &contender}) {
     const std::string name = v == &ego ? "ego" : "contender";

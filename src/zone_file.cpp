@@ -1,6 +1,8 @@
 #include "hjzones/zone_file.hpp"
 
 #include <algorithm>
+#include <charconv>
+#include <cmath>
 #include <limits>
 #include <optional>
 #include <stdexcept>
@@ -52,7 +54,8 @@ void write_zone_file(const std::string& path, const Scenario& sc, const std::str
                        {method_attribute, std::string(to_string(o.method))},
                        {sweep_collision_times_attribute, std::to_string(sc.sweep_collision_times)},
                        {wall_seconds_attribute, fmt::format("{:.3f}", z.summary.wall_seconds)},
-                       {program_version_attribute, program_version()}});
+                       {program_version_attribute, program_version()},
+                       {value_margin_attribute, fmt::format("{}", sc.value_margin)}});
   std::vector<std::pair<std::string, std::span<const float>>> arrays = {{value_dataset, z.zone}};
   if (o.baseline) arrays.emplace_back(baseline_dataset, z.baseline);
   write_value_file(path, h, arrays);
@@ -84,6 +87,16 @@ ZoneFile read_zone_file(const std::string& path) {
     fail(fmt::format("attribute '{}' is \"{}\" but the scenario's maneuver is \"{}\"",
                      maneuver_attribute, maneuver, maneuver_name(f.scenario.maneuver)));
   if (!same_nodes(f.header.axes, f.scenario.axes)) fail("its axes differ from its scenario's grid");
+  if (const auto it = f.header.attributes.find(value_margin_attribute);
+      it != f.header.attributes.end()) {
+    double m = 0;
+    const char *first = it->second.data(), *last = first + it->second.size();
+    const auto [end, ec] = std::from_chars(first, last, m);
+    if (ec != std::errc() || end != last || !(m >= 0) || !std::isfinite(m))
+      fail(fmt::format("attribute '{}' must be a finite number >= 0 (m), got \"{}\"",
+                       value_margin_attribute, it->second));
+    f.value_margin = m;
+  }
   f.zone = read_finite_dataset(path, value_dataset);
   if (std::find(sets.begin(), sets.end(), baseline_dataset) != sets.end())
     f.baseline = read_finite_dataset(path, baseline_dataset);

@@ -77,7 +77,10 @@ ZonePlan plan_zone(const Scenario& scenario, const ZoneOptions& options) {
 ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options) {
   return with_engine(scenario, options, [&](auto& engine) {
     check_zone_plan(engine.plan(), scenario, options);
-    return engine.run();
+    ZoneValues z = engine.run();
+    if (scenario.value_margin > 0 && z.summary.reason == StopReason::ReachedHorizon)
+      for (float& v : z.zone) v = float(double(v) - scenario.value_margin);
+    return z;
   });
 }
 

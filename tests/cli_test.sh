@@ -69,6 +69,19 @@ test -s "$dir/vplots/slice_1.png" && test -s "$dir/vplots/slice_1.svg"
 grep -q "6 states searched" "$dir/fal"
 test "$(wc -l <"$dir/states.csv")" -eq 7
 head -1 "$dir/ce.csv" | grep -q "^state,x_R,y_R,psi_E,psi_C,v_E,v_C,zone_value,value,"
+# calibrate: rounds, the verdict, a file holding the margin that volume and verify read.
+"$cli" calibrate "$dir/tiny.h5" --out "$dir/tiny_cal.h5" --trials 24 --states 6 --quiet \
+  >"$dir/cal" || test $? -eq 1  # 1: not confirmed on the disjoint set (a verdict, not a failure)
+grep -q "round 1: margin 0.00 m" "$dir/cal"
+if grep -q "calibrated margin" "$dir/cal"; then
+  "$cli" volume "$dir/tiny_cal.h5" | grep -q "tiny_cal.h5 .*%"
+  "$cli" verify "$dir/tiny_cal.h5" --trials 24 --headings 2 --ego-speeds 2 --contender-speeds 1 \
+    --profiles 0 --quiet | grep -q "TP .* TN .* FP .* FN"
+fi
+if "$cli" calibrate "$dir/tiny.h5" --out "$dir/x.h5" --fit-seed 3 --confirm-seed 3 2>"$dir/err"; then
+  echo "expected failure for equal seeds"; exit 1
+fi
+grep -q "confirm_seed" "$dir/err"
 if "$cli" verify "$dir/tiny_sweep.h5" --dataset baseline --quiet 2>"$dir/err"; then
   echo "expected failure for a missing baseline"; exit 1
 fi

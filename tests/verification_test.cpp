@@ -17,6 +17,7 @@
 
 #include <gtest/gtest.h>
 
+#include "hjzones/calibration.hpp"
 #include "hjzones/scenario.hpp"
 #include "hjzones/simulation.hpp"
 #include "hjzones/trial_lattice.hpp"
@@ -294,6 +295,57 @@ TEST(Falsify, FindsCounterexamplesOnARaisedZoneThatReallyCollideAndComplete) {
     EXPECT_TRUE(completed_after_hit) << "state " << c.index;
     EXPECT_LE(c.value.value, 0);
   }
+}
+
+// A zone raised to 0.5 everywhere (empty) misses every collision at value 0.5 (interpolated, so to
+// rounding): the calibrated margin is the next step at or above it, after which the zone is the
+// whole grid and nothing is missed; the file written holds V - margin and says so.
+TEST(Calibration, FindsTheMarginOfAUniformlyRaisedZoneAndWritesIt) {
+  const ZoneFile f = raised_zone(Turn{}, 0.5f);
+  CalibrationOptions o;
+  o.verify.trials = 16;
+  o.verify.headings = 2, o.verify.ego_speeds = 1, o.verify.contender_speeds = 1;
+  o.verify.profiles = {0.0};
+  o.falsify.states = 6;
+  o.falsify.random_share = 0;
+  o.falsify.evaluations = 200;
+  o.step = 0.25;
+  const CalibrationSummary s = calibrate_zone(f, o);
+  ASSERT_EQ(s.rounds.size(), 2u) << s.report();
+  EXPECT_FALSE(s.rounds[0].fit.clean());
+  EXPECT_NEAR(s.rounds[0].fit.largest_miss(), 0.5, 1e-12);
+  EXPECT_TRUE(s.found);
+  EXPECT_GE(s.margin, s.rounds[0].fit.largest_miss());
+  EXPECT_LE(s.margin, 0.75);
+  EXPECT_DOUBLE_EQ(std::fmod(s.margin, 0.25), 0.0);
+  EXPECT_DOUBLE_EQ(s.rounds[1].zone_fraction, 1.0);
+  EXPECT_TRUE(s.confirmed()) << s.report();
+  EXPECT_EQ(s.confirm.seed, 2u);
+
+  const std::string path = ::testing::TempDir() + "/hjzones_calibrated.h5";
+  ZoneFile in = f;
+  in.header.attributes = {{zone_file::scenario_attribute, "[scenario]\nmaneuver = \"turn\"\n"},
+                          {zone_file::maneuver_attribute, "turn"}};
+  write_calibrated_zone_file(path, in, s.margin, s.report());
+  const ZoneFile back = read_zone_file(path);
+  EXPECT_DOUBLE_EQ(back.value_margin, s.margin);
+  for (float v : back.zone) ASSERT_EQ(v, float(0.5 - s.margin));
+  EXPECT_EQ(back.baseline, f.baseline);
+  EXPECT_EQ(back.header.attributes.at(zone_file::calibration_attribute), s.report());
+  std::remove(path.c_str());
+
+  CalibrationOptions bad = o;
+  bad.confirm_seed = bad.fit_seed;
+  EXPECT_THROW(
+      {
+        try {
+          calibrate_zone(f, bad);
+        } catch (const std::invalid_argument& e) {
+          EXPECT_NE(std::string(e.what()).find("confirm_seed"), std::string::npos);
+          throw;
+        }
+      },
+      std::invalid_argument);
 }
 
 TEST(TrialLattice, PointsAreDistinctShiftedAndDenseNearZero) {

@@ -132,6 +132,12 @@ TEST(Zones, CellMarginAndBufferOnlyGrowTheZone) {
   }
   EXPECT_GT(zone_fraction(margin.zone), zone_fraction(plain.zone));
   EXPECT_GT(zone_fraction(buffered.zone), zone_fraction(margin.zone));
+  // A value margin (a calibration's, applied by the scenario key) lowers the zone's values only.
+  Scenario v = s;
+  v.value_margin = 0.75;
+  const ZoneValues lowered = compute(v, ConvolutionMethod::Fused, false);
+  for (std::size_t i = 0; i < plain.zone.size(); ++i)
+    ASSERT_EQ(lowered.zone[i], float(double(plain.zone[i]) - 0.75)) << i;
 }
 
 // The start slice of a linear V, interpolated between nodes around 0 on two fixed axes: exact.

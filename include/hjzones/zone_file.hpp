@@ -27,6 +27,12 @@ inline constexpr const char* sweep_collision_times_attribute = "sweep_collision_
 inline constexpr const char* solver_attribute = "solver";  // "eno2 RK2 CFL 0.75"
 inline constexpr const char* wall_seconds_attribute = "wall_seconds";
 inline constexpr const char* program_version_attribute = "program_version";
+// The value margin m (metres, shortest round-trip decimal) the stored zone values are lowered by:
+// the dataset holds V - m (the scenario's [collision] value_margin, plus what calibration added;
+// calibration.hpp), and `calibration` says how a calibrated margin was found. A file without the
+// attribute has m = 0.
+inline constexpr const char* value_margin_attribute = "value_margin";
+inline constexpr const char* calibration_attribute = "calibration";
 
 // "hjzones 0.1.0".
 std::string program_version();
@@ -57,6 +63,7 @@ struct ZoneFile {
   ValueFileContents header;
   Scenario scenario;
   std::vector<float> zone, baseline;
+  double value_margin = 0;  // m: the zone dataset holds V - value_margin (value_margin_attribute)
 };
 // Throws std::runtime_error naming the file and what is wrong: not a value file, no `value`
 // dataset, a missing or unparsable scenario, a `maneuver` attribute or axes that disagree with

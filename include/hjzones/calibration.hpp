@@ -1,0 +1,85 @@
+// The calibrated value margin: the smallest margin m (metres, like the zone's value) such that the
+// zone {V <= m} leaves out no state from which the completeness instruments find a collision
+// that completes the maneuver, found on one set of trials and confirmed on a disjoint one. The
+// last step of a complete zone, after the numerical levers (the Godunov flux, the sound sampling
+// of both targets): it covers what the grid still loses, at the price of volume. A margin on the
+// value, unlike a larger collision radius, also covers misses of the maneuver's part of the zone
+// (the ego's completion value), and needs no new solve: the calibrated zone file holds V - m.
+//
+// Round r lowers the values by m_r (m_0 = 0), runs the paper's protocol (verify_zone) and the
+// two-player search (falsify_zone) with the fit seed, and collects the misses a margin can cure:
+// the protocol's false negatives and the search's counterexamples, except those the modelling
+// box explains (a state within a cell of a box face, or a trajectory that leaves the box). With
+// none, m_r is the calibrated margin, confirmed by both instruments with the confirm seed (another
+// lattice shift, other searched states). Otherwise m_{r+1} = m_r + (the largest lowered value of
+// a miss, rounded up to `step`), which brings every miss found inside.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "hjzones/verification.hpp"
+#include "hjzones/zone_file.hpp"
+
+namespace hjzones {
+
+struct CalibrationOptions {
+  VerifyOptions verify;    // the protocol of every round (its seed is replaced by the two below)
+  FalsifyOptions falsify;  // the search of every round (likewise)
+  std::uint64_t fit_seed = 1;
+  std::uint64_t confirm_seed = 2;  // != fit_seed
+  double step = 0.05;              // m, > 0: margin increments are whole multiples of it
+  int max_rounds = 12;             // 1..100
+  double max_margin = 20;          // m, > 0: give up beyond it
+
+  // Throws std::invalid_argument naming the field and the violated constraint.
+  void validate() const;
+};
+
+// The misses a margin can cure, by one run of both instruments.
+struct CalibrationCheck {
+  std::uint64_t seed = 0;
+  std::int64_t trials = 0, false_negatives = 0;  // the protocol's, not at a box face
+  std::int64_t face_false_negatives = 0;         // at a box face (reported, not cured)
+  double false_negative_max = 0;                 // their largest (lowered) value, 0 if none
+  std::int64_t states = 0, counterexamples = 0;  // the search's, not explained by the box
+  std::int64_t box_counterexamples = 0;          // at a box face or leaving the box
+  double counterexample_max = 0;                 // the largest (lowered) value of the former
+  bool clean() const { return false_negatives == 0 && counterexamples == 0; }
+  double largest_miss() const;
+  std::string report() const;
+};
+
+struct CalibrationRound {
+  double margin = 0;
+  double zone_fraction = 0;  // of {V <= margin}
+  CalibrationCheck fit;
+  double seconds = 0;
+};
+
+struct CalibrationSummary {
+  std::vector<CalibrationRound> rounds;
+  bool found = false;        // a round was clean on the fit set
+  double margin = 0;         // its margin (the last round's if none)
+  CalibrationCheck confirm;  // with the confirm seed, if found
+  bool confirmed() const { return found && confirm.clean(); }
+  double seconds = 0;
+  std::string report() const;  // one line per round, then the verdict
+};
+
+// Reports each finished round (for progress); may be empty.
+using CalibrationProgress = std::function<void(const CalibrationRound&)>;
+
+// Calibrates the zone dataset of `zone` (its values as stored: a file calibrated before is
+// calibrated further). Throws std::invalid_argument for bad options.
+CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions& options,
+                                  const CalibrationProgress& progress = {});
+
+// Writes `zone` to `path` (atomically) with its zone values lowered by `margin`, the file's value
+// margin attribute raised by it, and `calibration` (the summary's report) stored.
+void write_calibrated_zone_file(const std::string& path, const ZoneFile& zone, double margin,
+                                const std::string& calibration);
+
+}  // namespace hjzones
