@@ -31,7 +31,7 @@
 //                               // paper's Table I protocol), integrated by simulate_ego; the
 //                               // trailing parameters (speed profile, braking) are the
 //                               // maneuver's own, with defaults
-//   static double collision_cell_margin(const std::vector<Axis>& axes);
+//   static double collision_cell_margin(const std::vector<Axis>& grid);
 //                               // the largest change of G_col over a cell of the joint grid
 //                               // (joint order), added to r_col with [collision] cell_margin
 //   static constexpr std::string_view profile_name;   // the trailing parameter's name

@@ -28,9 +28,9 @@ struct LaneFrameManeuver {
     return systems::lane_frame_world_poses(z, lane);
   }
   // The largest change of the centre distance over a grid cell of (x_R, y_E, y_C).
-  static double collision_cell_margin(const std::vector<Axis>& axes) {
-    return systems::lane_frame_collision_cell_margin(axes[0].spacing(), axes[1].spacing(),
-                                                     axes[2].spacing());
+  static double collision_cell_margin(const std::vector<Axis>& grid) {
+    return systems::lane_frame_collision_cell_margin(grid[0].spacing(), grid[1].spacing(),
+                                                     grid[2].spacing());
   }
 };
 

@@ -134,8 +134,8 @@ struct Turn {
   }
 
   // The largest change of the centre distance over a grid cell (half its x_R, y_R diagonal).
-  static double collision_cell_margin(const std::vector<Axis>& axes) {
-    return systems::rail_collision_cell_margin(axes[0].spacing(), axes[1].spacing());
+  static double collision_cell_margin(const std::vector<Axis>& grid) {
+    return systems::rail_collision_cell_margin(grid[0].spacing(), grid[1].spacing());
   }
 
   struct Model {
