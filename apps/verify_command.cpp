@@ -286,7 +286,7 @@ int run_calibrate(const CalibrateRequest& req) {
   if (!s.found) return 1;
   write_calibrated_zone_file(req.out, zone, s.margin, s.report());
   fmt::print(
-      "  wrote {} (value margin {:.2f} m; the scenario key [collision] value_margin = {} "
+      "  wrote {} (value margin {:.2f} m; the scenario key [collision] value_margin = {:.6g} "
       "makes compute apply it)\n",
       req.out, zone.value_margin + s.margin, zone.value_margin + s.margin);
   return s.confirmed() ? 0 : 1;

@@ -73,9 +73,11 @@ CalibrationCheck check(const ZoneFile& zone, const CalibrationOptions& o, std::u
   return c;
 }
 
+// Both datasets lowered alike, so that the zone/baseline ratio compares like with like.
 ZoneFile lowered(const ZoneFile& zone, double margin) {
   ZoneFile z = zone;
-  for (float& v : z.zone) v = float(double(v) - margin);
+  for (std::vector<float>* d : {&z.zone, &z.baseline})
+    for (float& v : *d) v = float(double(v) - margin);
   return z;
 }
 
@@ -132,7 +134,7 @@ void write_calibrated_zone_file(const std::string& path, const ZoneFile& zone, d
   h.attributes[calibration_attribute] = calibration;
   const ZoneFile z = lowered(zone, margin);
   std::vector<std::pair<std::string, std::span<const float>>> arrays = {{value_dataset, z.zone}};
-  if (!zone.baseline.empty()) arrays.emplace_back(baseline_dataset, zone.baseline);
+  if (!z.baseline.empty()) arrays.emplace_back(baseline_dataset, z.baseline);
   write_value_file(path, h, arrays);
 }
 

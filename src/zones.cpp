@@ -79,7 +79,8 @@ ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options) {
     check_zone_plan(engine.plan(), scenario, options);
     ZoneValues z = engine.run();
     if (scenario.value_margin > 0 && z.summary.reason == StopReason::ReachedHorizon)
-      for (float& v : z.zone) v = float(double(v) - scenario.value_margin);
+      for (std::vector<float>* d : {&z.zone, &z.baseline})
+        for (float& v : *d) v = float(double(v) - scenario.value_margin);
     return z;
   });
 }

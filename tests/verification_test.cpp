@@ -330,7 +330,7 @@ TEST(Calibration, FindsTheMarginOfAUniformlyRaisedZoneAndWritesIt) {
   const ZoneFile back = read_zone_file(path);
   EXPECT_DOUBLE_EQ(back.value_margin, s.margin);
   for (float v : back.zone) ASSERT_EQ(v, float(0.5 - s.margin));
-  EXPECT_EQ(back.baseline, f.baseline);
+  for (float v : back.baseline) ASSERT_EQ(v, float(0.5 - s.margin));  // lowered alike
   EXPECT_EQ(back.header.attributes.at(zone_file::calibration_attribute), s.report());
   std::remove(path.c_str());
 

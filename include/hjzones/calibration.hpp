@@ -4,7 +4,8 @@
 // last step of a complete zone, after the numerical levers (the Godunov flux, the sound sampling
 // of both targets): it covers what the grid still loses, at the price of volume. A margin on the
 // value, unlike a larger collision radius, also covers misses of the maneuver's part of the zone
-// (the ego's completion value), and needs no new solve: the calibrated zone file holds V - m.
+// (the ego's completion value), and needs no new solve: the calibrated zone file holds V - m
+// (the baseline lowered alike, so that Table II's ratio compares sets with the same margin).
 //
 // Round r lowers the values by m_r (m_0 = 0), runs the paper's protocol (verify_zone) and the
 // two-player search (falsify_zone) with the fit seed, and collects the misses a margin can cure:
@@ -77,8 +78,8 @@ using CalibrationProgress = std::function<void(const CalibrationRound&)>;
 CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions& options,
                                   const CalibrationProgress& progress = {});
 
-// Writes `zone` to `path` (atomically) with its zone values lowered by `margin`, the file's value
-// margin attribute raised by it, and `calibration` (the summary's report) stored.
+// Writes `zone` to `path` (atomically) with its zone and baseline values lowered by `margin`, the
+// file's value margin attribute raised by it, and `calibration` (the summary's report) stored.
 void write_calibrated_zone_file(const std::string& path, const ZoneFile& zone, double margin,
                                 const std::string& calibration);
 

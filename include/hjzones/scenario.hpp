@@ -35,8 +35,9 @@ struct Scenario {
   // largest change of the centre distance over a grid cell (the maneuver's
   // collision_cell_margin), so that a node counts as colliding if any point of its cell does.
   bool cell_margin = true;
-  // m, >= 0: the zone's value is lowered by this after the computation (zone = {V <= margin}):
-  // where a calibration (hjzones calibrate) found one, it makes compute apply it.
+  // m, >= 0: the zone's and the baseline's values are lowered by this after the computation
+  // (zone = {V <= margin}): where a calibration (hjzones calibrate) found one, it makes compute
+  // apply it.
   double value_margin = 0.0;
   Completion completion = Completion::ByHorizon;
 

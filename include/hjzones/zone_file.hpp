@@ -27,8 +27,8 @@ inline constexpr const char* sweep_collision_times_attribute = "sweep_collision_
 inline constexpr const char* solver_attribute = "solver";  // "eno2 RK2 CFL 0.75"
 inline constexpr const char* wall_seconds_attribute = "wall_seconds";
 inline constexpr const char* program_version_attribute = "program_version";
-// The value margin m (metres, shortest round-trip decimal) the stored zone values are lowered by:
-// the dataset holds V - m (the scenario's [collision] value_margin, plus what calibration added;
+// The value margin m (metres, shortest round-trip decimal) the stored values are lowered by:
+// both datasets hold V - m (the scenario's [collision] value_margin, plus what calibration added;
 // calibration.hpp), and `calibration` says how a calibrated margin was found. A file without the
 // attribute has m = 0.
 inline constexpr const char* value_margin_attribute = "value_margin";

@@ -86,8 +86,9 @@ ZonePlan plan_zone(const Scenario& scenario, const ZoneOptions& options);
 // has, or more steps in a phase than the scenario's solver.step_limit.
 void check_zone_plan(const ZonePlan& plan, const Scenario& scenario, const ZoneOptions& options);
 
-// Computes the zone of a scenario on its grid (scenario.axes, joint order), its values lowered by
-// scenario.value_margin. Refuses, before allocating, a plan that check_zone_plan refuses.
+// Computes the zone of a scenario on its grid (scenario.axes, joint order), its values (and the
+// baseline's) lowered by scenario.value_margin. Refuses, before allocating, a plan that
+// check_zone_plan refuses.
 ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options = {});
 
 // Fraction of grid nodes with value <= 0.
