@@ -5,6 +5,7 @@
 #include <cmath>
 #include <span>
 #include <stdexcept>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -76,8 +77,9 @@ CalibrationCheck check(const ZoneFile& zone, const CalibrationOptions& o, std::u
 // Both datasets lowered alike, so that the zone/baseline ratio compares like with like.
 ZoneFile lowered(const ZoneFile& zone, double margin) {
   ZoneFile z = zone;
-  for (std::vector<float>* d : {&z.zone, &z.baseline})
-    for (float& v : *d) v = float(double(v) - margin);
+  ZoneValues values{std::move(z.zone), std::move(z.baseline), {}};
+  lower_values(values, margin);
+  z.zone = std::move(values.zone), z.baseline = std::move(values.baseline);
   return z;
 }
 

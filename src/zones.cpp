@@ -79,8 +79,7 @@ ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options) {
     check_zone_plan(engine.plan(), scenario, options);
     ZoneValues z = engine.run();
     if (scenario.value_margin > 0 && z.summary.reason == StopReason::ReachedHorizon)
-      for (std::vector<float>* d : {&z.zone, &z.baseline})
-        for (float& v : *d) v = float(double(v) - scenario.value_margin);
+      lower_values(z, scenario.value_margin);
     return z;
   });
 }
@@ -114,6 +113,11 @@ std::string ZoneSummary::report() const {
     s += fmt::format("; baseline: {} steps, {:.2f} s", baseline.steps, baseline.wall_seconds);
   return s + fmt::format("\ntotal {:.2f} s, peak memory {:.1f} MiB", wall_seconds,
                          double(peak_resident_bytes()) / mib);
+}
+
+void lower_values(ZoneValues& values, double margin) {
+  for (std::vector<float>* d : {&values.zone, &values.baseline})
+    for (float& v : *d) v = float(double(v) - margin);
 }
 
 double zone_fraction(std::span<const float> v) {

@@ -91,6 +91,10 @@ void check_zone_plan(const ZonePlan& plan, const Scenario& scenario, const ZoneO
 // check_zone_plan refuses.
 ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options = {});
 
+// Lowers the zone's and the baseline's values by `margin` (m): the value margin of a calibrated
+// zone (calibration.hpp), which compute applies for [collision] value_margin.
+void lower_values(ZoneValues& values, double margin);
+
 // Fraction of grid nodes with value <= 0.
 double zone_fraction(std::span<const float> values);
 // The same on the slice x_k = 0 for every k in `fixed` (values on the grid of `axes`, row-major):
