@@ -240,6 +240,8 @@ int main(int argc, char** argv) {
   calibrate->add_option("--max-margin", cal.options.max_margin, "largest margin, m (default 20)");
   int cal_threads = 0;
   calibrate->add_option("--threads", cal_threads, "threads (0: all)")->check(threads_check());
+  calibrate->add_flag("--resume", cal.resume,
+                      "keep the finished rounds of an interrupted run (OUT.rounds.csv)");
   calibrate->add_flag("--quiet", cal.quiet, "no progress");
 
   cli::FalsifyRequest fal;

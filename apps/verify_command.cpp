@@ -268,23 +268,44 @@ int run_falsify(const FalsifyRequest& req) {
 int run_calibrate(const CalibrateRequest& req) {
   req.options.validate();
   const ZoneFile zone = read_zone_file(req.zone);
-  if (remove_stale_temporary(req.out))
-    fmt::print(stderr, "hjzones: removed {}.tmp, left by an interrupted write\n", req.out);
+  // The finished rounds go next to the output, so that an interrupted run continues there.
+  const std::string rounds_path = req.out + ".rounds.csv";
+  for (const std::string& p : {req.out, rounds_path})
+    if (remove_stale_temporary(p))
+      fmt::print(stderr, "hjzones: removed {}.tmp, left by an interrupted write\n", p);
   check_output_file(req.out, "--out", {req.zone});
+  check_output_file(rounds_path, "calibration rounds", {req.zone});
+  const std::string identity = calibration_identity(req.zone, req.options);
+  CalibrationHooks hooks;
+  if (req.resume) {
+    hooks.finished = read_calibration_rounds(rounds_path, identity);
+    fmt::print("resuming: {} rounds finished in {}\n", hooks.finished.size(), rounds_path);
+  }
   const std::atomic<bool>* interrupted = install_interrupt_handler();
+  hooks.keep_going = [interrupted] { return !interrupted->load(); };
+  std::vector<CalibrationRound> rounds = hooks.finished;
+  hooks.round_finished = [&](const CalibrationRound& r) {
+    rounds.push_back(r);
+    write_calibration_rounds(rounds_path, identity, rounds);
+    fmt::print("  round {}: margin {:.2f} m, {:.0f} s: {} false negatives, {} counterexamples\n",
+               rounds.size(), r.margin, r.seconds, r.fit.false_negatives, r.fit.counterexamples);
+    std::fflush(stdout);
+  };
   fmt::print("{}: calibrating the value margin (steps of {:.2f} m, at most {} rounds)\n", req.zone,
              req.options.step, req.options.max_rounds);
   std::fflush(stdout);
-  int rounds = 0;
-  const CalibrationSummary s = calibrate_zone(zone, req.options, [&](const CalibrationRound& r) {
-    fmt::print("  round {}: margin {:.2f} m, {:.0f} s: {} false negatives, {} counterexamples\n",
-               ++rounds, r.margin, r.seconds, r.fit.false_negatives, r.fit.counterexamples);
-    std::fflush(stdout);
-    if (interrupted->load()) throw std::runtime_error("interrupted");
-  });
+  const CalibrationSummary s = calibrate_zone(zone, req.options, hooks);
   fmt::print("{}\n", indented(s.report()));
+  if (s.interrupted) {
+    fmt::print(stderr,
+               "hjzones: interrupted; {} finished rounds are in {}; continue with --resume\n",
+               s.rounds.size(), rounds_path);
+    const int sig = interrupt_signal();
+    return 128 + (sig ? sig : SIGINT);
+  }
   if (!s.found) return 1;
   write_calibrated_zone_file(req.out, zone, s.margin, s.report());
+  std::filesystem::remove(rounds_path);
   fmt::print(
       "  wrote {} (value margin {:.2f} m; the scenario key [collision] value_margin = {:.6g} "
       "makes compute apply it)\n",

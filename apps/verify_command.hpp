@@ -26,6 +26,7 @@ int run_falsify(const FalsifyRequest& req);
 struct CalibrateRequest {
   std::string zone, out;
   CalibrationOptions options;
+  bool resume = false;  // continue from OUT.rounds.csv
   bool quiet = false;
 };
 int run_calibrate(const CalibrateRequest& req);

@@ -1,8 +1,11 @@
 #include "hjzones/calibration.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
+#include <fstream>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <utility>
@@ -11,6 +14,7 @@
 
 #include "hjzones/value_file.hpp"
 #include "hjzones/zones.hpp"
+#include "text_file.hpp"
 
 namespace hjzones {
 
@@ -44,14 +48,20 @@ std::string CalibrationCheck::report() const {
 
 namespace {
 
-// Both instruments on `zone` (its values already lowered), with `seed`.
-CalibrationCheck check(const ZoneFile& zone, const CalibrationOptions& o, std::uint64_t seed) {
+// Both instruments on `zone` (its values already lowered), with `seed`; nothing if `keep_going`
+// stopped them.
+std::optional<CalibrationCheck> check(const ZoneFile& zone, const CalibrationOptions& o,
+                                      std::uint64_t seed, const std::function<bool()>& keep_going) {
+  const VerificationProgress progress = [&](std::int64_t, std::int64_t) {
+    return !keep_going || keep_going();
+  };
   CalibrationCheck c;
   c.seed = seed;
   VerifyOptions vo = o.verify;
   vo.seed = seed;
   vo.dataset = ZoneDataset::Zone;
-  const VerifySummary v = verify_zone(zone, vo).summary;
+  const VerifySummary v = verify_zone(zone, vo, progress).summary;
+  if (v.interrupted) return std::nullopt;
   c.trials = v.trials;
   c.face_false_negatives = v.face_false_negatives;
   c.false_negatives = v.counts[int(TrialClass::FalseNegative)] - v.face_false_negatives;
@@ -61,7 +71,8 @@ CalibrationCheck check(const ZoneFile& zone, const CalibrationOptions& o, std::u
   FalsifyOptions fo = o.falsify;
   fo.seed = seed;
   fo.dataset = ZoneDataset::Zone;
-  const FalsifyResult r = falsify_zone(zone, fo);
+  const FalsifyResult r = falsify_zone(zone, fo, progress);
+  if (r.summary.interrupted) return std::nullopt;
   c.states = r.summary.states;
   for (const Counterexample& ce : r.counterexamples) {
     if (ce.leaves_box || r.searched[std::size_t(ce.searched)].at_box_face) {
@@ -72,6 +83,34 @@ CalibrationCheck check(const ZoneFile& zone, const CalibrationOptions& o, std::u
     }
   }
   return c;
+}
+
+// The margin of the round after one with these misses.
+double next_margin(const CalibrationRound& r, double step) {
+  return r.margin + std::max(step, std::ceil(r.fit.largest_miss() / step) * step);
+}
+
+// Throws unless `finished` is what this run would have computed first (the margins chain, the
+// seed, the first round's zone fraction: the zone's own values).
+void check_finished(const std::vector<CalibrationRound>& finished, const ZoneFile& zone,
+                    const CalibrationOptions& o) {
+  double margin = 0;
+  for (std::size_t r = 0; r < finished.size(); ++r) {
+    const CalibrationRound& f = finished[r];
+    auto fail = [&](const std::string& why) {
+      throw std::invalid_argument(
+          fmt::format("finished calibration round {} does not belong to this zone and these "
+                      "options: {}",
+                      r + 1, why));
+    };
+    if (f.margin != margin) fail(fmt::format("margin {} m, expected {} m", f.margin, margin));
+    if (f.fit.seed != o.fit_seed) fail(fmt::format("seed {}, expected {}", f.fit.seed, o.fit_seed));
+    if (f.fit.clean() && r + 1 != finished.size()) fail("a clean round that is not the last");
+    if (r == 0 && f.zone_fraction != zone_fraction(zone.zone))
+      fail(fmt::format("zone fraction {}, the zone's is {}", f.zone_fraction,
+                       zone_fraction(zone.zone)));
+    margin = next_margin(f, o.step);
+  }
 }
 
 // Both datasets lowered alike, so that the zone/baseline ratio compares like with like.
@@ -91,6 +130,9 @@ std::string CalibrationSummary::report() const {
     s += fmt::format("round {}: margin {:.2f} m, zone {:.2f} % of the grid, {:.0f} s; {}\n", r + 1,
                      rounds[r].margin, 100 * rounds[r].zone_fraction, rounds[r].seconds,
                      rounds[r].fit.report());
+  if (interrupted)
+    return s + (found ? fmt::format("interrupted while confirming the margin {:.2f} m", margin)
+                      : std::string("interrupted before a margin removed the misses"));
   if (!found) return s + fmt::format("no margin up to {:.2f} m removed the misses", margin);
   s += fmt::format("calibrated margin {:.2f} m; confirmation: {}\n", margin, confirm.report());
   return s + (confirmed() ? "confirmed: no miss on the disjoint set"
@@ -98,33 +140,47 @@ std::string CalibrationSummary::report() const {
 }
 
 CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions& options,
-                                  const CalibrationProgress& progress) {
+                                  const CalibrationHooks& hooks) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   options.validate();
+  check_finished(hooks.finished, zone, options);
   CalibrationSummary out;
-  double margin = 0;
-  for (int r = 0; r < options.max_rounds && margin <= options.max_margin; ++r) {
+  out.rounds = hooks.finished;
+  auto finish = [&](bool interrupted) {
+    out.interrupted = interrupted;
+    out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    return out;
+  };
+  double margin = out.rounds.empty() ? 0 : next_margin(out.rounds.back(), options.step);
+  for (;;) {
+    if (!out.rounds.empty()) {
+      const CalibrationRound& last = out.rounds.back();
+      out.margin = last.margin;
+      if (last.fit.clean()) {
+        out.found = true;
+        const auto confirm =
+            check(lowered(zone, last.margin), options, options.confirm_seed, hooks.keep_going);
+        if (!confirm) return finish(true);
+        out.confirm = *confirm;
+        return finish(false);
+      }
+    }
+    if (int(out.rounds.size()) >= options.max_rounds || margin > options.max_margin)
+      return finish(false);
     const auto round_start = Clock::now();
     const ZoneFile z = lowered(zone, margin);
     CalibrationRound round;
     round.margin = margin;
     round.zone_fraction = zone_fraction(z.zone);
-    round.fit = check(z, options, options.fit_seed);
+    const auto fit = check(z, options, options.fit_seed, hooks.keep_going);
+    if (!fit) return finish(true);
+    round.fit = *fit;
     round.seconds = std::chrono::duration<double>(Clock::now() - round_start).count();
     out.rounds.push_back(round);
-    if (progress) progress(round);
-    out.margin = margin;
-    if (round.fit.clean()) {
-      out.found = true;
-      out.confirm = check(z, options, options.confirm_seed);
-      break;
-    }
-    margin +=
-        std::max(options.step, std::ceil(round.fit.largest_miss() / options.step) * options.step);
+    if (hooks.round_finished) hooks.round_finished(round);
+    margin = next_margin(round, options.step);
   }
-  out.seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  return out;
 }
 
 void write_calibrated_zone_file(const std::string& path, const ZoneFile& zone, double margin,
@@ -138,6 +194,80 @@ void write_calibrated_zone_file(const std::string& path, const ZoneFile& zone, d
   std::vector<std::pair<std::string, std::span<const float>>> arrays = {{value_dataset, z.zone}};
   if (!z.baseline.empty()) arrays.emplace_back(baseline_dataset, z.baseline);
   write_value_file(path, h, arrays);
+}
+
+std::string calibration_identity(const std::string& zone_path, const CalibrationOptions& o) {
+  const VerifyOptions& v = o.verify;
+  const FalsifyOptions& f = o.falsify;
+  std::string profiles;
+  for (double p : v.profiles) profiles += fmt::format(" {}", p);
+  return fmt::format(
+      "# calibration of {}: trials {}, headings {}, ego speeds {}, contender speeds {}, "
+      "profiles [{}], safety buffer {}; states {}, band {}, random share {}, at start {}, pieces "
+      "{}, evaluations {}, search step {}, search margin {}; fit seed {}, confirm seed {}, step {}",
+      zone_path, v.trials, v.headings, v.ego_speeds, v.contender_speeds, profiles,
+      int(v.safety_buffer), f.states, f.band, f.random_share, int(f.at_start), f.pieces,
+      f.evaluations, f.search_step, f.margin, o.fit_seed, o.confirm_seed, o.step);
+}
+
+namespace {
+constexpr const char* rounds_header =
+    "round,margin,zone_fraction,seconds,seed,trials,false_negatives,face_false_negatives,"
+    "false_negative_max,states,counterexamples,box_counterexamples,counterexample_max";
+}  // namespace
+
+void write_calibration_rounds(const std::string& path, const std::string& identity,
+                              const std::vector<CalibrationRound>& rounds) {
+  detail::write_text_atomically(path, [&](std::FILE* f) {
+    fmt::print(f, "{}\n{}\n", identity, rounds_header);
+    for (std::size_t r = 0; r < rounds.size(); ++r) {
+      const CalibrationRound& x = rounds[r];
+      const CalibrationCheck& c = x.fit;
+      // Shortest round-trip formatting: a resumed run continues from the very same margins.
+      fmt::print(f, "{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r + 1, x.margin, x.zone_fraction,
+                 x.seconds, c.seed, c.trials, c.false_negatives, c.face_false_negatives,
+                 c.false_negative_max, c.states, c.counterexamples, c.box_counterexamples,
+                 c.counterexample_max);
+    }
+  });
+}
+
+std::vector<CalibrationRound> read_calibration_rounds(const std::string& path,
+                                                      const std::string& identity) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(fmt::format("{}: cannot open", path));
+  std::string line;
+  std::getline(in, line);
+  if (line != identity)
+    throw std::runtime_error(fmt::format(
+        "{}:1: written for another zone or other options (it says '{}', this run is '{}')", path,
+        line, identity));
+  std::getline(in, line);
+  const std::vector<std::string> head = detail::split_csv_line(line);
+  if (line != rounds_header)
+    throw std::runtime_error(fmt::format("{}:2: not a calibration rounds header", path));
+  std::vector<CalibrationRound> out;
+  for (int row = 3; std::getline(in, line); ++row) {
+    const std::vector<std::string> f = detail::split_csv_line(line);
+    if (f.size() != head.size())
+      throw std::runtime_error(fmt::format("{}:{}: {} columns, expected {} (a truncated file?)",
+                                           path, row, f.size(), head.size()));
+    auto number = [&](std::size_t k) { return detail::csv_number(path, row, head[k], f[k]); };
+    auto count = [&](std::size_t k) { return std::int64_t(number(k)); };
+    CalibrationRound x;
+    x.margin = number(1), x.zone_fraction = number(2), x.seconds = number(3);
+    CalibrationCheck& c = x.fit;
+    if (std::from_chars(f[4].data(), f[4].data() + f[4].size(), c.seed).ptr !=
+        f[4].data() + f[4].size())
+      throw std::runtime_error(
+          fmt::format("{}:{}: column 'seed': not a seed: '{}'", path, row, f[4]));
+    c.trials = count(5), c.false_negatives = count(6), c.face_false_negatives = count(7);
+    c.false_negative_max = number(8);
+    c.states = count(9), c.counterexamples = count(10), c.box_counterexamples = count(11);
+    c.counterexample_max = number(12);
+    out.push_back(x);
+  }
+  return out;
 }
 
 }  // namespace hjzones

@@ -1,8 +1,6 @@
 // CSV files of the verification results (verification.hpp).
 #include <algorithm>
-#include <charconv>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <string>
@@ -10,52 +8,16 @@
 #include <fmt/format.h>
 
 #include "hjzones/verification.hpp"
+#include "text_file.hpp"
 
 namespace hjzones {
 namespace {
-
-// Writes `fill(file)` to path.tmp, then renames it onto path.
-template <class Fill>
-void write_atomically(const std::string& path, Fill fill) {
-  const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "w");
-  if (!f) throw std::runtime_error(fmt::format("{}: cannot open for writing", tmp));
-  try {
-    fill(f);
-  } catch (...) {
-    std::fclose(f);
-    std::remove(tmp.c_str());
-    throw;
-  }
-  const bool ok = std::ferror(f) == 0;
-  if (std::fclose(f) != 0 || !ok) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(fmt::format("{}: write failed", tmp));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(fmt::format("{}: cannot rename from {}: {}", path, tmp, ec.message()));
-  }
-}
 
 std::string state_header(const std::vector<std::string>& names) {
   std::string s;
   for (const std::string& n : names) s += n + ",";
   return s;
 }
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out(1);
-  for (char c : line) {
-    if (c == ',')
-      out.emplace_back();
-    else
-      out.back().push_back(c);
-  }
-  return out;
-}
-
 std::string state_row(const std::vector<double>& z) {
   std::string s;
   for (double v : z) s += fmt::format("{},", v);
@@ -65,7 +27,7 @@ std::string state_row(const std::vector<double>& z) {
 }  // namespace
 
 void write_trials_csv(const std::string& path, const VerifyResult& r) {
-  write_atomically(path, [&](std::FILE* f) {
+  detail::write_text_atomically(path, [&](std::FILE* f) {
     fmt::print(f,
                "trial,{}zone_value,predicted,observed,class,profile,{},run_value,"
                "closest_distance,closest_time,completing_runs,at_box_face\n",
@@ -87,23 +49,15 @@ std::vector<Trial> read_trials_csv(const std::string& path,
   const std::size_t n = axis_names.size(), columns = n + 12;
   std::string line;
   std::getline(in, line);
-  std::vector<std::string> head = split(line);
+  std::vector<std::string> head = detail::split_csv_line(line);
   if (head.size() != columns || head[0] != "trial" ||
       !std::equal(axis_names.begin(), axis_names.end(), head.begin() + 1))
     throw std::runtime_error(
         fmt::format("{}:1: not a trials file of this zone (its columns differ)", path));
   std::vector<Trial> out;
   for (int row = 2; std::getline(in, line); ++row) {
-    const std::vector<std::string> f = split(line);
-    auto number = [&](std::size_t k) {
-      double v = 0;
-      const char* end = f[k].data() + f[k].size();
-      const auto res = std::from_chars(f[k].data(), end, v);
-      if (res.ec != std::errc() || res.ptr != end)
-        throw std::runtime_error(
-            fmt::format("{}:{}: column '{}': not a number: '{}'", path, row, head[k], f[k]));
-      return v;
-    };
+    const std::vector<std::string> f = detail::split_csv_line(line);
+    auto number = [&](std::size_t k) { return detail::csv_number(path, row, head[k], f[k]); };
     if (f.size() != columns)
       throw std::runtime_error(fmt::format("{}:{}: {} columns, expected {} (a truncated file?)",
                                            path, row, f.size(), columns));
@@ -124,7 +78,7 @@ std::vector<Trial> read_trials_csv(const std::string& path,
 }
 
 void write_searched_csv(const std::string& path, const FalsifyResult& r) {
-  write_atomically(path, [&](std::FILE* f) {
+  detail::write_text_atomically(path, [&](std::FILE* f) {
     fmt::print(f,
                "state,{}zone_value,near_boundary,at_box_face,best_value,counterexample,"
                "evaluations\n",
@@ -139,7 +93,7 @@ void write_searched_csv(const std::string& path, const FalsifyResult& r) {
 
 void write_counterexamples_csv(const std::string& path, const FalsifyResult& r) {
   const std::size_t pieces = r.counterexamples.empty() ? 0 : r.counterexamples[0].inputs.size();
-  write_atomically(path, [&](std::FILE* f) {
+  detail::write_text_atomically(path, [&](std::FILE* f) {
     std::string inputs;
     for (std::size_t p = 0; p < pieces; ++p)
       inputs += fmt::format(",a_E_{0},delta_E_{0},a_C_{0},delta_C_{0}", p + 1);
@@ -160,7 +114,7 @@ void write_counterexamples_csv(const std::string& path, const FalsifyResult& r) 
 }
 
 void write_counterexample_paths_csv(const std::string& path, const FalsifyResult& r) {
-  write_atomically(path, [&](std::FILE* f) {
+  detail::write_text_atomically(path, [&](std::FILE* f) {
     fmt::print(f,
                "state,t,ego_x,ego_y,ego_heading,ego_speed,contender_x,contender_y,"
                "contender_heading,contender_speed\n");

@@ -74,6 +74,7 @@ head -1 "$dir/ce.csv" | grep -q "^state,x_R,y_R,psi_E,psi_C,v_E,v_C,zone_value,v
   >"$dir/cal" || test $? -eq 1  # 1: not confirmed on the disjoint set (a verdict, not a failure)
 grep -q "round 1: margin 0.00 m" "$dir/cal"
 if grep -q "calibrated margin" "$dir/cal"; then
+  test ! -e "$dir/tiny_cal.h5.rounds.csv"  # the finished rounds are dropped once written
   "$cli" volume "$dir/tiny_cal.h5" | grep -q "tiny_cal.h5 .*%"
   "$cli" verify "$dir/tiny_cal.h5" --trials 24 --headings 2 --ego-speeds 2 --contender-speeds 1 \
     --profiles 0 --quiet | grep -q "TP .* TN .* FP .* FN"
@@ -82,6 +83,10 @@ if "$cli" calibrate "$dir/tiny.h5" --out "$dir/x.h5" --fit-seed 3 --confirm-seed
   echo "expected failure for equal seeds"; exit 1
 fi
 grep -q "confirm_seed" "$dir/err"
+if "$cli" calibrate "$dir/tiny.h5" --out "$dir/y.h5" --resume 2>"$dir/err"; then
+  echo "expected failure for --resume without finished rounds"; exit 1
+fi
+grep -q "y.h5.rounds.csv: cannot open" "$dir/err"
 if "$cli" verify "$dir/tiny_sweep.h5" --dataset baseline --quiet 2>"$dir/err"; then
   echo "expected failure for a missing baseline"; exit 1
 fi

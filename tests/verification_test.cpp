@@ -348,6 +348,66 @@ TEST(Calibration, FindsTheMarginOfAUniformlyRaisedZoneAndWritesIt) {
       std::invalid_argument);
 }
 
+// An interrupted calibration keeps its finished rounds (in the rounds file) and, resumed from
+// them, ends where an uninterrupted one does; rounds of another zone or options are refused.
+TEST(Calibration, ResumesFromTheFinishedRounds) {
+  const ZoneFile f = raised_zone(Turn{}, 0.5f);
+  CalibrationOptions o;
+  o.verify.trials = 16;
+  o.verify.headings = 2, o.verify.ego_speeds = 1, o.verify.contender_speeds = 1;
+  o.verify.profiles = {0.0};
+  o.falsify.states = 6;
+  o.falsify.random_share = 0;
+  o.falsify.evaluations = 200;
+  o.step = 0.25;
+  const CalibrationSummary whole = calibrate_zone(f, o);
+  ASSERT_TRUE(whole.confirmed()) << whole.report();
+
+  // Stopped as soon as the first round is done: the second round is dropped.
+  CalibrationHooks stop;
+  std::vector<CalibrationRound> kept;
+  stop.round_finished = [&](const CalibrationRound& r) { kept.push_back(r); };
+  stop.keep_going = [&] { return kept.empty(); };
+  const CalibrationSummary cut = calibrate_zone(f, o, stop);
+  EXPECT_TRUE(cut.interrupted);
+  EXPECT_FALSE(cut.confirmed());
+  ASSERT_EQ(cut.rounds.size(), 1u);
+  ASSERT_EQ(kept.size(), 1u);
+
+  const std::string path = ::testing::TempDir() + "/hjzones_calibration.rounds.csv";
+  const std::string identity = calibration_identity("zone.h5", o);
+  write_calibration_rounds(path, identity, kept);
+  CalibrationHooks resume;
+  resume.finished = read_calibration_rounds(path, identity);
+  ASSERT_EQ(resume.finished.size(), 1u);
+  EXPECT_EQ(resume.finished[0].margin, kept[0].margin);
+  EXPECT_EQ(resume.finished[0].zone_fraction, kept[0].zone_fraction);
+  EXPECT_EQ(resume.finished[0].fit.false_negative_max, kept[0].fit.false_negative_max);
+  EXPECT_EQ(resume.finished[0].fit.report(), kept[0].fit.report());
+  int rounds_run = 0;
+  resume.round_finished = [&](const CalibrationRound&) { ++rounds_run; };
+  const CalibrationSummary resumed = calibrate_zone(f, o, resume);
+  EXPECT_EQ(rounds_run, 1);  // only the dropped round is run again
+  EXPECT_TRUE(resumed.confirmed()) << resumed.report();
+  EXPECT_EQ(resumed.margin, whole.margin);
+  EXPECT_EQ(resumed.confirm.report(), whole.confirm.report());
+
+  // Another identity (other options), or rounds of another zone, are refused with a reason.
+  CalibrationOptions other = o;
+  other.step = 0.5;
+  EXPECT_THROW(read_calibration_rounds(path, calibration_identity("zone.h5", other)),
+               std::runtime_error);
+  ZoneFile another = f;
+  another.zone[0] = -1;
+  try {
+    calibrate_zone(another, o, resume);
+    FAIL() << "rounds of another zone were kept";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("zone fraction"), std::string::npos) << e.what();
+  }
+  std::remove(path.c_str());
+}
+
 TEST(TrialLattice, PointsAreDistinctShiftedAndDenseNearZero) {
   const auto a = plane_lattice(239, 1), b = plane_lattice(239, 1), c = plane_lattice(239, 2);
   EXPECT_EQ(a, b);

@@ -61,22 +61,43 @@ struct CalibrationRound {
 };
 
 struct CalibrationSummary {
-  std::vector<CalibrationRound> rounds;
-  bool found = false;        // a round was clean on the fit set
-  double margin = 0;         // its margin (the last round's if none)
-  CalibrationCheck confirm;  // with the confirm seed, if found
-  bool confirmed() const { return found && confirm.clean(); }
-  double seconds = 0;
+  std::vector<CalibrationRound> rounds;  // the resumed ones first
+  bool found = false;                    // a round was clean on the fit set
+  double margin = 0;                     // its margin (the last round's if none)
+  CalibrationCheck confirm;              // with the confirm seed, if found
+  bool interrupted = false;  // keep_going stopped it: `rounds` are the finished ones, no verdict
+  bool confirmed() const { return found && confirm.clean() && !interrupted; }
+  double seconds = 0;          // of this run (the resumed rounds' own times are in them)
   std::string report() const;  // one line per round, then the verdict
 };
 
-// Reports each finished round (for progress); may be empty.
-using CalibrationProgress = std::function<void(const CalibrationRound&)>;
+struct CalibrationHooks {
+  // Called after each finished round (for progress, and to store it for a resume); may be empty.
+  std::function<void(const CalibrationRound&)> round_finished;
+  // Polled often from one thread; false stops the run at once, dropping the unfinished round.
+  std::function<bool()> keep_going;
+  // The rounds of an earlier, interrupted run on the same zone with the same options (from
+  // read_calibration_rounds): kept, not run again.
+  std::vector<CalibrationRound> finished;
+};
 
 // Calibrates the zone dataset of `zone` (its values as stored: a file calibrated before is
-// calibrated further). Throws std::invalid_argument for bad options.
+// calibrated further). Throws std::invalid_argument for bad options, or for finished rounds that
+// do not follow from this zone and these options (naming the first that does not).
 CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions& options,
-                                  const CalibrationProgress& progress = {});
+                                  const CalibrationHooks& hooks = {});
+
+// The finished rounds of a calibration as a CSV file (its first line `identity`, then a header,
+// then one row per round; written to PATH.tmp and renamed), so that an interrupted calibration
+// continues where it stopped. Reading throws std::runtime_error naming the file and row for a
+// file of another identity (another zone or options) or a malformed row.
+void write_calibration_rounds(const std::string& path, const std::string& identity,
+                              const std::vector<CalibrationRound>& rounds);
+std::vector<CalibrationRound> read_calibration_rounds(const std::string& path,
+                                                      const std::string& identity);
+// The identity of a calibration of the zone file `zone_path` with `options`: what a resumed run
+// must share with the interrupted one.
+std::string calibration_identity(const std::string& zone_path, const CalibrationOptions& options);
 
 // Writes `zone` to `path` (atomically) with its zone and baseline values lowered by `margin`, the
 // file's value margin attribute raised by it, and `calibration` (the summary's report) stored.
