@@ -20,6 +20,7 @@ add_library(hjzones
   value_file.cpp
   value_file_read.cpp
   zone_checkpoint.cpp
+  zone.cpp
   zone_file.cpp
   zones.cpp
   solve_summary.cpp

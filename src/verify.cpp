@@ -16,15 +16,6 @@
 
 namespace hjzones {
 
-std::string_view to_string(ZoneDataset d) {
-  return d == ZoneDataset::Zone ? "zone" : "baseline";
-}
-ZoneDataset parse_zone_dataset(std::string_view text) {
-  if (text == "zone") return ZoneDataset::Zone;
-  if (text == "baseline") return ZoneDataset::Baseline;
-  throw std::invalid_argument(
-      fmt::format("dataset must be \"zone\" or \"baseline\", got \"{}\"", text));
-}
 std::string_view to_string(TrialClass c) {
   constexpr std::string_view names[] = {"TP", "TN", "FP", "FN"};
   return names[int(c)];

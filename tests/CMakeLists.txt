@@ -17,6 +17,7 @@ add_executable(hjzones_tests
   zone_checkpoint_test.cpp
   frames_test.cpp
   verification_test.cpp
+  zone_query_test.cpp
 )
 target_link_libraries(hjzones_tests PRIVATE hjzones GTest::gtest_main PkgConfig::CAIRO ZLIB::ZLIB)
 target_compile_definitions(hjzones_tests PRIVATE

@@ -19,12 +19,6 @@
 
 namespace hjzones {
 
-// Which dataset of a zone file is checked: the maneuver zone (a collision counts only if the
-// ego then completes its maneuver) or the baseline (any collision counts).
-enum class ZoneDataset { Zone, Baseline };
-std::string_view to_string(ZoneDataset d);
-ZoneDataset parse_zone_dataset(std::string_view text);  // "zone" | "baseline"; throws
-
 // The zone's prediction at a state against what the simulation observed.
 enum class TrialClass { TruePositive, TrueNegative, FalsePositive, FalseNegative };
 std::string_view to_string(TrialClass c);  // "TP", "TN", "FP", "FN"

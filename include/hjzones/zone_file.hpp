@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "hjzones/scenario.hpp"
@@ -55,6 +56,12 @@ namespace hjzones {
 void write_zone_file(const std::string& path, const Scenario& scenario,
                      const std::string& scenario_file, const ZoneOptions& options,
                      const ZoneValues& values);
+
+// A zone file's two datasets: the maneuver zone (a collision counts only if the ego then
+// completes its maneuver) and the baseline (any collision counts).
+enum class ZoneDataset { Zone, Baseline };
+std::string_view to_string(ZoneDataset d);
+ZoneDataset parse_zone_dataset(std::string_view text);  // "zone" | "baseline"; throws
 
 // A zone file read back: its header (axes, time, attributes, datasets), the scenario it was
 // computed from (parsed from the stored text), and the zone's and the baseline's values (the

@@ -1,0 +1,81 @@
+// A zone opened for queries: "is this object safety-critical for the maneuver the ego is doing?"
+// asked for every object of every frame. A query is a grid look-up with multilinear
+// interpolation of the stored value V (zone = {V <= 0}): at joint coordinates z (one per axis,
+// in the axes' order and units, zone_file.hpp),
+//   V(z) = sum over the 2^N corners c of the cell holding z of  prod_k w_k(c_k) * V[c],
+//   t_k = (z_k - lower_k) / h_k,  i_k = floor(t_k),  w_k(i_k + 1) = t_k - i_k,  w_k(i_k) = 1 -
+//   that,
+// exact for multilinear functions of the nodes' values. A periodic axis (a heading) wraps. On a
+// non-periodic axis a coordinate outside [lower, upper] is outside the modelled box: the value is
+// NaN and the verdict OffGrid, never clamped to an answer. That holds for the speed axes too,
+// whose bounds are the vehicles' model limits: the zone says nothing of a vehicle faster than
+// its model allows (a caller that knows better may clamp the speed itself).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hjzones/grid.hpp"
+#include "hjzones/scenario.hpp"
+#include "hjzones/zone_file.hpp"
+
+namespace hjzones {
+
+enum class ZoneVerdict : std::uint8_t {
+  Inside,   // V <= margin
+  Outside,  // V > margin
+  OffGrid,  // a coordinate outside the modelled box on a non-periodic axis, or not finite
+};
+std::string_view to_string(ZoneVerdict v);  // "inside", "outside", "off_grid"
+
+class Zone {
+ public:
+  // Reads and validates a zone file (read_zone_file: std::runtime_error naming the file and what
+  // is wrong, for a truncated or corrupt file, a missing or contradicting attribute, a shape
+  // unlike the scenario's grid, a non-finite value).
+  explicit Zone(const std::string& path);
+  // A zone file already in memory, validated alike (std::invalid_argument).
+  explicit Zone(ZoneFile file);
+
+  const std::vector<Axis>& axes() const { return file_.scenario.axes; }
+  int rank() const { return int(axes().size()); }
+  const Scenario& scenario() const { return file_.scenario; }
+  bool has_baseline() const { return !file_.baseline.empty(); }
+  double value_margin() const { return file_.value_margin; }  // m, already in the values
+  // The grid's values, row-major (zone_file.hpp); throws std::invalid_argument for a baseline
+  // the file does not hold.
+  std::span<const float> values(ZoneDataset dataset = ZoneDataset::Zone) const;
+
+  // V at one state (rank() coordinates), NaN off the grid. Throws std::invalid_argument for a
+  // state of another size or a missing baseline.
+  double value(std::span<const double> state, ZoneDataset dataset = ZoneDataset::Zone) const;
+  ZoneVerdict verdict(std::span<const double> state, double margin = 0,
+                      ZoneDataset dataset = ZoneDataset::Zone) const;
+
+  // Batches: `states` row-major, n x rank(); out has n entries. `threads` 0: all cores; the
+  // results do not depend on it.
+  void value(std::span<const double> states, std::span<double> out,
+             ZoneDataset dataset = ZoneDataset::Zone, int threads = 0) const;
+  void verdict(std::span<const double> states, std::span<ZoneVerdict> out, double margin = 0,
+               ZoneDataset dataset = ZoneDataset::Zone, int threads = 0) const;
+
+ private:
+  // Per axis, what a query needs: t = (z - lower) * inverse_spacing.
+  struct AxisLookup {
+    double lower = 0, inverse_spacing = 1, last = 1;  // last: points - 1
+    std::int64_t stride = 1;
+    int points = 2;
+    bool periodic = false;
+  };
+  template <int N>
+  static double lookup_rank(const AxisLookup* axes, const float* data, const double* state);
+  double lookup(const float* data, const double* state) const;
+
+  ZoneFile file_;
+  std::vector<AxisLookup> lookup_;
+};
+
+}  // namespace hjzones

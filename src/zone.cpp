@@ -1,0 +1,161 @@
+#include "hjzones/zone.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <utility>
+
+#include <fmt/format.h>
+
+namespace hjzones {
+
+std::string_view to_string(ZoneVerdict v) {
+  constexpr std::string_view names[] = {"inside", "outside", "off_grid"};
+  return names[int(v)];
+}
+
+namespace {
+
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+
+ZoneVerdict classify(double v, double margin) {
+  return std::isnan(v) ? ZoneVerdict::OffGrid
+                       : (v <= margin ? ZoneVerdict::Inside : ZoneVerdict::Outside);
+}
+
+// The 2^N corners, reduced one axis at a time: up[k] is the flat offset from the lower to the
+// upper node on axis k (negative where a periodic axis wraps), w[k] the upper node's weight.
+template <int N>
+double corners(const float* v, const std::int64_t* up, const double* w) {
+  if constexpr (N == 0) {
+    return double(*v);
+  } else {
+    const double a = corners<N - 1>(v, up + 1, w + 1);
+    const double b = corners<N - 1>(v + up[0], up + 1, w + 1);
+    return a + w[0] * (b - a);
+  }
+}
+
+}  // namespace
+
+template <int N>
+double Zone::lookup_rank(const AxisLookup* axes, const float* data, const double* state) {
+  std::int64_t base = 0;
+  std::int64_t up[N];
+  double w[N];
+  for (int k = 0; k < N; ++k) {
+    const AxisLookup& a = axes[k];
+    double t = (state[k] - a.lower) * a.inverse_spacing;
+    if (!std::isfinite(t)) return nan;
+    int i = 0;
+    if (a.periodic) {
+      t -= a.points * std::floor(t / a.points);
+      i = std::min(int(t), a.points - 1);
+      up[k] = (i + 1 == a.points ? -i : 1) * a.stride;
+    } else {
+      // The same relative tolerance as the reference interpolation (interpolate.hpp).
+      if (!(t >= -1e-9 && t <= a.last + 1e-9)) return nan;
+      t = std::clamp(t, 0.0, a.last);
+      i = std::min(int(t), a.points - 2);
+      up[k] = a.stride;
+    }
+    w[k] = t - i;
+    base += i * a.stride;
+  }
+  return corners<N>(data + base, up, w);
+}
+
+Zone::Zone(const std::string& path) : Zone(read_zone_file(path)) {}
+
+Zone::Zone(ZoneFile file) : file_(std::move(file)) {
+  const std::vector<Axis>& ax = axes();
+  if (ax.empty() || ax.size() > 7)
+    throw std::invalid_argument(fmt::format("zone: rank {} (1 to 7 supported)", ax.size()));
+  const std::size_t n = std::size_t(point_count(ax));
+  auto check = [&](const std::vector<float>& v, const char* what, bool optional) {
+    if (optional && v.empty()) return;
+    if (v.size() != n)
+      throw std::invalid_argument(
+          fmt::format("zone: the {} holds {} values for a grid of {} points", what, v.size(), n));
+    if (!std::all_of(v.begin(), v.end(), [](float x) { return std::isfinite(x); }))
+      throw std::invalid_argument(fmt::format("zone: the {} holds a non-finite value", what));
+  };
+  check(file_.zone, "zone", false);
+  check(file_.baseline, "baseline", true);
+  const std::vector<std::int64_t> stride = row_major_strides(ax);
+  for (std::size_t k = 0; k < ax.size(); ++k) {
+    ax[k].validate("zone");
+    lookup_.push_back({ax[k].lower, 1 / ax[k].spacing(), double(ax[k].points - 1), stride[k],
+                       ax[k].points, ax[k].periodic});
+  }
+}
+
+std::span<const float> Zone::values(ZoneDataset dataset) const {
+  if (dataset == ZoneDataset::Baseline && !has_baseline())
+    throw std::invalid_argument("zone: the file holds no baseline");
+  return dataset == ZoneDataset::Zone ? file_.zone : file_.baseline;
+}
+
+// The one dispatch from the runtime rank to the compile-time kernels.
+double Zone::lookup(const float* data, const double* state) const {
+  const AxisLookup* a = lookup_.data();
+  switch (lookup_.size()) {
+    case 1:
+      return lookup_rank<1>(a, data, state);
+    case 2:
+      return lookup_rank<2>(a, data, state);
+    case 3:
+      return lookup_rank<3>(a, data, state);
+    case 4:
+      return lookup_rank<4>(a, data, state);
+    case 5:
+      return lookup_rank<5>(a, data, state);
+    case 6:
+      return lookup_rank<6>(a, data, state);
+    case 7:
+      return lookup_rank<7>(a, data, state);
+  }
+  throw std::logic_error("zone: rank checked at construction");
+}
+
+namespace {
+void check_state_size(std::size_t got, int rank, const char* what) {
+  if (got != std::size_t(rank))
+    throw std::invalid_argument(
+        fmt::format("zone query: {} {} coordinates for a zone of rank {}", what, got, rank));
+}
+}  // namespace
+
+double Zone::value(std::span<const double> state, ZoneDataset dataset) const {
+  check_state_size(state.size(), rank(), "state of");
+  return lookup(values(dataset).data(), state.data());
+}
+
+ZoneVerdict Zone::verdict(std::span<const double> state, double margin, ZoneDataset dataset) const {
+  return classify(value(state, dataset), margin);
+}
+
+void Zone::value(std::span<const double> states, std::span<double> out, ZoneDataset dataset,
+                 int threads) const {
+  const std::size_t d = std::size_t(rank());
+  if (states.size() % d != 0 || states.size() / d != out.size())
+    throw std::invalid_argument(fmt::format(
+        "zone query: {} coordinates are not {} states of rank {}", states.size(), out.size(), d));
+  const float* data = values(dataset).data();
+  const std::int64_t n = std::int64_t(out.size());
+#pragma omp parallel for schedule(static) num_threads(threads > 0 ? threads : omp_get_max_threads())
+  for (std::int64_t i = 0; i < n; ++i)
+    out[std::size_t(i)] = lookup(data, &states[std::size_t(i) * d]);
+}
+
+void Zone::verdict(std::span<const double> states, std::span<ZoneVerdict> out, double margin,
+                   ZoneDataset dataset, int threads) const {
+  std::vector<double> v(out.size());
+  value(states, v, dataset, threads);
+  for (std::size_t i = 0; i < v.size(); ++i) out[i] = classify(v[i], margin);
+}
+
+}  // namespace hjzones

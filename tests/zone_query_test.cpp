@@ -1,0 +1,225 @@
+// Zone queries (zone.hpp): exact on multilinear functions, the same as the reference
+// interpolation (interpolate.hpp) on random values, periodic wrap, the off-grid answer, batches
+// equal to single queries for any thread count, and bad files refused with a message.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "hjzones/interpolate.hpp"
+#include "hjzones/scenario.hpp"
+#include "hjzones/value_file.hpp"
+#include "hjzones/zone.hpp"
+#include "hjzones/zone_file.hpp"
+
+namespace {
+
+using namespace hjzones;
+constexpr double pi = std::numbers::pi;
+
+// A turn scenario on a small grid: x_R, y_R, psi_E, psi_C (periodic), v_E, v_C.
+Scenario small_turn() {
+  return parse_scenario(
+      "[scenario]\nmaneuver = \"turn\"\n"
+      "[grid.x_R]\npoints = 5\nlower = -10.0\nupper = 10.0\n"
+      "[grid.y_R]\npoints = 4\nlower = -6.0\nupper = 12.0\n"
+      "[grid.psi_E]\npoints = 3\n[grid.psi_C]\npoints = 6\n"
+      "[grid.v_E]\npoints = 3\n[grid.v_C]\npoints = 4\n",
+      "small turn");
+}
+
+// A zone file in memory whose values are f at the nodes.
+template <class F>
+ZoneFile zone_of(const Scenario& s, F f, bool baseline = true) {
+  ZoneFile z;
+  z.scenario = s;
+  z.header.axes = s.axes;
+  const std::vector<std::int64_t> stride = row_major_strides(s.axes);
+  const std::int64_t n = point_count(s.axes);
+  std::vector<double> x(s.axes.size());
+  for (std::int64_t i = 0; i < n; ++i) {
+    for (std::size_t k = 0; k < s.axes.size(); ++k)
+      x[k] = s.axes[k].coordinate(int(i / stride[k] % s.axes[k].points));
+    z.zone.push_back(float(f(x)));
+  }
+  if (baseline)
+    for (float v : z.zone) z.baseline.push_back(v - 1);
+  return z;
+}
+
+// A function linear in every coordinate but the periodic one (index 3), where it is constant.
+double multilinear(const std::vector<double>& x) {
+  return 0.5 + 0.1 * x[0] - 0.2 * x[1] + 0.3 * x[2] + 0.05 * x[4] - 0.02 * x[5] +
+         0.01 * x[0] * x[1] - 0.004 * x[0] * x[1] * x[4] + 0.03 * x[2] * x[5];
+}
+
+std::vector<double> random_state(const std::vector<Axis>& axes, std::mt19937_64& rng) {
+  std::vector<double> x;
+  for (const Axis& a : axes) x.push_back(std::uniform_real_distribution(a.lower, a.upper)(rng));
+  return x;
+}
+
+TEST(ZoneQuery, ExactOnMultilinearFunctions) {
+  const Zone z(zone_of(small_turn(), multilinear));
+  std::mt19937_64 rng(3);
+  for (int t = 0; t < 500; ++t) {
+    const std::vector<double> x = random_state(z.axes(), rng);
+    ASSERT_NEAR(z.value(x), multilinear(x), 2e-6) << t;
+    ASSERT_NEAR(z.value(x, ZoneDataset::Baseline), multilinear(x) - 1, 2e-6) << t;
+  }
+  // At the box's corners and faces, on the nodes.
+  std::vector<double> lo, hi;
+  for (const Axis& a : z.axes())
+    lo.push_back(a.lower), hi.push_back(a.periodic ? a.lower : a.upper);
+  EXPECT_NEAR(z.value(lo), multilinear(lo), 1e-6);
+  EXPECT_NEAR(z.value(hi), multilinear(hi), 1e-6);
+}
+
+// The fast kernel against the slow reference on random values, for the 6D turn and the 7D lane
+// change grids.
+TEST(ZoneQuery, MatchesTheReferenceInterpolation) {
+  const Scenario lane = parse_scenario(
+      "[scenario]\nmaneuver = \"lane_change\"\n[grid.x_R]\npoints = 4\n[grid.y_E]\npoints = 3\n"
+      "[grid.y_C]\npoints = 4\n[grid.psi_E]\npoints = 3\n[grid.psi_C]\npoints = 5\n"
+      "[grid.v_E]\npoints = 3\n[grid.v_C]\npoints = 3\n",
+      "small lane change");
+  for (const Scenario& s : {small_turn(), lane}) {
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-3, 3);
+    const Zone z(zone_of(
+        s, [&](const std::vector<double>&) { return u(rng); }, false));
+    for (int t = 0; t < 300; ++t) {
+      const std::vector<double> x = random_state(z.axes(), rng);
+      ASSERT_NEAR(z.value(x), interpolate(z.axes(), z.values(), x), 1e-12) << t;
+    }
+  }
+}
+
+TEST(ZoneQuery, PeriodicAxesWrap) {
+  const Zone z(zone_of(small_turn(), [](const std::vector<double>& x) { return x[3]; }));
+  const Axis& psi = z.axes()[3];  // nodes at -pi + i pi / 3
+  std::vector<double> x = {1, 2, 0.5, 0, 4, 5};
+  for (double a : {-3.0, -0.4, 0.0, 1.3, 3.1}) {
+    x[3] = a;
+    const double v = z.value(x);
+    for (int k : {-2, -1, 1, 3}) {
+      x[3] = a + 2 * pi * k;
+      ASSERT_NEAR(z.value(x), v, 1e-9) << a << " " << k;
+    }
+  }
+  // Between the last node (2 pi / 3) and the first (-pi, wrapped to pi): linear between their
+  // values, not extrapolated.
+  x[3] = psi.coordinate(psi.points - 1) + 0.25 * psi.spacing();
+  EXPECT_NEAR(z.value(x), 0.75 * psi.coordinate(psi.points - 1) + 0.25 * psi.lower, 1e-6);
+}
+
+TEST(ZoneQuery, OffTheGridIsADistinctAnswer) {
+  const Zone z(zone_of(small_turn(), [](const std::vector<double>&) { return -1.0; }));
+  std::vector<double> x = {0, 0, 0.5, 0, 5, 5};
+  EXPECT_EQ(z.verdict(x), ZoneVerdict::Inside);
+  EXPECT_EQ(z.verdict(x, -2.0), ZoneVerdict::Outside);
+  const double inf = std::numeric_limits<double>::infinity();
+  for (const auto& [axis, coordinate] :
+       std::vector<std::pair<int, double>>{{0, 10.5},
+                                           {1, -6.01},
+                                           {2, 2.5},
+                                           {4, 10.2},
+                                           {5, -0.1},
+                                           {0, inf},
+                                           {3, inf},
+                                           {1, std::numeric_limits<double>::quiet_NaN()}}) {
+    std::vector<double> y = x;
+    y[std::size_t(axis)] = coordinate;
+    EXPECT_TRUE(std::isnan(z.value(y))) << axis << " " << coordinate;
+    EXPECT_EQ(z.verdict(y), ZoneVerdict::OffGrid) << axis << " " << coordinate;
+  }
+  x[0] = 10;  // on the face: inside the box
+  EXPECT_EQ(z.verdict(x), ZoneVerdict::Inside);
+  EXPECT_THROW(z.value(std::vector<double>{0, 0}), std::invalid_argument);
+  EXPECT_EQ(to_string(ZoneVerdict::OffGrid), "off_grid");
+}
+
+TEST(ZoneQuery, BatchesEqualSingleQueriesForAnyThreadCount) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-3, 3);
+  const Zone z(zone_of(small_turn(), [&](const std::vector<double>&) { return u(rng); }));
+  std::vector<double> states;
+  for (int t = 0; t < 1000; ++t)
+    for (double c : random_state(z.axes(), rng)) states.push_back(c * (t % 97 == 0 ? 3 : 1));
+  const std::size_t n = states.size() / 6;
+  std::vector<double> one(n), two(n);
+  z.value(states, one, ZoneDataset::Baseline, 1);
+  z.value(states, two, ZoneDataset::Baseline, 2);
+  std::vector<ZoneVerdict> verdicts(n);
+  z.verdict(states, verdicts, 0.5, ZoneDataset::Baseline, 2);
+  int off = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::span<const double> x(&states[i * 6], 6);
+    const double v = z.value(x, ZoneDataset::Baseline);
+    ASSERT_TRUE(std::isnan(v) ? std::isnan(one[i]) && std::isnan(two[i])
+                              : one[i] == v && two[i] == v)
+        << i;
+    ASSERT_EQ(verdicts[i], z.verdict(x, 0.5, ZoneDataset::Baseline)) << i;
+    off += verdicts[i] == ZoneVerdict::OffGrid;
+  }
+  EXPECT_GT(off, 0);  // the scaled states left the box
+  std::vector<double> wrong(n + 1);
+  EXPECT_THROW(z.value(states, wrong), std::invalid_argument);
+}
+
+// A file that is truncated, corrupt, lies about its maneuver or holds a NaN is refused with a
+// message naming it; so is a baseline query on a file without one.
+TEST(ZoneQuery, BadFilesAreRefusedWithAMessage) {
+  const Scenario s = small_turn();
+  const std::string dir = ::testing::TempDir();
+  const std::string good = dir + "/hjzones_query_good.h5";
+  ZoneValues v{zone_of(s, multilinear).zone, {}, {}};
+  write_zone_file(good, s, "small.toml", ZoneOptions{}, v);
+  const Zone z(good);
+  EXPECT_FALSE(z.has_baseline());
+  EXPECT_THROW(z.value(std::vector<double>(6, 0.0), ZoneDataset::Baseline), std::invalid_argument);
+
+  auto expect_refused = [](const std::string& path, const std::string& words) {
+    try {
+      Zone bad(path);
+      ADD_FAILURE() << path << " was accepted";
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(path), std::string::npos) << what;
+      EXPECT_NE(what.find(words), std::string::npos) << what;
+    }
+  };
+  const std::string cut = dir + "/hjzones_query_cut.h5";
+  std::filesystem::copy_file(good, cut, std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::resize_file(cut, std::filesystem::file_size(good) / 2);
+  expect_refused(cut, "");
+  const std::string noise = dir + "/hjzones_query_noise.h5";
+  {
+    std::FILE* f = std::fopen(noise.c_str(), "wb");
+    for (int i = 0; i < 4096; ++i) std::fputc((i * 131) & 0xff, f);
+    std::fclose(f);
+  }
+  expect_refused(noise, "");
+
+  const std::string nan = dir + "/hjzones_query_nan.h5";
+  v.zone[17] = std::numeric_limits<float>::quiet_NaN();
+  write_zone_file(nan, s, "small.toml", ZoneOptions{}, v);
+  expect_refused(nan, "non-finite");
+
+  const std::string lying = dir + "/hjzones_query_lying.h5";
+  ValueFileContents h = read_value_file_header(good);
+  h.datasets.clear();
+  h.attributes[zone_file::maneuver_attribute] = "lane_change";
+  const ZoneFile back = read_zone_file(good);
+  write_value_file(lying, h, {{zone_file::value_dataset, back.zone}});
+  expect_refused(lying, "maneuver");
+  for (const std::string& p : {good, cut, noise, nan, lying}) std::remove(p.c_str());
+}
+
+}  // namespace
