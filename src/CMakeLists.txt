@@ -1,3 +1,21 @@
+# The input and output layer (grids, scenarios, value files, arguments): what the fuzz targets
+# exercise, kept apart so that they build without the solvers and the verification.
+add_library(hjzones_io
+  arguments.cpp
+  grid.cpp
+  scenario.cpp
+  solver_options.cpp
+  value_file.cpp
+  value_file_read.cpp
+  hdf5_write_driver.cpp
+  output_file.cpp
+  resources.cpp
+)
+target_include_directories(hjzones_io PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(hjzones_io SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
+target_link_libraries(hjzones_io PUBLIC OpenMP::OpenMP_CXX fmt::fmt ${HDF5_C_LIBRARIES})
+target_compile_definitions(hjzones_io PUBLIC HJZONES_VERSION="${PROJECT_VERSION}")
+
 add_library(hjzones
   adversary.cpp
   falsify.cpp
@@ -5,29 +23,18 @@ add_library(hjzones
   verification_csv.cpp
   verify.cpp
   calibrate.cpp
-  arguments.cpp
   cairo_output.cpp
   chart.cpp
   contour.cpp
-  grid.cpp
-  hdf5_write_driver.cpp
   interpolate.cpp
-  output_file.cpp
   plot.cpp
   progress.cpp
-  resources.cpp
-  scenario.cpp
-  value_file.cpp
-  value_file_read.cpp
   zone_checkpoint.cpp
   zone.cpp
   zone_file.cpp
   zones.cpp
   solve_summary.cpp
-  solver_options.cpp
 )
 target_include_directories(hjzones PUBLIC ${PROJECT_SOURCE_DIR}/include)
-target_include_directories(hjzones SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
-target_link_libraries(hjzones PUBLIC OpenMP::OpenMP_CXX fmt::fmt ${HDF5_C_LIBRARIES})
+target_link_libraries(hjzones PUBLIC hjzones_io)
 target_link_libraries(hjzones PRIVATE PkgConfig::CAIRO ZLIB::ZLIB PkgConfig::NLOPT)
-target_compile_definitions(hjzones PUBLIC HJZONES_VERSION="${PROJECT_VERSION}")
