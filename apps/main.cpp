@@ -158,6 +158,16 @@ int main(int argc, char** argv) {
   CLI::App* volume = app.add_subcommand("volume", "zone and baseline volumes and their ratio");
   volume->add_option("ZONE", volume_files, "zone files (HDF5)")->required();
 
+  cli::QueryRequest q;
+  CLI::App* query = app.add_subcommand(
+      "query", "the zone's value and verdict (inside, outside, off_grid) at the states of a CSV");
+  query->add_option("ZONE", q.zone, "zone file (HDF5)")->required();
+  query->add_option("STATES", q.states, "CSV file, a header naming the zone's axes")->required();
+  query->add_option("--out", q.out, "CSV file to write (default -: standard output)");
+  query->add_option("--dataset", q.dataset, "zone (default) | baseline | both");
+  query->add_option("--margin", q.margin, "inside if V <= margin, m (default 0)");
+  query->add_option("--threads", q.threads, "threads (0: all)")->check(threads_check());
+
   std::string demo_out = "out", demo_scenarios = "scenarios";
   int demo_threads = 0;
   bool demo_quiet = false;
@@ -299,6 +309,7 @@ int main(int argc, char** argv) {
       return cli::run_compute(comp);
     }
     if (volume->parsed()) return cli::run_volume(volume_files);
+    if (query->parsed()) return cli::run_query(q);
     if (verify->parsed()) return cli::run_verify(ver);
     if (falsify->parsed()) return cli::run_falsify(fal);
     if (calibrate->parsed()) {

@@ -15,6 +15,7 @@
 #include "hjzones/resources.hpp"
 #include "hjzones/solve.hpp"
 #include "hjzones/verification.hpp"
+#include "hjzones/zone.hpp"
 #include "hjzones/zone_checkpoint.hpp"
 #include "hjzones/zone_file.hpp"
 #include "plot_command.hpp"
@@ -134,6 +135,19 @@ std::string indented(const std::string& report) {
   std::string out = "  ";
   for (char c : report) out += c == '\n' ? std::string("\n  ") : std::string(1, c);
   return out;
+}
+
+int run_query(const QueryRequest& req) {
+  QueryCsvOptions o;
+  o.margin = req.margin, o.threads = req.threads;
+  if (req.dataset == "both")
+    o.datasets = {ZoneDataset::Zone, ZoneDataset::Baseline};
+  else
+    o.datasets = {parse_zone_dataset(req.dataset)};
+  if (req.out != "-") check_output_file(req.out, "--out", {req.zone, req.states});
+  const std::int64_t n = query_csv(Zone(req.zone), req.states, req.out, o);
+  if (req.out != "-") fmt::print("wrote {} ({} states)\n", req.out, n);
+  return 0;
 }
 
 int run_volume(const std::vector<std::string>& files) {

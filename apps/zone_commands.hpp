@@ -24,6 +24,13 @@ struct ComputeRequest {
 
 int run_compute(const ComputeRequest& req);
 int run_volume(const std::vector<std::string>& files);
+
+struct QueryRequest {
+  std::string zone, states, out = "-", dataset = "zone";  // dataset: zone | baseline | both
+  double margin = 0;
+  int threads = 0;
+};
+int run_query(const QueryRequest& req);
 // Each line of a library report, indented under the command's heading.
 std::string indented(const std::string& report);
 // The main job: every *_demo scenario (lane change, turn, emergency stop), fused with baseline,

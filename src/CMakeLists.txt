@@ -31,6 +31,7 @@ add_library(hjzones
   progress.cpp
   zone_checkpoint.cpp
   zone.cpp
+  zone_csv.cpp
   zone_file.cpp
   zones.cpp
   solve_summary.cpp

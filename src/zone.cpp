@@ -17,14 +17,14 @@ std::string_view to_string(ZoneVerdict v) {
   return names[int(v)];
 }
 
-namespace {
-
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-
-ZoneVerdict classify(double v, double margin) {
+ZoneVerdict verdict_of(double v, double margin) {
   return std::isnan(v) ? ZoneVerdict::OffGrid
                        : (v <= margin ? ZoneVerdict::Inside : ZoneVerdict::Outside);
 }
+
+namespace {
+
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 // The 2^N corners, reduced one axis at a time: up[k] is the flat offset from the lower to the
 // upper node on axis k (negative where a periodic axis wraps), w[k] the upper node's weight.
@@ -135,7 +135,7 @@ double Zone::value(std::span<const double> state, ZoneDataset dataset) const {
 }
 
 ZoneVerdict Zone::verdict(std::span<const double> state, double margin, ZoneDataset dataset) const {
-  return classify(value(state, dataset), margin);
+  return verdict_of(value(state, dataset), margin);
 }
 
 void Zone::value(std::span<const double> states, std::span<double> out, ZoneDataset dataset,
@@ -155,7 +155,7 @@ void Zone::verdict(std::span<const double> states, std::span<ZoneVerdict> out, d
                    ZoneDataset dataset, int threads) const {
   std::vector<double> v(out.size());
   value(states, v, dataset, threads);
-  for (std::size_t i = 0; i < v.size(); ++i) out[i] = classify(v[i], margin);
+  for (std::size_t i = 0; i < v.size(); ++i) out[i] = verdict_of(v[i], margin);
 }
 
 }  // namespace hjzones

@@ -69,6 +69,12 @@ test -s "$dir/vplots/slice_1.png" && test -s "$dir/vplots/slice_1.svg"
 grep -q "6 states searched" "$dir/fal"
 test "$(wc -l <"$dir/states.csv")" -eq 7
 head -1 "$dir/ce.csv" | grep -q "^state,x_R,y_R,psi_E,psi_C,v_E,v_C,zone_value,value,"
+# query: values and verdicts at the states of a CSV, the columns found by name.
+printf 'v_C,v_E,psi_C,psi_E,y_R,x_R\n3,4,0.5,0.2,1,2\n3,4,0.5,0.2,1,900\n' >"$dir/states.csv"
+"$cli" query "$dir/tiny.h5" "$dir/states.csv" --dataset both >"$dir/answers.csv"
+head -1 "$dir/answers.csv" | grep -q "^x_R,y_R,psi_E,psi_C,v_E,v_C,value,verdict,baseline_value,"
+grep -q "^2,1,0.2,0.5,4,3,[-0-9.e]*,\(inside\|outside\)," "$dir/answers.csv"
+grep -q "^900,1,0.2,0.5,4,3,,off_grid,,off_grid$" "$dir/answers.csv"
 # calibrate: rounds, the verdict, a file holding the margin that volume and verify read.
 "$cli" calibrate "$dir/tiny.h5" --out "$dir/tiny_cal.h5" --trials 24 --states 6 --quiet \
   >"$dir/cal" || test $? -eq 1  # 1: not confirmed on the disjoint set (a verdict, not a failure)

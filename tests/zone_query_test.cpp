@@ -222,4 +222,62 @@ TEST(ZoneQuery, BadFilesAreRefusedWithAMessage) {
   for (const std::string& p : {good, cut, noise, nan, lying}) std::remove(p.c_str());
 }
 
+// The CSV form of a batch: columns found by name in any order, the values those of Zone::value,
+// the verdicts by the margin, off-grid rows with an empty value; a missing column or a bad
+// number named with its file, row and column.
+TEST(ZoneQuery, CsvBatchesMatchTheQueries) {
+  const Zone z(zone_of(small_turn(), multilinear));
+  const std::string dir = ::testing::TempDir();
+  const std::string in = dir + "/hjzones_states.csv", out = dir + "/hjzones_answers.csv";
+  {
+    std::FILE* f = std::fopen(in.c_str(), "w");
+    std::fprintf(f, "note,v_C,v_E,psi_C,psi_E,y_R,x_R\n");
+    std::fprintf(f, "a,3,4,0.5,0.2,1,2\nb,1,9,-2,1.5,-5,-9.5\nc,3,4,0.5,0.2,1,20\n");
+    std::fclose(f);
+  }
+  QueryCsvOptions o;
+  o.datasets = {ZoneDataset::Zone, ZoneDataset::Baseline};
+  o.margin = 0.25;
+  EXPECT_EQ(query_csv(z, in, out, o), 3);
+  std::FILE* f = std::fopen(out.c_str(), "r");
+  char line[512];
+  ASSERT_TRUE(std::fgets(line, sizeof line, f));
+  EXPECT_STREQ(line, "x_R,y_R,psi_E,psi_C,v_E,v_C,value,verdict,baseline_value,baseline_verdict\n");
+  for (const std::vector<double>& x :
+       {std::vector<double>{2, 1, 0.2, 0.5, 4, 3}, std::vector<double>{-9.5, -5, 1.5, -2, 9, 1}}) {
+    ASSERT_TRUE(std::fgets(line, sizeof line, f));
+    double c[8];
+    char verdict[32], baseline_verdict[32];
+    ASSERT_EQ(std::sscanf(line, "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%31[^,],%lf,%31s", &c[0], &c[1], &c[2],
+                          &c[3], &c[4], &c[5], &c[6], verdict, &c[7], baseline_verdict),
+              10)
+        << line;
+    for (int k = 0; k < 6; ++k) EXPECT_EQ(c[k], x[std::size_t(k)]);
+    EXPECT_NEAR(c[6], z.value(x), 1e-7);
+    EXPECT_NEAR(c[7], z.value(x, ZoneDataset::Baseline), 1e-7);
+    EXPECT_EQ(verdict, to_string(z.verdict(x, 0.25)));
+    EXPECT_EQ(baseline_verdict, to_string(z.verdict(x, 0.25, ZoneDataset::Baseline)));
+  }
+  ASSERT_TRUE(std::fgets(line, sizeof line, f));
+  EXPECT_STREQ(line, "20,1,0.2,0.5,4,3,,off_grid,,off_grid\n");
+  std::fclose(f);
+
+  auto expect_error = [&](const char* text, const std::string& words) {
+    std::FILE* g = std::fopen(in.c_str(), "w");
+    std::fputs(text, g);
+    std::fclose(g);
+    try {
+      query_csv(z, in, out);
+      ADD_FAILURE() << text;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  };
+  expect_error("x_R,y_R,psi_E,psi_C,v_E\n1,2,3,4,5\n", "hjzones_states.csv:1: no column 'v_C'");
+  expect_error("x_R,y_R,psi_E,psi_C,v_E,v_C\n1,2,3,4,5,6\n1,2,x,4,5,6\n",
+               "hjzones_states.csv:3: column 'psi_E': not a number: 'x'");
+  std::remove(in.c_str());
+  std::remove(out.c_str());
+}
+
 }  // namespace

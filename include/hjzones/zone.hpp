@@ -30,6 +30,8 @@ enum class ZoneVerdict : std::uint8_t {
   OffGrid,  // a coordinate outside the modelled box on a non-periodic axis, or not finite
 };
 std::string_view to_string(ZoneVerdict v);  // "inside", "outside", "off_grid"
+// The verdict of a queried value: OffGrid for NaN (Zone::value's answer off the grid).
+ZoneVerdict verdict_of(double value, double margin);
 
 class Zone {
  public:
@@ -77,5 +79,19 @@ class Zone {
   ZoneFile file_;
   std::vector<AxisLookup> lookup_;
 };
+
+// Batch queries between CSV files: `states_path` has a header naming at least the zone's axes
+// (in any order; other columns are ignored) and one state per row; `out_path` ("-": standard
+// output; otherwise written to OUT.tmp and renamed) gets the axis columns in the zone's order,
+// then per dataset its value and verdict (`value`, `verdict`, `baseline_value`, ...; the value
+// empty off the grid). Throws std::runtime_error naming the file, row and column of a bad field
+// or a missing axis column, before anything is written. Returns the number of rows.
+struct QueryCsvOptions {
+  std::vector<ZoneDataset> datasets = {ZoneDataset::Zone};
+  double margin = 0;  // m: inside if V <= margin
+  int threads = 0;
+};
+std::int64_t query_csv(const Zone& zone, const std::string& states_path,
+                       const std::string& out_path, const QueryCsvOptions& options = {});
 
 }  // namespace hjzones
