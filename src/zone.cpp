@@ -10,6 +10,8 @@
 
 #include <fmt/format.h>
 
+#include "hjzones/maneuvers.hpp"
+
 namespace hjzones {
 
 std::string_view to_string(ZoneVerdict v) {
@@ -136,6 +138,16 @@ double Zone::value(std::span<const double> state, ZoneDataset dataset) const {
 
 ZoneVerdict Zone::verdict(std::span<const double> state, double margin, ZoneDataset dataset) const {
   return verdict_of(value(state, dataset), margin);
+}
+
+std::vector<double> Zone::joint_state(const Pose& ego, const Pose& object,
+                                      const Frame& reference) const {
+  return std::visit(
+      [&](const auto& m) {
+        const auto z = m.joint_state(ego, object, reference);
+        return std::vector<double>(z.begin(), z.end());
+      },
+      scenario().maneuver);
 }
 
 void Zone::value(std::span<const double> states, std::span<double> out, ZoneDataset dataset,

@@ -8,11 +8,13 @@
 #include <numbers>
 #include <random>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "hjzones/interpolate.hpp"
+#include "hjzones/maneuvers.hpp"
 #include "hjzones/scenario.hpp"
 #include "hjzones/value_file.hpp"
 #include "hjzones/zone.hpp"
@@ -220,6 +222,34 @@ TEST(ZoneQuery, BadFilesAreRefusedWithAMessage) {
   write_value_file(lying, h, {{zone_file::value_dataset, back.zone}});
   expect_refused(lying, "maneuver");
   for (const std::string& p : {good, cut, noise, nan, lying}) std::remove(p.c_str());
+}
+
+// World poses to the zone's coordinates: the maneuver's own conversion; in the lane frame an
+// object 12 m straight ahead of an ego on the lane's centre line, both along the lane, sits at
+// x_R = 12, y_E = y_C = 0 with both headings 0.
+TEST(ZoneQuery, JointStateIsTheManeuversConversion) {
+  const Zone turn(zone_of(small_turn(), multilinear, false));
+  const Pose ego{3, -2, 0.4, 8}, object{10, 5, -1.0, 6};
+  const Frame rail{1, -3, 0.3};
+  const auto expected =
+      std::get<maneuvers::Turn>(turn.scenario().maneuver).joint_state(ego, object, rail);
+  const std::vector<double> z = turn.joint_state(ego, object, rail);
+  ASSERT_EQ(z.size(), 6u);
+  for (std::size_t k = 0; k < 6; ++k) EXPECT_DOUBLE_EQ(z[k], expected[k]) << k;
+
+  const Scenario lane = parse_scenario(
+      "[scenario]\nmaneuver = \"lane_change\"\n[grid.x_R]\npoints = 4\n[grid.y_E]\npoints = 3\n"
+      "[grid.y_C]\npoints = 4\n[grid.psi_E]\npoints = 3\n[grid.psi_C]\npoints = 5\n"
+      "[grid.v_E]\npoints = 3\n[grid.v_C]\npoints = 3\n",
+      "small lane change");
+  const Zone lc(zone_of(
+      lane, [](const std::vector<double>&) { return 0.0; }, false));
+  const Frame road{100, 50, pi / 2};  // the lane runs north
+  const std::vector<double> ahead =
+      lc.joint_state({100, 60, pi / 2, 10}, {100, 72, pi / 2, 7}, road);
+  const std::vector<double> expected_lc = {12, 0, 0, 0, 0, 10, 7};
+  ASSERT_EQ(ahead.size(), 7u);
+  for (std::size_t k = 0; k < 7; ++k) EXPECT_NEAR(ahead[k], expected_lc[k], 1e-12) << k;
 }
 
 // The CSV form of a batch: columns found by name in any order, the values those of Zone::value,

@@ -20,6 +20,7 @@
 
 #include "hjzones/grid.hpp"
 #include "hjzones/scenario.hpp"
+#include "hjzones/world.hpp"
 #include "hjzones/zone_file.hpp"
 
 namespace hjzones {
@@ -56,6 +57,12 @@ class Zone {
   double value(std::span<const double> state, ZoneDataset dataset = ZoneDataset::Zone) const;
   ZoneVerdict verdict(std::span<const double> state, double margin = 0,
                       ZoneDataset dataset = ZoneDataset::Zone) const;
+
+  // The joint coordinates of an object seen from the ego, both given by world poses, with the
+  // maneuver's reference in the world (the lane frame, the turn's rail start; world.hpp): the
+  // maneuver's own joint_state, in the zone's axis order.
+  std::vector<double> joint_state(const Pose& ego, const Pose& object,
+                                  const Frame& reference) const;
 
   // Batches: `states` row-major, n x rank(); out has n entries. `threads` 0: all cores; the
   // results do not depend on it.
