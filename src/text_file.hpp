@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <fmt/format.h>
@@ -40,9 +41,11 @@ void write_text_atomically(const std::string& path, Fill fill) {
   }
 }
 
+// A line's fields; a trailing carriage return (a CRLF file) is not part of the last one.
 inline std::vector<std::string> split_csv_line(const std::string& line) {
   std::vector<std::string> out(1);
-  for (char c : line) {
+  const std::size_t n = !line.empty() && line.back() == '\r' ? line.size() - 1 : line.size();
+  for (char c : std::string_view(line).substr(0, n)) {
     if (c == ',')
       out.emplace_back();
     else

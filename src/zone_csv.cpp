@@ -39,7 +39,7 @@ std::vector<double> read_states(const std::string& path, const std::vector<Axis>
   }
   std::vector<double> states;
   for (int row = 2; std::getline(in, line); ++row) {
-    if (line.empty()) continue;
+    if (line.empty() || line == "\r") continue;
     const std::vector<std::string> f = detail::split_csv_line(line);
     if (f.size() != head.size())
       throw std::runtime_error(

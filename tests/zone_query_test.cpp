@@ -262,7 +262,7 @@ TEST(ZoneQuery, CsvBatchesMatchTheQueries) {
   {
     std::FILE* f = std::fopen(in.c_str(), "w");
     std::fprintf(f, "note,v_C,v_E,psi_C,psi_E,y_R,x_R\n");
-    std::fprintf(f, "a,3,4,0.5,0.2,1,2\nb,1,9,-2,1.5,-5,-9.5\nc,3,4,0.5,0.2,1,20\n");
+    std::fprintf(f, "a,3,4,0.5,0.2,1,2\r\nb,1,9,-2,1.5,-5,-9.5\nc,3,4,0.5,0.2,1,20\n");  // CRLF too
     std::fclose(f);
   }
   QueryCsvOptions o;

@@ -1,0 +1,176 @@
+// The Python module `hjzones` (pybind11 + numpy): zones opened for queries (zone.hpp), their grids
+// as numpy arrays without a copy, world poses to joint coordinates, and the computation of a
+// scenario's zone with a progress callback. docs/queries.md shows it in use.
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <atomic>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "hjzones/scenario.hpp"
+#include "hjzones/zone.hpp"
+#include "hjzones/zone_file.hpp"
+#include "hjzones/zones.hpp"
+
+namespace py = pybind11;
+using namespace pybind11::literals;
+using namespace hjzones;
+
+namespace {
+
+using StateArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// (n, rank) or (rank,) states: the row count, or nullopt for one state.
+std::optional<py::ssize_t> rows(const Zone& z, const StateArray& s) {
+  const py::ssize_t d = z.rank();
+  if (s.ndim() == 1 && s.shape(0) == d) return std::nullopt;
+  if (s.ndim() == 2 && s.shape(1) == d) return s.shape(0);
+  throw py::value_error("states must have shape (n, " + std::to_string(d) + ") or (" +
+                        std::to_string(d) + ",) for this zone's axes");
+}
+
+py::object values(const Zone& z, const StateArray& s, const std::string& dataset, int threads) {
+  const ZoneDataset d = parse_zone_dataset(dataset);
+  const auto n = rows(z, s);
+  if (!n) return py::float_(z.value(std::span<const double>(s.data(), std::size_t(z.rank())), d));
+  py::array_t<double> out(*n);
+  {
+    py::gil_scoped_release release;
+    z.value(std::span<const double>(s.data(), std::size_t(s.size())),
+            std::span<double>(out.mutable_data(), std::size_t(*n)), d, threads);
+  }
+  return out;
+}
+
+py::object verdicts(const Zone& z, const StateArray& s, double margin, const std::string& dataset,
+                    int threads) {
+  const ZoneDataset d = parse_zone_dataset(dataset);
+  const auto n = rows(z, s);
+  if (!n)
+    return py::cast(z.verdict(std::span<const double>(s.data(), std::size_t(z.rank())), margin, d));
+  std::vector<ZoneVerdict> v(static_cast<std::size_t>(*n));
+  {
+    py::gil_scoped_release release;
+    z.verdict(std::span<const double>(s.data(), std::size_t(s.size())), v, margin, d, threads);
+  }
+  py::array_t<std::uint8_t> out(*n);
+  for (py::ssize_t i = 0; i < *n; ++i) out.mutable_at(i) = std::uint8_t(v[std::size_t(i)]);
+  return out;
+}
+
+// The grid's values, shaped by the axes, read-only, sharing the zone's memory (kept alive by it).
+py::array grid(py::object self, const std::string& dataset) {
+  const Zone& z = self.cast<const Zone&>();
+  const std::span<const float> v = z.values(parse_zone_dataset(dataset));
+  std::vector<py::ssize_t> shape, strides(std::size_t(z.rank()));
+  for (const Axis& a : z.axes()) shape.push_back(a.points);
+  py::ssize_t stride = sizeof(float);
+  for (int k = z.rank() - 1; k >= 0; --k)
+    strides[std::size_t(k)] = stride, stride *= shape[std::size_t(k)];
+  py::array a(py::dtype::of<float>(), shape, strides, v.data(), self);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+
+// Computes the zone of `scenario` into `out` (the command line's compute, without its
+// checkpoints); progress(phase, time reached, horizon) after each step. Ctrl-C stops it.
+Zone compute(const std::string& scenario, const std::string& out, bool baseline, int threads,
+             const std::function<void(const std::string&, double, double)>& progress) {
+  Scenario sc = load_scenario(scenario);
+  if (threads) sc.solver.threads = threads;
+  ZoneOptions opt;
+  opt.baseline = baseline;
+  std::atomic<bool> stop{false};
+  opt.stop_requested = &stop;
+  std::optional<py::error_already_set> failure;
+  opt.on_step = [&](const std::string& phase, const StepInfo& s) {
+    py::gil_scoped_acquire acquire;
+    if (stop) return;
+    try {
+      if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+      if (progress) progress(phase, s.time, s.horizon);
+    } catch (py::error_already_set& e) {
+      failure = std::move(e);
+      stop = true;
+    }
+  };
+  ZoneValues z;
+  {
+    py::gil_scoped_release release;
+    z = compute_zone(sc, opt);
+  }
+  if (failure) throw std::move(*failure);
+  if (z.summary.reason != StopReason::ReachedHorizon)
+    throw std::runtime_error("compute: stopped early (" + std::string(to_string(z.summary.reason)) +
+                             ")");
+  write_zone_file(out, sc, scenario, opt, z);
+  return Zone(out);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(hjzones, m) {
+  m.doc() = "hjzones: Hamilton-Jacobi perception safety zones (docs/queries.md)";
+  py::enum_<ZoneVerdict>(m, "Verdict", "a query's answer; verdict arrays hold these as uint8")
+      .value("INSIDE", ZoneVerdict::Inside)
+      .value("OUTSIDE", ZoneVerdict::Outside)
+      .value("OFF_GRID", ZoneVerdict::OffGrid);
+  py::class_<Pose>(m, "Pose", "a vehicle in the world: x, y (m), heading (rad), speed (m/s)")
+      .def(py::init<double, double, double, double>(), "x"_a, "y"_a, "heading"_a, "speed"_a)
+      .def_readwrite("x", &Pose::x)
+      .def_readwrite("y", &Pose::y)
+      .def_readwrite("heading", &Pose::heading)
+      .def_readwrite("speed", &Pose::speed);
+  py::class_<Frame>(m, "Frame", "a maneuver's reference: origin x, y (m), x-axis heading (rad)")
+      .def(py::init<double, double, double>(), "x"_a, "y"_a, "heading"_a)
+      .def_readwrite("x", &Frame::x)
+      .def_readwrite("y", &Frame::y)
+      .def_readwrite("heading", &Frame::heading);
+  py::class_<Zone>(m, "Zone", "a zone file opened for queries")
+      .def(py::init<const std::string&>(), "path"_a)
+      .def_property_readonly("rank", &Zone::rank)
+      .def_property_readonly("has_baseline", &Zone::has_baseline)
+      .def_property_readonly("value_margin", &Zone::value_margin)
+      .def_property_readonly(
+          "maneuver",
+          [](const Zone& z) { return std::string(maneuver_name(z.scenario().maneuver)); })
+      .def_property_readonly("axis_names",
+                             [](const Zone& z) {
+                               std::vector<std::string> n;
+                               for (const Axis& a : z.axes()) n.push_back(a.name);
+                               return n;
+                             })
+      .def(
+          "coordinates",
+          [](const Zone& z, int k) {
+            if (k < 0 || k >= z.rank()) throw py::index_error("no axis " + std::to_string(k));
+            const Axis& a = z.axes()[std::size_t(k)];
+            py::array_t<double> c(a.points);
+            for (int i = 0; i < a.points; ++i) c.mutable_at(i) = a.coordinate(i);
+            return c;
+          },
+          "axis"_a, "the node coordinates of axis k")
+      .def("grid", &grid, "dataset"_a = "zone",
+           "the values on the grid, shaped by the axes; read-only, no copy")
+      .def("value", &values, "states"_a, "dataset"_a = "zone", "threads"_a = 0,
+           "V at (n, rank) states (NaN off the grid), or at one (rank,) state")
+      .def("verdict", &verdicts, "states"_a, "margin"_a = 0.0, "dataset"_a = "zone",
+           "threads"_a = 0, "Verdict codes (uint8) at (n, rank) states, or one Verdict")
+      .def(
+          "joint_state",
+          [](const Zone& z, const Pose& ego, const Pose& object, const Frame& reference) {
+            const std::vector<double> s = z.joint_state(ego, object, reference);
+            return py::array_t<double>(py::ssize_t(s.size()), s.data());
+          },
+          "ego"_a, "object"_a, "reference"_a,
+          "the zone's coordinates of an object seen from the ego (world poses)");
+  m.def("compute", &compute, "scenario"_a, "out"_a, "baseline"_a = true, "threads"_a = 0,
+        "progress"_a = nullptr,
+        "computes a scenario's zone into the file `out` and opens it; progress(phase, time, "
+        "horizon) after each step");
+}

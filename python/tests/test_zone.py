@@ -1,0 +1,132 @@
+"""The Python API against the C++ one: a tiny turn zone computed from Python, its values at
+random states against `hjzones query` (the C++ Zone behind the command line), the grid as a
+numpy view equal to the values at the nodes, the off-grid answer, world poses to joint
+coordinates, and bad input refused with a message."""
+import csv
+import math
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+import hjzones
+
+TINY = """[scenario]
+maneuver = "turn"
+horizon = 1.0
+[grid.x_R]
+points = 9
+[grid.y_R]
+points = 9
+[grid.psi_E]
+points = 6
+[grid.psi_C]
+points = 6
+[grid.v_E]
+points = 3
+[grid.v_C]
+points = 3
+"""
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    d = tmp_path_factory.mktemp("zone")
+    (d / "tiny.toml").write_text(TINY)
+    calls = []
+    zone = hjzones.compute(str(d / "tiny.toml"), str(d / "tiny.h5"), baseline=True, threads=1,
+                           progress=lambda phase, t, horizon: calls.append((phase, t, horizon)))
+    return zone, d, calls
+
+
+def random_states(zone, n, seed):
+    rng = np.random.default_rng(seed)
+    cols = []
+    for k in range(zone.rank):
+        c = zone.coordinates(k)
+        step = c[1] - c[0]
+        upper = c[-1] + (step if k == 3 else 0)  # psi_C is periodic: its period's end
+        cols.append(rng.uniform(c[0], upper, n))
+    return np.column_stack(cols)
+
+
+def test_compute_reports_progress_and_opens_the_file(tiny):
+    zone, _, calls = tiny
+    phases = {p for p, _, _ in calls}
+    assert {"ego", "zone", "baseline"} <= phases
+    assert all(0 <= t <= h + 1e-9 for _, t, h in calls)
+    assert zone.rank == 6 and zone.has_baseline and zone.maneuver == "turn"
+    assert zone.axis_names == ["x_R", "y_R", "psi_E", "psi_C", "v_E", "v_C"]
+
+
+def test_values_equal_the_command_lines(tiny):
+    zone, d, _ = tiny
+    states = random_states(zone, 200, 1)
+    with open(d / "states.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(zone.axis_names)
+        w.writerows(states.tolist())
+    out = subprocess.run([os.environ["HJZONES_CLI"], "query", str(d / "tiny.h5"),
+                          str(d / "states.csv"), "--dataset", "both"],
+                         check=True, capture_output=True, text=True).stdout.splitlines()
+    rows = list(csv.DictReader(out))
+    assert len(rows) == 200
+    v = zone.value(states)
+    b = zone.value(states, dataset="baseline")
+    verdict = zone.verdict(states)
+    assert v.shape == (200,) and v.dtype == np.float64
+    for i, r in enumerate(rows):
+        assert float(r["value"]) == pytest.approx(v[i], rel=1e-8, abs=1e-8)
+        assert float(r["baseline_value"]) == pytest.approx(b[i], rel=1e-8, abs=1e-8)
+        assert r["verdict"] == hjzones.Verdict(verdict[i]).name.lower()
+    # One state at a time: the batch's numbers.
+    assert zone.value(states[7]) == v[7]
+    assert zone.verdict(states[7]) == hjzones.Verdict(verdict[7])
+
+
+def test_grid_is_a_read_only_view_holding_the_node_values(tiny):
+    zone, _, _ = tiny
+    g = zone.grid()
+    assert g.shape == (9, 9, 6, 6, 3, 3) and g.dtype == np.float32
+    assert not g.flags.writeable and not g.flags.owndata
+    assert np.shares_memory(g, zone.grid())
+    idx = (2, 5, 1, 4, 0, 2)
+    node = [zone.coordinates(k)[i] for k, i in enumerate(idx)]
+    assert zone.value(np.array(node)) == pytest.approx(float(g[idx]), abs=1e-6)
+    with pytest.raises(ValueError):
+        g[idx] = 0
+
+
+def test_off_the_grid_and_periodic_wrap(tiny):
+    zone, _, _ = tiny
+    s = random_states(zone, 1, 2)[0]
+    far = s.copy()
+    far[0] = 1e4
+    assert math.isnan(zone.value(far))
+    assert zone.verdict(far) == hjzones.Verdict.OFF_GRID
+    wrapped = s.copy()
+    wrapped[3] += 2 * math.pi
+    assert zone.value(wrapped) == pytest.approx(zone.value(s), abs=1e-9)
+
+
+def test_joint_state_of_world_poses(tiny):
+    zone, _, _ = tiny
+    # The ego at the rail's start heading along it, an object 10 m ahead: x_R = 10, y_R = 0 in
+    # the start's frame, psi_E = 0, the object's heading relative to the start's.
+    ego = hjzones.Pose(5.0, 7.0, 0.3, 8.0)
+    obj = hjzones.Pose(5.0 + 10 * math.cos(0.3), 7.0 + 10 * math.sin(0.3), 0.8, 6.0)
+    z = zone.joint_state(ego, obj, hjzones.Frame(5.0, 7.0, 0.3))
+    assert z == pytest.approx([10, 0, 0, 0.5, 8, 6], abs=1e-9)
+
+
+def test_bad_input_is_refused_with_a_message(tiny, tmp_path):
+    zone, _, _ = tiny
+    with pytest.raises(ValueError, match=r"shape \(n, 6\)"):
+        zone.value(np.zeros((3, 5)))
+    bad = tmp_path / "noise.h5"
+    bad.write_bytes(bytes(range(256)) * 16)
+    with pytest.raises(RuntimeError, match="noise.h5"):
+        hjzones.Zone(str(bad))
+    with pytest.raises(ValueError, match="dataset"):
+        zone.value(np.zeros(6), dataset="both")
