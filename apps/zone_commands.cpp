@@ -221,11 +221,13 @@ int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, i
       "complete, yet outside the zone: a false negative):\n",
       check.trials);
   for (const std::string& file : files) {
-    const VerifySummary v = verify_zone(read_zone_file(file), check).summary;
+    const ZoneFile zone = read_zone_file(file);
+    const VerifySummary v = verify_zone(zone, check).summary;
     const std::int64_t fn = v.counts[int(TrialClass::FalseNegative)];
-    fmt::print("  {:<36} {} trials, {} false negatives ({:.2f} %){}\n", file, v.trials, fn,
-               100.0 * double(fn) / double(v.trials),
-               fn ? fmt::format(", the largest at zone value {:.2f}", v.false_negative_max) : "");
+    fmt::print("  {:<36} {} trials, {} false negatives ({:.2f} %){}; value margin {:.2f} m\n", file,
+               v.trials, fn, 100.0 * double(fn) / double(v.trials),
+               fn ? fmt::format(", the largest at zone value {:.2f}", v.false_negative_max) : "",
+               zone.value_margin);
   }
   fmt::print("\n");
   for (Item it : items) {
