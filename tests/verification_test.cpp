@@ -297,11 +297,8 @@ TEST(Falsify, FindsCounterexamplesOnARaisedZoneThatReallyCollideAndComplete) {
   }
 }
 
-// A zone raised to 0.5 everywhere (empty) misses every collision at value 0.5 (interpolated, so to
-// rounding): the calibrated margin is the next step at or above it, after which the zone is the
-// whole grid and nothing is missed; the file written holds V - margin and says so.
-TEST(Calibration, FindsTheMarginOfAUniformlyRaisedZoneAndWritesIt) {
-  const ZoneFile f = raised_zone(Turn{}, 0.5f);
+// Both instruments on a few states only: a round takes a fraction of a second.
+CalibrationOptions small_calibration() {
   CalibrationOptions o;
   o.verify.trials = 16;
   o.verify.headings = 2, o.verify.ego_speeds = 1, o.verify.contender_speeds = 1;
@@ -310,6 +307,15 @@ TEST(Calibration, FindsTheMarginOfAUniformlyRaisedZoneAndWritesIt) {
   o.falsify.random_share = 0;
   o.falsify.evaluations = 200;
   o.step = 0.25;
+  return o;
+}
+
+// A zone raised to 0.5 everywhere (empty) misses every collision at value 0.5 (interpolated, so to
+// rounding): the calibrated margin is the next step at or above it, after which the zone is the
+// whole grid and nothing is missed; the file written holds V - margin and says so.
+TEST(Calibration, FindsTheMarginOfAUniformlyRaisedZoneAndWritesIt) {
+  const ZoneFile f = raised_zone(Turn{}, 0.5f);
+  const CalibrationOptions o = small_calibration();
   const CalibrationSummary s = calibrate_zone(f, o);
   ASSERT_EQ(s.rounds.size(), 2u) << s.report();
   EXPECT_FALSE(s.rounds[0].fit.clean());
@@ -352,14 +358,7 @@ TEST(Calibration, FindsTheMarginOfAUniformlyRaisedZoneAndWritesIt) {
 // them, ends where an uninterrupted one does; rounds of another zone or options are refused.
 TEST(Calibration, ResumesFromTheFinishedRounds) {
   const ZoneFile f = raised_zone(Turn{}, 0.5f);
-  CalibrationOptions o;
-  o.verify.trials = 16;
-  o.verify.headings = 2, o.verify.ego_speeds = 1, o.verify.contender_speeds = 1;
-  o.verify.profiles = {0.0};
-  o.falsify.states = 6;
-  o.falsify.random_share = 0;
-  o.falsify.evaluations = 200;
-  o.step = 0.25;
+  const CalibrationOptions o = small_calibration();
   const CalibrationSummary whole = calibrate_zone(f, o);
   ASSERT_TRUE(whole.confirmed()) << whole.report();
 
