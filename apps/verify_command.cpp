@@ -310,6 +310,11 @@ int run_calibrate(const CalibrateRequest& req) {
       "  wrote {} (value margin {:.2f} m; the scenario key [collision] value_margin = {:.6g} "
       "makes compute apply it)\n",
       req.out, zone.value_margin + s.margin, zone.value_margin + s.margin);
+  if (!s.confirmed())
+    fmt::print(
+        "  the disjoint set has misses: calibrate {} further, fitting on them and confirming on "
+        "fresh ones (--fit-seed {} --confirm-seed {})\n",
+        req.out, req.options.confirm_seed, req.options.confirm_seed + 1);
   return s.confirmed() ? 0 : 1;
 }
 
