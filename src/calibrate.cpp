@@ -189,7 +189,9 @@ void write_calibrated_zone_file(const std::string& path, const ZoneFile& zone, d
   ValueFileContents h = zone.header;
   h.datasets.clear();
   h.attributes[value_margin_attribute] = fmt::format("{}", zone.value_margin + margin);
-  h.attributes[calibration_attribute] = calibration;
+  // A file calibrated before keeps that report too: the margin it holds is the sum of both.
+  std::string& reports = h.attributes[calibration_attribute];
+  reports = reports.empty() ? calibration : reports + "\nthen, calibrated further:\n" + calibration;
   const ZoneFile z = lowered(zone, margin);
   std::vector<std::pair<std::string, std::span<const float>>> arrays = {{value_dataset, z.zone}};
   if (!z.baseline.empty()) arrays.emplace_back(baseline_dataset, z.baseline);

@@ -338,6 +338,15 @@ TEST(Calibration, FindsTheMarginOfAUniformlyRaisedZoneAndWritesIt) {
   for (float v : back.zone) ASSERT_EQ(v, float(0.5 - s.margin));
   for (float v : back.baseline) ASSERT_EQ(v, float(0.5 - s.margin));  // lowered alike
   EXPECT_EQ(back.header.attributes.at(zone_file::calibration_attribute), s.report());
+  // Calibrated further: the margins add up, the reports are both kept.
+  const std::string again = ::testing::TempDir() + "/hjzones_calibrated_again.h5";
+  write_calibrated_zone_file(again, back, 0.5, "second");
+  const ZoneFile twice = read_zone_file(again);
+  EXPECT_DOUBLE_EQ(twice.value_margin, s.margin + 0.5);
+  for (float v : twice.zone) ASSERT_EQ(v, float(double(float(0.5 - s.margin)) - 0.5));
+  EXPECT_EQ(twice.header.attributes.at(zone_file::calibration_attribute),
+            s.report() + "\nthen, calibrated further:\nsecond");
+  std::remove(again.c_str());
   std::remove(path.c_str());
 
   CalibrationOptions bad = o;

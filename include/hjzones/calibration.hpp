@@ -100,7 +100,8 @@ std::vector<CalibrationRound> read_calibration_rounds(const std::string& path,
 std::string calibration_identity(const std::string& zone_path, const CalibrationOptions& options);
 
 // Writes `zone` to `path` (atomically) with its zone and baseline values lowered by `margin`, the
-// file's value margin attribute raised by it, and `calibration` (the summary's report) stored.
+// file's value margin attribute raised by it, and `calibration` (the summary's report) stored
+// after the reports of earlier calibrations of the file.
 void write_calibrated_zone_file(const std::string& path, const ZoneFile& zone, double margin,
                                 const std::string& calibration);
 
