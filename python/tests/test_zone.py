@@ -130,3 +130,18 @@ def test_bad_input_is_refused_with_a_message(tiny, tmp_path):
         hjzones.Zone(str(bad))
     with pytest.raises(ValueError, match="dataset"):
         zone.value(np.zeros(6), dataset="both")
+
+
+def test_an_exception_in_progress_stops_compute_and_writes_nothing(tmp_path):
+    (tmp_path / "tiny.toml").write_text(TINY)
+
+    def stop(phase, t, horizon):
+        if phase == "zone":
+            raise ValueError("stop here")
+
+    with pytest.raises(ValueError, match="stop here"):
+        hjzones.compute(str(tmp_path / "tiny.toml"), str(tmp_path / "x.h5"), progress=stop)
+    assert not (tmp_path / "x.h5").exists()
+    with pytest.raises(ValueError, match="tiny.toml"):
+        (tmp_path / "tiny.toml").write_text(TINY.replace("horizon = 1.0", "horizon = -1.0"))
+        hjzones.compute(str(tmp_path / "tiny.toml"), str(tmp_path / "x.h5"))
