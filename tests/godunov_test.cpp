@@ -10,8 +10,10 @@
 #include <gtest/gtest.h>
 
 #include "hjzones/godunov.hpp"
+#include "hjzones/permuted_system.hpp"
 #include "hjzones/solve.hpp"
 #include "hjzones/systems/air3d.hpp"
+#include "hjzones/systems/rail.hpp"
 
 namespace hjzones {
 namespace {
@@ -28,6 +30,31 @@ double flux_by_sampling(double lo, double hi, double a, double b) {
     best = a <= b ? std::max(best, h) : std::min(best, h);
   }
   return best;
+}
+
+// A system that declares its first axis a drift axis, for axis_flux.
+struct DriftFirst {
+  static constexpr std::array<bool, 2> drift_axes{true, false};
+};
+
+// On a declared drift axis (lo == hi) the kernel's upwinding equals the Godunov flux exactly;
+// elsewhere axis_flux is the Godunov flux. PermutedSystem carries the declaration into storage
+// order.
+TEST(GodunovFlux, UpwindingOnDriftAxesIsTheFlux) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> d(-3, 3);
+  for (int k = 0; k < 2000; ++k) {
+    const double c = k % 9 == 0 ? 0.0 : d(rng), a = d(rng), b = k % 13 == 0 ? a : d(rng);
+    const RateRange<double> r{c, c};
+    ASSERT_EQ((axis_flux<DriftFirst, 0>(r, a, b)), godunov_flux(r, a, b))
+        << c << " " << a << " " << b;
+    const RateRange<double> wide{c - 1, c + 1};
+    ASSERT_EQ((axis_flux<DriftFirst, 1>(wide, a, b)), godunov_flux(wide, a, b));
+  }
+  using Permuted = PermutedSystem<systems::RailJoint, systems::RailJoint::storage_order>;
+  for (std::size_t k = 0; k < 6; ++k)
+    EXPECT_EQ(Permuted::drift_axes[k],
+              systems::RailJoint::drift_axes[std::size_t(systems::RailJoint::storage_order[k])]);
 }
 
 TEST(GodunovFlux, IsTheExtremumOfTheAxisHamiltonianOverTheInterval) {

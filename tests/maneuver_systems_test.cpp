@@ -115,6 +115,7 @@ struct Case {
   std::function<Vec(const Vec& x, const Vec& p)> optimal;  // in the layout of f's inputs
   std::function<Vec(std::mt19937& rng, int k)> state;      // k selects the speed modes
   std::vector<SpeedAxis> speeds;
+  std::vector<bool> drift;  // the system's drift_axes, if it declares them
 };
 void PrintTo(const Case& c, std::ostream* os) {
   *os << c.name;
@@ -158,6 +159,7 @@ Case joint_lane_change_case() {
   const systems::LaneFrameJoint sys(le, lc);
   Case c;
   c.name = "LaneFrameJoint";
+  c.drift.assign(sys.drift_axes.begin(), sys.drift_axes.end());
   c.n = 7, c.m = 4;  // u = (a_E, delta_E, a_C, delta_C)
   c.f = [le, lc](const Vec& x, const Vec& u) {
     const double ve = x[5], vc = x[6];
@@ -222,6 +224,7 @@ Case joint_turn_case(bool right) {
   const systems::RailJoint sys(le, lc, radius, right ? -1 : 1);
   Case c;
   c.name = right ? "RailJointRight" : "RailJoint";
+  c.drift.assign(sys.drift_axes.begin(), sys.drift_axes.end());
   c.n = 6, c.m = 3;  // u = (a_E, a_C, delta_C)
   c.f = [lc, kappa](const Vec& x, const Vec& u) {
     const double ve = x[4], vc = x[5];
@@ -365,6 +368,12 @@ TEST_P(ManeuverSystem, RateRangesAreTheInputRangesOfEachAxisAndSumToH) {
     for (int i = 0; i < c.n; ++i) {
       EXPECT_NEAR(r[i].lo, lo[i], 1e-9) << "state " << k << " axis " << i;
       EXPECT_NEAR(r[i].hi, hi[i], 1e-9) << "state " << k << " axis " << i;
+      // A declared drift axis takes no input: every input gives the same rate, and the kernel's
+      // upwinding there is the Godunov flux (godunov.hpp, axis_flux).
+      if (!c.drift.empty() && c.drift[std::size_t(i)]) {
+        EXPECT_EQ(lo[i], hi[i]) << "state " << k << " axis " << i;
+        EXPECT_EQ(r[i].lo, r[i].hi) << "state " << k << " axis " << i;
+      }
       sum += std::min(r[i].lo * p[i], r[i].hi * p[i]);
     }
     EXPECT_NEAR(c.hamiltonian(x, p), sum, 1e-9 * (1 + std::abs(sum))) << "state " << k;

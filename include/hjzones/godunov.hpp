@@ -31,4 +31,20 @@ inline T godunov_flux(RateRange<T> r, T a, T b) {
   return a <= b ? largest : smallest;
 }
 
+// The flux of axis K of `System`: upwinding where the system declares the axis a drift axis
+// (lo == hi = c: F = c b for c > 0, c a otherwise, what godunov_flux gives there), else
+// godunov_flux. The product goes through the same min as in godunov_flux, which keeps the
+// compiler from fusing it into the caller's sum (an FMA would round differently, and the
+// results must not depend on which path computed them).
+template <class System, int K, class T>
+inline T axis_flux(RateRange<T> r, T a, T b) {
+  if constexpr (requires { System::drift_axes; }) {
+    if constexpr (System::drift_axes[std::size_t(K)]) {
+      const T x = r.lo > T(0) ? b : a;
+      return std::min(r.lo * x, r.hi * x);
+    }
+  }
+  return godunov_flux(r, a, b);
+}
+
 }  // namespace hjzones

@@ -16,6 +16,13 @@ struct PermutedSystem {
   static constexpr int dimension = Sys::dimension;
   static constexpr int N = dimension;
   Sys system;
+  // The system's drift axes (system.hpp), in storage order; none if it declares none.
+  static constexpr std::array<bool, N> drift_axes = [] {
+    std::array<bool, N> d{};
+    if constexpr (requires { Sys::drift_axes; })
+      for (int k = 0; k < N; ++k) d[std::size_t(k)] = Sys::drift_axes[std::size_t(Order[k])];
+    return d;
+  }();
 
   template <class T>
   static Point<T, N> to_system(const Point<T, N>& q) {

@@ -18,6 +18,7 @@
 #include <functional>
 #include <limits>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include <omp.h>
@@ -182,8 +183,10 @@ class StageKernel {
       T rhs = 0;
       if constexpr (D == Dissipation::Godunov) {
         const std::array<RateRange<T>, N> rate = sys_.template rate_ranges<T>(q);
-#pragma GCC unroll 8
-        for (int k = 0; k < N; ++k) rhs += godunov_flux(rate[k], dm[k * n + i], dp[k * n + i]);
+        [&]<int... K>(std::integer_sequence<int, K...>) {
+          ((rhs += axis_flux<Sys, K>(rate[K], dm[K * n + i], dp[K * n + i])), ...);
+        }
+        (std::make_integer_sequence<int, N>{});
       } else {
         std::array<T, N> p;
 #pragma GCC unroll 8

@@ -124,6 +124,8 @@ struct LaneFrameJoint {
   // Zone grids store (y_E, y_C, psi_E, psi_C, v_E, v_C, x_R): x_R, the longest axis, contiguous
   // (storage axis k holds joint axis storage_order[k]; see permuted_system.hpp).
   static constexpr std::array<int, 7> storage_order{1, 2, 3, 4, 5, 6, 0};
+  // Axes whose rate takes no input (rate_ranges' lo == hi): their Godunov flux is upwinding.
+  static constexpr std::array<bool, 7> drift_axes{true, true, true, false, false, false, false};
 
   VehicleLimits ego;
   VehicleLimits contender;

@@ -130,6 +130,8 @@ struct RailJoint {
                                                               "psi_C", "v_E", "v_C"};
   // Zone grids store (y_R, psi_E, psi_C, v_E, v_C, x_R): x_R contiguous.
   static constexpr std::array<int, 6> storage_order{1, 2, 3, 4, 5, 0};
+  // Axes whose rate takes no input (rate_ranges' lo == hi): their Godunov flux is upwinding.
+  static constexpr std::array<bool, 6> drift_axes{true, true, true, false, false, false};
 
   VehicleLimits ego;
   VehicleLimits contender;
