@@ -3,8 +3,8 @@
 // interpolation of the stored value V (zone = {V <= 0}): at joint coordinates z (one per axis,
 // in the axes' order and units, zone_file.hpp),
 //   V(z) = sum over the 2^N corners c of the cell holding z of  prod_k w_k(c_k) * V[c],
-//   t_k = (z_k - lower_k) / h_k,  i_k = floor(t_k),  w_k(i_k + 1) = t_k - i_k,  w_k(i_k) = 1 -
-//   that,
+//   t_k = (z_k - lower_k) / h_k,  i_k = floor(t_k),
+//   w_k(i_k + 1) = t_k - i_k,  w_k(i_k) = 1 - (t_k - i_k),
 // exact for multilinear functions of the nodes' values. A periodic axis (a heading) wraps. On a
 // non-periodic axis a coordinate outside [lower, upper] is outside the modelled box: the value is
 // NaN and the verdict OffGrid, never clamped to an answer. That holds for the speed axes too,
