@@ -270,9 +270,7 @@ int run_calibrate(const CalibrateRequest& req) {
   const ZoneFile zone = read_zone_file(req.zone);
   // The finished rounds go next to the output, so that an interrupted run continues there.
   const std::string rounds_path = req.out + ".rounds.csv";
-  for (const std::string& p : {req.out, rounds_path})
-    if (remove_stale_temporary(p))
-      fmt::print(stderr, "hjzones: removed {}.tmp, left by an interrupted write\n", p);
+  remove_stale_temporaries({req.out, rounds_path});
   check_output_file(req.out, "--out", {req.zone});
   check_output_file(rounds_path, "calibration rounds", {req.zone});
   const std::string identity = calibration_identity(req.zone, req.options);

@@ -54,9 +54,7 @@ int run_compute(const ComputeRequest& req) {
   opt.baseline = req.baseline;
   // Checkpoints next to the output; the identity ties one to this scenario and these options.
   const std::string checkpoint_path = req.out + ".checkpoint";
-  for (const std::string& p : {req.out, checkpoint_path})
-    if (remove_stale_temporary(p))
-      fmt::print(stderr, "hjzones: removed {}.tmp, left by an interrupted write\n", p);
+  remove_stale_temporaries({req.out, checkpoint_path});
   // Everything that could fail at the end is checked before the first step.
   check_output_file(req.out, "--out", {req.scenario});
   check_output_file(checkpoint_path, "checkpoint", {req.scenario});
@@ -129,6 +127,12 @@ int run_compute(const ComputeRequest& req) {
   std::filesystem::remove(checkpoint_path);
   fmt::print("  wrote {}\n", req.out);
   return 0;
+}
+
+void remove_stale_temporaries(const std::vector<std::string>& paths) {
+  for (const std::string& p : paths)
+    if (remove_stale_temporary(p))
+      fmt::print(stderr, "hjzones: removed {}.tmp, left by an interrupted write\n", p);
 }
 
 std::string indented(const std::string& report) {

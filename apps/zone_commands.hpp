@@ -31,6 +31,9 @@ struct QueryRequest {
   int threads = 0;
 };
 int run_query(const QueryRequest& req);
+// Removes the PATH.tmp an interrupted write left next to each of `paths`, saying so on stderr.
+void remove_stale_temporaries(const std::vector<std::string>& paths);
+
 // Each line of a library report, indented under the command's heading.
 std::string indented(const std::string& report);
 // The main job: every *_demo scenario (lane change, turn, emergency stop), fused with baseline,

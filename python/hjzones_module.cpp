@@ -139,12 +139,7 @@ PYBIND11_MODULE(hjzones, m) {
       .def_property_readonly(
           "maneuver",
           [](const Zone& z) { return std::string(maneuver_name(z.scenario().maneuver)); })
-      .def_property_readonly("axis_names",
-                             [](const Zone& z) {
-                               std::vector<std::string> n;
-                               for (const Axis& a : z.axes()) n.push_back(a.name);
-                               return n;
-                             })
+      .def_property_readonly("axis_names", &Zone::axis_names)
       .def(
           "coordinates",
           [](const Zone& z, int k) {

@@ -95,6 +95,12 @@ Zone::Zone(ZoneFile file) : file_(std::move(file)) {
   }
 }
 
+std::vector<std::string> Zone::axis_names() const {
+  std::vector<std::string> names;
+  for (const Axis& a : axes()) names.push_back(a.name);
+  return names;
+}
+
 std::span<const float> Zone::values(ZoneDataset dataset) const {
   if (dataset == ZoneDataset::Baseline && !has_baseline())
     throw std::invalid_argument("zone: the file holds no baseline");

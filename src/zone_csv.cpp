@@ -15,26 +15,20 @@
 namespace hjzones {
 namespace {
 
-std::vector<std::string> axis_names(const std::vector<Axis>& axes) {
-  std::vector<std::string> names;
-  for (const Axis& a : axes) names.push_back(a.name);
-  return names;
-}
-
 // The states of `path` in the zone's axis order, row-major.
-std::vector<double> read_states(const std::string& path, const std::vector<Axis>& axes) {
+std::vector<double> read_states(const std::string& path, const Zone& zone) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(fmt::format("{}: cannot open", path));
   std::string line;
   if (!std::getline(in, line)) throw std::runtime_error(fmt::format("{}: empty file", path));
   const std::vector<std::string> head = detail::split_csv_line(line);
   std::vector<std::size_t> column;
-  for (const Axis& a : axes) {
+  for (const Axis& a : zone.axes()) {
     std::size_t c = 0;
     while (c < head.size() && head[c] != a.name) ++c;
     if (c == head.size())
       throw std::runtime_error(fmt::format("{}:1: no column '{}' (the zone's axes: {})", path,
-                                           a.name, fmt::join(axis_names(axes), ", ")));
+                                           a.name, fmt::join(zone.axis_names(), ", ")));
     column.push_back(c);
   }
   std::vector<double> states;
@@ -55,13 +49,13 @@ std::int64_t query_csv(const Zone& zone, const std::string& states_path,
                        const std::string& out_path, const QueryCsvOptions& o) {
   if (o.datasets.empty()) throw std::invalid_argument("query_csv: no dataset asked for");
   for (ZoneDataset d : o.datasets) (void)zone.values(d);  // a missing baseline throws now
-  const std::vector<double> states = read_states(states_path, zone.axes());
+  const std::vector<double> states = read_states(states_path, zone);
   const std::size_t d = std::size_t(zone.rank()), n = states.size() / d;
   std::vector<std::vector<double>> values(o.datasets.size(), std::vector<double>(n));
   for (std::size_t k = 0; k < o.datasets.size(); ++k)
     zone.value(states, values[k], o.datasets[k], o.threads);
   auto fill = [&](std::FILE* f) {
-    std::string head = fmt::format("{}", fmt::join(axis_names(zone.axes()), ","));
+    std::string head = fmt::format("{}", fmt::join(zone.axis_names(), ","));
     for (ZoneDataset ds : o.datasets) {
       const std::string prefix = ds == ZoneDataset::Zone ? "" : std::string(to_string(ds)) + "_";
       head += fmt::format(",{0}value,{0}verdict", prefix);

@@ -45,6 +45,7 @@ class Zone {
 
   const std::vector<Axis>& axes() const { return file_.scenario.axes; }
   int rank() const { return int(axes().size()); }
+  std::vector<std::string> axis_names() const;  // in the axes' order
   const Scenario& scenario() const { return file_.scenario; }
   bool has_baseline() const { return !file_.baseline.empty(); }
   double value_margin() const { return file_.value_margin; }  // m, already in the values
