@@ -13,6 +13,7 @@
 #include "hjzones/scenario.hpp"
 #include "hjzones/solver_options.hpp"
 #include "plot_command.hpp"
+#include "scene_command.hpp"
 #include "solve_command.hpp"
 #include "verify_command.hpp"
 #include "zone_commands.hpp"
@@ -168,6 +169,22 @@ int main(int argc, char** argv) {
   query->add_option("--margin", q.margin, "inside if V <= margin, m (default 0)");
   query->add_option("--threads", q.threads, "threads (0: all)")->check(threads_check());
 
+  cli::SceneRequest sc;
+  CLI::App* scene = app.add_subcommand(
+      "scene", "the zone's verdict on every object at every step of a CommonRoad scenario");
+  scene->add_option("ZONE", sc.zone, "zone file (HDF5)")->required();
+  scene->add_option("SCENARIO", sc.scenario, "CommonRoad scenario (XML, 2020a)")->required();
+  scene->add_option("--out", sc.out, "CSV table to write (default -: standard output)");
+  scene
+      ->add_option("--ego", sc.ego,
+                   "the ego's obstacle id (default: the planning problem's vehicle)")
+      ->check(CLI::PositiveNumber);
+  scene->add_option("--margin", sc.margin, "inside if V <= margin, m (default 0)");
+  scene->add_option("--draw", sc.draw, "steps to draw, comma separated")->delimiter(',');
+  scene->add_option("--draw-dir", sc.draw_dir, "folder for the pictures (default .)");
+  scene->add_option("--format", sc.format, "png (default) | svg");
+  scene->add_option("--threads", sc.threads, "threads (0: all)")->check(threads_check());
+
   std::string demo_out = "out", demo_scenarios = "scenarios";
   int demo_threads = 0;
   bool demo_quiet = false;
@@ -310,6 +327,7 @@ int main(int argc, char** argv) {
     }
     if (volume->parsed()) return cli::run_volume(volume_files);
     if (query->parsed()) return cli::run_query(q);
+    if (scene->parsed()) return cli::run_scene(sc);
     if (verify->parsed()) return cli::run_verify(ver);
     if (falsify->parsed()) return cli::run_falsify(fal);
     if (calibrate->parsed()) {

@@ -6,7 +6,7 @@ packages=(
   build-essential cmake ninja-build pkg-config clang-format
   clang libclang-rt-14-dev libomp-dev
   libhdf5-dev hdf5-tools zlib1g-dev libcli11-dev libtomlplusplus-dev libfmt-dev libcairo2-dev
-  libgtest-dev libgmock-dev libbenchmark-dev libnlopt-cxx-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libnlopt-cxx-dev libpugixml-dev
   python3 python3-dev python3-numpy python3-h5py python3-pytest pybind11-dev
 )
 missing=()

@@ -18,6 +18,7 @@ target_compile_definitions(hjzones_io PUBLIC HJZONES_VERSION="${PROJECT_VERSION}
 
 add_library(hjzones
   adversary.cpp
+  commonroad.cpp
   falsify.cpp
   trial_lattice.cpp
   verification_csv.cpp
@@ -29,6 +30,9 @@ add_library(hjzones
   interpolate.cpp
   plot.cpp
   progress.cpp
+  road.cpp
+  scene.cpp
+  scene_picture.cpp
   zone_checkpoint.cpp
   zone.cpp
   zone_csv.cpp
@@ -38,4 +42,4 @@ add_library(hjzones
 )
 target_include_directories(hjzones PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(hjzones PUBLIC hjzones_io)
-target_link_libraries(hjzones PRIVATE PkgConfig::CAIRO ZLIB::ZLIB PkgConfig::NLOPT)
+target_link_libraries(hjzones PRIVATE PkgConfig::CAIRO ZLIB::ZLIB PkgConfig::NLOPT pugixml::pugixml)

@@ -18,12 +18,13 @@ add_executable(hjzones_tests
   frames_test.cpp
   verification_test.cpp
   zone_query_test.cpp
+  scene_test.cpp
 )
 target_link_libraries(hjzones_tests PRIVATE hjzones GTest::gtest_main PkgConfig::CAIRO ZLIB::ZLIB)
 target_compile_definitions(hjzones_tests PRIVATE
   HJZONES_CLI="$<TARGET_FILE:hjzones_cli>")
 target_compile_definitions(hjzones_tests PRIVATE HJZONES_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios"
-  HJZONES_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
+  HJZONES_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs" HJZONES_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 gtest_discover_tests(hjzones_tests DISCOVERY_TIMEOUT 60)
 
 add_test(NAME cli_smoke COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:hjzones_cli>

@@ -75,6 +75,22 @@ printf 'v_C,v_E,psi_C,psi_E,y_R,x_R\n3,4,0.5,0.2,1,2\n3,4,0.5,0.2,1,900\n' >"$di
 head -1 "$dir/answers.csv" | grep -q "^x_R,y_R,psi_E,psi_C,v_E,v_C,value,verdict,baseline_value,"
 grep -q "^2,1,0.2,0.5,4,3,[-0-9.e]*,\(inside\|outside\)," "$dir/answers.csv"
 grep -q "^900,1,0.2,0.5,4,3,,off_grid,,off_grid$" "$dir/answers.csv"
+# scene: every object at every step of a CommonRoad scenario, a table and a picture.
+road="$(dirname "$0")/data/two_lane_road.xml"
+"$cli" scene "$dir/tiny.h5" "$road" --out "$dir/scene.csv" --draw 2 --draw-dir "$dir/pics" \
+  >"$dir/scene.log"
+grep -q "3 objects x 4 steps = 10 rows" "$dir/scene.log"
+test "$(wc -l <"$dir/scene.csv")" -eq 11
+head -1 "$dir/scene.csv" | grep -q ",x_R,y_R,psi_E,psi_C,v_E,v_C,value,baseline_value,class$"
+test -s "$dir/pics/two_lane_road_step2.png"
+if "$cli" scene "$dir/tiny.h5" "$road" --draw 9 >/dev/null 2>"$dir/err"; then
+  echo "expected failure for a step the ego is not on record at"; exit 1
+fi
+grep -q -- "--draw: step 9" "$dir/err"
+if "$cli" scene "$dir/tiny.h5" "$dir/states.csv" 2>"$dir/err"; then
+  echo "expected failure for a file that is not CommonRoad XML"; exit 1
+fi
+grep -q "states.csv: cannot read as XML" "$dir/err"
 # calibrate: rounds, the verdict, a file holding the margin that volume and verify read.
 "$cli" calibrate "$dir/tiny.h5" --out "$dir/tiny_cal.h5" --trials 24 --states 6 --quiet \
   >"$dir/cal" || test $? -eq 1  # 1: not confirmed on the disjoint set (a verdict, not a failure)

@@ -19,10 +19,12 @@
 #include "hjzones/value_file.hpp"
 #include "hjzones/zone.hpp"
 #include "hjzones/zone_file.hpp"
+#include "zone_fixtures.hpp"
 
 namespace {
 
 using namespace hjzones;
+using test_fixtures::zone_of;
 constexpr double pi = std::numbers::pi;
 
 // A turn scenario on a small grid: x_R, y_R, psi_E, psi_C (periodic), v_E, v_C.
@@ -34,25 +36,6 @@ Scenario small_turn() {
       "[grid.psi_E]\npoints = 3\n[grid.psi_C]\npoints = 6\n"
       "[grid.v_E]\npoints = 3\n[grid.v_C]\npoints = 4\n",
       "small turn");
-}
-
-// A zone file in memory whose values are f at the nodes.
-template <class F>
-ZoneFile zone_of(const Scenario& s, F f, bool baseline = true) {
-  ZoneFile z;
-  z.scenario = s;
-  z.header.axes = s.axes;
-  const std::vector<std::int64_t> stride = row_major_strides(s.axes);
-  const std::int64_t n = point_count(s.axes);
-  std::vector<double> x(s.axes.size());
-  for (std::int64_t i = 0; i < n; ++i) {
-    for (std::size_t k = 0; k < s.axes.size(); ++k)
-      x[k] = s.axes[k].coordinate(int(i / stride[k] % s.axes[k].points));
-    z.zone.push_back(float(f(x)));
-  }
-  if (baseline)
-    for (float v : z.zone) z.baseline.push_back(v - 1);
-  return z;
 }
 
 // A function linear in every coordinate but the periodic one (index 3), where it is constant.

@@ -24,6 +24,8 @@
 //                               // world poses (world.hpp) to joint coordinates and back; the
 //                               // reference is the maneuver's frame in the world (the lane, the
 //                               // rail's start; docs/zones.md, "Frames")
+//   static constexpr FrameReference frame_reference;  // where that frame lies in a traffic
+//                                                     // scene (world.hpp)
 //   EgoTrajectory<NE> reference_trajectory(const systems::VehicleLimits& ego,
 //                                          const std::array<double, NE>& start, double horizon,
 //                                          ...) const;

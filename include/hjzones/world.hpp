@@ -37,6 +37,12 @@ struct Frame {
   double x, y, heading;
 };
 
+// Where a maneuver's reference Frame lies in a traffic scene (scene.hpp).
+enum class FrameReference {
+  EgoLane,  // on the ego lane's centre line, at the point nearest the ego, heading along it
+  EgoPose,  // at the ego's pose: the maneuver starts where the ego is (the turn's rail start)
+};
+
 // The angle a + 2 pi k in [-pi, pi).
 inline double wrap_angle(double a) {
   constexpr double two_pi = 2 * std::numbers::pi;

@@ -17,6 +17,8 @@ namespace hjzones::maneuvers {
 struct LaneFrameManeuver {
   using Joint = systems::LaneFrameJoint;  // the joint model it runs on
 
+  // In a scene the lane is the ego's: its centre line's point nearest the ego.
+  static constexpr FrameReference frame_reference = FrameReference::EgoLane;
   // The joint state of the ego's and the contender's world poses in the lane frame of `lane`,
   // and back (the ego placed at the lane reference's position along the road):
   // systems::lane_frame_joint_state and lane_frame_world_poses say the conventions.

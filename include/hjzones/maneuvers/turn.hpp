@@ -82,6 +82,8 @@ struct Turn {
                     rail_radius, std::atan(ego.wheelbase / rail_radius), ego.steer_max)};
   }
 
+  // In a scene the turn starts where the ego is: the rail's start is the ego's pose.
+  static constexpr FrameReference frame_reference = FrameReference::EgoPose;
   // The joint state (x_R, y_R, psi_E, psi_C, v_E, v_C) of the ego's and the contender's world
   // poses: x_R, y_R the contender's position relative to the ego's in the frame of
   // `rail_start`, psi_C its heading relative to the start's in [-pi, pi). psi_E is the heading

@@ -1,0 +1,56 @@
+#include "scene_command.hpp"
+
+#include <filesystem>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "hjzones/commonroad.hpp"
+#include "hjzones/output_file.hpp"
+#include "hjzones/scene.hpp"
+#include "hjzones/zone.hpp"
+
+namespace hjzones::cli {
+
+int run_scene(const SceneRequest& req) {
+  if (req.format != "png" && req.format != "svg")
+    throw std::invalid_argument(fmt::format("--format: '{}' must be png or svg", req.format));
+  if (req.out != "-") check_output_file(req.out, "--out", {req.zone, req.scenario});
+  const Zone zone(req.zone);
+  const Scene scene = read_commonroad(req.scenario);
+  const SceneEgo ego = scene_ego(scene, req.ego);
+  const int last = ego.first_step + int(ego.poses.size()) - 1;
+  for (int step : req.draw)
+    if (step < ego.first_step || step > last)
+      throw std::invalid_argument(
+          fmt::format("--draw: step {} is not one the ego is on record at "
+                      "({} to {})",
+                      step, ego.first_step, last));
+  if (!req.draw.empty()) std::filesystem::create_directories(req.draw_dir);
+
+  const std::vector<SceneRow> rows =
+      evaluate_scene(zone, scene, ego, {req.ego, req.margin, req.threads});
+  write_scene_csv(req.out, zone, scene, rows);
+  std::FILE* report = req.out == "-" ? stderr : stdout;
+  const SceneCounts c = count_classes(rows);
+  auto share = [&](std::int64_t n) { return c.rows ? 100.0 * double(n) / double(c.rows) : 0.0; };
+  fmt::print(report, "{}: {}, ego: {}\n", req.scenario, scene.benchmark_id, ego.description);
+  fmt::print(report,
+             "{} objects x {} steps = {} rows: zone {} ({:.1f} %), baseline only {} ({:.1f} %), "
+             "neither {} ({:.1f} %), off the grid {} ({:.1f} %)\n",
+             c.objects, c.steps, c.rows, c.zone, share(c.zone), c.baseline_only,
+             share(c.baseline_only), c.neither, share(c.neither), c.off_grid, share(c.off_grid));
+  for (int step : req.draw) {
+    const std::string path =
+        (std::filesystem::path(req.draw_dir) /
+         fmt::format("{}_step{}.{}", std::filesystem::path(req.scenario).stem().string(), step,
+                     req.format))
+            .string();
+    draw_scene_step(path, zone, scene, ego, rows, step);
+    fmt::print(report, "drew {}\n", path);
+  }
+  if (req.out != "-") fmt::print("wrote {} ({} rows)\n", req.out, rows.size());
+  return 0;
+}
+
+}  // namespace hjzones::cli
