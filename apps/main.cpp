@@ -185,6 +185,38 @@ int main(int argc, char** argv) {
   scene->add_option("--format", sc.format, "png (default) | svg");
   scene->add_option("--threads", sc.threads, "threads (0: all)")->check(threads_check());
 
+  cli::FramesRequest fr;
+  CLI::App* frames = app.add_subcommand(
+      "frames", "perception frames (JSON Lines) from a CommonRoad scenario, simulated detector");
+  frames->add_option("--from", fr.scenario, "CommonRoad scenario (XML, 2020a)")->required();
+  frames->add_option("--out", fr.out, "frames file to write (JSON Lines)")->required();
+  frames->add_option("--ego", fr.ego, "the ego's obstacle id (default: the planning problem's)")
+      ->check(CLI::PositiveNumber);
+  frames->add_option("--miss-rate", fr.detector.miss_rate,
+                     "miss probability at distance 0 (default 0.05), rising to 1 at --range");
+  frames->add_option("--range", fr.detector.range, "detection range, m (default 100)");
+  frames->add_option("--detector-noise", fr.detector.position_noise,
+                     "position noise (standard deviation), m (default 0.3)");
+  frames->add_option("--heading-noise", fr.detector.heading_noise,
+                     "heading noise, rad (default 0.05)");
+  frames->add_option("--speed-noise", fr.detector.speed_noise, "speed noise, m/s (default 0.3)");
+  frames->add_option("--false-alarms", fr.detector.false_alarms,
+                     "mean false alarms per frame (default 0.5)");
+  frames->add_option("--seed", fr.detector.seed, "random seed (default 1)");
+
+  cli::FilterRequest fi;
+  CLI::App* filter = app.add_subcommand(
+      "filter",
+      "detection recall and precision over all objects, the zone's, the baseline's "
+      "and a radius");
+  filter->add_option("ZONE", fi.zone, "zone file (HDF5)")->required();
+  filter->add_option("FRAMES", fi.frames, "frames file (JSON Lines, hjzones frames)")->required();
+  filter->add_option("--match-radius", fi.options.match_radius,
+                     "a detection matches an object within this, m (default 2)");
+  filter->add_option("--radius", fi.options.radius, "the plain distance subset, m (default 50)");
+  filter->add_option("--margin", fi.options.margin, "inside if V <= margin, m (default 0)");
+  filter->add_option("--threads", fi.options.threads, "threads (0: all)")->check(threads_check());
+
   std::string demo_out = "out", demo_scenarios = "scenarios";
   int demo_threads = 0;
   bool demo_quiet = false;
@@ -328,6 +360,8 @@ int main(int argc, char** argv) {
     if (volume->parsed()) return cli::run_volume(volume_files);
     if (query->parsed()) return cli::run_query(q);
     if (scene->parsed()) return cli::run_scene(sc);
+    if (frames->parsed()) return cli::run_frames(fr);
+    if (filter->parsed()) return cli::run_filter(fi);
     if (verify->parsed()) return cli::run_verify(ver);
     if (falsify->parsed()) return cli::run_falsify(fal);
     if (calibrate->parsed()) {

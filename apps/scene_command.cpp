@@ -1,12 +1,15 @@
 #include "scene_command.hpp"
 
+#include <cmath>
 #include <filesystem>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
 #include "hjzones/commonroad.hpp"
+#include "hjzones/maneuvers.hpp"
 #include "hjzones/output_file.hpp"
+#include "hjzones/perception.hpp"
 #include "hjzones/scene.hpp"
 #include "hjzones/zone.hpp"
 
@@ -50,6 +53,50 @@ int run_scene(const SceneRequest& req) {
     fmt::print(report, "drew {}\n", path);
   }
   if (req.out != "-") fmt::print("wrote {} ({} rows)\n", req.out, rows.size());
+  return 0;
+}
+
+int run_frames(const FramesRequest& req) {
+  req.detector.validate();
+  check_output_file(req.out, "--out", {req.scenario});
+  const Scene scene = read_commonroad(req.scenario);
+  const FramesFile frames = simulate_frames(scene, scene_ego(scene, req.ego), req.detector);
+  write_frames(req.out, frames);
+  std::size_t objects = 0, detections = 0;
+  for (const PerceptionFrame& f : frames.frames)
+    objects += f.objects.size(), detections += f.detections.size();
+  fmt::print("wrote {}: {} frames, {} ground-truth objects, {} detections\n", req.out,
+             frames.frames.size(), objects, detections);
+  fmt::print("ground truth: {}\ndetections: {}\n", frames.source, frames.detector);
+  return 0;
+}
+
+int run_filter(const FilterRequest& req) {
+  if (!(req.options.match_radius > 0)) throw std::invalid_argument("--match-radius must be > 0");
+  if (!(req.options.radius > 0)) throw std::invalid_argument("--radius must be > 0");
+  const Zone zone(req.zone);
+  const FramesFile frames = read_frames(req.frames);
+  const PerceptionMetrics m = evaluate_perception(zone, frames, req.options);
+  fmt::print("{}: {} frames\nground truth: {}\ndetections: {}\n", req.frames, m.frames,
+             frames.source, frames.detector);
+  fmt::print("{:<24} {:>8} {:>8} {:>13} {:>8} {:>10}\n", "objects", "count", "matched",
+             "false alarms", "recall", "precision");
+  auto percent = [](double v) {
+    return std::isnan(v) ? std::string("-") : fmt::format("{:.1f} %", 100 * v);
+  };
+  auto line = [&](const std::string& name, const DetectionCounts& c) {
+    fmt::print("{:<24} {:>8} {:>8} {:>13} {:>8} {:>10}\n", name, c.objects, c.matched,
+               c.false_alarms, percent(c.recall()), percent(c.precision()));
+  };
+  line("all", m.all);
+  line(fmt::format("in the {} zone", maneuver_title(zone.scenario().maneuver)), m.zone);
+  if (zone.has_baseline()) line("in the baseline zone", m.baseline);
+  line(fmt::format("within {:g} m", req.options.radius), m.radius);
+  fmt::print(
+      "(a detection matches an object within {:g} m, one to one, nearest first; a false "
+      "alarm counts in a subset if its own pose is in it; {} ground-truth objects lie off "
+      "the zone's grid and are in no zone subset)\n",
+      req.options.match_radius, m.off_grid);
   return 0;
 }
 

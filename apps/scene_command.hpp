@@ -1,8 +1,11 @@
-// hjzones scene: a zone's verdicts on a CommonRoad traffic scene.
+// hjzones scene, frames and filter: a zone applied to CommonRoad traffic scenes and to
+// perception frames.
 #pragma once
 
 #include <string>
 #include <vector>
+
+#include "hjzones/perception.hpp"
 
 namespace hjzones::cli {
 
@@ -16,5 +19,20 @@ struct SceneRequest {
   int threads = 0;
 };
 int run_scene(const SceneRequest& req);
+
+// hjzones frames: perception frames from a scenario with a simulated detector.
+struct FramesRequest {
+  std::string scenario, out;
+  long ego = 0;
+  DetectorOptions detector;
+};
+int run_frames(const FramesRequest& req);
+
+// hjzones filter: detection recall and precision over all objects and over the zone's.
+struct FilterRequest {
+  std::string zone, frames;
+  FilterOptions options;
+};
+int run_filter(const FilterRequest& req);
 
 }  // namespace hjzones::cli

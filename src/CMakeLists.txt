@@ -20,6 +20,8 @@ add_library(hjzones
   adversary.cpp
   commonroad.cpp
   falsify.cpp
+  frames_file.cpp
+  perception.cpp
   trial_lattice.cpp
   verification_csv.cpp
   verify.cpp
@@ -42,4 +44,5 @@ add_library(hjzones
 )
 target_include_directories(hjzones PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(hjzones PUBLIC hjzones_io)
-target_link_libraries(hjzones PRIVATE PkgConfig::CAIRO ZLIB::ZLIB PkgConfig::NLOPT pugixml::pugixml)
+target_link_libraries(hjzones PRIVATE PkgConfig::CAIRO ZLIB::ZLIB PkgConfig::NLOPT pugixml::pugixml
+  nlohmann_json::nlohmann_json)

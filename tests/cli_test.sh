@@ -91,6 +91,23 @@ if "$cli" scene "$dir/tiny.h5" "$dir/states.csv" 2>"$dir/err"; then
   echo "expected failure for a file that is not CommonRoad XML"; exit 1
 fi
 grep -q "states.csv: cannot read as XML" "$dir/err"
+# frames and filter: simulated detections of the scene's objects, recall and precision.
+"$cli" frames --from "$road" --out "$dir/frames.jsonl" --miss-rate 0 --range 1e4 --false-alarms 0 \
+  --detector-noise 0 | grep -q "4 frames, 10 ground-truth objects, 10 detections"
+"$cli" filter "$dir/tiny.h5" "$dir/frames.jsonl" >"$dir/filter.log"
+grep -q "^all  *10  *10  *0  *100.0 %  *100.0 %$" "$dir/filter.log"
+grep -q "^in the baseline zone " "$dir/filter.log"
+if "$cli" frames --from "$road" --out "$dir/x.jsonl" --miss-rate 2 2>"$dir/err"; then
+  echo "expected failure for a miss rate above 1"; exit 1
+fi
+grep -q "miss_rate = 2 must be in \[0, 1\]" "$dir/err"
+test ! -e "$dir/x.jsonl"
+printf '{"format": "hjzones-frames", "version": 1, "source": "", "detector": ""}\n{"step": 0}\n' \
+  >"$dir/bad.jsonl"
+if "$cli" filter "$dir/tiny.h5" "$dir/bad.jsonl" 2>"$dir/err"; then
+  echo "expected failure for a frame without its fields"; exit 1
+fi
+grep -q "bad.jsonl:2: time: is missing" "$dir/err"
 # calibrate: rounds, the verdict, a file holding the margin that volume and verify read.
 "$cli" calibrate "$dir/tiny.h5" --out "$dir/tiny_cal.h5" --trials 24 --states 6 --quiet \
   >"$dir/cal" || test $? -eq 1  # 1: not confirmed on the disjoint set (a verdict, not a failure)
