@@ -35,7 +35,7 @@ int run_scene(const SceneRequest& req) {
       evaluate_scene(zone, scene, ego, {req.ego, req.margin, req.threads});
   write_scene_csv(req.out, zone, scene, rows);
   std::FILE* report = req.out == "-" ? stderr : stdout;
-  const SceneCounts c = count_classes(rows);
+  const SceneCounts c = count_classes(rows, zone.rank());
   auto share = [&](std::int64_t n) { return c.rows ? 100.0 * double(n) / double(c.rows) : 0.0; };
   fmt::print(report, "{}: {}, ego: {}\n", req.scenario, scene.benchmark_id, ego.description);
   fmt::print(report,
@@ -43,6 +43,14 @@ int run_scene(const SceneRequest& req) {
              "neither {} ({:.1f} %), off the grid {} ({:.1f} %)\n",
              c.objects, c.steps, c.rows, c.zone, share(c.zone), c.baseline_only,
              share(c.baseline_only), c.neither, share(c.neither), c.off_grid, share(c.off_grid));
+  if (c.off_grid) {
+    std::string why;
+    for (std::size_t k = 0; k < c.off_grid_by_axis.size(); ++k)
+      if (c.off_grid_by_axis[k])
+        why += fmt::format("{}{} {}", why.empty() ? "" : ", ", zone.axis_names()[k],
+                           c.off_grid_by_axis[k]);
+    fmt::print(report, "off the grid along (the first axis outside the box): {}\n", why);
+  }
   for (int step : req.draw) {
     const std::string path =
         (std::filesystem::path(req.draw_dir) /

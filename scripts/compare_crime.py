@@ -16,6 +16,15 @@ commonroad-crime's default vehicle shape (BMW 320i, 4.508 m x 1.61 m). For every
 
 then writes the joined table, cross-tabulates zone class against TTC (and THW, WTTC) criticality
 and prints the most telling disagreements. Runs in the venv of scripts/setup-python.sh.
+
+A measure that raises for a pair is recorded as undefined (empty) and counted. Seen with
+commonroad-crime 0.4.5: HW/THW/TTC raise CartesianProjectionDomainError when the other vehicle
+lies outside the ego's reference path (they catch only ValueError); WTTC raises IndexError when
+the two vehicles' bounding discs already overlap (no positive root). TTC projects both speeds
+with the cosine of the lane's absolute orientation, not of the heading relative to the lane, and
+takes the other vehicle's speed and acceleration as magnitudes (an oncoming car counts as going
+the ego's way, a braking one as speeding up); on lanes not aligned with the x axis its values
+differ from distance / closing speed (US101: 1.3-2.5 times).
 """
 import argparse
 import collections
@@ -116,6 +125,7 @@ def evaluate(measures, rows, counts):
         dx, dy = float(r["x"]) - ex, float(r["y"]) - ey
         r["ahead"] = math.cos(eh) * dx + math.sin(eh) * dy
         r["left"] = -math.sin(eh) * dx + math.cos(eh) * dy
+        r["dist"] = math.hypot(dx, dy)
 
 
 def criticality(v, threshold):
@@ -144,24 +154,22 @@ def fmt(v, digits=2):
 
 
 def examples(rows, keep, order, count):
-    """Up to `count` rows that pass `keep`, best by `order`, one per object."""
+    """Up to `count` rows that pass `keep`, best by `order`: one per object first, then one per
+    object and second."""
+    ranked = sorted(filter(keep, rows), key=order)
     picked, seen = [], set()
-    for r in sorted(filter(keep, rows), key=order):
-        if r["object"] not in seen:
-            picked.append(r)
-            seen.add(r["object"])
-        if len(picked) == count:
-            break
+    for key in (lambda r: r["object"], lambda r: (r["object"], r["step"] // 10)):
+        for r in ranked:
+            if len(picked) < count and key(r) not in seen and r not in picked:
+                picked.append(r)
+                seen.add(key(r))
+    picked.sort(key=order)
     cols = ["step", "object", "class", "value", "ttc", "thw", "hw", "wttc", "dce", "ttce",
-            "ahead", "left", "speed", "ego_speed"]
+            "ahead", "left", "dist", "speed", "ego_speed"]
     lines = ["| " + " | ".join(cols) + " |", "|" + " --- |" * len(cols)]
     for r in picked:
         lines.append("| " + " | ".join(fmt(r[c]) if c in r else "" for c in cols) + " |")
     return "\n".join(lines) if picked else "(none)"
-
-
-def value(r):
-    return float(r["value"]) if r["value"] else math.inf
 
 
 def main():
@@ -201,7 +209,7 @@ def main():
     evaluate(measures, rows, counts)
 
     fields = ["step", "time", "object", "type", "class", "value", "baseline_value",
-              "ahead", "left"] + MEASURES + ["errors"]
+              "ahead", "left", "dist"] + MEASURES + ["errors"]
     with open(args.out, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
         w.writeheader()
@@ -219,18 +227,19 @@ def main():
     for m in MEASURES:
         print(f"- {m}: " + ", ".join(f"{k} {n}" for (mm, k), n in sorted(counts.items()) if mm == m))
     print(f"\n## zone flags it (class zone), TTC calls it harmless (>= {thr:g} s or inf); "
-          "deepest in the zone first\n")
-    print(examples(rows, lambda r: r["class"] == "zone" and r["ttc"] >= thr, value, args.examples))
+          "closest to the ego first, pairs already in contact (dce = ttce = 0) left out\n")
+    print(examples(rows, lambda r: r["class"] == "zone" and r["ttc"] >= thr
+                   and not (r["dce"] == 0 and r["ttce"] == 0), lambda r: r["dist"], args.examples))
     print(f"\n## TTC calls it critical (< {thr:g} s), the zone leaves it out (neither / "
           "baseline_only); smallest TTC first\n")
     print(examples(rows, lambda r: r["class"] in ("neither", "baseline_only")
                    and criticality(r["ttc"], thr) == "critical",
                    lambda r: r["ttc"], args.examples))
-    print(f"\n## TTC critical, off the zone's grid\n")
+    print("\n## TTC critical, off the zone's grid\n")
     print(examples(rows, lambda r: r["class"] == "off_grid"
                    and criticality(r["ttc"], thr) == "critical",
                    lambda r: r["ttc"], args.examples))
-    print(f"\nwrote {args.out}; {time.time() - t0:.1f} s")
+    print(f"\nwrote {args.out}; {time.time() - t0:.1f} s after the imports")
 
 
 if __name__ == "__main__":

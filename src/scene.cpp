@@ -134,6 +134,7 @@ std::vector<SceneRow> evaluate_scene(const Zone& zone, const Scene& scene, const
     r.baseline_value = baseline[i];
     const ZoneVerdict z = verdict_of(r.value, options.margin);
     const ZoneVerdict b = verdict_of(r.baseline_value, options.margin);
+    if (z == ZoneVerdict::OffGrid) r.off_grid_axis = zone.off_grid_axis(r.joint);
     r.kind = z == ZoneVerdict::OffGrid  ? SceneClass::OffGrid
              : z == ZoneVerdict::Inside ? SceneClass::Zone
              : b == ZoneVerdict::Inside ? SceneClass::BaselineOnly
@@ -142,8 +143,9 @@ std::vector<SceneRow> evaluate_scene(const Zone& zone, const Scene& scene, const
   return rows;
 }
 
-SceneCounts count_classes(const std::vector<SceneRow>& rows) {
+SceneCounts count_classes(const std::vector<SceneRow>& rows, int rank) {
   SceneCounts c;
+  c.off_grid_by_axis.assign(std::size_t(rank), 0);
   std::set<int> steps;
   std::set<long> objects;
   for (const SceneRow& r : rows) {
@@ -164,6 +166,8 @@ SceneCounts count_classes(const std::vector<SceneRow>& rows) {
         ++c.off_grid;
         break;
     }
+    if (r.off_grid_axis >= 0 && r.off_grid_axis < rank)
+      ++c.off_grid_by_axis[std::size_t(r.off_grid_axis)];
   }
   c.steps = int(steps.size());
   c.objects = int(objects.size());
@@ -173,11 +177,12 @@ SceneCounts count_classes(const std::vector<SceneRow>& rows) {
 void write_scene_csv(const std::string& path, const Zone& zone, const Scene& scene,
                      const std::vector<SceneRow>& rows) {
   auto number = [](double v) { return std::isnan(v) ? std::string() : fmt::format("{:.9g}", v); };
+  const std::vector<std::string> names = zone.axis_names();
   auto fill = [&](std::FILE* f) {
     fmt::print(f,
                "step,time,object,type,x,y,heading,speed,ego_x,ego_y,ego_heading,ego_speed,"
-               "frame_x,frame_y,frame_heading,{},value,baseline_value,class\n",
-               fmt::join(zone.axis_names(), ","));
+               "frame_x,frame_y,frame_heading,{},value,baseline_value,class,off_grid_axis\n",
+               fmt::join(names, ","));
     for (const SceneRow& r : rows) {
       const Pose &o = r.object_pose, &e = r.ego;
       fmt::print(f, "{},{:.6g},{},{},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},{:.9g},",
@@ -185,7 +190,8 @@ void write_scene_csv(const std::string& path, const Zone& zone, const Scene& sce
                  o.y, o.heading, o.speed, e.x, e.y, e.heading, e.speed);
       fmt::print(f, "{:.9g},{:.9g},{:.9g},", r.reference.x, r.reference.y, r.reference.heading);
       for (double z : r.joint) fmt::print(f, "{:.9g},", z);
-      fmt::print(f, "{},{},{}\n", number(r.value), number(r.baseline_value), to_string(r.kind));
+      fmt::print(f, "{},{},{},{}\n", number(r.value), number(r.baseline_value), to_string(r.kind),
+                 r.off_grid_axis >= 0 ? names[std::size_t(r.off_grid_axis)] : "");
     }
   };
   if (path == "-")

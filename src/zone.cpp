@@ -43,6 +43,15 @@ double corners(const float* v, const std::int64_t* up, const double* w) {
 
 }  // namespace
 
+// On the grid along axis a at t = (z - lower) / h: any finite t on a periodic axis, within the
+// reference interpolation's relative tolerance of [0, points - 1] (interpolate.hpp) elsewhere.
+namespace {
+template <class AxisLookup>
+bool on_axis(const AxisLookup& a, double t) {
+  return std::isfinite(t) && (a.periodic || (t >= -1e-9 && t <= a.last + 1e-9));
+}
+}  // namespace
+
 template <int N>
 double Zone::lookup_rank(const AxisLookup* axes, const float* data, const double* state) {
   std::int64_t base = 0;
@@ -58,8 +67,7 @@ double Zone::lookup_rank(const AxisLookup* axes, const float* data, const double
       i = std::min(int(t), a.points - 1);
       up[k] = (i + 1 == a.points ? -i : 1) * a.stride;
     } else {
-      // The same relative tolerance as the reference interpolation (interpolate.hpp).
-      if (!(t >= -1e-9 && t <= a.last + 1e-9)) return nan;
+      if (!on_axis(a, t)) return nan;
       t = std::clamp(t, 0.0, a.last);
       i = std::min(int(t), a.points - 2);
       up[k] = a.stride;
@@ -136,6 +144,14 @@ void check_state_size(std::size_t got, int rank, const char* what) {
         fmt::format("zone query: {} {} coordinates for a zone of rank {}", what, got, rank));
 }
 }  // namespace
+
+int Zone::off_grid_axis(std::span<const double> state) const {
+  check_state_size(state.size(), rank(), "state of");
+  for (std::size_t k = 0; k < lookup_.size(); ++k)
+    if (!on_axis(lookup_[k], (state[k] - lookup_[k].lower) * lookup_[k].inverse_spacing))
+      return int(k);
+  return -1;
+}
 
 double Zone::value(std::span<const double> state, ZoneDataset dataset) const {
   check_state_size(state.size(), rank(), "state of");

@@ -81,7 +81,7 @@ road="$(dirname "$0")/data/two_lane_road.xml"
   >"$dir/scene.log"
 grep -q "3 objects x 4 steps = 10 rows" "$dir/scene.log"
 test "$(wc -l <"$dir/scene.csv")" -eq 11
-head -1 "$dir/scene.csv" | grep -q ",x_R,y_R,psi_E,psi_C,v_E,v_C,value,baseline_value,class$"
+head -1 "$dir/scene.csv" | grep -q ",x_R,y_R,psi_E,psi_C,v_E,v_C,value,baseline_value,class,off_grid_axis$"
 test -s "$dir/pics/two_lane_road_step2.png"
 if "$cli" scene "$dir/tiny.h5" "$road" --draw 9 >/dev/null 2>"$dir/err"; then
   echo "expected failure for a step the ego is not on record at"; exit 1

@@ -226,16 +226,18 @@ TEST(Scene, RowsOfALaneChangeZone) {
                             : x_R <= 30 ? SceneClass::BaselineOnly
                                         : SceneClass::Neither;
     EXPECT_EQ(r.kind, want) << r.step << " " << r.object;
+    EXPECT_EQ(r.off_grid_axis, want == SceneClass::OffGrid ? 0 : -1);
     if (want != SceneClass::OffGrid) {
       EXPECT_NEAR(r.value, x_R - 10, 1e-5);
       EXPECT_NEAR(r.baseline_value, x_R - 30, 1e-5);
     }
   }
-  const SceneCounts c = count_classes(rows);
+  const SceneCounts c = count_classes(rows, zone.rank());
   EXPECT_EQ(c.zone, 2);           // the truck behind
   EXPECT_EQ(c.baseline_only, 4);  // the car 20 m ahead in the target lane
   EXPECT_EQ(c.neither, 2);        // the parked car at x_R 58 and 57
   EXPECT_EQ(c.off_grid, 2);       // and at 60 and 59
+  EXPECT_EQ(c.off_grid_by_axis, (std::vector<std::int64_t>{2, 0, 0, 0, 0, 0, 0}));  // x_R
   EXPECT_EQ(c.steps, 4);
   EXPECT_EQ(c.objects, 3);
 
@@ -245,13 +247,14 @@ TEST(Scene, RowsOfALaneChangeZone) {
   std::ifstream in(csv);
   std::string header, line;
   std::getline(in, header);
-  EXPECT_NE(header.find(",x_R,y_E,y_C,psi_E,psi_C,v_E,v_C,value,baseline_value,class"),
-            std::string::npos)
+  EXPECT_NE(
+      header.find(",x_R,y_E,y_C,psi_E,psi_C,v_E,v_C,value,baseline_value,class,off_grid_axis"),
+      std::string::npos)
       << header;
   int lines = 0, car_ahead = 0;
   while (std::getline(in, line)) {
     ++lines;
-    if (line.rfind("2,0.2,10,car,", 0) == 0) car_ahead += line.ends_with(",baseline_only");
+    if (line.rfind("2,0.2,10,car,", 0) == 0) car_ahead += line.ends_with(",baseline_only,");
   }
   EXPECT_EQ(lines, 10);
   EXPECT_EQ(car_ahead, 1);

@@ -123,8 +123,11 @@ TEST(ZoneQuery, OffTheGridIsADistinctAnswer) {
     y[std::size_t(axis)] = coordinate;
     EXPECT_TRUE(std::isnan(z.value(y))) << axis << " " << coordinate;
     EXPECT_EQ(z.verdict(y), ZoneVerdict::OffGrid) << axis << " " << coordinate;
+    EXPECT_EQ(z.off_grid_axis(y), axis) << axis << " " << coordinate;
   }
+  EXPECT_EQ(z.off_grid_axis(x), -1);
   x[0] = 10;  // on the face: inside the box
+  EXPECT_EQ(z.off_grid_axis(x), -1);
   EXPECT_EQ(z.verdict(x), ZoneVerdict::Inside);
   EXPECT_THROW(z.value(std::vector<double>{0, 0}), std::invalid_argument);
   EXPECT_EQ(to_string(ZoneVerdict::OffGrid), "off_grid");

@@ -47,6 +47,7 @@ struct SceneRow {
   std::vector<double> joint;             // the zone's axes, in its order
   double value = 0, baseline_value = 0;  // NaN off the grid; baseline NaN without a baseline
   SceneClass kind = SceneClass::OffGrid;
+  int off_grid_axis = -1;  // off the grid: the first axis outside the box (Zone::off_grid_axis)
 };
 
 struct SceneOptions {
@@ -63,12 +64,14 @@ std::vector<SceneRow> evaluate_scene(const Zone& zone, const Scene& scene, const
 // Counts of each class over all rows.
 struct SceneCounts {
   std::int64_t rows = 0, zone = 0, baseline_only = 0, neither = 0, off_grid = 0;
-  int steps = 0, objects = 0;  // distinct steps and objects among the rows
+  int steps = 0, objects = 0;                  // distinct steps and objects among the rows
+  std::vector<std::int64_t> off_grid_by_axis;  // per zone axis: rows off the grid along it
 };
-SceneCounts count_classes(const std::vector<SceneRow>& rows);
+SceneCounts count_classes(const std::vector<SceneRow>& rows, int rank);
 
 // The rows as CSV ("-": standard output; otherwise OUT.tmp renamed): step, time, object, the
-// object's and the ego's poses, the frame, the joint coordinates, value, baseline_value, class.
+// object's and the ego's poses, the frame, the joint coordinates, value, baseline_value, class
+// and off_grid_axis (the axis's name, empty on the grid).
 void write_scene_csv(const std::string& path, const Zone& zone, const Scene& scene,
                      const std::vector<SceneRow>& rows);
 

@@ -58,6 +58,9 @@ class Zone {
   double value(std::span<const double> state, ZoneDataset dataset = ZoneDataset::Zone) const;
   ZoneVerdict verdict(std::span<const double> state, double margin = 0,
                       ZoneDataset dataset = ZoneDataset::Zone) const;
+  // Why a state is off the grid: the first axis whose coordinate is outside the modelled box
+  // (or not finite), -1 if the state is on the grid (value's own test).
+  int off_grid_axis(std::span<const double> state) const;
 
   // The joint coordinates of an object seen from the ego, both given by world poses, with the
   // maneuver's reference in the world (the lane frame, the turn's rail start; world.hpp): the
