@@ -169,6 +169,15 @@ int main(int argc, char** argv) {
   query->add_option("--margin", q.margin, "inside if V <= margin, m (default 0)");
   query->add_option("--threads", q.threads, "threads (0: all)")->check(threads_check());
 
+  cli::ExportRequest ex;
+  CLI::App* exp = app.add_subcommand(
+      "export", "a compact zone file: values as 8- or 16-bit codes, rounded towards the inside");
+  exp->add_option("ZONE", ex.zone, "zone file (HDF5)")->required();
+  exp->add_option("--out", ex.out, "the compact zone file")->required();
+  exp->add_option("--bits", ex.bits, "8 or 16 (default 16)");
+  exp->add_option("--scale", ex.scale,
+                  "m: codes evenly spaced in asinh(V / scale), finest near 0 (default 1)");
+
   cli::SceneRequest sc;
   CLI::App* scene = app.add_subcommand(
       "scene", "the zone's verdict on every object at every step of a CommonRoad scenario");
@@ -359,6 +368,7 @@ int main(int argc, char** argv) {
     }
     if (volume->parsed()) return cli::run_volume(volume_files);
     if (query->parsed()) return cli::run_query(q);
+    if (exp->parsed()) return cli::run_export(ex);
     if (scene->parsed()) return cli::run_scene(sc);
     if (frames->parsed()) return cli::run_frames(fr);
     if (filter->parsed()) return cli::run_filter(fi);

@@ -12,6 +12,7 @@
 
 #include "hjzones/output_file.hpp"
 #include "hjzones/progress.hpp"
+#include "hjzones/quantise.hpp"
 #include "hjzones/resources.hpp"
 #include "hjzones/solve.hpp"
 #include "hjzones/verification.hpp"
@@ -151,6 +152,20 @@ int run_query(const QueryRequest& req) {
   if (req.out != "-") check_output_file(req.out, "--out", {req.zone, req.states});
   const std::int64_t n = query_csv(Zone(req.zone), req.states, req.out, o);
   if (req.out != "-") fmt::print("wrote {} ({} states)\n", req.out, n);
+  return 0;
+}
+
+int run_export(const ExportRequest& req) {
+  const QuantiseSummary s = export_quantised_zone(req.zone, req.out, {req.bits, req.scale});
+  fmt::print("{}", s.report());
+  for (const QuantisedDatasetReport& d : s.datasets)
+    if (d.inside_lost || d.raised) {
+      fmt::print(stderr,
+                 "hjzones: error: {}: the quantised '{}' lost {} inside nodes and raised {} "
+                 "values\n",
+                 req.out, d.name, d.inside_lost, d.raised);
+      return 1;
+    }
   return 0;
 }
 

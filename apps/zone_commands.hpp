@@ -1,5 +1,6 @@
 #pragma once
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -31,6 +32,13 @@ struct QueryRequest {
   int threads = 0;
 };
 int run_query(const QueryRequest& req);
+
+struct ExportRequest {
+  std::string zone, out;
+  int bits = 16;
+  double scale = 1.0;  // m
+};
+int run_export(const ExportRequest& req);
 // Removes the PATH.tmp an interrupted write left next to each of `paths`, saying so on stderr.
 void remove_stale_temporaries(const std::vector<std::string>& paths);
 

@@ -32,6 +32,7 @@ add_library(hjzones
   interpolate.cpp
   plot.cpp
   progress.cpp
+  quantise.cpp
   road.cpp
   scene.cpp
   scene_picture.cpp

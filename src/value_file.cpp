@@ -33,6 +33,9 @@ struct ArrayRef {
   const std::string& name;
   const void* data;
   std::size_t size;
+  hid_t mem_type, file_type;  // float32 datasets: H5T_IEEE_F32LE; quantised: unsigned integers
+  std::size_t element_bytes;  // in the file
+  const QuantisedDataset* quantised = nullptr;  // its offset and step, written as attributes
 };
 
 void validate_for_write(const std::string& path, const ValueFileContents& header,
@@ -138,13 +141,13 @@ void check_io(herr_t status, const std::string& what, const WriteErrors& errors)
 }
 
 void write_dataset(hid_t file, const std::vector<hsize_t>& dims, const ArrayRef& array,
-                   hid_t mem_type, const std::string& path, const WriteErrors& errors) {
+                   const std::string& path, const WriteErrors& errors) {
   const std::string what = fmt::format("{}: dataset '{}'", path, array.name);
   Handle space(check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
                      what + ": cannot create dataspace"),
                H5Sclose);
   Handle dcpl(check(H5Pcreate(H5P_DATASET_CREATE), what + ": H5Pcreate failed"), H5Pclose);
-  const std::vector<hsize_t> chunk = chunk_dims(dims, sizeof(float));
+  const std::vector<hsize_t> chunk = chunk_dims(dims, array.element_bytes);
   check_status(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()),
                what + ": cannot set chunking");
   // Byte shuffle before deflate: on a 50 M-point zone, 143 MB instead of 178 MB, and faster.
@@ -156,12 +159,20 @@ void write_dataset(hid_t file, const std::vector<hsize_t>& dims, const ArrayRef&
   // detected by Fletcher32 checksum") instead of decompressing to wrong values.
   check_status(H5Pset_fletcher32(dcpl.get()), what + ": cannot set the Fletcher32 checksum");
   check_status(H5Pset_fill_time(dcpl.get(), H5D_FILL_TIME_NEVER), what + ": H5Pset_fill_time");
-  Handle dset(check(H5Dcreate2(file, array.name.c_str(), H5T_IEEE_F32LE, space.get(), H5P_DEFAULT,
+  Handle dset(check(H5Dcreate2(file, array.name.c_str(), array.file_type, space.get(), H5P_DEFAULT,
                                dcpl.get(), H5P_DEFAULT),
                     what + ": cannot create dataset"),
               H5Dclose);
-  check_io(H5Dwrite(dset.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, array.data),
+  check_io(H5Dwrite(dset.get(), array.mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, array.data),
            what + ": cannot write data", errors);
+  if (const QuantisedDataset* q = array.quantised) {
+    write_numbers(dset.get(), quantisation_offset_attribute, std::vector<double>{q->offset}, true,
+                  H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, what);
+    write_numbers(dset.get(), quantisation_step_attribute, std::vector<double>{q->step}, true,
+                  H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, what);
+    write_numbers(dset.get(), quantisation_scale_attribute, std::vector<double>{q->scale}, true,
+                  H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, what);
+  }
   check_io(dset.close(), what + ": cannot close dataset", errors);
 }
 
@@ -169,7 +180,7 @@ void write_dataset(hid_t file, const std::vector<hsize_t>& dims, const ArrayRef&
 // driver (see hdf5_write_driver.hpp): on any error, the file handle's destructor closes it
 // without crashing, and the caller deletes it.
 void write_hdf5(const std::string& file_path, const ValueFileContents& header,
-                const std::vector<ArrayRef>& arrays, hid_t mem_type) {
+                const std::vector<ArrayRef>& arrays) {
   const std::string& p = file_path;
   WriteErrors errors;
   Handle fapl = error_latching_fapl(errors, p);
@@ -206,7 +217,7 @@ void write_hdf5(const std::string& file_path, const ValueFileContents& header,
   write_numbers(f, "time", std::vector<double>{header.time}, true, H5T_IEEE_F64LE,
                 H5T_NATIVE_DOUBLE, p);
   for (const auto& [name, value] : header.attributes) write_strings(f, name, {value}, true, p);
-  for (const ArrayRef& a : arrays) write_dataset(f, dims, a, mem_type, p, errors);
+  for (const ArrayRef& a : arrays) write_dataset(f, dims, a, p, errors);
   check_io(file.close(), p + ": cannot close file", errors);
 }
 
@@ -235,12 +246,8 @@ void remove_temporary(const std::string& tmp) {
     std::filesystem::remove(tmp, ec);
 }
 
-template <typename T>
 void write_value_file_impl(const std::string& path, const ValueFileContents& header,
-                           const std::vector<std::pair<std::string, std::span<const T>>>& arrays,
-                           hid_t mem_type) {
-  std::vector<ArrayRef> refs;
-  for (const auto& [name, values] : arrays) refs.push_back({name, values.data(), values.size()});
+                           const std::vector<ArrayRef>& refs) {
   validate_for_write(path, header, refs);
   check_output_file(path, "value file");  // never renamed onto a directory or a device
 
@@ -248,7 +255,7 @@ void write_value_file_impl(const std::string& path, const ValueFileContents& hea
   const std::string tmp = path + ".tmp";
   remove_temporary(tmp);
   try {
-    write_hdf5(tmp, header, refs, mem_type);
+    write_hdf5(tmp, header, refs);
     sync_file(tmp);
     std::error_code ec;
     std::filesystem::rename(tmp, path, ec);
@@ -272,12 +279,40 @@ const std::vector<std::string>& reserved_value_file_attributes() {
 
 void write_value_file(const std::string& path, const ValueFileContents& header,
                       const std::vector<std::pair<std::string, std::span<const float>>>& arrays) {
-  write_value_file_impl(path, header, arrays, H5T_NATIVE_FLOAT);
+  std::vector<ArrayRef> refs;
+  for (const auto& [name, values] : arrays)
+    refs.push_back({name, values.data(), values.size(), H5T_NATIVE_FLOAT, H5T_IEEE_F32LE, 4});
+  write_value_file_impl(path, header, refs);
 }
 
 void write_value_file(const std::string& path, const ValueFileContents& header,
                       const std::vector<std::pair<std::string, std::span<const double>>>& arrays) {
-  write_value_file_impl(path, header, arrays, H5T_NATIVE_DOUBLE);
+  std::vector<ArrayRef> refs;
+  for (const auto& [name, values] : arrays)
+    refs.push_back({name, values.data(), values.size(), H5T_NATIVE_DOUBLE, H5T_IEEE_F32LE, 4});
+  write_value_file_impl(path, header, refs);
+}
+
+void write_value_file(const std::string& path, const ValueFileContents& header,
+                      const std::vector<QuantisedDataset>& arrays) {
+  std::vector<ArrayRef> refs;
+  for (const QuantisedDataset& q : arrays) {
+    if (q.bits != 8 && q.bits != 16)
+      throw std::invalid_argument(fmt::format(
+          "{}: dataset '{}': {} bits; quantised datasets have 8 or 16", path, q.name, q.bits));
+    if (!(std::isfinite(q.offset) && std::isfinite(q.step) && q.step > 0 &&
+          std::isfinite(q.scale) && q.scale > 0))
+      throw std::invalid_argument(fmt::format(
+          "{}: dataset '{}': offset {}, step {} and scale {} must be finite, step and scale > 0",
+          path, q.name, q.offset, q.step, q.scale));
+    const std::uint16_t top = q.bits == 8 ? 255 : 65535;
+    if (std::any_of(q.codes.begin(), q.codes.end(), [&](std::uint16_t c) { return c > top; }))
+      throw std::invalid_argument(
+          fmt::format("{}: dataset '{}': a code exceeds {} bits", path, q.name, q.bits));
+    refs.push_back({q.name, q.codes.data(), q.codes.size(), H5T_NATIVE_UINT16,
+                    q.bits == 8 ? H5T_STD_U8LE : H5T_STD_U16LE, std::size_t(q.bits / 8), &q});
+  }
+  write_value_file_impl(path, header, refs);
 }
 
 }  // namespace hjzones

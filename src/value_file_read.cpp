@@ -283,8 +283,20 @@ ValueFileContents read_header(hid_t file, const std::string& path) {
     if (H5Iget_type(obj.get()) != H5I_DATASET) continue;
     Handle type(check(H5Dget_type(obj.get()), path + ": dataset '" + name + "': cannot get type"),
                 H5Tclose);
-    if (H5Tget_class(type.get()) != H5T_FLOAT) continue;
+    const H5T_class_t type_class = H5Tget_class(type.get());
+    const bool quantised = type_class == H5T_INTEGER &&
+                           H5Aexists(obj.get(), quantisation_offset_attribute) > 0 &&
+                           H5Aexists(obj.get(), quantisation_step_attribute) > 0 &&
+                           H5Aexists(obj.get(), quantisation_scale_attribute) > 0;
+    if (type_class != H5T_FLOAT && !quantised) continue;
     check_shape(obj.get(), name, h.axes, path);
+    if (quantised) {
+      const std::size_t bytes = H5Tget_size(type.get());
+      if (H5Tget_sign(type.get()) != H5T_SGN_NONE || (bytes != 1 && bytes != 2))
+        throw std::runtime_error(fmt::format(
+            "{}: dataset '{}': a quantised dataset holds unsigned 8- or 16-bit codes", path, name));
+      h.quantised_bits[name] = int(8 * bytes);
+    }
     h.datasets.push_back(name);
   }
   if (h.datasets.empty())
@@ -327,8 +339,29 @@ std::vector<float> read_value_dataset(const std::string& path, const std::string
     throw std::runtime_error(fmt::format(
         "{}: cannot allocate {:.1f} GiB for its {} values: out of memory", what, gib, count));
   }
-  check_status(H5Dread(dset.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+  if (!h.quantised_bits.count(dataset)) {
+    check_status(
+        H5Dread(dset.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+        what + ": cannot read");
+    return values;
+  }
+  auto attribute = [&](const char* name) {
+    return read_scalar<double>(dset.get(), name, H5T_NATIVE_DOUBLE, true, what);
+  };
+  const double offset = attribute(quantisation_offset_attribute);
+  const double step = attribute(quantisation_step_attribute);
+  const double scale = attribute(quantisation_scale_attribute);
+  if (!(std::isfinite(offset) && std::isfinite(step) && step > 0 && std::isfinite(scale) &&
+        scale > 0))
+    throw std::runtime_error(
+        fmt::format("{}: quantisation offset {}, step {} and scale {} must be "
+                    "finite, step and scale > 0",
+                    what, offset, step, scale));
+  std::vector<std::uint16_t> codes(values.size());
+  check_status(H5Dread(dset.get(), H5T_NATIVE_UINT16, H5S_ALL, H5S_ALL, H5P_DEFAULT, codes.data()),
                what + ": cannot read");
+  for (std::size_t i = 0; i < codes.size(); ++i)
+    values[i] = decode_quantised(offset, step, scale, codes[i]);
   return values;
 }
 

@@ -75,6 +75,16 @@ printf 'v_C,v_E,psi_C,psi_E,y_R,x_R\n3,4,0.5,0.2,1,2\n3,4,0.5,0.2,1,900\n' >"$di
 head -1 "$dir/answers.csv" | grep -q "^x_R,y_R,psi_E,psi_C,v_E,v_C,value,verdict,baseline_value,"
 grep -q "^2,1,0.2,0.5,4,3,[-0-9.e]*,\(inside\|outside\)," "$dir/answers.csv"
 grep -q "^900,1,0.2,0.5,4,3,,off_grid,,off_grid$" "$dir/answers.csv"
+# export: a compact zone, rounded towards the inside, that the other commands read.
+"$cli" export "$dir/tiny.h5" --bits 8 --out "$dir/tiny8.h5" >"$dir/export.log"
+grep -q "value: .* 0 lost, 0 values raised" "$dir/export.log"
+grep -q "baseline: .* 0 lost, 0 values raised" "$dir/export.log"
+"$cli" query "$dir/tiny8.h5" "$dir/states.csv" | grep -q ",off_grid$"
+"$cli" volume "$dir/tiny8.h5" | grep -q "tiny8.h5 .*%"
+if "$cli" export "$dir/tiny.h5" --bits 12 --out "$dir/x.h5" 2>"$dir/err"; then
+  echo "expected failure for 12 bits"; exit 1
+fi
+grep -q "bits = 12 must be 8 or 16" "$dir/err"
 # scene: every object at every step of a CommonRoad scenario, a table and a picture.
 road="$(dirname "$0")/data/two_lane_road.xml"
 "$cli" scene "$dir/tiny.h5" "$road" --out "$dir/scene.csv" --draw 2 --draw-dir "$dir/pics" \

@@ -1,7 +1,10 @@
-// HDF5 value files: one or more float32 arrays on a grid plus axes, time and string metadata.
+// HDF5 value files: one or more float32 arrays on a grid plus axes, time and string metadata;
+// an array may instead be stored quantised, as 8- or 16-bit codes (QuantisedDataset).
 // The layout is documented in docs/file-format.md so that files can be read without this code.
 #pragma once
 
+#include <cmath>
+#include <cstdint>
 #include <map>
 #include <span>
 #include <string>
@@ -19,9 +22,33 @@ struct ValueFileContents {
   // Free-form string metadata (scheme, rk, cfl, program_version, scenario text, ...).
   std::map<std::string, std::string> attributes;
   // Names of the float datasets present ("value", "baseline", ...), sorted by name; filled by
-  // read_value_file_header and ignored by write_value_file.
+  // read_value_file_header and ignored by write_value_file. Quantised datasets are listed too,
+  // and in `quantised_bits` with their code width.
   std::vector<std::string> datasets;
+  std::map<std::string, int> quantised_bits;
 };
+
+// A dataset stored as unsigned integer codes of `bits` bits (8 or 16) with three float64
+// attributes of its own: the value at a node is
+//   decode_quantised(offset, step, scale, code) = float32(scale * sinh(offset + step * code)),
+// codes evenly spaced in asinh(V / scale): about `scale * step` apart near 0, relatively
+// `step` apart far from it, as read_value_dataset returns it (docs/file-format.md, "Quantised
+// datasets").
+struct QuantisedDataset {
+  std::string name;
+  int bits = 16;
+  double offset = 0, step = 1, scale = 1;  // step > 0, scale > 0
+  std::vector<std::uint16_t> codes;
+};
+inline constexpr const char* quantisation_offset_attribute = "quantisation_offset";
+inline constexpr const char* quantisation_step_attribute = "quantisation_step";
+inline constexpr const char* quantisation_scale_attribute = "quantisation_scale";
+inline double decode_quantised_exact(double offset, double step, double scale, std::uint16_t code) {
+  return scale * std::sinh(offset + step * static_cast<double>(code));
+}
+inline float decode_quantised(double offset, double step, double scale, std::uint16_t code) {
+  return static_cast<float>(decode_quantised_exact(offset, step, scale, code));
+}
 
 // Root-group attribute names used by the format; `attributes` must not use them.
 const std::vector<std::string>& reserved_value_file_attributes();
@@ -39,14 +66,20 @@ void write_value_file(const std::string& path, const ValueFileContents& header,
                       const std::vector<std::pair<std::string, std::span<const float>>>& arrays);
 void write_value_file(const std::string& path, const ValueFileContents& header,
                       const std::vector<std::pair<std::string, std::span<const double>>>& arrays);
+// The same with quantised datasets; also throws std::invalid_argument for bits other than 8 or
+// 16, a code wider than them, or an offset, step or scale that is not finite (or a step or
+// scale <= 0).
+void write_value_file(const std::string& path, const ValueFileContents& header,
+                      const std::vector<QuantisedDataset>& arrays);
 
 // Reads axes, time, attributes (scalar string attributes other than the reserved ones) and the list
 // of float datasets, checking that every float dataset has the shape given by the axes. Throws
 // std::runtime_error naming the file and the missing or invalid attribute or dataset.
 ValueFileContents read_value_file_header(const std::string& path);
 
-// Reads one dataset as float (converting from whatever float type is stored) after checking its
-// shape against the header's axes. Throws std::runtime_error naming the file and the dataset.
+// Reads one dataset as float (converting from whatever float type is stored, decoding a quantised
+// one) after checking its shape against the header's axes. Throws std::runtime_error naming the
+// file and the dataset.
 std::vector<float> read_value_dataset(const std::string& path, const std::string& dataset);
 
 }  // namespace hjzones
