@@ -192,6 +192,8 @@ int main(int argc, char** argv) {
   scene->add_option("--draw", sc.draw, "steps to draw, comma separated")->delimiter(',');
   scene->add_option("--draw-dir", sc.draw_dir, "folder for the pictures (default .)");
   scene->add_option("--format", sc.format, "png (default) | svg");
+  scene->add_option("--view", sc.view,
+                    "pictures: half-width of the view around the ego, m (default: the zone's box)");
   scene->add_option("--threads", sc.threads, "threads (0: all)")->check(threads_check());
 
   cli::FramesRequest fr;

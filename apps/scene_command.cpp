@@ -16,6 +16,8 @@
 namespace hjzones::cli {
 
 int run_scene(const SceneRequest& req) {
+  if (!(req.view >= 0 && std::isfinite(req.view)))
+    throw std::invalid_argument(fmt::format("--view: {} must be a number >= 0", req.view));
   if (req.format != "png" && req.format != "svg")
     throw std::invalid_argument(fmt::format("--format: '{}' must be png or svg", req.format));
   if (req.out != "-") check_output_file(req.out, "--out", {req.zone, req.scenario});
@@ -57,7 +59,7 @@ int run_scene(const SceneRequest& req) {
          fmt::format("{}_step{}.{}", std::filesystem::path(req.scenario).stem().string(), step,
                      req.format))
             .string();
-    draw_scene_step(path, zone, scene, ego, rows, step);
+    draw_scene_step(path, zone, scene, ego, rows, step, req.view);
     fmt::print(report, "drew {}\n", path);
   }
   if (req.out != "-") fmt::print("wrote {} ({} rows)\n", req.out, rows.size());
@@ -87,13 +89,13 @@ int run_filter(const FilterRequest& req) {
   const PerceptionMetrics m = evaluate_perception(zone, frames, req.options);
   fmt::print("{}: {} frames\nground truth: {}\ndetections: {}\n", req.frames, m.frames,
              frames.source, frames.detector);
-  fmt::print("{:<24} {:>8} {:>8} {:>13} {:>8} {:>10}\n", "objects", "count", "matched",
+  fmt::print("{:<28} {:>8} {:>8} {:>13} {:>8} {:>10}\n", "objects", "count", "matched",
              "false alarms", "recall", "precision");
   auto percent = [](double v) {
     return std::isnan(v) ? std::string("-") : fmt::format("{:.1f} %", 100 * v);
   };
   auto line = [&](const std::string& name, const DetectionCounts& c) {
-    fmt::print("{:<24} {:>8} {:>8} {:>13} {:>8} {:>10}\n", name, c.objects, c.matched,
+    fmt::print("{:<28} {:>8} {:>8} {:>13} {:>8} {:>10}\n", name, c.objects, c.matched,
                c.false_alarms, percent(c.recall()), percent(c.precision()));
   };
   line("all", m.all);

@@ -16,6 +16,7 @@ struct SceneRequest {
   std::vector<int> draw;  // steps to draw
   std::string draw_dir = ".";
   std::string format = "png";  // png | svg
+  double view = 0;             // m: half-width of the pictures' view (0: the zone's box)
   int threads = 0;
 };
 int run_scene(const SceneRequest& req);

@@ -26,12 +26,28 @@ have_pins() {
   done
 }
 
+# The hjzones module, built by CMake for /usr/bin/python3 (the venv's interpreter) into
+# build/python: a .pth file puts that folder on the venv's path, so `import hjzones` works there.
+link_module() {
+  local site module
+  site="$("$venv/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')"
+  module="$(ls "$root"/build/python/hjzones*.so 2>/dev/null | head -1 || true)"
+  if [ -n "$module" ]; then
+    echo "$root/build/python" >"$site/hjzones.pth"
+    echo "setup-python: hjzones module ($module) on the path of $venv"
+  else
+    echo "setup-python: no built hjzones module in $root/build/python (build first: scripts/test.sh)"
+  fi
+}
+
 if have_pins; then
   echo "setup-python: ${pins[*]} already in $venv"
+  link_module
   exit 0
 fi
 "$venv/bin/python" -m pip install --upgrade --quiet pip
 "$venv/bin/python" -m pip install --quiet "${pins[@]}"
 have_pins || { echo "setup-python: pinned versions missing after install" >&2; exit 1; }
 echo "setup-python: installed ${pins[*]} into $venv"
+link_module
 echo "run: $venv/bin/python scripts/compare_crime.py SCENARIO.xml TABLE.csv --out JOINED.csv"

@@ -73,7 +73,8 @@ void vehicle_path(cairo_t* cr, const Pose& p, double length, double width) {
 }  // namespace
 
 void draw_scene_step(const std::string& path, const Zone& zone, const Scene& scene,
-                     const SceneEgo& ego, const std::vector<SceneRow>& rows, int step) {
+                     const SceneEgo& ego, const std::vector<SceneRow>& rows, int step,
+                     double view) {
   const int k = step - ego.first_step;
   if (k < 0 || k >= int(ego.poses.size()))
     throw std::invalid_argument(
@@ -96,6 +97,7 @@ void draw_scene_step(const std::string& path, const Zone& zone, const Scene& sce
   }
   const double pad = 0.08 * std::max(x1 - x0, y1 - y0);
   x0 -= pad, x1 += pad, y0 -= pad, y1 += pad;
+  if (view > 0) x0 = e.x - view, x1 = e.x + view, y0 = e.y - view, y1 = e.y + view;
   const int plot_height = picture_height - legend_height;
   const double scale = std::min(picture_width / (x1 - x0), plot_height / (y1 - y0));
   const double cx = (x0 + x1) / 2, cy = (y0 + y1) / 2;

@@ -97,6 +97,13 @@ if "$cli" scene "$dir/tiny.h5" "$road" --draw 9 >/dev/null 2>"$dir/err"; then
   echo "expected failure for a step the ego is not on record at"; exit 1
 fi
 grep -q -- "--draw: step 9" "$dir/err"
+"$cli" scene "$dir/tiny.h5" "$road" --draw 2 --view 20 --format svg --draw-dir "$dir/pics" \
+  --out - >/dev/null
+test -s "$dir/pics/two_lane_road_step2.svg"
+if "$cli" scene "$dir/tiny.h5" "$road" --view -1 >/dev/null 2>"$dir/err"; then
+  echo "expected failure for a negative view"; exit 1
+fi
+grep -q -- "--view: -1 must be a number >= 0" "$dir/err"
 if "$cli" scene "$dir/tiny.h5" "$dir/states.csv" 2>"$dir/err"; then
   echo "expected failure for a file that is not CommonRoad XML"; exit 1
 fi

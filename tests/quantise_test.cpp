@@ -3,13 +3,18 @@
 // margins, and quantised datasets surviving a file round trip exactly, bad ones refused.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "doc_snippets.hpp"
 #include "hjzones/quantise.hpp"
 #include "hjzones/scenario.hpp"
 #include "hjzones/value_file.hpp"
@@ -117,6 +122,36 @@ TEST(Quantise, DatasetsSurviveTheFileExactlyAndBadOnesAreRefused) {
                std::invalid_argument);
   EXPECT_EQ(read_value_dataset(path, "value").size(), 2000u);  // the file is unharmed
   std::remove(path.c_str());
+}
+
+// The h5py snippet in docs/file-format.md decodes a quantised file as hjzones does (to within
+// one float32 rounding: numpy's sinh may differ from the C library's in the last bit).
+TEST(Quantise, DocumentedPythonSnippetDecodesAsHjzones) {
+  using namespace test_fixtures;
+  if (!python_with_h5py()) GTEST_SKIP() << "/usr/bin/python3 with h5py is not available";
+  const std::string snippet = python_snippet(HJZONES_DOCS_DIR "/file-format.md", "# decode");
+  ASSERT_FALSE(snippet.empty());
+  const std::string dir = std::filesystem::temp_directory_path().string();
+  const std::string path = dir + "/hjzones_decode.h5", script = dir + "/hjzones_decode.py";
+  ValueFileContents h;
+  h.axes = {Axis{"x", "m", -1.0, 1.0, 20, false}, Axis{"y", "m", 0.0, 3.0, 10, false}};
+  const QuantisedDataset q = quantise_towards_inside("value", zone_like_values(200, 9), {8, 1.0});
+  write_value_file(path, h, std::vector<QuantisedDataset>{q});
+  const std::string out =
+      run_python(snippet +
+                     "import sys\nwith h5py.File(sys.argv[1], 'r') as f:\n"
+                     "    print(' '.join(repr(float(v)) for v in decode(f['value']).ravel()))\n",
+                 script, path);
+  const std::vector<float> want = read_value_dataset(path, "value");
+  std::istringstream in(out);
+  std::size_t n = 0;
+  for (double v; in >> v; ++n) {
+    ASSERT_LT(n, want.size());
+    EXPECT_LE(std::abs(v - want[n]), std::abs(want[n]) * 1.2e-7) << n;
+  }
+  EXPECT_EQ(n, want.size()) << out.substr(0, 300);
+  std::remove(path.c_str());
+  std::remove(script.c_str());
 }
 
 }  // namespace

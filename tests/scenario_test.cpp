@@ -619,6 +619,7 @@ TEST(ScenarioFiles, ShippedScenariosLoadAndValidate) {
       {"turn90.toml", "turn", 4.0, {52, 51, 15, 20, 9, 7}, 50122800},
       {"turn90_fine.toml", "turn", 4.0, {61, 63, 15, 24, 9, 9}, 112061880},
       {"lane_change_demo.toml", "lane_change", 3.0, {30, 7, 9, 5, 8, 5, 5}, 1890000},
+      {"lane_change_highway.toml", "lane_change", 3.0, {51, 7, 9, 5, 8, 6, 6}, 4626720},
       {"turn90_demo.toml", "turn", 4.0, {31, 32, 8, 12, 4, 4}, 1523712},
       {"emergency_stop.toml", "emergency_stop", 3.0, {43, 7, 19, 7, 16, 7, 7}, 31385872},
       {"emergency_stop_demo.toml", "emergency_stop", 3.0, {26, 5, 7, 5, 8, 5, 5}, 910000},

@@ -1,4 +1,5 @@
 #include "hjzones/zone_checkpoint.hpp"
+#include "doc_snippets.hpp"
 
 #include <hdf5.h>
 #include <unistd.h>
@@ -294,28 +295,17 @@ TEST_F(ZoneCheckpointTest, ChecksumFollowsTheDocumentedSerialisation) {
 
 // The Python snippet in docs/file-format.md recomputes the checksum (with h5py, as a user would).
 TEST_F(ZoneCheckpointTest, DocumentedPythonSnippetRecomputesTheChecksum) {
-  if (!fs::exists("/usr/bin/python3") ||
-      std::system("/usr/bin/python3 -c 'import h5py' >/dev/null 2>&1") != 0)
-    GTEST_SKIP() << "/usr/bin/python3 with h5py is not available";
-  std::ifstream doc(HJZONES_DOCS_DIR "/file-format.md");
-  const std::string text{std::istreambuf_iterator<char>(doc), std::istreambuf_iterator<char>()};
-  const std::size_t begin = text.find("```python\n# checkpoint_checksum");
-  ASSERT_NE(begin, std::string::npos);
-  const std::size_t code = text.find('\n', begin) + 1;
-  const std::size_t end = text.find("```", code);
-  ASSERT_NE(end, std::string::npos);
-  const std::string script = (dir_ / "checksum.py").string();
-  std::ofstream(script) << text.substr(code, end - code)
-                        << "import sys\nprint(checkpoint_checksum(sys.argv[1]))\n";
+  using namespace hjzones::test_fixtures;
+  if (!python_with_h5py()) GTEST_SKIP() << "/usr/bin/python3 with h5py is not available";
+  const std::string snippet =
+      python_snippet(HJZONES_DOCS_DIR "/file-format.md", "# checkpoint_checksum");
+  ASSERT_FALSE(snippet.empty());
   hjzones::write_zone_checkpoint(path_, checkpoint(), identity());
   const std::string stored =
       hjzones::read_value_file_header(path_).attributes.at("checkpoint_checksum");
-  std::string out;
-  FILE* pipe = ::popen(("/usr/bin/python3 '" + script + "' '" + path_ + "' 2>&1").c_str(), "r");
-  ASSERT_NE(pipe, nullptr);
-  char buffer[256];
-  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) out += buffer;
-  ::pclose(pipe);
+  const std::string out =
+      run_python(snippet + "import sys\nprint(checkpoint_checksum(sys.argv[1]))\n",
+                 (dir_ / "checksum.py").string(), path_);
   EXPECT_EQ(out, stored + "\n");
 }
 

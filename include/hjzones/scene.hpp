@@ -76,8 +76,10 @@ void write_scene_csv(const std::string& path, const Zone& zone, const Scene& sce
                      const std::vector<SceneRow>& rows);
 
 // A top view of one step (PNG or SVG by extension): the lanelets, the ego, the objects coloured by
-// class, and the zone's modelled box of relative positions drawn in the maneuver's frame.
+// class, and the zone's modelled box of relative positions drawn in the maneuver's frame. The
+// view holds the box, or with `view` > 0 the square of half-width `view` (m) around the ego.
 void draw_scene_step(const std::string& path, const Zone& zone, const Scene& scene,
-                     const SceneEgo& ego, const std::vector<SceneRow>& rows, int step);
+                     const SceneEgo& ego, const std::vector<SceneRow>& rows, int step,
+                     double view = 0);
 
 }  // namespace hjzones
