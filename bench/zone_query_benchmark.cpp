@@ -8,7 +8,7 @@
 //  - batch throughput: Zone::value over 2,000,000 states, 1 and 2 threads, queries/s; the bytes
 //    a query needs from memory are its distinct 64-byte cache lines among the 2^N corners, so
 //    the memory-bandwidth bound is (read bandwidth) / (lines x 64 B), with the read bandwidth
-//    measured here (a sum over a 1 GiB array, same threads).
+//    measured here (a sum over a 1 GiB array on huge pages like the zone's values, same threads).
 // Usage: zone_query_benchmark [SCENARIO_DIR]
 #include <omp.h>
 
@@ -79,6 +79,15 @@ std::vector<double> near_states(const Zone& z, const std::vector<double>& states
   return s;
 }
 
+// AnonHugePages of this process (advise_huge_pages is best effort), MB; 0 where unknown.
+double huge_page_megabytes() {
+  std::ifstream in("/proc/self/smaps_rollup");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("AnonHugePages:", 0) == 0) return std::stod(line.substr(14)) / 1024;
+  return 0;
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
@@ -113,6 +122,7 @@ double read_bandwidth(int threads) {
   static AlignedArray<float> a(std::size_t(1) << 28);
   const std::int64_t n = std::int64_t(a.size());
   float* p = a.data();
+  advise_huge_pages(p, a.size() * sizeof(float));  // as the zone's values: the higher bound
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::int64_t i = 0; i < n; ++i) p[i] = 1.0f;
   std::vector<double> rates;
@@ -130,8 +140,8 @@ double read_bandwidth(int threads) {
 void run(const std::string& name, const std::string& scenario_path) {
   const Zone z = synthetic_zone(scenario_path);
   const int d = z.rank();
-  fmt::print("{}: {}D, {} points ({:.0f} MB)\n", name, d, z.values().size(),
-             z.values().size() * 4 / 1e6);
+  fmt::print("{}: {}D, {} points ({:.0f} MB), {:.0f} MB of the process on huge pages\n", name, d,
+             z.values().size(), z.values().size() * 4 / 1e6, huge_page_megabytes());
   const std::vector<double> states = uniform_states(z, 2'000'000, 5);
 
   // Single queries, each timed alone: from states all over the box (most corners miss the

@@ -8,7 +8,7 @@ packages=(
   libhdf5-dev hdf5-tools zlib1g-dev libcli11-dev libtomlplusplus-dev libfmt-dev libcairo2-dev
   libgtest-dev libgmock-dev libbenchmark-dev libnlopt-cxx-dev libpugixml-dev
   nlohmann-json3-dev
-  python3 python3-dev python3-numpy python3-h5py python3-pytest pybind11-dev
+  python3 python3-dev python3-venv python3-numpy python3-h5py python3-pytest pybind11-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -26,15 +26,10 @@ have_pins() {
   done
 }
 
-# The hjzones module, built by CMake for /usr/bin/python3 (the venv's interpreter) into
-# build/python: a .pth file puts that folder on the venv's path, so `import hjzones` works there.
+# The hjzones module too, when it is built (scripts/install-python.sh), so that scripts can use both.
 link_module() {
-  local site module
-  site="$("$venv/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')"
-  module="$(ls "$root"/build/python/hjzones*.so 2>/dev/null | head -1 || true)"
-  if [ -n "$module" ]; then
-    echo "$root/build/python" >"$site/hjzones.pth"
-    echo "setup-python: hjzones module ($module) on the path of $venv"
+  if ls "$root"/build/python/hjzones*.so >/dev/null 2>&1; then
+    bash "$root/scripts/install-python.sh" "$venv"
   else
     echo "setup-python: no built hjzones module in $root/build/python (build first: scripts/test.sh)"
   fi

@@ -18,6 +18,7 @@ target_compile_definitions(hjzones_io PUBLIC HJZONES_VERSION="${PROJECT_VERSION}
 
 add_library(hjzones
   adversary.cpp
+  aligned_array.cpp
   commonroad.cpp
   falsify.cpp
   frames_file.cpp

@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include "hjzones/aligned_array.hpp"
 #include "hjzones/maneuvers.hpp"
 
 namespace hjzones {
@@ -53,21 +54,20 @@ bool on_axis(const AxisLookup& a, double t) {
 }  // namespace
 
 template <int N>
-double Zone::lookup_rank(const AxisLookup* axes, const float* data, const double* state) {
-  std::int64_t base = 0;
-  std::int64_t up[N];
-  double w[N];
+bool Zone::locate(const AxisLookup* axes, const double* state, std::int64_t& base, std::int64_t* up,
+                  double* w) {
+  base = 0;
   for (int k = 0; k < N; ++k) {
     const AxisLookup& a = axes[k];
     double t = (state[k] - a.lower) * a.inverse_spacing;
-    if (!std::isfinite(t)) return nan;
+    if (!std::isfinite(t)) return false;
     int i = 0;
     if (a.periodic) {
       t -= a.points * std::floor(t / a.points);
       i = std::min(int(t), a.points - 1);
       up[k] = (i + 1 == a.points ? -i : 1) * a.stride;
     } else {
-      if (!on_axis(a, t)) return nan;
+      if (!on_axis(a, t)) return false;
       t = std::clamp(t, 0.0, a.last);
       i = std::min(int(t), a.points - 2);
       up[k] = a.stride;
@@ -75,7 +75,60 @@ double Zone::lookup_rank(const AxisLookup* axes, const float* data, const double
     w[k] = t - i;
     base += i * a.stride;
   }
-  return corners<N>(data + base, up, w);
+  return true;
+}
+
+template <int N>
+double Zone::lookup_rank(const AxisLookup* axes, const float* data, const double* state) {
+  std::int64_t base, up[N];
+  double w[N];
+  return locate<N>(axes, state, base, up, w) ? corners<N>(data + base, up, w) : nan;
+}
+
+// A large batch is answered in the order of its cells: the corners' reads then sweep the grid
+// forward, neighbouring queries sharing pages and cache lines, instead of jumping over it at
+// random (docs/benchmarks.md has the speed-up). The order is a counting sort into up to 2^16
+// buckets of equal ranges of the lower corner's flat index (one pass, unlike a comparison sort; a
+// bucket of the 7D grid spans 9 KB of each of the 64 corner streams), the states off the grid in a
+// last bucket. Each thread orders its own share, in blocks of at most 2^22 states (bounded work
+// arrays: 8 bytes a state). Every value is computed alone, so the order does not change it.
+template <int N>
+void Zone::batch_rank(const AxisLookup* axes, const float* data, const double* states, double* out,
+                      std::int64_t n, int threads) {
+  constexpr std::int64_t block = std::int64_t(1) << 22, max_buckets = std::int64_t(1) << 16;
+  constexpr std::int64_t sort_from = 4096;  // smaller batches: the order buys nothing
+  if (n < sort_from) {
+    for (std::int64_t i = 0; i < n; ++i) out[i] = lookup_rank<N>(axes, data, states + i * N);
+    return;
+  }
+  const std::uint64_t points = std::uint64_t(axes[0].stride) * std::uint64_t(axes[0].points);
+#pragma omp parallel num_threads(threads)
+  {
+    const std::int64_t t = omp_get_thread_num(), share = omp_get_num_threads();
+    const std::int64_t first = n * t / share, last = n * (t + 1) / share;
+    std::vector<std::uint32_t> bucket_of, order, start;
+    for (std::int64_t b = first; b < last; b += block) {
+      const std::int64_t count = std::min(block, last - b);
+      const std::uint64_t buckets = std::uint64_t(std::min(max_buckets, count));  // + off grid
+      bucket_of.resize(std::size_t(count));
+      order.resize(std::size_t(count));
+      start.assign(std::size_t(buckets + 2), 0);
+      for (std::int64_t i = 0; i < count; ++i) {
+        std::int64_t base, up[N];
+        double w[N];
+        const bool on = locate<N>(axes, states + (b + i) * N, base, up, w);
+        const std::uint32_t k =
+            std::uint32_t(on ? std::uint64_t(base) * buckets / points : buckets);
+        bucket_of[std::size_t(i)] = k;
+        ++start[k + 1];
+      }
+      for (std::size_t k = 1; k < start.size(); ++k) start[k] += start[k - 1];
+      for (std::int64_t i = 0; i < count; ++i)
+        order[start[bucket_of[std::size_t(i)]]++] = std::uint32_t(i);
+      for (const std::uint32_t i : order)
+        out[b + i] = lookup_rank<N>(axes, data, states + (b + std::int64_t(i)) * N);
+    }
+  }
 }
 
 Zone::Zone(const std::string& path) : Zone(read_zone_file(path)) {}
@@ -95,6 +148,9 @@ Zone::Zone(ZoneFile file) : file_(std::move(file)) {
   };
   check(file_.zone, "zone", false);
   check(file_.baseline, "baseline", true);
+  // A query's 2^N corners lie on as many pages: with 4 KB pages nearly each costs a TLB miss.
+  advise_huge_pages(file_.zone.data(), file_.zone.size() * sizeof(float));
+  advise_huge_pages(file_.baseline.data(), file_.baseline.size() * sizeof(float));
   const std::vector<std::int64_t> stride = row_major_strides(ax);
   for (std::size_t k = 0; k < ax.size(); ++k) {
     ax[k].validate("zone");
@@ -115,26 +171,30 @@ std::span<const float> Zone::values(ZoneDataset dataset) const {
   return dataset == ZoneDataset::Zone ? file_.zone : file_.baseline;
 }
 
-// The one dispatch from the runtime rank to the compile-time kernels.
-double Zone::lookup(const float* data, const double* state) const {
-  const AxisLookup* a = lookup_.data();
+// The one dispatch from the runtime rank to the compile-time kernels: f.operator()<N>().
+template <class F>
+decltype(auto) Zone::with_rank(F&& f) const {
   switch (lookup_.size()) {
     case 1:
-      return lookup_rank<1>(a, data, state);
+      return f.template operator()<1>();
     case 2:
-      return lookup_rank<2>(a, data, state);
+      return f.template operator()<2>();
     case 3:
-      return lookup_rank<3>(a, data, state);
+      return f.template operator()<3>();
     case 4:
-      return lookup_rank<4>(a, data, state);
+      return f.template operator()<4>();
     case 5:
-      return lookup_rank<5>(a, data, state);
+      return f.template operator()<5>();
     case 6:
-      return lookup_rank<6>(a, data, state);
+      return f.template operator()<6>();
     case 7:
-      return lookup_rank<7>(a, data, state);
+      return f.template operator()<7>();
   }
   throw std::logic_error("zone: rank checked at construction");
+}
+
+double Zone::lookup(const float* data, const double* state) const {
+  return with_rank([&]<int N>() { return lookup_rank<N>(lookup_.data(), data, state); });
 }
 
 namespace {
@@ -179,10 +239,10 @@ void Zone::value(std::span<const double> states, std::span<double> out, ZoneData
     throw std::invalid_argument(fmt::format(
         "zone query: {} coordinates are not {} states of rank {}", states.size(), out.size(), d));
   const float* data = values(dataset).data();
-  const std::int64_t n = std::int64_t(out.size());
-#pragma omp parallel for schedule(static) num_threads(threads > 0 ? threads : omp_get_max_threads())
-  for (std::int64_t i = 0; i < n; ++i)
-    out[std::size_t(i)] = lookup(data, &states[std::size_t(i) * d]);
+  const int team = threads > 0 ? threads : omp_get_max_threads();
+  with_rank([&]<int N>() {
+    batch_rank<N>(lookup_.data(), data, states.data(), out.data(), std::int64_t(out.size()), team);
+  });
 }
 
 void Zone::verdict(std::span<const double> states, std::span<ZoneVerdict> out, double margin,

@@ -133,32 +133,37 @@ TEST(ZoneQuery, OffTheGridIsADistinctAnswer) {
   EXPECT_EQ(to_string(ZoneVerdict::OffGrid), "off_grid");
 }
 
+// Small batches are answered in order, large ones (from 4096 states) in the order of their cells:
+// both equal the single queries, for any thread count.
 TEST(ZoneQuery, BatchesEqualSingleQueriesForAnyThreadCount) {
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-3, 3);
   const Zone z(zone_of(small_turn(), [&](const std::vector<double>&) { return u(rng); }));
-  std::vector<double> states;
-  for (int t = 0; t < 1000; ++t)
-    for (double c : random_state(z.axes(), rng)) states.push_back(c * (t % 97 == 0 ? 3 : 1));
-  const std::size_t n = states.size() / 6;
-  std::vector<double> one(n), two(n);
-  z.value(states, one, ZoneDataset::Baseline, 1);
-  z.value(states, two, ZoneDataset::Baseline, 2);
-  std::vector<ZoneVerdict> verdicts(n);
-  z.verdict(states, verdicts, 0.5, ZoneDataset::Baseline, 2);
-  int off = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::span<const double> x(&states[i * 6], 6);
-    const double v = z.value(x, ZoneDataset::Baseline);
-    ASSERT_TRUE(std::isnan(v) ? std::isnan(one[i]) && std::isnan(two[i])
-                              : one[i] == v && two[i] == v)
-        << i;
-    ASSERT_EQ(verdicts[i], z.verdict(x, 0.5, ZoneDataset::Baseline)) << i;
-    off += verdicts[i] == ZoneVerdict::OffGrid;
+  for (const int count : {1000, 20000}) {
+    std::vector<double> states;
+    for (int t = 0; t < count; ++t)
+      for (double c : random_state(z.axes(), rng)) states.push_back(c * (t % 97 == 0 ? 3 : 1));
+    const std::size_t n = states.size() / 6;
+    std::vector<double> one(n), two(n), three(n);
+    z.value(states, one, ZoneDataset::Baseline, 1);
+    z.value(states, two, ZoneDataset::Baseline, 2);
+    z.value(states, three, ZoneDataset::Baseline, 3);
+    std::vector<ZoneVerdict> verdicts(n);
+    z.verdict(states, verdicts, 0.5, ZoneDataset::Baseline, 2);
+    int off = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::span<const double> x(&states[i * 6], 6);
+      const double v = z.value(x, ZoneDataset::Baseline);
+      ASSERT_TRUE(std::isnan(v) ? std::isnan(one[i]) && std::isnan(two[i]) && std::isnan(three[i])
+                                : one[i] == v && two[i] == v && three[i] == v)
+          << count << " states, " << i;
+      ASSERT_EQ(verdicts[i], z.verdict(x, 0.5, ZoneDataset::Baseline)) << i;
+      off += verdicts[i] == ZoneVerdict::OffGrid;
+    }
+    EXPECT_GT(off, 0);  // the scaled states left the box
+    std::vector<double> wrong(n + 1);
+    EXPECT_THROW(z.value(states, wrong), std::invalid_argument);
   }
-  EXPECT_GT(off, 0);  // the scaled states left the box
-  std::vector<double> wrong(n + 1);
-  EXPECT_THROW(z.value(states, wrong), std::invalid_argument);
 }
 
 // A file that is truncated, corrupt, lies about its maneuver or holds a NaN is refused with a

@@ -10,6 +10,14 @@
 
 namespace hjzones {
 
+// Backs the 2 MB-aligned interior of [data, data + bytes) with huge pages: now where its pages are
+// already in memory (MADV_COLLAPSE, Linux 6.1 and later), from the first touch otherwise
+// (MADV_HUGEPAGE), whatever the system's transparent-huge-page default. For arrays read at
+// scattered places, where 4 KB pages cost a TLB miss nearly every read (docs/benchmarks.md: a 7D
+// zone query over the whole grid 1.1 -> 0.9 microseconds). Best effort: where the kernel refuses,
+// nothing changes but the speed.
+void advise_huge_pages(const void* data, std::size_t bytes);
+
 template <class T>
 class AlignedArray {
  public:

@@ -69,7 +69,8 @@ class Zone {
                                   const Frame& reference) const;
 
   // Batches: `states` row-major, n x rank(); out has n entries. `threads` 0: all cores; the
-  // results do not depend on it.
+  // results do not depend on it. From 4,096 states on they are answered in the order of their
+  // cells (faster over a large grid; each answer equals the single query's).
   void value(std::span<const double> states, std::span<double> out,
              ZoneDataset dataset = ZoneDataset::Zone, int threads = 0) const;
   void verdict(std::span<const double> states, std::span<ZoneVerdict> out, double margin = 0,
@@ -83,8 +84,18 @@ class Zone {
     int points = 2;
     bool periodic = false;
   };
+  // The cell of a state: its lower corner's flat index, per axis the offset to the upper node
+  // and that node's weight; false off the grid.
+  template <int N>
+  static bool locate(const AxisLookup* axes, const double* state, std::int64_t& base,
+                     std::int64_t* up, double* w);
   template <int N>
   static double lookup_rank(const AxisLookup* axes, const float* data, const double* state);
+  template <int N>
+  static void batch_rank(const AxisLookup* axes, const float* data, const double* states,
+                         double* out, std::int64_t n, int threads);
+  template <class F>
+  decltype(auto) with_rank(F&& f) const;
   double lookup(const float* data, const double* state) const;
 
   ZoneFile file_;
