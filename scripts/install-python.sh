@@ -7,8 +7,8 @@
 # Then: VENV_DIR/bin/python -c 'import hjzones'. Rerun after a rebuild: it copies the module anew.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
-venv="${1:-$root/build/venv}"
-build="${2:-$root/build}"
+venv="$(realpath -m "${1:-$root/build/venv}")"
+build="$(realpath -m "${2:-$root/build}")"
 ls "$build"/python/hjzones*.so >/dev/null 2>&1 ||
   { echo "install-python: no built module in $build/python (build first)" >&2; exit 1; }
 if [ ! -x "$venv/bin/python" ]; then
