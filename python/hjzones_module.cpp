@@ -1,6 +1,7 @@
 // The Python module `hjzones` (pybind11 + numpy): zones opened for queries (zone.hpp), their grids
-// as numpy arrays without a copy, world poses to joint coordinates, and the computation of a
-// scenario's zone with a progress callback. docs/queries.md shows it in use.
+// as numpy arrays without a copy, world poses to joint coordinates, the computation of a
+// scenario's zone with a progress callback, and (scene_bindings.cpp) scenes and perception metrics.
+// docs/queries.md shows it in use.
 #include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -16,6 +17,7 @@
 #include "hjzones/zone.hpp"
 #include "hjzones/zone_file.hpp"
 #include "hjzones/zones.hpp"
+#include "scene_bindings.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
@@ -168,4 +170,5 @@ PYBIND11_MODULE(hjzones, m) {
         "progress"_a = nullptr,
         "computes a scenario's zone into the file `out` and opens it; progress(phase, time, "
         "horizon) after each step");
+  bind_scene(m);
 }

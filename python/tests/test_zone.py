@@ -1,7 +1,8 @@
 """The Python API against the C++ one: a tiny turn zone computed from Python, its values at
 random states against `hjzones query` (the C++ Zone behind the command line), the grid as a
 numpy view equal to the values at the nodes, the off-grid answer, world poses to joint
-coordinates, and bad input refused with a message."""
+coordinates, bad input refused with a message, and the scene and filter functions against
+`hjzones scene` and `hjzones filter`."""
 import csv
 import math
 import os
@@ -145,3 +146,51 @@ def test_an_exception_in_progress_stops_compute_and_writes_nothing(tmp_path):
     with pytest.raises(ValueError, match="tiny.toml"):
         (tmp_path / "tiny.toml").write_text(TINY.replace("horizon = 1.0", "horizon = -1.0"))
         hjzones.compute(str(tmp_path / "tiny.toml"), str(tmp_path / "x.h5"))
+
+
+ROAD = os.path.join(os.path.dirname(__file__), "..", "..", "tests", "data", "two_lane_road.xml")
+
+
+def test_scene_columns_equal_the_command_lines_table(tiny):
+    zone, d, _ = tiny
+    # A margin that puts some objects in the tiny zone (its horizon is 1 s).
+    cols = hjzones.scene(zone, ROAD, margin=17.0)
+    subprocess.run([os.environ["HJZONES_CLI"], "scene", str(d / "tiny.h5"), ROAD, "--margin",
+                    "17", "--out", str(d / "scene.csv")], check=True, capture_output=True)
+    with open(d / "scene.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == len(cols["step"]) == 10 and list(rows[0]) == list(cols)
+    assert {"zone", "neither"} <= set(cols["class"])
+    for i, r in enumerate(rows):
+        for name in ("step", "object"):
+            assert int(r[name]) == cols[name][i]
+        for name in ("type", "class", "off_grid_axis"):
+            assert r[name] == cols[name][i]
+        for name in ["x", "y", "ego_speed", "frame_heading", "value"] + zone.axis_names:
+            got = cols[name][i]
+            assert (r[name] == "" and math.isnan(got)) or float(r[name]) == pytest.approx(got)
+    # Each row's value is the zone's at the row's joint coordinates.
+    joint = np.column_stack([cols[a] for a in zone.axis_names])
+    np.testing.assert_array_equal(zone.value(joint), cols["value"])
+    with pytest.raises(RuntimeError, match="no obstacle has this id"):
+        hjzones.scene(zone, ROAD, ego=999)
+
+
+def test_filter_reports_what_the_command_line_reports(tiny):
+    zone, d, _ = tiny
+    frames = str(d / "frames.jsonl")
+    subprocess.run([os.environ["HJZONES_CLI"], "frames", "--from", ROAD, "--out", frames,
+                    "--seed", "3"], check=True, capture_output=True)
+    m = hjzones.filter(zone, frames, radius=30.0, margin=17.0)
+    out = subprocess.run([os.environ["HJZONES_CLI"], "filter", str(d / "tiny.h5"), frames,
+                          "--radius", "30", "--margin", "17"], check=True, capture_output=True,
+                         text=True).stdout
+    lines = {ln[:28].strip(): ln[28:].split() for ln in out.splitlines() if len(ln) > 28}
+    for key, label in [("all", "all"), ("zone", "in the 90-degree turn zone"),
+                       ("baseline", "in the baseline zone"), ("radius", "within 30 m")]:
+        objects, matched, false_alarms = (int(x) for x in lines[label][:3])
+        assert (m[key]["objects"], m[key]["matched"], m[key]["false_alarms"]) == \
+            (objects, matched, false_alarms), key
+    assert m["frames"] == 4 and m["zone"]["objects"] > 0 and m["detector"].startswith("simulated")
+    a = m["all"]
+    assert a["recall"] == pytest.approx(a["matched"] / a["objects"])
