@@ -11,6 +11,7 @@
 #include <string>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "hjzones/trial_lattice.hpp"
 #include "hjzones/verification.hpp"
@@ -222,7 +223,8 @@ FalsifyResult falsify_maneuver(const M& m, const ZoneFile& f, const FalsifyOptio
         }
         ce.value = fine;
         const double hit = c.zone ? fine.hit_time : fine.contact_time;
-        ce.leaves_box = c.leaves_box(tr.states, std::size_t(std::lround(hit / tr.step)));
+        ce.leaving_axis = c.leaving_axis(tr.states, std::size_t(std::lround(hit / tr.step)));
+        ce.leaves_box = ce.leaving_axis >= 0;
         ce.run = c.world_run(tr, fine);
         found[std::size_t(i)] = std::move(ce);
       }
@@ -249,18 +251,22 @@ FalsifyResult falsify_maneuver(const M& m, const ZoneFile& f, const FalsifyOptio
   for (const SearchedState& x : r.searched) s.near_boundary += x.near_boundary;
   for (const Counterexample& ce : r.counterexamples) top = std::max(top, ce.zone_value);
   s.histogram.assign(std::size_t(std::max(1.0, std::ceil(top / 0.5))), 0);
+  std::vector<std::int64_t> leaving(r.axis_names.size(), 0);
   for (const Counterexample& ce : r.counterexamples) {
     ++s.counterexamples;
     const SearchedState& from = r.searched[std::size_t(ce.searched)];
     s.near_counterexamples += from.near_boundary;
     s.face_counterexamples += from.at_box_face;
     s.leaving_counterexamples += ce.leaves_box;
+    if (ce.leaves_box) ++leaving[std::size_t(ce.leaving_axis)];
     if (!from.at_box_face && !ce.leaves_box)
       s.max_inner_value = std::max(s.max_inner_value, ce.zone_value);
     s.max_value = std::max(s.max_value, ce.zone_value);
     s.mean_value += ce.zone_value;
     ++s.histogram[std::min(s.histogram.size() - 1, std::size_t(ce.zone_value / 0.5))];
   }
+  for (std::size_t k = 0; k < leaving.size(); ++k)
+    if (leaving[k] > 0) s.leaving_by_axis.emplace_back(r.axis_names[k], leaving[k]);
   if (s.counterexamples) s.mean_value /= double(s.counterexamples);
   s.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return r;
@@ -276,6 +282,12 @@ FalsifyResult falsify_zone(const ZoneFile& zone, const FalsifyOptions& options,
 }
 
 std::string FalsifySummary::report() const {
+  auto leaving_along = [&] {
+    std::vector<std::string> parts;
+    for (const auto& [axis, count] : leaving_by_axis)
+      parts.push_back(fmt::format("{} {}", axis, count));
+    return parts.empty() ? std::string() : fmt::format(" (first along {})", fmt::join(parts, ", "));
+  };
   std::string out = fmt::format(
       "{} {}: {} states searched ({} near the boundary) in {:.1f} s, {:.1f} states/s{}\n", maneuver,
       dataset, states, near_boundary, seconds, seconds > 0 ? double(states) / seconds : 0.0,
@@ -286,8 +298,9 @@ std::string FalsifySummary::report() const {
   if (counterexamples)
     out += fmt::format(
         ", zone value mean {:.2f}, max {:.2f}\n  {} of them from within a cell of a box face, {} "
-        "leaving the box before the collision; the largest zone value of the others {:.2f}",
-        mean_value, max_value, face_counterexamples, leaving_counterexamples, max_inner_value);
+        "leaving the box before the collision{}; the largest zone value of the others {:.2f}",
+        mean_value, max_value, face_counterexamples, leaving_counterexamples, leaving_along(),
+        max_inner_value);
   out += "\n";
   if (counterexamples) {
     out += "  by zone value (empty bins left out):";

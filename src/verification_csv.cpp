@@ -99,13 +99,14 @@ void write_counterexamples_csv(const std::string& path, const FalsifyResult& r) 
       inputs += fmt::format(",a_E_{0},delta_E_{0},a_C_{0},delta_C_{0}", p + 1);
     fmt::print(f,
                "state,{}zone_value,value,baseline_value,hit_time,contact_time,closest_distance,"
-               "closest_time,leaves_box,piece_seconds{}\n",
+               "closest_time,leaves_box,leaving_axis,piece_seconds{}\n",
                state_header(r.axis_names), inputs);
     for (const Counterexample& c : r.counterexamples) {
-      fmt::print(f, "{},{}{:.6g},{:.6g},{:.6g},{:.4g},{:.4g},{:.6g},{:.4g},{},{:.6g}", c.index,
+      fmt::print(f, "{},{}{:.6g},{:.6g},{:.6g},{:.4g},{:.4g},{:.6g},{:.4g},{},{},{:.6g}", c.index,
                  state_row(c.state), c.zone_value, c.value.value, c.value.baseline,
                  c.value.hit_time, c.value.contact_time, c.value.closest_distance,
-                 c.value.closest_time, int(c.leaves_box), c.piece_seconds);
+                 c.value.closest_time, int(c.leaves_box),
+                 c.leaves_box ? r.axis_names[std::size_t(c.leaving_axis)] : "", c.piece_seconds);
       for (const auto& in : c.inputs)
         fmt::print(f, ",{:.6g},{:.6g},{:.6g},{:.6g}", in[0], in[1], in[2], in[3]);
       fmt::print(f, "\n");

@@ -80,17 +80,18 @@ struct Checker {
   double collision(const State& z) const { return model.collision(trig_point<NJ>(z)); }
   // Within one grid spacing of a face of the modelling box: a non-periodic axis that is not a
   // speed (whose bounds are model limits, not the box's).
-  // Outside the modelling box (its free axes) at a state up to and including `last`.
-  bool leaves_box(const std::vector<State>& states, std::size_t last) const {
+  // The first free axis of the modelling box that the trajectory leaves at a state up to and
+  // including `last` (the first such state's), -1 if it stays inside.
+  int leaving_axis(const std::vector<State>& states, std::size_t last) const {
     for (std::size_t i = 0; i <= last && i < states.size(); ++i)
       for (int k = 0; k < NJ; ++k) {
         const Axis& a = axes[std::size_t(k)];
         const double x = states[i][std::size_t(k)];
         if (M::axes[std::size_t(k)].role == AxisRole::Free &&
             (x < a.lower || x > a.coordinate(a.points - 1)))
-          return true;
+          return k;
       }
-    return false;
+    return -1;
   }
   bool at_box_face(const State& z) const {
     for (int k = 0; k < NJ; ++k) {

@@ -280,9 +280,16 @@ TEST(Falsify, FindsCounterexamplesOnARaisedZoneThatReallyCollideAndComplete) {
     const int steps = int(std::lround(sc.horizon / h));
     double hit = -1, completed_after_hit = false;
     double closest = 1e9;
+    // How far the joint state goes past the box along the axis the search says it leaves by.
+    double beyond = -1e9;
     for (int n = 0; n <= steps; ++n) {
       const double d = std::hypot(k.x - e.x, k.y - e.y);
       closest = std::min(closest, d);
+      if (c.leaves_box && hit < 0) {
+        const double z[] = {k.x - e.x, e.y, k.y, e.psi, k.psi, e.v, k.v};
+        const Axis& a = f.header.axes[std::size_t(c.leaving_axis)];
+        beyond = std::max({beyond, a.lower - z[c.leaving_axis], z[c.leaving_axis] - a.upper});
+      }
       if (hit < 0 && d <= sc.collision_radius + 0.02) hit = n * h;
       if (hit >= 0 && std::abs(e.y - y_des) <= dy + 0.02) completed_after_hit = true;
       if (n == steps) break;
@@ -294,7 +301,14 @@ TEST(Falsify, FindsCounterexamplesOnARaisedZoneThatReallyCollideAndComplete) {
     EXPECT_GE(hit, 0) << "state " << c.index << " closest " << closest;
     EXPECT_TRUE(completed_after_hit) << "state " << c.index;
     EXPECT_LE(c.value.value, 0);
+    EXPECT_EQ(c.leaves_box, c.leaving_axis >= 0);
+    if (c.leaves_box) {
+      EXPECT_GT(beyond, -0.05) << "state " << c.index;  // to the integrators' difference
+    }
   }
+  std::int64_t by_axis = 0;
+  for (const auto& [axis, count] : r.summary.leaving_by_axis) by_axis += count;
+  EXPECT_EQ(by_axis, r.summary.leaving_counterexamples);
 }
 
 // Both instruments on a few states only: a round takes a fraction of a second.

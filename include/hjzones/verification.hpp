@@ -11,6 +11,7 @@
 #include <functional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "hjzones/adversary.hpp"
@@ -150,6 +151,7 @@ struct Counterexample {
   TrajectoryValue value;    // at the reference step
   bool leaves_box = false;  // the trajectory leaves the modelling box before the collision (the
                             // zone's model, cut off at the box, holds no such trajectory)
+  int leaving_axis = -1;    // then the axis it leaves along first (its index in the state)
   WorldRun run;
 };
 
@@ -158,9 +160,10 @@ struct FalsifySummary {
   std::int64_t states = 0, near_boundary = 0, counterexamples = 0, near_counterexamples = 0;
   std::int64_t face_counterexamples = 0;     // from a state at a box face (SearchedState)
   std::int64_t leaving_counterexamples = 0;  // leaving the box (Counterexample::leaves_box)
-  double max_value = 0, mean_value = 0;      // zone values of the counterexamples
-  double max_inner_value = 0;                // of those neither at a box face nor leaving it
-  std::vector<std::int64_t> histogram;       // counterexamples by zone value, bins of 0.5 m
+  std::vector<std::pair<std::string, std::int64_t>> leaving_by_axis;  // those, by leaving_axis
+  double max_value = 0, mean_value = 0;  // zone values of the counterexamples
+  double max_inner_value = 0;            // of those neither at a box face nor leaving it
+  std::vector<std::int64_t> histogram;   // counterexamples by zone value, bins of 0.5 m
   double seconds = 0;
   bool interrupted = false;
   std::string report() const;
