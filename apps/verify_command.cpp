@@ -166,7 +166,7 @@ void plot_counterexamples(const std::string& dir, const ZoneFile& f, const Falsi
   for (const Counterexample& c : r.counterexamples) order.push_back(&c);
   // Those the box explains (from a face, leaving it) after the others.
   auto boxed = [&](const Counterexample* c) {
-    return c->leaves_box || r.searched[std::size_t(c->searched)].at_box_face;
+    return c->leaves_box() || r.searched[std::size_t(c->searched)].at_box_face;
   };
   std::stable_sort(order.begin(), order.end(), [&](const auto* a, const auto* b) {
     return boxed(a) != boxed(b) ? !boxed(a) : a->zone_value > b->zone_value;

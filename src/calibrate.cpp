@@ -75,7 +75,7 @@ std::optional<CalibrationCheck> check(const ZoneFile& zone, const CalibrationOpt
   if (r.summary.interrupted) return std::nullopt;
   c.states = r.summary.states;
   for (const Counterexample& ce : r.counterexamples) {
-    if (ce.leaves_box || r.searched[std::size_t(ce.searched)].at_box_face) {
+    if (ce.leaves_box() || r.searched[std::size_t(ce.searched)].at_box_face) {
       ++c.box_counterexamples;
     } else {
       ++c.counterexamples;

@@ -224,7 +224,6 @@ FalsifyResult falsify_maneuver(const M& m, const ZoneFile& f, const FalsifyOptio
         ce.value = fine;
         const double hit = c.zone ? fine.hit_time : fine.contact_time;
         ce.leaving_axis = c.leaving_axis(tr.states, std::size_t(std::lround(hit / tr.step)));
-        ce.leaves_box = ce.leaving_axis >= 0;
         ce.run = c.world_run(tr, fine);
         found[std::size_t(i)] = std::move(ce);
       }
@@ -257,9 +256,9 @@ FalsifyResult falsify_maneuver(const M& m, const ZoneFile& f, const FalsifyOptio
     const SearchedState& from = r.searched[std::size_t(ce.searched)];
     s.near_counterexamples += from.near_boundary;
     s.face_counterexamples += from.at_box_face;
-    s.leaving_counterexamples += ce.leaves_box;
-    if (ce.leaves_box) ++leaving[std::size_t(ce.leaving_axis)];
-    if (!from.at_box_face && !ce.leaves_box)
+    s.leaving_counterexamples += ce.leaves_box();
+    if (ce.leaves_box()) ++leaving[std::size_t(ce.leaving_axis)];
+    if (!from.at_box_face && !ce.leaves_box())
       s.max_inner_value = std::max(s.max_inner_value, ce.zone_value);
     s.max_value = std::max(s.max_value, ce.zone_value);
     s.mean_value += ce.zone_value;

@@ -105,8 +105,8 @@ void write_counterexamples_csv(const std::string& path, const FalsifyResult& r) 
       fmt::print(f, "{},{}{:.6g},{:.6g},{:.6g},{:.4g},{:.4g},{:.6g},{:.4g},{},{},{:.6g}", c.index,
                  state_row(c.state), c.zone_value, c.value.value, c.value.baseline,
                  c.value.hit_time, c.value.contact_time, c.value.closest_distance,
-                 c.value.closest_time, int(c.leaves_box),
-                 c.leaves_box ? r.axis_names[std::size_t(c.leaving_axis)] : "", c.piece_seconds);
+                 c.value.closest_time, int(c.leaves_box()),
+                 c.leaves_box() ? r.axis_names[std::size_t(c.leaving_axis)] : "", c.piece_seconds);
       for (const auto& in : c.inputs)
         fmt::print(f, ",{:.6g},{:.6g},{:.6g},{:.6g}", in[0], in[1], in[2], in[3]);
       fmt::print(f, "\n");

@@ -285,7 +285,7 @@ TEST(Falsify, FindsCounterexamplesOnARaisedZoneThatReallyCollideAndComplete) {
     for (int n = 0; n <= steps; ++n) {
       const double d = std::hypot(k.x - e.x, k.y - e.y);
       closest = std::min(closest, d);
-      if (c.leaves_box && hit < 0) {
+      if (c.leaves_box() && hit < 0) {
         const double z[] = {k.x - e.x, e.y, k.y, e.psi, k.psi, e.v, k.v};
         const Axis& a = f.header.axes[std::size_t(c.leaving_axis)];
         beyond = std::max({beyond, a.lower - z[c.leaving_axis], z[c.leaving_axis] - a.upper});
@@ -301,8 +301,8 @@ TEST(Falsify, FindsCounterexamplesOnARaisedZoneThatReallyCollideAndComplete) {
     EXPECT_GE(hit, 0) << "state " << c.index << " closest " << closest;
     EXPECT_TRUE(completed_after_hit) << "state " << c.index;
     EXPECT_LE(c.value.value, 0);
-    EXPECT_EQ(c.leaves_box, c.leaving_axis >= 0);
-    if (c.leaves_box) {
+    EXPECT_EQ(c.leaves_box(), c.leaving_axis >= 0);
+    if (c.leaves_box()) {
       EXPECT_GT(beyond, -0.05) << "state " << c.index;  // to the integrators' difference
     }
   }

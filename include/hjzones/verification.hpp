@@ -148,10 +148,12 @@ struct Counterexample {
   // Per piece: (a_E, delta_E, a_C, delta_C); the rail's delta_E is its fixed steering.
   std::vector<std::array<double, 4>> inputs;
   double piece_seconds = 0;
-  TrajectoryValue value;    // at the reference step
-  bool leaves_box = false;  // the trajectory leaves the modelling box before the collision (the
-                            // zone's model, cut off at the box, holds no such trajectory)
-  int leaving_axis = -1;    // then the axis it leaves along first (its index in the state)
+  TrajectoryValue value;  // at the reference step
+  // The axis along which the trajectory first leaves the modelling box before the collision (its
+  // index in the state), -1 if it stays inside: the zone's model, cut off at the box, holds no
+  // trajectory that leaves it.
+  int leaving_axis = -1;
+  bool leaves_box() const { return leaving_axis >= 0; }
   WorldRun run;
 };
 
@@ -159,7 +161,7 @@ struct FalsifySummary {
   std::string dataset, maneuver;
   std::int64_t states = 0, near_boundary = 0, counterexamples = 0, near_counterexamples = 0;
   std::int64_t face_counterexamples = 0;     // from a state at a box face (SearchedState)
-  std::int64_t leaving_counterexamples = 0;  // leaving the box (Counterexample::leaves_box)
+  std::int64_t leaving_counterexamples = 0;  // leaving the box (Counterexample::leaves_box())
   std::vector<std::pair<std::string, std::int64_t>> leaving_by_axis;  // those, by leaving_axis
   double max_value = 0, mean_value = 0;  // zone values of the counterexamples
   double max_inner_value = 0;            // of those neither at a box face nor leaving it
