@@ -97,6 +97,9 @@ void Zone::batch_rank(const AxisLookup* axes, const float* data, const double* s
                       std::int64_t n, int threads) {
   constexpr std::int64_t block = std::int64_t(1) << 22, max_buckets = std::int64_t(1) << 16;
   constexpr std::int64_t sort_from = 4096;  // smaller batches: the order buys nothing
+  // In cell order the states and answers are read and written at random: fetched `ahead`
+  // queries early, they arrive while the corners are read (1.5-1.8x faster, docs/benchmarks.md).
+  constexpr std::int64_t ahead = 8;
   if (n < sort_from) {
     for (std::int64_t i = 0; i < n; ++i) out[i] = lookup_rank<N>(axes, data, states + i * N);
     return;
@@ -125,8 +128,16 @@ void Zone::batch_rank(const AxisLookup* axes, const float* data, const double* s
       for (std::size_t k = 1; k < start.size(); ++k) start[k] += start[k - 1];
       for (std::int64_t i = 0; i < count; ++i)
         order[start[bucket_of[std::size_t(i)]]++] = std::uint32_t(i);
-      for (const std::uint32_t i : order)
-        out[b + i] = lookup_rank<N>(axes, data, states + (b + std::int64_t(i)) * N);
+      for (std::int64_t j = 0; j < count; ++j) {
+        if (j + ahead < count) {  // a state's 8 N bytes may straddle two lines
+          const std::int64_t next = b + std::int64_t(order[std::size_t(j + ahead)]);
+          __builtin_prefetch(states + next * N);
+          __builtin_prefetch(states + next * N + N - 1);
+          __builtin_prefetch(out + next, 1);
+        }
+        const std::int64_t i = b + std::int64_t(order[std::size_t(j)]);
+        out[i] = lookup_rank<N>(axes, data, states + i * N);
+      }
     }
   }
 }
