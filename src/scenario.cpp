@@ -600,6 +600,13 @@ void Scenario::validate() const {
       fail("axes", "point count overflows 64 bits");
     total *= a.points;
   }
+  std::visit(
+      [&](const auto& m) {
+        if constexpr (requires { m.check_grid(axes); })
+          if (const std::optional<ParameterProblem> problem = m.check_grid(axes))
+            fail(problem->key, problem->message);
+      },
+      maneuver);
 
   try {
     solver.validate();

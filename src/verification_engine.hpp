@@ -78,8 +78,6 @@ struct Checker {
     return completion_levels(model, ego, scenario.completion);
   }
   double collision(const State& z) const { return model.collision(trig_point<NJ>(z)); }
-  // Within one grid spacing of a face of the modelling box: a non-periodic axis that is not a
-  // speed (whose bounds are model limits, not the box's).
   // The first free axis of the modelling box that the trajectory leaves at a state up to and
   // including `last` (the first such state's), -1 if it stays inside.
   int leaving_axis(const std::vector<State>& states, std::size_t last) const {
@@ -93,13 +91,27 @@ struct Checker {
       }
     return -1;
   }
+  // Within one grid spacing of a face of the modelling box: a non-periodic axis that is not a
+  // speed (whose bounds are model limits, not the box's), and, for the zone, not a face beyond
+  // which the maneuver's path constraint forbids the ego to go (the lane change's heading limit
+  // at the psi_E bounds: there the zone's model is not cut off but complete).
   bool at_box_face(const State& z) const {
     for (int k = 0; k < NJ; ++k) {
       const Axis& a = axes[std::size_t(k)];
       if (M::axes[std::size_t(k)].role != AxisRole::Free) continue;
-      const double x = z[std::size_t(k)], h = a.spacing();
+      const double x = z[std::size_t(k)], h = a.spacing(), upper = a.coordinate(a.points - 1);
       const double cell = h * (1 - 1e-9);  // a state on the first interior node is not at the face
-      if (x - a.lower < cell || a.coordinate(a.points - 1) - x < cell) return true;
+      if ((x - a.lower < cell && !forbidden_beyond(z, k, a.lower - 1e-6 * h)) ||
+          (upper - x < cell && !forbidden_beyond(z, k, upper + 1e-6 * h)))
+        return true;
+    }
+    return false;
+  }
+  // Whether z with coordinate k moved to x breaks the zone's path constraint.
+  bool forbidden_beyond(State z, int k, double x) const {
+    if constexpr (requires(const EgoState& e) { model.path_constraint(trig_point<NE>(e)); }) {
+      z[std::size_t(k)] = x;
+      return zone && model.path_constraint(trig_point<NE>(ego_part<Joint>(z))) > 0;
     }
     return false;
   }

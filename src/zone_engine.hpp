@@ -6,12 +6,16 @@
 // Before the collision its path is not constrained: a superset of the constrained zone, chosen
 // because the joint grid resolves a narrow constraint set (an emergency stop's lane, 2 dy wide,
 // is 3 nodes of y_E) too coarsely for the dissipation (on the emergency stop's demo grid the
-// joint constraint shrank the zone from 10.3 % to 0.3 % of the grid).
+// joint constraint shrank the zone from 10.3 % to 0.3 % of the grid). A path constraint p (the
+// lane change's heading limit) is held from the start: on V_E like c, and on the joint solve by
+// its cell minimum over the joint nodes' ego cells (a node is admissible if some ego state of its
+// cell is), so that no trajectory counts that leaves the constraint set on its way.
 #pragma once
 
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -73,6 +77,9 @@ class ZoneEngine {
   static constexpr bool constrained = requires(const Model& m, const Point<float, NE>& p) {
     m.constraint(p);
   };
+  static constexpr bool path_capable = requires(const Model& m, const Point<float, NE>& p) {
+    m.path_constraint(p);
+  };
   static constexpr std::array<int, NJ> position = inverse_order(order);
   using StoredJoint = PermutedSystem<Joint, order>;
 
@@ -89,6 +96,7 @@ class ZoneEngine {
         tab_(grid_),
         ego_tab_(ego_grid_) {
     threads_ = sc_.solver.threads > 0 ? sc_.solver.threads : omp_get_max_threads();
+    if constexpr (path_capable) path_ = model.path_constrained();
     for (int j = 0; j < NE; ++j)
       ego_stride_in_joint_[position[ego_axes[j]]] = lifted_grid_.stride(j);
     if (opt.resume) check_resume(*opt.resume);
@@ -266,10 +274,7 @@ class ZoneEngine {
     fill_grid(
         ego_grid_, ego_tab_, threads_,
         [&](const Point<float, NE>& p) {
-          if constexpr (constrained)
-            return std::max(model_.completion(p), model_.constraint(p));
-          else
-            return model_.completion(p);
+          return std::max(model_.completion(p), ego_constraint(p));
         },
         v0);
     std::vector<float> v(v0.begin(), v0.end());
@@ -282,16 +287,46 @@ class ZoneEngine {
     h.on_snapshot = [&](double, std::span<const float> s) {
       std::copy(s.begin(), s.end(), ego_->at_index(next++).begin());
     };
-    if constexpr (constrained)
+    if (constrained || path_)
       h.constraint_line = [this](std::span<const int> idx, std::span<float> c) {
         Point<float, NE> pt{};
         for (int k = 0; k + 1 < NE; ++k) ego_tab_.fill(pt, k, idx[k]);
         for (std::size_t i = 0; i < c.size(); ++i) {
           ego_tab_.fill(pt, NE - 1, int(i));
-          c[i] = model_.constraint(pt);
+          c[i] = ego_constraint(pt);
         }
       };
     record(sum, sum.ego, solve(ego_grid_, model_.ego, sc_.solver, o, std::span<float>(v), h));
+    if constexpr (path_capable)
+      if (path_) {
+        std::vector<float> fine(ego_grid_.size());
+        fill_grid(
+            ego_grid_, ego_tab_, threads_,
+            [&](const Point<float, NE>& p) { return model_.path_constraint(p); }, fine);
+        path_lifted_.resize(lifted_grid_.size());
+        cell_minimum(lifted_grid_, ego_grid_, sc_.ego_refinement, fine, path_lifted_);
+      }
+  }
+
+  // What V_E holds: c (from the collision on) and p (throughout); -infinity without either.
+  float ego_constraint(const Point<float, NE>& p) const {
+    float c = -std::numeric_limits<float>::infinity();
+    if constexpr (constrained) c = model_.constraint(p);
+    if constexpr (path_capable)
+      if (path_) c = std::max(c, model_.path_constraint(p));
+    return c;
+  }
+
+  // The joint solve's path constraint hook (none without one): p lifted, on the storage lines.
+  void add_path_constraint(SolveHooks<float>& h) const {
+    if (!path_) return;
+    h.constraint_line = [this](std::span<const int> idx, std::span<float> c) {
+      std::int64_t e = 0;
+      for (int k = 0; k + 1 < NJ; ++k) e += idx[k] * ego_stride_in_joint_[k];
+      const std::int64_t last = ego_stride_in_joint_[NJ - 1];
+      for (std::size_t i = 0; i < c.size(); ++i)
+        c[i] = path_lifted_[std::size_t(e + std::int64_t(i) * last)];
+    };
   }
 
   // The zone's target hook, on the storage lines.
@@ -359,6 +394,7 @@ class ZoneEngine {
     SolveHooks<float> h = hooks("zone", "zone", 0, nullptr);
     h.target_at = [&](double s) { lifted_ego_value(s, fine, ve); };
     add_target(h, ve);
+    add_path_constraint(h);
     record(out.summary, out.summary.zone,
            solve(grid_, joint_, sc_.solver, resumed(joint_problem(sc_.horizon, fused_mode()), r),
                  std::span<float>(out.zone), h));
@@ -386,10 +422,12 @@ class ZoneEngine {
       }
       if (k > 0) {
         const std::string label = "zone " + std::to_string(k) + "/" + std::to_string(K);
+        SolveHooks<float> h = hooks(label, "sweep", k, &out.zone);
+        add_path_constraint(h);
         record(out.summary, out.summary.zone,
                solve(grid_, joint_, sc_.solver,
                      resumed(joint_problem(t, ReachMode::Set), resume_k ? r : nullptr),
-                     std::span<float>(v), hooks(label, "sweep", k, &out.zone)));
+                     std::span<float>(v), h));
         ++out.summary.zone_solves;
       }
       if (out.summary.reason != StopReason::ReachedHorizon) break;
@@ -428,6 +466,8 @@ class ZoneEngine {
   AxisTables<float, NJ> tab_;
   AxisTables<float, NE> ego_tab_;
   std::array<std::int64_t, NJ> ego_stride_in_joint_{};
+  bool path_ = false;
+  std::vector<float> path_lifted_;  // the path constraint's cell minimum on lifted_grid_
   int threads_ = 1;
   std::unique_ptr<EgoSnapshots> ego_;
 };

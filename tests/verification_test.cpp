@@ -122,27 +122,43 @@ struct LevelModel {
   }
 };
 
+// With a path constraint p as well: p joins c on [k, k'] and is held on [0, k] besides.
+struct PathLevelModel : LevelModel {
+  std::vector<double> p;
+  bool path_constrained() const { return true; }
+  template <class T>
+  T path_constraint(const Point<T, 1>& e) const {
+    return T(p[std::size_t(e.x[0])]);
+  }
+};
+
 TEST(TrajectoryValue, CompletionLevelsMatchTheirDefinition) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-1, 1);
   for (int round = 0; round < 20; ++round) {
     const int n = 12;
-    LevelModel m;
+    PathLevelModel m;
     std::vector<std::array<double, 1>> ego;
     for (int k = 0; k < n; ++k)
-      m.g.push_back(u(rng)), m.c.push_back(u(rng)), ego.push_back({double(k)});
-    for (Completion mode : {Completion::ByHorizon, Completion::AtHorizon}) {
-      const auto e = completion_levels(m, std::span<const std::array<double, 1>>(ego), mode);
-      for (int k = 0; k < n; ++k) {
-        double best = std::numeric_limits<double>::infinity();
-        for (int done = (mode == Completion::ByHorizon ? k : n - 1); done < n; ++done) {
-          double worst = m.g[std::size_t(done)];
-          for (int j = k; j <= done; ++j) worst = std::max(worst, m.c[std::size_t(j)]);
-          best = std::min(best, worst);
+      m.g.push_back(u(rng)), m.c.push_back(u(rng)), m.p.push_back(u(rng) - 0.5),
+          ego.push_back({double(k)});
+    for (Completion mode : {Completion::ByHorizon, Completion::AtHorizon})
+      for (bool path : {false, true}) {
+        const auto ego_span = std::span<const std::array<double, 1>>(ego);
+        const auto e = path ? completion_levels(m, ego_span, mode)
+                            : completion_levels(static_cast<const LevelModel&>(m), ego_span, mode);
+        auto p = [&](int j) { return path ? m.p[std::size_t(j)] : -1e300; };
+        for (int k = 0; k < n; ++k) {
+          double best = std::numeric_limits<double>::infinity();
+          for (int done = (mode == Completion::ByHorizon ? k : n - 1); done < n; ++done) {
+            double worst = m.g[std::size_t(done)];
+            for (int j = k; j <= done; ++j) worst = std::max({worst, m.c[std::size_t(j)], p(j)});
+            best = std::min(best, worst);
+          }
+          for (int j = 0; j <= k; ++j) best = std::max(best, p(j));
+          EXPECT_DOUBLE_EQ(e[std::size_t(k)], best) << round << " " << k << " " << path;
         }
-        EXPECT_DOUBLE_EQ(e[std::size_t(k)], best) << round << " " << k;
       }
-    }
   }
 }
 

@@ -229,6 +229,70 @@ TEST(Zones, EmergencyStopAgreesWithKinematicsAndItsLaneConstraint) {
   EXPECT_GT(zone_fraction(z.zone), 0.0);
 }
 
+// The lane change's heading limit psi_max is held from the start, on the joint grid too: with
+// psi_max = 0.25 rad on psi_E nodes 0.3 rad apart (ego_refinement 1: a node's cell is the node),
+// every node at |psi_E| >= 0.3 breaks it and must hold V >= c = R_min (|psi_E| - psi_max) > 0;
+// the limit only removes trajectories, so V never falls below the unlimited zone's (to the
+// monotone scheme's order_tolerance); an ego already in the target lane and heading straight,
+// touching the contender, is still in the zone. A limit beyond the psi_E axis is refused.
+TEST(Zones, LaneChangeHeadingLimitHoldsOnTheWholePath) {
+  auto small_lane_change = [](double heading_limit) {
+    maneuvers::LaneChange lc;
+    lc.heading_limit = heading_limit;
+    Scenario s = default_scenario(lc);
+    s.horizon = 1.0;
+    s.axes[0] = {"x_R", "m", -20, 20, 11, false};
+    s.solver.scheme = SpatialScheme::Upwind1;  // with global LF and RK1: a monotone scheme
+    s.solver.rk_order = 1;
+    s.solver.dissipation = Dissipation::GlobalLF;
+    s.ego_snapshots = 50;
+    s.cell_margin = false;
+    s.ego_refinement = 1;
+    return s;
+  };
+  const Scenario limited = small_lane_change(0.25);
+  const ZoneValues z = compute_zone(limited, {});
+  const ZoneValues free = compute_zone(small_lane_change(0), {});
+  const double r_min = limited.ego.wheelbase / std::tan(limited.ego.steer_max);
+  const Grid<7> grid(limited.axes);
+  std::size_t broken = 0, removed = 0;
+  for (std::int64_t f = 0; f < grid.size(); ++f) {
+    const auto idx = grid.multi_index(f);
+    const double x_R = grid.coordinate(0, idx[0]), y_E = grid.coordinate(1, idx[1]);
+    const double y_C = grid.coordinate(2, idx[2]), psi_E = grid.coordinate(3, idx[3]);
+    if (std::abs(psi_E) >= 0.3 - 1e-9) {
+      ASSERT_GE(z.zone[f], float(r_min * (std::abs(psi_E) - 0.25))) << f;
+      ++broken;
+    }
+    if (psi_E == 0 && y_E == 3.6 && y_C == 3.6 && x_R == 0) {
+      EXPECT_LE(z.zone[f], 0) << f;
+    }
+    // The extrapolated ghost values' breach of the ordering reaches one node further in here
+    // (up to 13 cm next to the y_C faces): 0.5 m within two nodes of a face.
+    bool near_face = false;
+    for (int k = 0; k < 4; ++k)
+      near_face = near_face || idx[k] <= 1 || idx[k] >= limited.axes[k].points - 2;
+    const double tolerance = near_face ? 0.5 : order_tolerance(limited, f, free.zone[f]);
+    ASSERT_GE(z.zone[f], free.zone[f] - tolerance) << f;
+    // Removed at psi_E = 0, where the limit holds: paths that would turn past it.
+    removed += psi_E == 0 && free.zone[f] <= 0 && z.zone[f] > 0;
+  }
+  EXPECT_EQ(broken, std::size_t(grid.size()) * 4 / 5);
+  EXPECT_GT(removed, 1000u);  // 2,190
+  EXPECT_GT(zone_fraction(z.zone), 0.0);
+
+  Scenario beyond = small_lane_change(0.7);
+  try {
+    beyond.validate();
+    ADD_FAILURE() << "a heading limit beyond the psi_E axis was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("'heading_limit' = 0.7 rad must lie within the psi_E axis"),
+        std::string::npos)
+        << e.what();
+  }
+}
+
 // A zone file reads back as written: the values bit for bit, the scenario from its stored text;
 // a file whose attributes or axes contradict its scenario is refused, naming what differs.
 TEST(ZoneFile, ReadsBackWhatWasWrittenAndRefusesALyingFile) {

@@ -6,13 +6,14 @@
 // The zone's value along a trajectory z_0..z_n sampled every h seconds (ego part e_k):
 //   E_k = min_{k' >= k} max(G_E(e_k'), max_{k <= j <= k'} c(e_j))   completion by the horizon
 //   E_k = max(G_E(e_n), max_{j >= k} c(e_j))                          completion at the horizon
-//   J   = min_k max(G_col(z_k), E_k),   J_baseline = min_k G_col(z_k)
-// with G_E, G_col and the optional constraint c the maneuver model's level functions (c = -inf
-// without one). J <= 0 iff the vehicles collide at a sample and the ego completes its maneuver
-// from there (holding the constraint until it has): the event whose possibility defines the
-// zone. The zone's exact value at z_0 is the minimum of J over all admissible inputs, so J of
-// any one trajectory bounds it from above, and J <= 0 at a state with zone value > 0 is a
-// counterexample to the zone's completeness.
+//   J   = min_k max(G_col(z_k), E_k, max_{j <= k} p(e_j)),   J_baseline = min_k G_col(z_k)
+// with G_E, G_col and the optional constraints c and p the maneuver model's level functions
+// (-inf without one; c includes p). J <= 0 iff the vehicles collide at a sample and the ego
+// completes its maneuver from there (holding c from the collision and p from the start until it
+// has): the event whose possibility defines the zone. completion_levels returns
+// max(E_k, max_{j <= k} p(e_j)). The zone's exact value at z_0 is the minimum of J over all
+// admissible inputs, so J of any one trajectory bounds it from above, and J <= 0 at a state with
+// zone value > 0 is a counterexample to the zone's completeness.
 //
 // Sampling: between two samples the centre distance can dip below its sampled minimum by at
 // most |v_rel|^2 h^2 / (8 d) for a pass at distance d; at h = 0.01 s, 30 m/s and d = 2.5 m that
@@ -79,10 +80,17 @@ std::vector<double> completion_levels(const Model& model,
                                       std::span<const std::array<double, NE>> ego,
                                       Completion completion) {
   constexpr int N = int(NE);
+  constexpr double none = -std::numeric_limits<double>::infinity();
+  auto path = [&](const std::array<double, NE>& e) {
+    if constexpr (requires { model.path_constraint(trig_point<N>(e)); })
+      return double(model.path_constraint(trig_point<N>(e)));
+    return none;
+  };
   auto constraint = [&](const std::array<double, NE>& e) {
+    double c = path(e);
     if constexpr (requires { model.constraint(trig_point<N>(e)); })
-      return double(model.constraint(trig_point<N>(e)));
-    return -std::numeric_limits<double>::infinity();
+      c = std::max(c, double(model.constraint(trig_point<N>(e))));
+    return c;
   };
   std::vector<double> level(ego.size());
   if (ego.empty()) return level;
@@ -95,6 +103,9 @@ std::vector<double> completion_levels(const Model& model,
             : level[k + 1];
     level[k] = std::max(constraint(ego[k]), later);
   }
+  double held = none;  // p from the start
+  for (std::size_t k = 0; k <= n; ++k)
+    level[k] = std::max(level[k], held = std::max(held, path(ego[k])));
   return level;
 }
 
