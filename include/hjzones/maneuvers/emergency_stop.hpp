@@ -8,7 +8,7 @@
 //   c(y_E)   = |y_E| - dy            > 0 where the ego has left its lane (m),
 // the constraint held by the ego's value V_E (zone_engine.hpp says why not on the joint grid): a
 // trajectory that leaves the lane after the collision and before it stops does not complete
-// the maneuver.
+// the maneuver. Optionally the heading limit of lane_frame_maneuver.hpp.
 //
 // Frame: the lane frame of a lane reference (a point on the ego lane's centre line and the
 // lane's direction), as for the lane change.
@@ -45,10 +45,12 @@ struct EmergencyStop : LaneFrameManeuver {
   double stop_speed = 0.5;      // m/s, v_stop: at most this counts as stopped
   double lane_tolerance = 0.8;  // m, dy: the ego's centre within this of its lane's centre
 
-  static constexpr std::array<Parameter<EmergencyStop>, 2> parameters{{
+  static constexpr std::array<Parameter<EmergencyStop>, 3> parameters{{
       {"stop_speed", &EmergencyStop::stop_speed, "stop_speed", "> 0 (m/s)", constraints::positive},
       {"tolerance", &EmergencyStop::lane_tolerance, "lane_tolerance", "> 0 (m)",
        constraints::positive},
+      {"heading_limit", &EmergencyStop::heading_limit, "heading_limit", heading_limit_constraint,
+       constraints::non_negative},
   }};
 
   // Symmetric about the ego's lane; x_R covers a contender closing from behind or oncoming for
@@ -115,9 +117,7 @@ struct EmergencyStop : LaneFrameManeuver {
   };
   Model model(const systems::VehicleLimits& ego, const systems::VehicleLimits& contender,
               double r_col) const {
-    return {{systems::LaneFrameEgo(ego), systems::LaneFrameJoint(ego, contender), r_col},
-            stop_speed,
-            lane_tolerance};
+    return {zone_model(ego, contender, r_col), stop_speed, lane_tolerance};
   }
 };
 
