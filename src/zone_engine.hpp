@@ -7,9 +7,9 @@
 // because the joint grid resolves a narrow constraint set (an emergency stop's lane, 2 dy wide,
 // is 3 nodes of y_E) too coarsely for the dissipation (on the emergency stop's demo grid the
 // joint constraint shrank the zone from 10.3 % to 0.3 % of the grid). A path constraint p (the
-// lane change's heading limit) is held from the start: on V_E like c, and on the joint solve by
-// its cell minimum over the joint nodes' ego cells (a node is admissible if some ego state of its
-// cell is), so that no trajectory counts that leaves the constraint set on its way.
+// lane-frame maneuvers' heading limit) is held from the start: on V_E like c, and on the joint
+// solve by its cell minimum over the joint nodes' ego cells (a node is admissible if some ego state
+// of its cell is), so that no trajectory counts that leaves the constraint set on its way.
 #pragma once
 
 #include <algorithm>
