@@ -327,6 +327,52 @@ TEST(Falsify, FindsCounterexamplesOnARaisedZoneThatReallyCollideAndComplete) {
   EXPECT_EQ(by_axis, r.summary.leaving_counterexamples);
 }
 
+// With a heading limit at the psi_E bounds: every counterexample's ego keeps |psi_E| within it up
+// to the collision (re-simulated), and a state counts as at a box face only along x_R, y_E, y_C,
+// the psi_E faces being the maneuver's own limit.
+TEST(Falsify, HeadingLimitHoldsOnCounterexamplesAndItsFacesAreNotBoxFaces) {
+  LaneChange lc;
+  lc.heading_limit = 0.6;  // the default psi_E axis's bounds
+  const ZoneFile f = raised_zone(lc, 0.5f);
+  FalsifyOptions o;
+  o.states = 12;
+  o.band = 1.0;
+  o.random_share = 0;
+  o.evaluations = 400;
+  o.threads = 2;
+  const FalsifyResult r = falsify_zone(f, o);
+  ASSERT_GE(r.counterexamples.size(), 1u);
+  const Scenario& sc = f.scenario;
+  for (const Counterexample& c : r.counterexamples) {
+    Bicycle e{0, c.state[1], c.state[3], c.state[5]};
+    Bicycle k{c.state[0], c.state[2], c.state[4], c.state[6]};
+    const double h = 0.001;
+    double widest = std::abs(e.psi);
+    for (int n = 0; n * h < c.value.hit_time; ++n) {
+      const auto& in = c.inputs[std::size_t(
+          std::min<int>(int(c.inputs.size()) - 1, int(n * h / c.piece_seconds)))];
+      e = step(e, in[0], in[1], sc.ego, h);
+      k = step(k, in[2], in[3], sc.contender, h);
+      widest = std::max(widest, std::abs(e.psi));
+    }
+    EXPECT_LE(widest, 0.6 + 0.01) << "state " << c.index;  // to the integrators' difference
+    EXPECT_NE(c.leaving_axis, 3) << "state " << c.index;
+  }
+  bool psi_face_seen = false;
+  for (const SearchedState& s : r.searched) {
+    bool face = false;
+    for (int a : {0, 1, 2}) {
+      const Axis& x = f.header.axes[std::size_t(a)];
+      const double v = s.state[std::size_t(a)], cell = x.spacing() * (1 - 1e-9);
+      face = face || v - x.lower < cell || x.coordinate(x.points - 1) - v < cell;
+    }
+    const Axis& psi = f.header.axes[3];
+    psi_face_seen = psi_face_seen || 0.6 - std::abs(s.state[3]) < psi.spacing();
+    EXPECT_EQ(s.at_box_face, face) << "state " << s.index;
+  }
+  EXPECT_TRUE(psi_face_seen);  // the case that differs from a box face was drawn
+}
+
 // Both instruments on a few states only: a round takes a fraction of a second.
 CalibrationOptions small_calibration() {
   CalibrationOptions o;
