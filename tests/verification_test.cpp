@@ -271,15 +271,20 @@ Bicycle step(const Bicycle& b, double a, double delta, const VehicleLimits& l, d
   return n;
 }
 
-TEST(Falsify, FindsCounterexamplesOnARaisedZoneThatReallyCollideAndComplete) {
-  const ZoneFile f = raised_zone(LaneChange{}, 0.5f);
+// A short search: 12 states near the boundary of a zone raised to 0.5.
+FalsifyOptions few_states() {
   FalsifyOptions o;
   o.states = 12;
   o.band = 1.0;
   o.random_share = 0;
   o.evaluations = 400;
   o.threads = 2;
-  const FalsifyResult r = falsify_zone(f, o);
+  return o;
+}
+
+TEST(Falsify, FindsCounterexamplesOnARaisedZoneThatReallyCollideAndComplete) {
+  const ZoneFile f = raised_zone(LaneChange{}, 0.5f);
+  const FalsifyResult r = falsify_zone(f, few_states());
   ASSERT_EQ(r.searched.size(), 12u);
   ASSERT_GE(r.counterexamples.size(), 1u);
   const Scenario& sc = f.scenario;
@@ -334,13 +339,7 @@ TEST(Falsify, HeadingLimitHoldsOnCounterexamplesAndItsFacesAreNotBoxFaces) {
   LaneChange lc;
   lc.heading_limit = 0.6;  // the default psi_E axis's bounds
   const ZoneFile f = raised_zone(lc, 0.5f);
-  FalsifyOptions o;
-  o.states = 12;
-  o.band = 1.0;
-  o.random_share = 0;
-  o.evaluations = 400;
-  o.threads = 2;
-  const FalsifyResult r = falsify_zone(f, o);
+  const FalsifyResult r = falsify_zone(f, few_states());
   ASSERT_GE(r.counterexamples.size(), 1u);
   const Scenario& sc = f.scenario;
   for (const Counterexample& c : r.counterexamples) {

@@ -178,20 +178,26 @@ TEST(Zones, HandCheckedContenders) {
   EXPECT_LT(interpolate(s.axes, z.baseline, unfinished), 0);
 }
 
-// A small emergency stop (lane frame) on an upwind + RK1 grid; v_E nodes 0, 3.75, ..., 15.
-Scenario small_stop(double horizon, double tolerance) {
-  maneuvers::EmergencyStop stop;
-  stop.lane_tolerance = tolerance;
-  Scenario s = default_scenario(stop);
+// A lane-frame maneuver's default scenario on a small monotone grid (upwind + RK1 + global LF),
+// sampled at the nodes; v_E nodes 0, 3.75, ..., 15.
+Scenario small_lane_frame(const ManeuverSpec& m, double horizon) {
+  Scenario s = default_scenario(m);
   s.horizon = horizon;
   s.axes[0] = {"x_R", "m", -20, 20, 11, false};
-  s.axes[2] = {"y_C", "m", -4, 4, 5, false};
   s.solver.scheme = SpatialScheme::Upwind1;  // with global LF and RK1: a monotone scheme
   s.solver.rk_order = 1;
   s.solver.dissipation = Dissipation::GlobalLF;
   s.ego_snapshots = 50;
   s.cell_margin = false;
   s.ego_refinement = 1;
+  return s;
+}
+
+Scenario small_stop(double horizon, double tolerance) {
+  maneuvers::EmergencyStop stop;
+  stop.lane_tolerance = tolerance;
+  Scenario s = small_lane_frame(stop, horizon);
+  s.axes[2] = {"y_C", "m", -4, 4, 5, false};
   return s;
 }
 
@@ -239,16 +245,7 @@ TEST(Zones, LaneChangeHeadingLimitHoldsOnTheWholePath) {
   auto small_lane_change = [](double heading_limit) {
     maneuvers::LaneChange lc;
     lc.heading_limit = heading_limit;
-    Scenario s = default_scenario(lc);
-    s.horizon = 1.0;
-    s.axes[0] = {"x_R", "m", -20, 20, 11, false};
-    s.solver.scheme = SpatialScheme::Upwind1;  // with global LF and RK1: a monotone scheme
-    s.solver.rk_order = 1;
-    s.solver.dissipation = Dissipation::GlobalLF;
-    s.ego_snapshots = 50;
-    s.cell_margin = false;
-    s.ego_refinement = 1;
-    return s;
+    return small_lane_frame(lc, 1.0);
   };
   const Scenario limited = small_lane_change(0.25);
   const ZoneValues z = compute_zone(limited, {});
