@@ -164,10 +164,8 @@ void plot_counterexamples(const std::string& dir, const ZoneFile& f, const Falsi
   const std::array<int, 2> plane = position_axes(f.scenario.maneuver);
   std::vector<const Counterexample*> order;
   for (const Counterexample& c : r.counterexamples) order.push_back(&c);
-  // Those the box explains (from a face, leaving it) after the others.
-  auto boxed = [&](const Counterexample* c) {
-    return c->leaves_box() || r.searched[std::size_t(c->searched)].at_box_face;
-  };
+  // Those the box explains (leaving it) after the others.
+  auto boxed = [](const Counterexample* c) { return c->leaves_box(); };
   std::stable_sort(order.begin(), order.end(), [&](const auto* a, const auto* b) {
     return boxed(a) != boxed(b) ? !boxed(a) : a->zone_value > b->zone_value;
   });

@@ -40,9 +40,9 @@ double CalibrationCheck::largest_miss() const {
 
 std::string CalibrationCheck::report() const {
   return fmt::format(
-      "protocol (seed {}): {} of {} trials missed (largest value {:.2f}; {} more at a box face); "
-      "search: {} of {} states missed (largest value {:.2f}; {} more explained by the box)",
-      seed, false_negatives, trials, false_negative_max, face_false_negatives, counterexamples,
+      "protocol (seed {}): {} of {} trials missed (largest value {:.2f}; {} more leaving the "
+      "box); search: {} of {} states missed (largest value {:.2f}; {} more leaving the box)",
+      seed, false_negatives, trials, false_negative_max, box_false_negatives, counterexamples,
       states, counterexample_max, box_counterexamples);
 }
 
@@ -63,9 +63,9 @@ std::optional<CalibrationCheck> check(const ZoneFile& zone, const CalibrationOpt
   const VerifySummary v = verify_zone(zone, vo, progress).summary;
   if (v.interrupted) return std::nullopt;
   c.trials = v.trials;
-  c.face_false_negatives = v.face_false_negatives;
-  c.false_negatives = v.counts[int(TrialClass::FalseNegative)] - v.face_false_negatives;
-  c.false_negative_max = c.false_negatives ? v.inner_false_negative_max : 0.0;
+  c.box_false_negatives = v.leaving_false_negatives;
+  c.false_negatives = v.counts[int(TrialClass::FalseNegative)] - v.leaving_false_negatives;
+  c.false_negative_max = c.false_negatives ? v.inside_false_negative_max : 0.0;
   // A zone that fills its grid leaves no state outside to search from.
   if (std::none_of(zone.zone.begin(), zone.zone.end(), [](float x) { return x > 0; })) return c;
   FalsifyOptions fo = o.falsify;
@@ -75,7 +75,7 @@ std::optional<CalibrationCheck> check(const ZoneFile& zone, const CalibrationOpt
   if (r.summary.interrupted) return std::nullopt;
   c.states = r.summary.states;
   for (const Counterexample& ce : r.counterexamples) {
-    if (ce.leaves_box() || r.searched[std::size_t(ce.searched)].at_box_face) {
+    if (ce.leaves_box()) {
       ++c.box_counterexamples;
     } else {
       ++c.counterexamples;
@@ -214,7 +214,7 @@ std::string calibration_identity(const std::string& zone_path, const Calibration
 
 namespace {
 constexpr const char* rounds_header =
-    "round,margin,zone_fraction,seconds,seed,trials,false_negatives,face_false_negatives,"
+    "round,margin,zone_fraction,seconds,seed,trials,false_negatives,box_false_negatives,"
     "false_negative_max,states,counterexamples,box_counterexamples,counterexample_max";
 }  // namespace
 
@@ -227,7 +227,7 @@ void write_calibration_rounds(const std::string& path, const std::string& identi
       const CalibrationCheck& c = x.fit;
       // Shortest round-trip formatting: a resumed run continues from the very same margins.
       fmt::print(f, "{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r + 1, x.margin, x.zone_fraction,
-                 x.seconds, c.seed, c.trials, c.false_negatives, c.face_false_negatives,
+                 x.seconds, c.seed, c.trials, c.false_negatives, c.box_false_negatives,
                  c.false_negative_max, c.states, c.counterexamples, c.box_counterexamples,
                  c.counterexample_max);
     }
@@ -263,7 +263,7 @@ std::vector<CalibrationRound> read_calibration_rounds(const std::string& path,
         f[4].data() + f[4].size())
       throw std::runtime_error(
           fmt::format("{}:{}: column 'seed': not a seed: '{}'", path, row, f[4]));
-    c.trials = count(5), c.false_negatives = count(6), c.face_false_negatives = count(7);
+    c.trials = count(5), c.false_negatives = count(6), c.box_false_negatives = count(7);
     c.false_negative_max = number(8);
     c.states = count(9), c.counterexamples = count(10), c.box_counterexamples = count(11);
     c.counterexample_max = number(12);

@@ -258,8 +258,7 @@ FalsifyResult falsify_maneuver(const M& m, const ZoneFile& f, const FalsifyOptio
     s.face_counterexamples += from.at_box_face;
     s.leaving_counterexamples += ce.leaves_box();
     if (ce.leaves_box()) ++leaving[std::size_t(ce.leaving_axis)];
-    if (!from.at_box_face && !ce.leaves_box())
-      s.max_inner_value = std::max(s.max_inner_value, ce.zone_value);
+    if (!ce.leaves_box()) s.max_inside_value = std::max(s.max_inside_value, ce.zone_value);
     s.max_value = std::max(s.max_value, ce.zone_value);
     s.mean_value += ce.zone_value;
     ++s.histogram[std::min(s.histogram.size() - 1, std::size_t(ce.zone_value / 0.5))];
@@ -297,9 +296,10 @@ std::string FalsifySummary::report() const {
   if (counterexamples)
     out += fmt::format(
         ", zone value mean {:.2f}, max {:.2f}\n  {} of them from within a cell of a box face, {} "
-        "leaving the box before the collision{}; the largest zone value of the others {:.2f}",
+        "leaving the box before the collision{}; the largest zone value of those that stay "
+        "inside {:.2f}",
         mean_value, max_value, face_counterexamples, leaving_counterexamples, leaving_along(),
-        max_inner_value);
+        max_inside_value);
   out += "\n";
   if (counterexamples) {
     out += "  by zone value (empty bins left out):";

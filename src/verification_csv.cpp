@@ -30,14 +30,15 @@ void write_trials_csv(const std::string& path, const VerifyResult& r) {
   detail::write_text_atomically(path, [&](std::FILE* f) {
     fmt::print(f,
                "trial,{}zone_value,predicted,observed,class,profile,{},run_value,"
-               "closest_distance,closest_time,completing_runs,at_box_face\n",
+               "closest_distance,closest_time,completing_runs,at_box_face,leaving_axis\n",
                state_header(r.axis_names), r.profile_name);
     for (const Trial& t : r.trials) {
       const double profile = t.profile >= 0 ? r.profiles[std::size_t(t.profile)] : 0.0;
-      fmt::print(f, "{},{}{},{},{},{},{},{},{},{},{},{},{}\n", t.index, state_row(t.state),
+      fmt::print(f, "{},{}{},{},{},{},{},{},{},{},{},{},{},{}\n", t.index, state_row(t.state),
                  t.zone_value, int(t.predicted()), int(t.observed), to_string(t.classify()),
                  t.profile, profile, t.value, t.closest_distance, t.closest_time, t.completing_runs,
-                 int(t.at_box_face));
+                 int(t.at_box_face),
+                 t.leaves_box() ? r.axis_names[std::size_t(t.leaving_axis)] : "");
     }
   });
 }
@@ -46,7 +47,7 @@ std::vector<Trial> read_trials_csv(const std::string& path,
                                    const std::vector<std::string>& axis_names) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(fmt::format("{}: cannot open", path));
-  const std::size_t n = axis_names.size(), columns = n + 12;
+  const std::size_t n = axis_names.size(), columns = n + 13;
   std::string line;
   std::getline(in, line);
   std::vector<std::string> head = detail::split_csv_line(line);
@@ -72,6 +73,13 @@ std::vector<Trial> read_trials_csv(const std::string& path,
     t.closest_time = number(n + 9);
     t.completing_runs = int(number(n + 10));
     t.at_box_face = number(n + 11) != 0;
+    if (const std::string& axis = f[n + 12]; !axis.empty()) {
+      const auto k = std::find(axis_names.begin(), axis_names.end(), axis);
+      if (k == axis_names.end())
+        throw std::runtime_error(
+            fmt::format("{}:{}: column 'leaving_axis': not an axis: '{}'", path, row, axis));
+      t.leaving_axis = int(k - axis_names.begin());
+    }
     out.push_back(std::move(t));
   }
   return out;

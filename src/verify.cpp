@@ -202,6 +202,10 @@ VerifyResult verify_maneuver(const M& m, const ZoneFile& f, const VerifyOptions&
         t.value = j, t.profile = int(p);
         t.closest_distance = run.value.closest_distance;
         t.closest_time = run.value.closest_time;
+        const double hit = c.zone ? run.value.hit_time : run.value.contact_time;
+        const auto& tr = run.trajectory;
+        t.leaving_axis =
+            j <= 0 ? c.leaving_axis(tr.states, std::size_t(std::lround(hit / tr.step))) : -1;
       }
       t.observed = j <= 0;
     }
@@ -225,8 +229,9 @@ VerifyResult verify_maneuver(const M& m, const ZoneFile& f, const VerifyOptions&
       s.false_negative_mean += t.zone_value;
       s.false_negative_max = std::max(s.false_negative_max, t.zone_value);
       s.face_false_negatives += t.at_box_face;
-      if (!t.at_box_face)
-        s.inner_false_negative_max = std::max(s.inner_false_negative_max, t.zone_value);
+      s.leaving_false_negatives += t.leaves_box();
+      if (!t.leaves_box())
+        s.inside_false_negative_max = std::max(s.inside_false_negative_max, t.zone_value);
     }
   }
   s.runs = simulated;
@@ -294,9 +299,10 @@ std::string VerifySummary::report() const {
                      counts[std::size_t(TrialClass::FalseNegative)]);
   if (counts[std::size_t(TrialClass::FalseNegative)] > 0)
     out += fmt::format(
-        ", zone value mean {:.2f}, max {:.2f}; {} within a cell of a box face, the largest value "
-        "of the others {:.2f}",
-        false_negative_mean, false_negative_max, face_false_negatives, inner_false_negative_max);
+        ", zone value mean {:.2f}, max {:.2f}; {} within a cell of a box face, {} whose run "
+        "leaves the box, the largest value of the others {:.2f}",
+        false_negative_mean, false_negative_max, face_false_negatives, leaving_false_negatives,
+        inside_false_negative_max);
   out +=
       ")\n  the paper: lane change 12.4 / 59.5 / 18.1 / 0.0 %, turn 8.8 / 75.1 / 15.9 / 0.2 % "
       "(false negatives at zone values 0.34 mean, 1.34 max)\n";

@@ -214,6 +214,51 @@ TEST(Verify, ClassifiesAgainstTheZoneAndIsIndependentOfThreads) {
   EXPECT_DOUBLE_EQ(s.false_negative_max, 1.0);
 }
 
+// A false negative whose run leaves the modelling box before the collision names the axis it
+// first leaves by (its world run, read back into lane-frame coordinates, goes past that face);
+// one that stays inside does not, and only those count towards the largest value that a margin
+// must cover, a state next to a face included.
+TEST(Verify, NamesTheAxisARunLeavesTheBoxByAndCountsTheOthers) {
+  const ZoneFile f = raised_zone(LaneChange{}, 0.5f);
+  VerifyOptions o;
+  o.trials = 96;
+  o.headings = 2, o.ego_speeds = 2, o.contender_speeds = 2;
+  o.profiles = {0.0};
+  const VerifyResult r = verify_zone(f, o);
+  std::int64_t leaving = 0, inside = 0, inside_at_face = 0;
+  for (const Trial& t : r.trials) {
+    if (t.classify() != TrialClass::FalseNegative) {
+      EXPECT_FALSE(t.leaves_box()) << t.index;
+      continue;
+    }
+    const WorldRun run = verify_run(f, o, t.state, t.profile);
+    // How far each free axis (x_R, y_E, y_C, psi_E) goes past the box up to the collision.
+    std::array<double, 4> beyond;
+    beyond.fill(-1e9);
+    for (std::size_t k = 0; k < run.ego.size() && double(k) * run.step <= run.value.hit_time; ++k) {
+      const Pose& e = run.ego[k];
+      const Pose& c = run.contender[k];
+      const double z[] = {c.x - e.x, e.y, c.y, e.heading};
+      for (std::size_t a = 0; a < 4; ++a) {
+        const Axis& x = f.header.axes[a];
+        beyond[a] = std::max({beyond[a], x.lower - z[a], z[a] - x.upper});
+      }
+    }
+    if (t.leaves_box()) {
+      ++leaving;
+      EXPECT_GT(beyond[std::size_t(t.leaving_axis)], -0.05) << t.index;
+    } else {
+      ++inside;
+      inside_at_face += t.at_box_face;
+      EXPECT_LT(*std::max_element(beyond.begin(), beyond.end()), 0.05) << t.index;
+    }
+  }
+  EXPECT_GT(leaving, 0);
+  EXPECT_GT(inside_at_face, 0);  // the case a face no longer excuses was drawn
+  EXPECT_EQ(r.summary.leaving_false_negatives, leaving);
+  EXPECT_DOUBLE_EQ(r.summary.inside_false_negative_max, inside > 0 ? 0.5 : 0.0);
+}
+
 TEST(Verify, AnInterruptedRunResumedFromItsCsvEqualsAnUninterruptedOne) {
   const ZoneFile f = raised_zone(Turn{}, 1.0f);
   VerifyOptions o;
@@ -239,6 +284,7 @@ TEST(Verify, AnInterruptedRunResumedFromItsCsvEqualsAnUninterruptedOne) {
     EXPECT_EQ(resumed.trials[i].value, full.trials[i].value);
     EXPECT_EQ(resumed.trials[i].zone_value, full.trials[i].zone_value);
     EXPECT_EQ(resumed.trials[i].closest_time, full.trials[i].closest_time);
+    EXPECT_EQ(resumed.trials[i].leaving_axis, full.trials[i].leaving_axis);
   }
   EXPECT_EQ(resumed.summary.counts, full.summary.counts);
   // Trials of another lattice are refused.
@@ -269,6 +315,14 @@ Bicycle step(const Bicycle& b, double a, double delta, const VehicleLimits& l, d
             b.v + h / 6 * (k1.v + 2 * k2.v + 2 * k3.v + k4.v)};
   n.v = std::clamp(n.v, l.speed_min, l.speed_max);
   return n;
+}
+
+// Whether searched state s lies within one cell of a face of axis a of f's grid.
+enum class Face { Lower, Upper };
+bool near_face(const ZoneFile& f, const SearchedState& s, int a, Face face) {
+  const Axis& x = f.header.axes[std::size_t(a)];
+  const double v = s.state[std::size_t(a)], cell = x.spacing() * (1 - 1e-9);
+  return face == Face::Lower ? v - x.lower < cell : x.coordinate(x.points - 1) - v < cell;
 }
 
 // A short search: 12 states near the boundary of a zone raised to 0.5.
@@ -360,16 +414,47 @@ TEST(Falsify, HeadingLimitHoldsOnCounterexamplesAndItsFacesAreNotBoxFaces) {
   bool psi_face_seen = false;
   for (const SearchedState& s : r.searched) {
     bool face = false;
-    for (int a : {0, 1, 2}) {
-      const Axis& x = f.header.axes[std::size_t(a)];
-      const double v = s.state[std::size_t(a)], cell = x.spacing() * (1 - 1e-9);
-      face = face || v - x.lower < cell || x.coordinate(x.points - 1) - v < cell;
-    }
-    const Axis& psi = f.header.axes[3];
-    psi_face_seen = psi_face_seen || 0.6 - std::abs(s.state[3]) < psi.spacing();
+    for (int a : {0, 1, 2})
+      face = face || near_face(f, s, a, Face::Lower) || near_face(f, s, a, Face::Upper);
+    psi_face_seen =
+        psi_face_seen || near_face(f, s, 3, Face::Lower) || near_face(f, s, 3, Face::Upper);
     EXPECT_EQ(s.at_box_face, face) << "state " << s.index;
   }
   EXPECT_TRUE(psi_face_seen);  // the case that differs from a box face was drawn
+}
+
+// With the rail's end at the psi_E axis's far bound: every counterexample's ego, re-simulated
+// along its rail (a bicycle at the rail's steering), has not passed the end at the collision;
+// the psi_E face there is not a box face, the near one still is.
+TEST(Falsify, RailEndHoldsOnCounterexamplesAndItsFaceIsNotABoxFace) {
+  Turn turn;
+  turn.rail_end = 2.4;  // the default psi_E axis's upper bound
+  const ZoneFile f = raised_zone(turn, 0.5f);
+  FalsifyOptions o = few_states();
+  o.states = 24;
+  const FalsifyResult r = falsify_zone(f, o);
+  ASSERT_GE(r.counterexamples.size(), 1u);
+  const Scenario& sc = f.scenario;
+  for (const Counterexample& c : r.counterexamples) {
+    Bicycle e{0, 0, c.state[2], c.state[4]};  // x_R, y_R, psi_E, psi_C, v_E, v_C
+    const double h = 0.001;
+    for (int n = 0; n * h < c.value.hit_time; ++n) {
+      const auto& in = c.inputs[std::size_t(
+          std::min<int>(int(c.inputs.size()) - 1, int(n * h / c.piece_seconds)))];
+      e = step(e, in[0], in[1], sc.ego, h);
+    }
+    EXPECT_LE(e.psi, 2.4 + 0.01) << "state " << c.index;  // to the integrators' difference
+    EXPECT_NE(c.leaving_axis, 2) << "state " << c.index;
+  }
+  bool end_seen = false;
+  for (const SearchedState& s : r.searched) {
+    const bool face = near_face(f, s, 0, Face::Lower) || near_face(f, s, 0, Face::Upper) ||
+                      near_face(f, s, 1, Face::Lower) || near_face(f, s, 1, Face::Upper) ||
+                      near_face(f, s, 2, Face::Lower);
+    end_seen = end_seen || near_face(f, s, 2, Face::Upper);
+    EXPECT_EQ(s.at_box_face, face) << "state " << s.index;
+  }
+  EXPECT_TRUE(end_seen);  // the case that differs from a box face was drawn
 }
 
 // Both instruments on a few states only: a round takes a fraction of a second.

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <numbers>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -287,6 +288,53 @@ TEST(Zones, LaneChangeHeadingLimitHoldsOnTheWholePath) {
         std::string(e.what()).find("'heading_limit' = 0.7 rad must lie within the psi_E axis"),
         std::string::npos)
         << e.what();
+  }
+}
+
+// The turn's rail end psi_end is held from the start, in both convolution methods: with
+// psi_end = 1.8 rad on psi_E nodes 0.2 rad apart (ego_refinement 1), the nodes at psi_E = 2.0
+// break it and must hold V >= p = R (psi_E - psi_end) = 4 m; the end only removes trajectories,
+// so V never falls below the endless rail's (to order_tolerance); an ego past the target heading
+// with the contender on top of it is still in the zone, and one whose collision needs more rail
+// than is left is removed. An end beyond the psi_E axis, or short of the target, is refused.
+TEST(Zones, TurnRailEndHoldsOnTheWholePath) {
+  auto small_rail = [](double rail_end) {
+    Scenario s = small_turn();
+    std::get<maneuvers::Turn>(s.maneuver).rail_end = rail_end;
+    return s;
+  };
+  const Scenario ended = small_rail(1.8);
+  const double R = std::get<maneuvers::Turn>(ended.maneuver).rail_radius;
+  const Grid<6> grid(ended.axes);
+  const std::vector<double> past_target = {0, 0, 1.6, 0, 10, 5};
+  for (const ConvolutionMethod m : {ConvolutionMethod::Fused, ConvolutionMethod::Sweep}) {
+    const ZoneValues z = compute(ended, m, false);
+    const ZoneValues free = compute(small_rail(0), m, false);
+    std::size_t broken = 0, removed = 0;
+    for (std::int64_t f = 0; f < grid.size(); ++f) {
+      const auto idx = grid.multi_index(f);
+      const double psi_E = grid.coordinate(2, idx[2]);
+      if (psi_E > 1.9) {
+        ASSERT_GE(z.zone[f], float(R * (psi_E - 1.8))) << f;
+        ++broken;
+      }
+      ASSERT_GE(z.zone[f], free.zone[f] - order_tolerance(ended, f, free.zone[f])) << f;
+      removed += free.zone[f] <= 0 && z.zone[f] > 0;
+    }
+    EXPECT_EQ(broken, std::size_t(grid.size()) / 8);
+    EXPECT_GT(removed, 0u);
+    EXPECT_LT(interpolate(ended.axes, z.zone, past_target), 0);
+  }
+
+  for (const auto& [end, message] :
+       {std::pair{2.2, "'rail_end' = 2.2 rad must lie within the psi_E axis"},
+        std::pair{1.2, "'rail_end' = 1.2 rad must reach |target_heading|"}}) {
+    try {
+      small_rail(end).validate();
+      ADD_FAILURE() << "rail_end = " << end << " was accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
   }
 }
 

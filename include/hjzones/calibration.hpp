@@ -42,11 +42,14 @@ struct CalibrationOptions {
 // The misses a margin can cure, by one run of both instruments.
 struct CalibrationCheck {
   std::uint64_t seed = 0;
-  std::int64_t trials = 0, false_negatives = 0;  // the protocol's, not at a box face
-  std::int64_t face_false_negatives = 0;         // at a box face (reported, not cured)
+  // A miss whose colliding path leaves the modelling box is reported, not cured: the zone's
+  // model, cut off at the box, holds no such path. Every other miss counts, a state next to a
+  // face included.
+  std::int64_t trials = 0, false_negatives = 0;  // the protocol's, staying inside the box
+  std::int64_t box_false_negatives = 0;          // leaving the box
   double false_negative_max = 0;                 // their largest (lowered) value, 0 if none
-  std::int64_t states = 0, counterexamples = 0;  // the search's, not explained by the box
-  std::int64_t box_counterexamples = 0;          // at a box face or leaving the box
+  std::int64_t states = 0, counterexamples = 0;  // the search's, staying inside the box
+  std::int64_t box_counterexamples = 0;          // leaving the box
   double counterexample_max = 0;                 // the largest (lowered) value of the former
   bool clean() const { return false_negatives == 0 && counterexamples == 0; }
   double largest_miss() const;

@@ -50,9 +50,10 @@
 //                                              the task before completing it (reach-avoid on
 //                                              the ego's value V_E)
 //   bool path_constrained() const; template <class T> T path_constraint(const Point<T, NE>&)
-//                                              const;  p, > 0 where the ego breaks the task at
-//                                              any time before completing it, from the start
-//                                              (reach-avoid on V_E and on the joint solve)
+//                                              const;  p, > 0 where the ego breaks the task,
+//                                              held from the start until the collision or the
+//                                              completion, whichever is later (reach-avoid on
+//                                              V_E and on the joint solve)
 // and, besides check(), optionally
 //   std::optional<ParameterProblem> check_grid(const std::vector<Axis>& joint_axes) const;
 #pragma once

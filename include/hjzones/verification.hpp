@@ -61,6 +61,9 @@ struct Trial {
   double closest_distance = 0, closest_time = 0;  // that run's closest approach (m, s)
   int completing_runs = 0;   // runs whose ego completes the maneuver within the horizon
   bool at_box_face = false;  // within one cell of a box face (SearchedState::at_box_face)
+  int leaving_axis = -1;     // where that run, if it collided, first left the box before the
+                             // collision (Counterexample::leaving_axis); -1: it stayed inside
+  bool leaves_box() const { return leaving_axis >= 0; }
   bool predicted() const { return zone_value <= 0; }
   TrialClass classify() const;
 };
@@ -74,7 +77,8 @@ struct VerifySummary {
   std::array<std::int64_t, 4> counts{};  // by TrialClass
   double false_negative_mean = 0, false_negative_max = 0;  // zone values of the FN (0 if none)
   std::int64_t face_false_negatives = 0;                   // FN within a cell of a box face
-  double inner_false_negative_max = 0;                     // the largest zone value of the other FN
+  std::int64_t leaving_false_negatives = 0;                // FN whose run leaves the box
+  double inside_false_negative_max = 0;  // the largest zone value of the FN that stay inside
   double seconds = 0;
   bool interrupted = false;
   std::string report() const;  // Table I with the paper's figures beside it
@@ -164,7 +168,7 @@ struct FalsifySummary {
   std::int64_t leaving_counterexamples = 0;  // leaving the box (Counterexample::leaves_box())
   std::vector<std::pair<std::string, std::int64_t>> leaving_by_axis;  // those, by leaving_axis
   double max_value = 0, mean_value = 0;  // zone values of the counterexamples
-  double max_inner_value = 0;            // of those neither at a box face nor leaving it
+  double max_inside_value = 0;           // of those that stay inside the box
   std::vector<std::int64_t> histogram;   // counterexamples by zone value, bins of 0.5 m
   double seconds = 0;
   bool interrupted = false;

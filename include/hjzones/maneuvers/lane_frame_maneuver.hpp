@@ -4,9 +4,10 @@
 // and adds its own maneuver set.
 //
 // Both may limit the ego's heading: with psi_max = heading_limit > 0 the maneuver also asks
-// |psi_E| <= psi_max from the start until it is complete (a lane change or a stop in lane does
-// not turn past it), the path constraint p(psi_E) = R_min (|psi_E| - psi_max), in metres of arc
-// at the ego's tightest turn (R_min = wheelbase / tan(steer_max)), the scale of G_E and G_col.
+// |psi_E| <= psi_max from the start until it is complete or, if later, until the collision (a
+// lane change or a stop in lane does not turn past it), the path constraint p(psi_E) = R_min
+// (|psi_E| - psi_max), in metres of arc at the ego's tightest turn (R_min = wheelbase /
+// tan(steer_max)), the scale of G_E and G_col.
 #pragma once
 
 #include <algorithm>

@@ -7,6 +7,12 @@
 // grid's dissipation would erode (on the demo grid it halved the zone even where the turn was
 // already complete).
 //
+// The rail may end: with psi_end = rail_end > 0 the ego also keeps turn_sign psi_E <= psi_end
+// from the start until the collision or the turn's completion, whichever is later (a 90-degree
+// turn does not circle on past psi_end), the path constraint
+// p(psi_E) = R (turn_sign psi_E - psi_end), in metres of rail arc like G_E. With psi_end at the
+// psi_E axis's far bound the box's face there is the rail's end, not a cut through the model.
+//
 // Frame: the rail's start, the ego's pose where the rail begins (psi_E = 0); its heading is the
 // joint frame's x axis, and the rail's centre lies rail_radius to its left for a left turn, to
 // its right for a right one. The ego at rail heading psi_E sits at centre + R turn_sign
@@ -15,6 +21,7 @@
 
 #include <array>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <string_view>
@@ -50,12 +57,14 @@ struct Turn {
   static constexpr double pi = std::numbers::pi;
   double rail_radius = 20.0;       // m
   double target_heading = pi / 2;  // rad, psi_des (its sign gives the side: > 0 is to the left)
+  double rail_end = 0;             // rad, psi_end (along the turn); 0: the rail does not end
 
-  static constexpr std::array<Parameter<Turn>, 2> parameters{{
+  static constexpr std::array<Parameter<Turn>, 3> parameters{{
       {"rail_radius", &Turn::rail_radius, "rail_radius", "> 0 (m)", constraints::positive},
       {"target_heading", &Turn::target_heading, "target_heading",
        "!= 0 with |target_heading| <= pi (rad)",
        [](double v) { return v != 0 && std::abs(v) <= pi; }},
+      {"rail_end", &Turn::rail_end, "rail_end", ">= 0 (rad; 0: none)", constraints::non_negative},
   }};
 
   // A left turn; docs/scenarios.md explains the bounds.
@@ -80,6 +89,25 @@ struct Turn {
         fmt::format("the rail of radius turn.rail_radius = {} m needs a steering angle "
                     "atan(wheelbase / radius) = {:.4f} rad above ego.steer_max = {} rad",
                     rail_radius, std::atan(ego.wheelbase / rail_radius), ego.steer_max)};
+  }
+
+  // The rail must reach the target heading and end within the psi_E axis: an end beyond it
+  // would constrain nothing the box does not already cut off.
+  std::optional<ParameterProblem> check_grid(const std::vector<Axis>& grid) const {
+    if (rail_end == 0) return {};
+    constexpr int psi_axis = 2;
+    static_assert(Joint::axis_names[psi_axis] == std::string_view("psi_E"));
+    const Axis& psi = grid[psi_axis];
+    const double far = mirrored() ? -psi.lower : psi.upper;  // the bound along the turn
+    if (rail_end < std::abs(target_heading))
+      return ParameterProblem{"rail_end",
+                              fmt::format("= {} rad must reach |target_heading| = {} rad", rail_end,
+                                          std::abs(target_heading))};
+    if (rail_end > far + 1e-12)
+      return ParameterProblem{
+          "rail_end", fmt::format("= {} rad must lie within the psi_E axis [{}, {}]", rail_end,
+                                  psi.lower, psi.upper)};
+    return {};
   }
 
   // In a scene the turn starts where the ego is: the rail's start is the ego's pose.
@@ -144,9 +172,16 @@ struct Turn {
     systems::RailEgo ego;
     Joint joint;
     double psi_des, r_col;
+    double psi_end = 0;  // rad, the rail's end; 0: none
     template <class T>
     T completion(const Point<T, 2>& z) const {
       return T(ego.radius) * turn_completion(z.x[0], T(psi_des));
+    }
+    bool path_constrained() const { return psi_end > 0; }
+    template <class T>
+    T path_constraint(const Point<T, 2>& z) const {
+      return psi_end > 0 ? T(ego.radius) * (T(ego.turn_sign) * z.x[0] - T(psi_end))
+                         : -std::numeric_limits<T>::infinity();
     }
     template <class T>
     T collision(const Point<T, 6>& z) const {
@@ -156,7 +191,8 @@ struct Turn {
   Model model(const systems::VehicleLimits& ego, const systems::VehicleLimits& contender,
               double r_col) const {
     return {systems::RailEgo(ego, rail_radius, turn_sign()),
-            systems::RailJoint(ego, contender, rail_radius, turn_sign()), target_heading, r_col};
+            systems::RailJoint(ego, contender, rail_radius, turn_sign()), target_heading, r_col,
+            rail_end};
   }
 };
 
