@@ -186,12 +186,18 @@ TEST(Adversary, CollidesHeadOnAndCannotReachFromFarAway) {
   EXPECT_GT(far.value.baseline, 0);
 }
 
+// A small protocol lattice: 2 headings, one reference trajectory (the speed kept).
+VerifyOptions few_trials(int trials, int ego_speeds, int contender_speeds) {
+  VerifyOptions o;
+  o.trials = trials;
+  o.headings = 2, o.ego_speeds = ego_speeds, o.contender_speeds = contender_speeds;
+  o.profiles = {0.0};
+  return o;
+}
+
 TEST(Verify, ClassifiesAgainstTheZoneAndIsIndependentOfThreads) {
   ZoneFile f = raised_zone(Turn{}, 1.0f);
-  VerifyOptions o;
-  o.trials = 24;
-  o.headings = 2, o.ego_speeds = 2, o.contender_speeds = 1;
-  o.profiles = {0.0};
+  VerifyOptions o = few_trials(24, 2, 1);
   o.dataset = ZoneDataset::Baseline;
   o.threads = 1;
   const VerifyResult one = verify_zone(f, o);
@@ -220,10 +226,7 @@ TEST(Verify, ClassifiesAgainstTheZoneAndIsIndependentOfThreads) {
 // must cover, a state next to a face included.
 TEST(Verify, NamesTheAxisARunLeavesTheBoxByAndCountsTheOthers) {
   const ZoneFile f = raised_zone(LaneChange{}, 0.5f);
-  VerifyOptions o;
-  o.trials = 96;
-  o.headings = 2, o.ego_speeds = 2, o.contender_speeds = 2;
-  o.profiles = {0.0};
+  const VerifyOptions o = few_trials(96, 2, 2);
   const VerifyResult r = verify_zone(f, o);
   std::int64_t leaving = 0, inside = 0, inside_at_face = 0;
   for (const Trial& t : r.trials) {
@@ -261,10 +264,7 @@ TEST(Verify, NamesTheAxisARunLeavesTheBoxByAndCountsTheOthers) {
 
 TEST(Verify, AnInterruptedRunResumedFromItsCsvEqualsAnUninterruptedOne) {
   const ZoneFile f = raised_zone(Turn{}, 1.0f);
-  VerifyOptions o;
-  o.trials = 16;
-  o.headings = 2, o.ego_speeds = 1, o.contender_speeds = 1;
-  o.profiles = {0.0};
+  VerifyOptions o = few_trials(16, 1, 1);
   o.dataset = ZoneDataset::Baseline;
   o.threads = 1;
   const VerifyResult full = verify_zone(f, o);
@@ -460,9 +460,7 @@ TEST(Falsify, RailEndHoldsOnCounterexamplesAndItsFaceIsNotABoxFace) {
 // Both instruments on a few states only: a round takes a fraction of a second.
 CalibrationOptions small_calibration() {
   CalibrationOptions o;
-  o.verify.trials = 16;
-  o.verify.headings = 2, o.verify.ego_speeds = 1, o.verify.contender_speeds = 1;
-  o.verify.profiles = {0.0};
+  o.verify = few_trials(16, 1, 1);
   o.falsify.states = 6;
   o.falsify.random_share = 0;
   o.falsify.evaluations = 200;
