@@ -24,9 +24,11 @@
 namespace hjzones::cli {
 namespace {
 
-void warn_boundary(const Scenario& sc, std::span<const float> v, const char* what) {
+// `closed`: faces the zone's maneuver forbids the ego to cross (none for the baseline).
+void warn_boundary(const Scenario& sc, std::span<const float> v, const char* what,
+                   const std::vector<GridFace>& closed) {
   std::string faces;
-  for (const BoundaryContact& c : boundary_contacts(sc.axes, v, speed_axis_names(sc)))
+  for (const BoundaryContact& c : boundary_contacts(sc.axes, v, speed_axis_names(sc), closed))
     faces += fmt::format("{}{} {} ({} nodes)", faces.empty() ? "" : ", ", c.axis,
                          c.upper ? "upper" : "lower", c.nodes);
   if (!faces.empty())
@@ -121,8 +123,8 @@ int run_compute(const ComputeRequest& req) {
     return s.reason == StopReason::Interrupted ? 128 + (sig ? sig : SIGINT) : 1;
   }
   fmt::print("{}\n", indented(s.report()));
-  warn_boundary(sc, z.zone, "zone");
-  if (req.baseline) warn_boundary(sc, z.baseline, "baseline zone");
+  warn_boundary(sc, z.zone, "zone", closed_faces(sc));
+  if (req.baseline) warn_boundary(sc, z.baseline, "baseline zone", {});
 
   write_zone_file(req.out, sc, req.scenario, opt, z);
   std::filesystem::remove(checkpoint_path);

@@ -22,6 +22,7 @@
 
 #include "hjzones/interpolate.hpp"
 #include "hjzones/verification.hpp"
+#include "hjzones/zones.hpp"
 
 namespace hjzones::detail {
 
@@ -49,6 +50,7 @@ struct Checker {
   bool zone;  // the maneuver zone (else the baseline)
   const std::vector<Axis>& axes;
   std::span<const float> values;
+  std::vector<GridFace> closed;  // for the zone: the faces its maneuver forbids the ego to cross
 
   Checker(const M& m, const ZoneFile& f, ZoneDataset dataset, bool safety_buffer)
       : maneuver(m),
@@ -58,7 +60,8 @@ struct Checker {
                     f.scenario.collision_radius + (safety_buffer ? f.scenario.safety_buffer : 0))),
         zone(dataset == ZoneDataset::Zone),
         axes(f.header.axes),
-        values(dataset_values(f, dataset)) {}
+        values(dataset_values(f, dataset)),
+        closed(zone ? closed_faces(f.scenario) : std::vector<GridFace>{}) {}
 
   double zone_value(const State& z) const {
     return interpolate(axes, values, std::span<const double>(z.data(), z.size()));
@@ -92,28 +95,21 @@ struct Checker {
     return -1;
   }
   // Within one grid spacing of a face of the modelling box: a non-periodic axis that is not a
-  // speed (whose bounds are model limits, not the box's), and, for the zone, not a face beyond
-  // which the maneuver's path constraint forbids the ego to go (the lane change's heading limit
-  // at the psi_E bounds: there the zone's model is not cut off but complete).
+  // speed (whose bounds are model limits, not the box's), and, for the zone, not a closed face
+  // (closed_faces: there the zone's model is not cut off but complete).
   bool at_box_face(const State& z) const {
     for (int k = 0; k < NJ; ++k) {
       const Axis& a = axes[std::size_t(k)];
       if (M::axes[std::size_t(k)].role != AxisRole::Free) continue;
       const double x = z[std::size_t(k)], h = a.spacing(), upper = a.coordinate(a.points - 1);
       const double cell = h * (1 - 1e-9);  // a state on the first interior node is not at the face
-      if ((x - a.lower < cell && !forbidden_beyond(z, k, a.lower - 1e-6 * h)) ||
-          (upper - x < cell && !forbidden_beyond(z, k, upper + 1e-6 * h)))
+      if ((x - a.lower < cell && open(a.name, false)) || (upper - x < cell && open(a.name, true)))
         return true;
     }
     return false;
   }
-  // Whether z with coordinate k moved to x breaks the zone's path constraint.
-  bool forbidden_beyond(State z, int k, double x) const {
-    if constexpr (requires(const EgoState& e) { model.path_constraint(trig_point<NE>(e)); }) {
-      z[std::size_t(k)] = x;
-      return zone && model.path_constraint(trig_point<NE>(ego_part<Joint>(z))) > 0;
-    }
-    return false;
+  bool open(const std::string& axis, bool upper) const {
+    return std::find(closed.begin(), closed.end(), GridFace{axis, upper}) == closed.end();
   }
 
   // Both vehicles' world poses along a joint trajectory, the ego's position integrated from its

@@ -1,12 +1,14 @@
 #include "hjzones/zones.hpp"
 
 #include <algorithm>
+#include <array>
 #include <limits>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
 #include "hjzones/resources.hpp"
+#include "hjzones/world.hpp"
 #include "zone_engine.hpp"
 
 namespace hjzones {
@@ -163,7 +165,8 @@ double start_slice_fraction(const std::vector<Axis>& axes, std::span<const float
 
 std::vector<BoundaryContact> boundary_contacts(const std::vector<Axis>& axes,
                                                std::span<const float> values,
-                                               const std::vector<std::string>& physical) {
+                                               const std::vector<std::string>& physical,
+                                               const std::vector<GridFace>& closed) {
   const std::vector<std::int64_t> stride = row_major_strides(axes);
   std::vector<BoundaryContact> out;
   for (std::size_t k = 0; k < axes.size(); ++k) {
@@ -177,10 +180,47 @@ std::vector<BoundaryContact> boundary_contacts(const std::vector<Axis>& axes,
       lo += i == 0;
       hi += i == axes[k].points - 1;
     }
-    if (lo) out.push_back({axes[k].name, false, lo});
-    if (hi) out.push_back({axes[k].name, true, hi});
+    auto open = [&](bool upper) {
+      return std::find(closed.begin(), closed.end(), GridFace{axes[k].name, upper}) == closed.end();
+    };
+    if (lo && open(false)) out.push_back({axes[k].name, false, lo});
+    if (hi && open(true)) out.push_back({axes[k].name, true, hi});
   }
   return out;
+}
+
+std::vector<GridFace> closed_faces(const Scenario& scenario) {
+  return std::visit(
+      [&](const auto& maneuver) {
+        std::vector<GridFace> out;
+        const auto model =
+            maneuver.model(scenario.ego, scenario.contender, scenario.zone_collision_radius());
+        using Joint = decltype(model.joint);
+        constexpr std::size_t NE = Joint::ego_axes.size();
+        if constexpr (requires(const std::array<double, NE>& e) {
+                        model.path_constraint(trig_point<int(NE)>(e));
+                      }) {
+          if (!model.path_constrained()) return out;
+          // The constraint is checked just beyond the face, the other ego axes at their
+          // middle: exact for a constraint on one axis, as the shipped ones are.
+          std::array<double, NE> middle{};
+          for (std::size_t j = 0; j < NE; ++j) {
+            const Axis& a = scenario.axes[std::size_t(Joint::ego_axes[j])];
+            middle[j] = (a.lower + a.upper) / 2;
+          }
+          for (std::size_t j = 0; j < NE; ++j) {
+            const Axis& a = scenario.axes[std::size_t(Joint::ego_axes[j])];
+            const double upper = a.coordinate(a.points - 1), nudge = 1e-6 * a.spacing();
+            for (const bool up : {false, true}) {
+              std::array<double, NE> e = middle;
+              e[j] = up ? upper + nudge : a.lower - nudge;
+              if (model.path_constraint(trig_point<int(NE)>(e)) > 0) out.push_back({a.name, up});
+            }
+          }
+        }
+        return out;
+      },
+      scenario.maneuver);
 }
 
 }  // namespace hjzones

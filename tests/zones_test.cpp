@@ -404,6 +404,26 @@ TEST(Zones, BoundaryContactsNameTheAxis) {
   EXPECT_EQ(c[0].axis, "x_R");
   EXPECT_FALSE(c[0].upper);
   EXPECT_EQ(c[0].nodes, 1);
+  EXPECT_TRUE(boundary_contacts(axes, v, {"v_C"}, {{"x_R", false}}).empty());  // a closed face
+}
+
+// A face is closed where the path constraint forbids the ego beyond it: both psi_E faces under
+// a heading limit (at the bounds or inside them), the far psi_E face under a rail end; none
+// without a path constraint.
+TEST(Zones, ClosedFacesAreThoseThePathConstraintForbidsCrossing) {
+  auto turn = [](double rail_end) {
+    maneuvers::Turn t;
+    t.rail_end = rail_end;
+    return default_scenario(t);
+  };
+  EXPECT_TRUE(closed_faces(turn(0)).empty());
+  EXPECT_EQ(closed_faces(turn(2.4)), (std::vector<GridFace>{{"psi_E", true}}));
+  EXPECT_EQ(closed_faces(turn(2.0)), (std::vector<GridFace>{{"psi_E", true}}));
+  maneuvers::LaneChange lc;
+  EXPECT_TRUE(closed_faces(default_scenario(lc)).empty());
+  lc.heading_limit = 0.5;
+  EXPECT_EQ(closed_faces(default_scenario(lc)),
+            (std::vector<GridFace>{{"psi_E", false}, {"psi_E", true}}));
 }
 
 }  // namespace

@@ -104,7 +104,13 @@ double start_slice_fraction(const std::vector<Axis>& axes, std::span<const float
                             const std::vector<int>& fixed);
 
 // Non-periodic axes on whose lower or upper face the zone (value <= 0) touches the grid's
-// boundary, skipping `physical` axes whose bounds are model limits (speeds).
+// boundary, skipping `physical` axes whose bounds are model limits (speeds) and the `closed`
+// faces (closed_faces).
+struct GridFace {
+  std::string axis;
+  bool upper;
+  bool operator==(const GridFace&) const = default;
+};
 struct BoundaryContact {
   std::string axis;
   bool upper;
@@ -112,6 +118,12 @@ struct BoundaryContact {
 };
 std::vector<BoundaryContact> boundary_contacts(const std::vector<Axis>& axes,
                                                std::span<const float> values,
-                                               const std::vector<std::string>& physical);
+                                               const std::vector<std::string>& physical,
+                                               const std::vector<GridFace>& closed = {});
+
+// The faces of the joint grid beyond which the zone's maneuver forbids the ego to go (its path
+// constraint holds there whatever the other coordinates: a heading limit or a rail end at the
+// psi_E bounds). The zone is not cut off there; the baseline, which drops the maneuver, is.
+std::vector<GridFace> closed_faces(const Scenario& scenario);
 
 }  // namespace hjzones
