@@ -96,7 +96,7 @@ int main(int argc, char** argv) {
 
   cli::SolveRequest req;
   AxisFlags axis_flags;
-  std::string scheme, accuracy, mode, dissipation = "global";
+  std::string scheme, accuracy, mode, dissipation = "global", boundary = "extrapolate";
   std::optional<int> rk;
   std::optional<double> cfl, horizon, step_limit;
   CLI::App* solve = app.add_subcommand("solve", "solve a shipped example and write its value");
@@ -120,6 +120,9 @@ int main(int argc, char** argv) {
       ->check(number_check("--step-limit", 1, false));
   solve->add_option("--dissipation", dissipation,
                     std::string(dissipation_names) + ": Lax-Friedrichs or per-axis Godunov");
+  solve->add_option("--boundary", boundary,
+                    std::string(boundary_names) +
+                        ": ghost values beyond a non-periodic face (default extrapolate)");
   solve->add_option("--mode", mode, "set|tube (default: the example's)");
   solve->add_option("--threads", req.options.threads, "OpenMP threads (0: all)")
       ->check(threads_check());
@@ -358,6 +361,7 @@ int main(int argc, char** argv) {
       if (rk) req.options.rk_order = *rk;
       if (cfl) req.options.cfl = *cfl;
       req.options.dissipation = parse_dissipation(dissipation);
+      req.options.boundary = parse_boundary(boundary);
       if (!mode.empty()) req.mode = parse_mode(mode);
       req.horizon = horizon;
       return cli::run_solve(req);

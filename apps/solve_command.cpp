@@ -105,9 +105,10 @@ void print_summary(const std::string& name, const SolvedExample& r) {
   const auto& s = r.summary;
   std::string grid;
   for (const Axis& a : r.axes) grid += (grid.empty() ? "" : " x ") + std::to_string(a.points);
-  fmt::print("{}: grid {} ({} points), {} + RK{}, CFL {}, {} LF, {}\n", name, grid,
+  fmt::print("{}: grid {} ({} points), {} + RK{}, CFL {}, {} LF, {} boundary, {}\n", name, grid,
              point_count(r.axes), to_string(r.options.scheme), r.options.rk_order, r.options.cfl,
-             to_string(r.options.dissipation), to_string(r.problem.mode));
+             to_string(r.options.dissipation), to_string(r.options.boundary),
+             to_string(r.problem.mode));
   fmt::print("  {}\n", s.report());
   fmt::print("  zone (V <= 0): {:.2f} % of the grid; V in [{:.4g}, {:.4g}]\n",
              100 * zone_fraction(r.values), *std::min_element(r.values.begin(), r.values.end()),

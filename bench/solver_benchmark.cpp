@@ -169,8 +169,9 @@ void bm_reference(benchmark::State& state, Problem<Sys, N>& (*get)()) {
   const std::span<const T> u = std::as_const(p.in).span();
   std::vector<T> ref;
   for (auto _ : state) {
-    ref = reference::euler_stage<Sys, T, N>(p.grid, p.sys, S::id, Dissipation::GlobalLF,
-                                            ReachMode::Set, p.alpha, u, p.dt);
+    ref =
+        reference::euler_stage<Sys, T, N>(p.grid, p.sys, S::id, Dissipation::GlobalLF,
+                                          Boundary::Extrapolate, ReachMode::Set, p.alpha, u, p.dt);
     benchmark::DoNotOptimize(ref.data());
     benchmark::ClobberMemory();
   }

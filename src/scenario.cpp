@@ -489,9 +489,10 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
   }
 
   if (const toml::table* t = r.table(root, "", "solver")) {
-    r.check_keys(*t, "solver",
-                 {"accuracy", "scheme", "rk_order", "cfl", "dissipation", "threads", "step_limit",
-                  "sweep_collision_times", "ego_snapshots", "ego_refinement"});
+    r.check_keys(
+        *t, "solver",
+        {"accuracy", "scheme", "rk_order", "cfl", "dissipation", "boundary", "bounded", "threads",
+         "step_limit", "sweep_collision_times", "ego_snapshots", "ego_refinement"});
     Accuracy accuracy = Accuracy::Medium;
     r.choice(*t, "solver", "accuracy", "low|medium|high|very_high", parse_accuracy, accuracy);
     s.solver.apply(accuracy);
@@ -501,6 +502,8 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
         *t, "solver", "cfl", "in (0, 1]", [](double v) { return v > 0 && v <= 1; }, s.solver.cfl);
     r.choice(*t, "solver", "dissipation", dissipation_names, parse_dissipation,
              s.solver.dissipation);
+    r.choice(*t, "solver", "boundary", boundary_names, parse_boundary, s.solver.boundary);
+    r.boolean(*t, "solver", "bounded", s.solver.bounded);
     r.integer(*t, "solver", "threads", 0, max_threads, s.solver.threads);
     r.number(
         *t, "solver", "step_limit", ">= 1 (steps per solve)", [](double v) { return v >= 1; },

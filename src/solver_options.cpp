@@ -85,6 +85,16 @@ std::string_view to_string(Dissipation d) {
   throw std::invalid_argument("dissipation = " + std::to_string(int(d)) + " is not one of " +
                               std::string(dissipation_names));
 }
+std::string_view to_string(Boundary b) {
+  switch (b) {
+    case Boundary::Extrapolate:
+      return "extrapolate";
+    case Boundary::Constant:
+      return "constant";
+  }
+  throw std::invalid_argument("boundary = " + std::to_string(int(b)) + " is not one of " +
+                              std::string(boundary_names));
+}
 std::string_view to_string(ReachMode m) {
   return m == ReachMode::Set ? "set" : "tube";
 }
@@ -104,6 +114,11 @@ Dissipation parse_dissipation(std::string_view s) {
   if (s == "local") return Dissipation::LocalLF;
   if (s == "godunov") return Dissipation::Godunov;
   bad("dissipation", s, dissipation_names);
+}
+Boundary parse_boundary(std::string_view s) {
+  if (s == "extrapolate") return Boundary::Extrapolate;
+  if (s == "constant") return Boundary::Constant;
+  bad("boundary", s, boundary_names);
 }
 ReachMode parse_mode(std::string_view s) {
   if (s == "set") return ReachMode::Set;

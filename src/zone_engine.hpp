@@ -14,8 +14,10 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <limits>
+#include <numbers>
 #include <span>
 #include <vector>
 
@@ -66,6 +68,25 @@ class EgoSnapshots {
   AlignedArray<float> data_;
 };
 
+// The baseline's joint model: the maneuver's `free_joint` where it has one (the turn: the ego off
+// its rail, on a grid whose ego heading axis is periodic), else its joint model, on which the
+// lane-frame maneuvers' ego is already free (their maneuver enters only through V_E and p).
+template <class Model>
+struct BaselineModel {
+  using type = decltype(Model::joint);
+  static constexpr bool free = false;
+  static const type& of(const Model& m) { return m.joint; }
+};
+template <class Model>
+requires requires {
+  &Model::free_joint;
+}
+struct BaselineModel<Model> {
+  using type = decltype(Model::free_joint);
+  static constexpr bool free = true;
+  static const type& of(const Model& m) { return m.free_joint; }
+};
+
 template <class Model>
 class ZoneEngine {
   using Ego = decltype(Model::ego);
@@ -82,6 +103,9 @@ class ZoneEngine {
   };
   static constexpr std::array<int, NJ> position = inverse_order(order);
   using StoredJoint = PermutedSystem<Joint, order>;
+  using Base = BaselineModel<Model>;
+  static_assert(Base::type::storage_order == order && Base::type::axis_names == Joint::axis_names);
+  using StoredBase = PermutedSystem<typename Base::type, order>;
 
  public:
   ZoneEngine(const Model& model, const Scenario& scenario, const ZoneOptions& opt)
@@ -89,11 +113,14 @@ class ZoneEngine {
         sc_(scenario),
         opt_(opt),
         joint_{model.joint},
+        base_joint_{Base::of(model)},
         system_grid_(scenario.axes),
         grid_(stored_axes(scenario.axes)),
+        base_grid_(stored_axes(baseline_axes(scenario.axes))),
         lifted_grid_(ego_grid_axes(scenario.axes, 1)),
         ego_grid_(ego_grid_axes(scenario.axes, scenario.ego_refinement)),
         tab_(grid_),
+        base_tab_(base_grid_),
         ego_tab_(ego_grid_) {
     threads_ = sc_.solver.threads > 0 ? sc_.solver.threads : omp_get_max_threads();
     if constexpr (path_capable) path_ = model.path_constrained();
@@ -120,17 +147,24 @@ class ZoneEngine {
       for (int k = 1; k <= K; ++k)
         p.zone_steps += count_steps(joint_problem(sc_.horizon * k / K, ReachMode::Set), joint.dt);
     }
-    if (opt_.baseline) p.baseline_steps = joint.steps;
+    if (opt_.baseline)
+      p.baseline_steps = estimate_steps(base_grid_, base_joint_, sc_.solver,
+                                        joint_problem(sc_.horizon, ReachMode::Tube))
+                             .steps;
     // Arrays held at once, in joint-grid units J and ego-grid units E (4 bytes a point): the
     // solver's work arrays, the checkpoint's copies of the arrays it saves (when checkpoints are
     // on), and the reordering of the results at the end.
     const double J = 4.0 * double(p.joint_points), E = 4.0 * double(p.ego_points);
+    const double B = 4.0 * double(base_grid_.size());  // the baseline's own grid
     const double work = sc_.solver.rk_order == 3 ? 2 : 1, copies = opt_.on_checkpoint ? 1 : 0;
     const double ego_phase = E * (2 + work);
     const double zone_phase = opt_.method == ConvolutionMethod::Fused
                                   ? J * (1 + work + copies) + E
                                   : J * (2 + work + 2 * copies) + E;
-    const double baseline_phase = opt_.baseline ? J * (2 + work + 2 * copies) : 0;
+    // The baseline, its work arrays and checkpoint copy, the finished zone and its copy, and
+    // with a grid of its own the baseline resampled onto the zone's nodes.
+    const double baseline_phase =
+        opt_.baseline ? B * (1 + work + copies) + J * (1 + copies + (Base::free ? 1 : 0)) : 0;
     const double reorder = J * (opt_.baseline ? 3 : 2);
     // A resumed computation holds the checkpoint it continues from throughout.
     const double resumed =
@@ -161,6 +195,18 @@ class ZoneEngine {
   }
 
  private:
+  // The baseline's grid, joint order: the zone's, but with a free ego its heading axis covering
+  // the whole circle, periodic, at a spacing no coarser than the zone's.
+  static std::vector<Axis> baseline_axes(std::vector<Axis> joint) {
+    if constexpr (Base::free) {
+      Axis& psi = joint[Base::type::ego_heading_axis];
+      const double two_pi = 2 * std::numbers::pi;
+      psi.points = std::max(3, int(std::ceil(two_pi / psi.spacing() - 1e-9)));
+      psi.lower = -std::numbers::pi, psi.upper = std::numbers::pi, psi.periodic = true;
+    }
+    return joint;
+  }
+
   static std::vector<Axis> stored_axes(const std::vector<Axis>& joint) {
     std::vector<Axis> a;
     for (int k : order) a.push_back(joint[k]);
@@ -218,9 +264,14 @@ class ZoneEngine {
     return h;
   }
 
+  // The grid a phase's solve runs on.
+  const Grid<NJ>& phase_grid(const std::string& phase) const {
+    return phase == "baseline" ? base_grid_ : grid_;
+  }
+
   void checkpoint(const std::string& phase, int k, double s, std::span<const float> v,
                   const std::vector<float>* zone) const {
-    ZoneCheckpoint c{phase, k, s, grid_.axis_list(), {v.begin(), v.end()}, {}};
+    ZoneCheckpoint c{phase, k, s, phase_grid(phase).axis_list(), {v.begin(), v.end()}, {}};
     if (zone) c.zone = *zone;
     opt_.on_checkpoint(c);
   }
@@ -232,10 +283,11 @@ class ZoneEngine {
       throw std::invalid_argument("resume: the checkpoint's phase '" + c.phase +
                                   "' does not belong to this computation (method " +
                                   std::string(to_string(opt_.method)) + ")");
-    const bool same = same_nodes(c.axes, grid_.axis_list());
+    const Grid<NJ>& g = phase_grid(c.phase);
+    const bool same = same_nodes(c.axes, g.axis_list());
     const std::size_t n = grid_.size();
     const bool zone_needed = c.phase != "zone";
-    if (!same || c.current.size() != n || (zone_needed && c.zone.size() != n))
+    if (!same || c.current.size() != std::size_t(g.size()) || (zone_needed && c.zone.size() != n))
       throw std::invalid_argument("resume: the checkpoint's grid differs from the scenario's");
   }
 
@@ -436,34 +488,90 @@ class ZoneEngine {
     if (r) out.summary.zone_solves = K;
   }
 
-  // Without the maneuver: the reach tube of the collision set.
+  // Without the maneuver: the reach tube of the collision set, on the baseline's model and grid,
+  // then resampled onto the zone's nodes if that grid is its own.
   void baseline(ZoneValues& out) {
     const ZoneCheckpoint* r = resuming("baseline");
+    std::vector<float> v;
     if (r) {
-      out.baseline = r->current;
+      v = r->current;
     } else {
-      out.baseline.resize(grid_.size());
+      v.resize(base_grid_.size());
       fill_grid(
-          grid_, tab_, threads_,
+          base_grid_, base_tab_, threads_,
           [&](const auto& p) { return model_.collision(StoredJoint::to_system(p)); },
-          std::span<float>(out.baseline));
+          std::span<float>(v));
       // The zone is finished: keep it, whatever happens to the baseline solve.
-      if (opt_.on_checkpoint) checkpoint("baseline", 0, 0, out.baseline, &out.zone);
+      if (opt_.on_checkpoint) keep_zone(v, out.zone);
     }
+    SolveHooks<float> h = hooks("baseline", "baseline", 0, &out.zone);
+    if (opt_.on_checkpoint)
+      h.on_checkpoint = [&](double t, std::span<const float> now) { keep_zone(now, out.zone, t); };
     record(out.summary, out.summary.baseline,
-           solve(grid_, joint_, sc_.solver, resumed(joint_problem(sc_.horizon, ReachMode::Tube), r),
-                 std::span<float>(out.baseline), hooks("baseline", "baseline", 0, &out.zone)));
+           solve(base_grid_, base_joint_, sc_.solver,
+                 resumed(joint_problem(sc_.horizon, ReachMode::Tube), r), std::span<float>(v), h));
+    if constexpr (Base::free)
+      out.baseline = resample_heading(v);
+    else
+      out.baseline.swap(v);
+  }
+
+  // A checkpoint during the baseline's solve (values `now` at time-to-go t). A checkpoint holds
+  // arrays of one grid, so a baseline on a grid of its own is not saved: the checkpoint is then
+  // the finished zone, as its own phase at the horizon, and a resume solves the baseline anew.
+  void keep_zone(std::span<const float> now, const std::vector<float>& zone, double t = 0) const {
+    if constexpr (!Base::free)
+      checkpoint("baseline", 0, t, now, &zone);
+    else if (opt_.method == ConvolutionMethod::Fused)
+      checkpoint("zone", 0, sc_.horizon, zone, nullptr);
+    else
+      checkpoint("sweep", sc_.sweep_collision_times, sc_.horizon, zone, &zone);
+  }
+
+  // The free baseline `v` (base_grid_) at the zone's nodes: linear in the periodic ego heading
+  // between its two nearest nodes of the baseline's grid (the other axes are the zone's).
+  std::vector<float> resample_heading(std::span<const float> v) const {
+    const int k = position[Base::type::ego_heading_axis];
+    const Axis& zone_psi = grid_.axis(k);
+    const Axis& base_psi = base_grid_.axis(k);
+    const int m = base_psi.points;
+    std::vector<int> below(zone_psi.points);
+    std::vector<float> weight(zone_psi.points);
+    for (int j = 0; j < zone_psi.points; ++j) {
+      const double t = (zone_psi.coordinate(j) - base_psi.lower) / base_psi.spacing();
+      const double fl = std::floor(t);
+      below[j] = int(((std::int64_t(fl) % m) + m) % m);
+      weight[j] = float(t - fl);
+    }
+    std::vector<float> out(grid_.size());
+    const std::int64_t base_stride = base_grid_.stride(k);
+    const int n = grid_.points(NJ - 1);
+    static_assert(position[Base::type::ego_heading_axis] != NJ - 1, "the heading is a line axis");
+    for_each_line(grid_, threads_, [&](std::int64_t line, const std::array<int, NJ>& idx) {
+      const int j = idx[k];
+      std::int64_t b = 0;
+      for (int a = 0; a + 1 < NJ; ++a) b += (a == k ? 0 : idx[a]) * base_grid_.stride(a);
+      const float* lo = v.data() + b + below[j] * base_stride;
+      const float* hi = v.data() + b + ((below[j] + 1) % m) * base_stride;
+      float* o = out.data() + line * n;
+      const float w = weight[j];
+      for (int i = 0; i < n; ++i) o[i] = (1 - w) * lo[i] + w * hi[i];
+    });
+    return out;
   }
 
   const Model& model_;
   const Scenario& sc_;
   ZoneOptions opt_;
   StoredJoint joint_;
+  StoredBase base_joint_;
   Grid<NJ> system_grid_;  // the joint model's axis order (results)
   Grid<NJ> grid_;         // storage order (solves)
+  Grid<NJ> base_grid_;    // storage order: the baseline's solve (grid_ but for a free ego)
   Grid<NE> lifted_grid_;  // the joint grid's ego axes: V_E lifted to the joint nodes
   Grid<NE> ego_grid_;     // the ego solve's grid, lifted_grid_ refined by ego_refinement
   AxisTables<float, NJ> tab_;
+  AxisTables<float, NJ> base_tab_;
   AxisTables<float, NE> ego_tab_;
   std::array<std::int64_t, NJ> ego_stride_in_joint_{};
   bool path_ = false;

@@ -37,7 +37,9 @@ std::map<std::string, std::string> scheme_attributes(const SchemeOptions& o) {
   return {{"scheme", std::string(to_string(o.scheme))},
           {"rk_order", std::to_string(o.rk_order)},
           {"cfl", fmt::format("{}", o.cfl)},
-          {"dissipation", std::string(to_string(o.dissipation))}};
+          {"dissipation", std::string(to_string(o.dissipation))},
+          {"boundary", std::string(to_string(o.boundary))},
+          {"bounded", o.bounded ? "yes" : "no"}};
 }
 
 std::map<std::string, std::string> identity(const Scenario& sc, const ZoneOptions& o) {

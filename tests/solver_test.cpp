@@ -331,23 +331,28 @@ void expect_matches_reference(const Grid<N>& grid, const Sys& sys, const std::ve
   if constexpr (SeparableSystem<Sys, double>) fluxes.push_back(Dissipation::Godunov);
   for (const SpatialScheme scheme : Schemes::ids)
     for (auto diss : fluxes)
-      for (auto mode : {ReachMode::Set, ReachMode::Tube}) {
-        SchemeOptions opt;
-        SolveProblem problem;
-        opt.scheme = scheme;
-        opt.dissipation = diss;
-        problem.mode = mode;
-        opt.rk_order = 1;
-        const auto [rate, alpha] = dissipation_bounds(grid, sys, tab, diss, 1);
-        problem.horizon = 0.9 * opt.cfl / rate;  // exactly one (shortened) step
-        auto fast = u0;
-        ASSERT_EQ(solve(grid, sys, opt, problem, std::span<double>(fast)).steps, 1);
-        const auto ref = reference::euler_stage<Sys, double, N>(grid, sys, scheme, diss, mode,
-                                                                alpha, u0, problem.horizon);
-        for (std::size_t i = 0; i < ref.size(); ++i)
-          ASSERT_NEAR(fast[i], ref[i], 1e-12 * (1 + std::abs(ref[i])))
-              << to_string(scheme) << " " << to_string(diss) << " " << to_string(mode) << " " << i;
-      }
+      for (auto boundary : {Boundary::Extrapolate, Boundary::Constant})
+        for (bool bounded : {false, true})
+          for (auto mode : {ReachMode::Set, ReachMode::Tube}) {
+            SchemeOptions opt;
+            SolveProblem problem;
+            opt.scheme = scheme;
+            opt.dissipation = diss;
+            opt.boundary = boundary;
+            opt.bounded = bounded;
+            problem.mode = mode;
+            opt.rk_order = 1;
+            const auto [rate, alpha] = dissipation_bounds(grid, sys, tab, diss, 1);
+            problem.horizon = 0.9 * opt.cfl / rate;  // exactly one (shortened) step
+            auto fast = u0;
+            ASSERT_EQ(solve(grid, sys, opt, problem, std::span<double>(fast)).steps, 1);
+            const auto ref = reference::euler_stage<Sys, double, N>(
+                grid, sys, scheme, diss, boundary, mode, alpha, u0, problem.horizon, bounded);
+            for (std::size_t i = 0; i < ref.size(); ++i)
+              ASSERT_NEAR(fast[i], ref[i], 1e-12 * (1 + std::abs(ref[i])))
+                  << to_string(scheme) << " " << to_string(diss) << " " << to_string(boundary)
+                  << " " << (bounded ? "bounded " : "") << to_string(mode) << " " << i;
+          }
 }
 
 TEST(Solver, FastKernelMatchesPlainReferenceLoop) {
@@ -414,7 +419,8 @@ TEST(Solver, UnknownSchemeThrowsAtTheDispatchPoint) {
     EXPECT_EQ(v, before);
     auto reference_stage = [&] {
       reference::euler_stage<systems::SingleIntegrator, double, 2>(
-          grid, {}, bad, Dissipation::GlobalLF, ReachMode::Set, {1.0, 1.0}, v, 0.1);
+          grid, {}, bad, Dissipation::GlobalLF, Boundary::Extrapolate, ReachMode::Set, {1.0, 1.0},
+          v, 0.1);
     };
     EXPECT_THROW(reference_stage(), std::invalid_argument);
     EXPECT_THROW(to_string(bad), std::invalid_argument);

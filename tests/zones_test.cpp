@@ -1,14 +1,20 @@
 // The temporal convolution and the zones' ordering properties on small grids.
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <numbers>
 #include <string>
+#include <string_view>
 #include <utility>
+#include <variant>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "hjzones/interpolate.hpp"
+#include "hjzones/maneuvers.hpp"
+#include "hjzones/solve.hpp"
 #include "hjzones/value_file.hpp"
 #include "hjzones/zone_file.hpp"
 #include "hjzones/zones.hpp"
@@ -38,20 +44,10 @@ Scenario small_turn(double horizon = 1.5, double r_col = 2.5) {
   return s;
 }
 
-// Orderings that hold exactly for a monotone scheme (upwind + RK1) are broken slightly by the
-// away-from-zero ghost extrapolation at the grid's faces, which is not a monotone operation,
-// and the breach spreads inwards: allowed are 1 cm (0.25 % of the 4 m spacing) at interior
-// nodes near the zone (V < 5 m) and 0.5 m elsewhere.
-double order_tolerance(const Scenario& s, std::size_t flat, double v) {
-  std::size_t rest = flat;
-  bool face = false;
-  for (int k = int(s.axes.size()) - 1; k >= 0; --k) {
-    const int i = int(rest % s.axes[k].points);
-    rest /= s.axes[k].points;
-    const bool speed = s.axes[k].name[0] == 'v';
-    face = face || (!s.axes[k].periodic && !speed && (i == 0 || i == s.axes[k].points - 1));
-  }
-  return !face && v < 5 ? 0.01 : 0.5;
+// Orderings that hold exactly for a monotone scheme (upwind + RK1, no inflow through the faces:
+// every ghost is a grid value), up to float rounding.
+double order_tolerance(const Scenario&, std::size_t, double v) {
+  return 1e-5 * (1 + std::abs(v));
 }
 
 ZoneValues compute(Scenario s, ConvolutionMethod m, bool baseline, int k = 10) {
@@ -405,6 +401,91 @@ TEST(Zones, BoundaryContactsNameTheAxis) {
   EXPECT_FALSE(c[0].upper);
   EXPECT_EQ(c[0].nodes, 1);
   EXPECT_TRUE(boundary_contacts(axes, v, {"v_C"}, {{"x_R", false}}).empty());  // a closed face
+}
+
+// The turn's baseline is the paper's maneuver-free one: the ego off its rail, on a grid whose
+// psi_E axis covers the whole circle. A contender parked 8.9 m to the right of a left turn's start
+// is reachable by a free ego at 10 m/s (it steers right) and by no ego on the rail, which turns
+// away from it (the rail ego's distance to it stays at 8 m or more: V_rail >= 8 - r_col); and
+// every rail path is a free one, so nowhere is the free value above the rail-only one, a tube of
+// the same target solved here on the zone's grid with the rail's model. The psi_E nodes of the
+// zone coincide with the baseline's (spacing 2 pi / 16), so the only difference is the model
+// (and the smaller CFL step its steering allows).
+TEST(Zones, TurnBaselineLetsTheEgoLeaveItsRail) {
+  Scenario s = small_turn();
+  const double h = 2 * pi / 16;
+  s.axes[2] = {"psi_E", "rad", -h, 6 * h, 8, false};
+  s.solver.dissipation = Dissipation::Godunov;
+  const ZoneValues z = compute(s, ConvolutionMethod::Fused, true);
+
+  const Grid<6> grid(s.axes);
+  std::vector<float> rail(grid.size());
+  for (std::int64_t f = 0; f < grid.size(); ++f) {
+    const auto idx = grid.multi_index(f);
+    rail[f] = float(std::hypot(grid.coordinate(0, idx[0]), grid.coordinate(1, idx[1])) -
+                    s.zone_collision_radius());
+  }
+  SolveProblem tube;
+  tube.horizon = s.horizon;
+  tube.mode = ReachMode::Tube;
+  const auto& turn = std::get<maneuvers::Turn>(s.maneuver);
+  solve(grid, systems::RailJoint(s.ego, s.contender, turn.rail_radius, turn.turn_sign()), s.solver,
+        tube, std::span<float>(rail));
+
+  const std::vector<double> parked = {4, -8, 0, 0, 10, 0};
+  EXPECT_LE(interpolate(s.axes, z.baseline, parked), -1.0);
+  EXPECT_GE(interpolate(s.axes, rail, parked), 8 - s.collision_radius - 0.5);
+  std::size_t lower = 0;
+  for (std::int64_t f = 0; f < grid.size(); ++f) {
+    ASSERT_LE(z.baseline[f], rail[f] + 0.05f) << f;
+    lower += z.baseline[f] < rail[f] - 0.5f;
+  }
+  EXPECT_GT(lower, std::size_t(grid.size()) / 20);
+  for (std::size_t i = 0; i < z.zone.size(); ++i)
+    ASSERT_GE(z.zone[i], z.baseline[i] - order_tolerance(s, i, z.baseline[i])) << i;
+}
+
+// A maximum principle, on every maneuver with its shipped scheme (ENO2 + RK2, Godunov) on a coarse
+// grid whose faces both zones touch: the baseline, a reach tube of G_col, stays within the range
+// of G_col over the nodes, and the zone, whose targets max(V_E, G_col) are never below G_col,
+// never falls below that range's minimum. With ghosts extrapolated away from zero or the stages
+// unbounded, values fell far below it (to -40,814 m on the lane change demo's baseline).
+TEST(Zones, ValuesStayWithinTheTargetsRangeOnEveryManeuver) {
+  auto check = [&]<class M>(M maneuver) {
+    Scenario s = default_scenario(maneuver);
+    for (Axis& a : s.axes)
+      if (!a.periodic) a.points = std::max(3, a.points / 3);
+    s.ego_snapshots = 50;
+    s.validate();
+    const ZoneValues z = compute(s, ConvolutionMethod::Fused, true);
+    const Grid<int(M::Joint::dimension)> grid(s.axes);
+    auto axis = [&](std::string_view name) {
+      for (std::size_t k = 0; k < s.axes.size(); ++k)
+        if (s.axes[k].name == name) return int(k);
+      return -1;
+    };
+    const int x = axis("x_R"), y_R = axis("y_R"), y_E = axis("y_E"), y_C = axis("y_C");
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    for (std::int64_t f = 0; f < grid.size(); ++f) {
+      const auto idx = grid.multi_index(f);
+      auto at = [&](int k) { return grid.coordinate(k, idx[k]); };
+      const double dy = y_R >= 0 ? at(y_R) : at(y_C) - at(y_E);
+      const float g = float(std::hypot(at(x), dy) - s.zone_collision_radius());
+      lo = std::min(lo, g), hi = std::max(hi, g);
+    }
+    const float tol = 1e-4f * (1 + std::max(std::abs(lo), std::abs(hi)));
+    for (std::int64_t f = 0; f < grid.size(); ++f) {
+      ASSERT_GE(z.baseline[f], lo - tol) << M::name << " baseline " << f;
+      ASSERT_LE(z.baseline[f], hi + tol) << M::name << " baseline " << f;
+      ASSERT_GE(z.zone[f], lo - tol) << M::name << " zone " << f;
+    }
+    EXPECT_FALSE(boundary_contacts(s.axes, z.baseline, speed_axis_names(s)).empty()) << M::name;
+    EXPECT_FALSE(boundary_contacts(s.axes, z.zone, speed_axis_names(s)).empty()) << M::name;
+  };
+  [&]<std::size_t... I>(std::index_sequence<I...>) {
+    (check(std::variant_alternative_t<I, ManeuverSpec>{}), ...);
+  }
+  (std::make_index_sequence<std::variant_size_v<ManeuverSpec>>());
 }
 
 // A face is closed where the path constraint forbids the ego beyond it: both psi_E faces under

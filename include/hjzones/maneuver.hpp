@@ -54,6 +54,10 @@
 //                                              held from the start until the collision or the
 //                                              completion, whichever is later (reach-avoid on
 //                                              V_E and on the joint solve)
+//   Free free_joint;                           the baseline's model where the maneuver also
+//                                              constrains the joint model (the turn's rail):
+//                                              the same axes, the ego free, its heading axis
+//                                              Free::ego_heading_axis periodic on its own grid
 // and, besides check(), optionally
 //   std::optional<ParameterProblem> check_grid(const std::vector<Axis>& joint_axes) const;
 #pragma once

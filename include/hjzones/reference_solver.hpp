@@ -5,6 +5,7 @@
 // compare the fast kernel with, and that benchmarks put next to it.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <span>
@@ -19,12 +20,13 @@ namespace hjzones::reference {
 
 // u at `idx` displaced by `o` nodes along axis k, by the boundary policy beyond the grid.
 template <class T, int N>
-T shifted_value(const Grid<N>& grid, std::span<const T> u, std::array<int, N> idx, int k, int o) {
+T shifted_value(const Grid<N>& grid, std::span<const T> u, std::array<int, N> idx, int k, int o,
+                Boundary b) {
   auto at = [&](int j) {
     idx[k] = j;
     return u[grid.flat_index(idx)];
   };
-  return boundary_value<T>(boundary_source(grid.axis(k), idx[k] + o), at);
+  return boundary_value<T>(boundary_source(grid.axis(k), idx[k] + o, b), at);
 }
 
 template <class T, int N>
@@ -61,7 +63,8 @@ T godunov_by_definition(const Sys& sys, const Point<T, N>& x, int k, T a, T b) {
 // each point (local LF), or the Godunov flux; clamped to min(F, 0) for a tube.
 template <class Sys, class T, int N>
 void rhs(const Grid<N>& grid, const Sys& sys, SpatialScheme scheme, Dissipation diss,
-         ReachMode mode, const std::array<T, N>& alpha, std::span<const T> u, std::span<T> out) {
+         Boundary boundary, ReachMode mode, const std::array<T, N>& alpha, std::span<const T> u,
+         std::span<T> out) {
   with_scheme(scheme, [&]<class S>() {
     constexpr int g = S::ghost_width;
     for (std::int64_t f = 0; f < grid.size(); ++f) {
@@ -70,7 +73,7 @@ void rhs(const Grid<N>& grid, const Sys& sys, SpatialScheme scheme, Dissipation 
       std::array<T, N> dm, dp, p;
       for (int k = 0; k < N; ++k) {
         std::array<T, 2 * g + 1> v{};
-        for (int o = -g; o <= g; ++o) v[o + g] = shifted_value<T, N>(grid, u, idx, k, o);
+        for (int o = -g; o <= g; ++o) v[o + g] = shifted_value<T, N>(grid, u, idx, k, o, boundary);
         std::tie(dm[k], dp[k]) = S::derivatives_at_point(v, T(grid.spacing(k)));
         p[k] = (dm[k] + dp[k]) / 2;
       }
@@ -91,11 +94,24 @@ void rhs(const Grid<N>& grid, const Sys& sys, SpatialScheme scheme, Dissipation 
 // One forward-Euler stage u + dt F(u), the unit the fast kernel's throughput is compared on.
 template <class Sys, class T, int N>
 std::vector<T> euler_stage(const Grid<N>& grid, const Sys& sys, SpatialScheme scheme,
-                           Dissipation diss, ReachMode mode, const std::array<T, N>& alpha,
-                           std::span<const T> u, T dt) {
+                           Dissipation diss, Boundary boundary, ReachMode mode,
+                           const std::array<T, N>& alpha, std::span<const T> u, T dt,
+                           bool bounded = false) {
   std::vector<T> out(u.size());
-  rhs<Sys, T, N>(grid, sys, scheme, diss, mode, alpha, u, out);
-  for (std::size_t i = 0; i < u.size(); ++i) out[i] = u[i] + dt * out[i];
+  rhs<Sys, T, N>(grid, sys, scheme, diss, boundary, mode, alpha, u, out);
+  for (std::int64_t f = 0; f < grid.size(); ++f) {
+    out[f] = u[f] + dt * out[f];
+    if (!bounded) continue;
+    // Within the range of u at the node and its 2 N axis neighbours, boundary values included.
+    const std::array<int, N> idx = grid.multi_index(f);
+    T lo = u[f], hi = u[f];
+    for (int k = 0; k < N; ++k)
+      for (int o : {-1, 1}) {
+        const T v = shifted_value<T, N>(grid, u, idx, k, o, boundary);
+        lo = std::min(lo, v), hi = std::max(hi, v);
+      }
+    out[f] = std::clamp(out[f], lo, hi);
+  }
   return out;
 }
 

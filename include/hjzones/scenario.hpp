@@ -47,9 +47,13 @@ struct Scenario {
   // axis spans [-pi, pi), the speed axes [speed_min, speed_max] of their vehicle.
   std::vector<Axis> axes;
 
-  // scheme, rk_order, cfl, dissipation, threads, step_limit (each solve's horizon, mode and
-  // snapshot times are set by the zone computation from `horizon`).
-  SchemeOptions solver;
+  // scheme, rk_order, cfl, dissipation, boundary, bounded, threads, step_limit (each solve's
+  // horizon, mode and snapshot times are set by the zone computation from `horizon`). Zones
+  // default to no inflow through a box face and bounded stages (boundary.hpp, stage_kernel.hpp):
+  // with extrapolated ghosts the values fed on each other at the box's corners, and ENO2
+  // undershot the target's minimum, so values fell far below any distance (to -40,814 m on the
+  // lane change demo's baseline) and the zone held states only the numerics had lowered.
+  SchemeOptions solver{.boundary = Boundary::Constant, .bounded = true};
   int sweep_collision_times = 10;  // K of --method sweep
   int ego_snapshots = 200;         // stored ego-value snapshots, interpolated in time
   // The ego value's grid divides each interval of the joint grid's ego axes into this many; a

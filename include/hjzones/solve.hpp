@@ -169,7 +169,8 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SchemeOptions
         "solve: the initial values hold {} non-finite entries (NaN or infinity) of {}; the "
         "target overflows on this grid (check the axis bounds)",
         bad, values.size()));
-  const StageKernel<Scheme, D, M, Sys, T, N> kernel(grid, sys, tab, alpha);
+  const StageKernel<Scheme, D, M, Sys, T, N> kernel(grid, sys, tab, alpha, scheme.boundary,
+                                                    scheme.bounded);
 
   const std::size_t size = values.size();
   AlignedArray<T> work1(size), work2(scheme.rk_order == 3 ? size : 0);

@@ -6,6 +6,8 @@
 #include <string_view>
 #include <vector>
 
+#include "hjzones/boundary.hpp"
+
 namespace hjzones {
 
 // Spatial derivative schemes, each defined once in include/hjzones/schemes/ and listed in
@@ -31,6 +33,15 @@ struct SchemeOptions {
   int rk_order = 2;   // TVD Runge-Kutta order, 1..3 (Shu & Osher 1988)
   double cfl = 0.75;  // dt = cfl / max_x sum_i alpha_i(x) / h_i, in (0, 1]
   Dissipation dissipation = Dissipation::GlobalLF;
+  // Ghost values beyond a non-periodic face (boundary.hpp): extrapolated away from zero (the
+  // toolboxes' choice, kept for the solver's examples), or the edge's own value (no inflow: the
+  // zones' choice, which keeps every value within its target's range).
+  Boundary boundary = Boundary::Extrapolate;
+  // Hold each Euler stage's new value within the range of the node and its axis neighbours (the
+  // first-order scheme's maximum principle; stage_kernel.hpp). Off for the solver's examples
+  // (their convergence orders are measured without it); the zones turn it on: ENO2 undershot
+  // the target's minimum on 36 % of the lane change demo's baseline nodes.
+  bool bounded = false;
   int threads = 0;  // OpenMP threads, 0..max_threads; 0 = OpenMP's default
   // Refused before anything is allocated when the CFL step needs more steps than this to reach
   // the horizon (a horizon of 1e300 s, a speed of 1e9 m/s or a CFL of 1e-300 would never end).

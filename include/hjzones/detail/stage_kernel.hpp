@@ -7,8 +7,15 @@
 // Every grid line needs only its own 2g + 1 neighbour lines per axis; ghost values beyond
 // non-periodic boundaries are computed for the line being processed (never for the whole array).
 // Scratch per thread: (2 N + 2 g
-// + 3) lines + 2 g values. An optional time-varying target g and state constraint c are imposed in
-// the same pass: out = max(min(out, g), c).
+// + 5) lines + 2 g values. An optional time-varying target g and state constraint c are imposed in
+// the same pass: out = max(min(out, g), c). With `bounded`, the Euler part in + dt F(in) is held
+// within [lo, hi], the smallest and largest of `in` at the node and its 2 N axis neighbours
+// (boundary values included): the discrete maximum principle that the first-order upwind scheme
+// satisfies by itself (its update is a convex combination of those values under the CFL step),
+// imposed on the higher-order schemes, whose ENO/WENO reconstructions otherwise overshoot. The
+// exact solution keeps it too: under the CFL step the upwind point x + f ds moves at most one
+// spacing in the sum over axes of |dx_k| / h_k, where a linear function changes by no more than
+// along one axis.
 #pragma once
 
 #include <algorithm>
@@ -68,13 +75,13 @@ struct StencilSource {
   int offset = 0, inner = 0, dist = 0;
 };
 
-inline std::vector<StencilSource> stencil_sources(const Axis& axis, int g) {
+inline std::vector<StencilSource> stencil_sources(const Axis& axis, int g, Boundary b) {
   const int nk = axis.points, w = 2 * g + 1;
   std::vector<StencilSource> out(std::size_t(nk) * w);
   for (int i = 0; i < nk; ++i)
     for (int j = 0; j < w; ++j) {
-      const BoundarySource b = boundary_source(axis, i + j - g);
-      out[std::size_t(i) * w + j] = {b.node - i, b.inner - i, b.dist};
+      const BoundarySource s = boundary_source(axis, i + j - g, b);
+      out[std::size_t(i) * w + j] = {s.node - i, s.inner - i, s.dist};
     }
   return out;
 }
@@ -87,13 +94,18 @@ class StageKernel {
 
  public:
   StageKernel(const Grid<N>& grid, const Sys& sys, const AxisTables<T, N>& tables,
-              const std::array<T, N>& alpha)
-      : grid_(grid), sys_(sys), tab_(tables), alpha_(alpha), n_(grid.points(N - 1)) {
+              const std::array<T, N>& alpha, Boundary boundary, bool bounded)
+      : grid_(grid),
+        sys_(sys),
+        tab_(tables),
+        alpha_(alpha),
+        n_(grid.points(N - 1)),
+        bounded_(bounded) {
     for (int k = 0; k < N; ++k) inv_h_[k] = T(1.0 / grid.spacing(k));
-    for (int k = 0; k + 1 < N; ++k) sources_[k] = stencil_sources(grid.axis(k), g);
+    for (int k = 0; k + 1 < N; ++k) sources_[k] = stencil_sources(grid.axis(k), g, boundary);
     for (int m = 1; m <= g; ++m) {
-      ghost_sources_[2 * (m - 1)] = boundary_source(grid.axis(N - 1), -m);
-      ghost_sources_[2 * (m - 1) + 1] = boundary_source(grid.axis(N - 1), n_ - 1 + m);
+      ghost_sources_[2 * (m - 1)] = boundary_source(grid.axis(N - 1), -m, boundary);
+      ghost_sources_[2 * (m - 1) + 1] = boundary_source(grid.axis(N - 1), n_ - 1 + m, boundary);
     }
   }
 
@@ -108,7 +120,7 @@ class StageKernel {
     T change = 0;
 #pragma omp parallel num_threads(threads) reduction(max : change)
     {
-      std::vector<T> scratch(static_cast<std::size_t>(n_) * (2 * N + 2 * g + 3) + 2 * g);
+      std::vector<T> scratch(static_cast<std::size_t>(n_) * (2 * N + 2 * g + 5) + 2 * g);
       // OpenMP's static schedule by hand: one contiguous block of lines per thread, whose line
       // indices advance like an odometer (no division per line).
       const int t = omp_get_thread_num(), nt = omp_get_num_threads();
@@ -133,7 +145,11 @@ class StageKernel {
     T* dp = scratch + N * n;          // dp[k * n + i]
     T* ghosts = scratch + 2 * N * n;  // up to 2g ghost lines
     T* ext = ghosts + 2 * g * n;      // the contiguous line with g ghosts at each end
+    T* lo = ext + 3 * n + 2 * g;      // after r and the target's line
+    T* hi = lo + n;
     const std::int64_t off = line * n;
+    const T* u = in + off;
+    if (bounded_) std::copy_n(u, n, lo), std::copy_n(u, n, hi);
     Point<T, N> pt{};
     const T* lines[w];
     for (int k = 0; k + 1 < N; ++k) {
@@ -153,10 +169,10 @@ class StageKernel {
         }
       }
       Scheme::derivatives_on_line(lines, n, inv_h_[k], dm + k * n, dp + k * n);
+      if (bounded_) widen_bounds(lines[g - 1], lines[g + 1], lo, hi);
     }
 
     // Contiguous axis: copy the line once into `ext` with its ghost values.
-    const T* u = in + off;
     std::copy_n(u, n, ext + g);
     auto at = [u](int j) { return u[j]; };
     for (int m = 1; m <= g; ++m) {
@@ -165,6 +181,7 @@ class StageKernel {
     }
     for (int j = 0; j < w; ++j) lines[j] = ext + j;
     Scheme::derivatives_on_line(lines, n, inv_h_[N - 1], dm + (N - 1) * n, dp + (N - 1) * n);
+    if (bounded_) widen_bounds(ext + g - 1, ext + g + 1, lo, hi);
 
     // The Hamiltonian and dissipation for the whole line, in a branch-free loop the compiler
     // vectorises (the per-point Point is a copy, so iterations are independent).
@@ -207,8 +224,14 @@ class StageKernel {
     // The Runge-Kutta combination, in r; `out` may be `base` or `old` (in place), never `in`,
     // so it is written last.
     const T* b = base + off;
+    if (bounded_) {
 #pragma omp simd
-    for (int i = 0; i < n; ++i) r[i] = c.c0 * b[i] + c.c1 * (u[i] + c.dt * r[i]);
+      for (int i = 0; i < n; ++i)
+        r[i] = c.c0 * b[i] + c.c1 * std::clamp(u[i] + c.dt * r[i], lo[i], hi[i]);
+    } else {
+#pragma omp simd
+      for (int i = 0; i < n; ++i) r[i] = c.c0 * b[i] + c.c1 * (u[i] + c.dt * r[i]);
+    }
     if (target) {
       T* gl = r + n;
       (*target)(std::span<const int>(idx.data(), N - 1), std::span<T>(gl, n));
@@ -236,12 +259,22 @@ class StageKernel {
     return change;
   }
 
+  // lo, hi <- the smallest and largest of (lo, hi, below, above), point by point.
+  void widen_bounds(const T* below, const T* above, T* lo, T* hi) const {
+#pragma omp simd
+    for (int i = 0; i < n_; ++i) {
+      lo[i] = std::min(lo[i], std::min(below[i], above[i]));
+      hi[i] = std::max(hi[i], std::max(below[i], above[i]));
+    }
+  }
+
   const Grid<N>& grid_;
   const Sys& sys_;
   const AxisTables<T, N>& tab_;
   std::array<T, N> alpha_;
   std::array<T, N> inv_h_{};
   int n_;
+  bool bounded_;
   std::array<std::vector<StencilSource>, N> sources_;  // axes 0..N-2
   // The contiguous axis' ghosts m = 1..g: [2 (m - 1)] below node 0, [2 (m - 1) + 1] above n - 1.
   std::array<BoundarySource, 2 * g> ghost_sources_;

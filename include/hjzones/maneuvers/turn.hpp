@@ -31,6 +31,7 @@
 
 #include "hjzones/grid.hpp"
 #include "hjzones/maneuver.hpp"
+#include "hjzones/systems/free_ego.hpp"
 #include "hjzones/systems/rail.hpp"
 #include "hjzones/systems/vehicle.hpp"
 #include "hjzones/world.hpp"
@@ -171,6 +172,8 @@ struct Turn {
   struct Model {
     systems::RailEgo ego;
     Joint joint;
+    // The maneuver-free baseline's model: the ego off the rail (free_ego.hpp).
+    systems::FreeEgoJoint free_joint;
     double psi_des, r_col;
     double psi_end = 0;  // rad, the rail's end; 0: none
     template <class T>
@@ -191,7 +194,10 @@ struct Turn {
   Model model(const systems::VehicleLimits& ego, const systems::VehicleLimits& contender,
               double r_col) const {
     return {systems::RailEgo(ego, rail_radius, turn_sign()),
-            systems::RailJoint(ego, contender, rail_radius, turn_sign()), target_heading, r_col,
+            systems::RailJoint(ego, contender, rail_radius, turn_sign()),
+            systems::FreeEgoJoint(ego, contender),
+            target_heading,
+            r_col,
             rail_end};
   }
 };
