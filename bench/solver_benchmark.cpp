@@ -146,14 +146,14 @@ using Kernel = detail::StageKernel<S, Dissipation::GlobalLF, ReachMode::Set, Sys
 // solve()'s RK1 stage into p.out; returns the step's change.
 template <class S, class Sys, int N>
 T fast_stage(Problem<Sys, N>& p, int threads) {
-  const Kernel<S, Sys, N> kernel(p.grid, p.sys, p.tab, p.alpha);
+  const Kernel<S, Sys, N> kernel(p.grid, p.sys, p.tab, p.alpha, Boundary::Extrapolate, false);
   return kernel.run(p.in.data(), p.in.data(), p.out.data(), p.in.data(), {0, 1, p.dt}, threads);
 }
 
 template <class S, class Sys, int N>
 void bm_stage(benchmark::State& state, Problem<Sys, N>& (*get)(), int threads) {
   Problem<Sys, N>& p = get();
-  const Kernel<S, Sys, N> kernel(p.grid, p.sys, p.tab, p.alpha);
+  const Kernel<S, Sys, N> kernel(p.grid, p.sys, p.tab, p.alpha, Boundary::Extrapolate, false);
   for (auto _ : state) {
     T change =
         kernel.run(p.in.data(), p.in.data(), p.out.data(), p.in.data(), {0, 1, p.dt}, threads);
