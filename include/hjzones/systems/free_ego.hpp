@@ -23,6 +23,7 @@
 #include <string_view>
 
 #include "hjzones/system.hpp"
+#include "hjzones/systems/rail.hpp"
 #include "hjzones/systems/vehicle.hpp"
 
 namespace hjzones::systems {
@@ -54,16 +55,17 @@ struct FreeEgoJoint {
   template <class T>
   T hamiltonian(const Point<T, 6>& x, const std::array<T, 6>& p) const {
     const T ve = x.x[4], vc = x.x[5];
-    return p[0] * (vc * x.cos[3] - ve * x.cos[2]) + p[1] * (vc * x.sin[3] - ve * x.sin[2]) +
-           min_steering_term(p[2], ve, T(ego_turn_gain)) +
+    const auto [dx, dy] = relative_position_rates(x);
+    return p[0] * dx + p[1] * dy + min_steering_term(p[2], ve, T(ego_turn_gain)) +
            min_steering_term(p[3], vc, T(contender_turn_gain)) + min_accel_term(ego, ve, p[4]) +
            min_accel_term(contender, vc, p[5]);
   }
   template <class T>
   std::array<T, 6> partial_bounds(const Point<T, 6>& x) const {
     const T ve = x.x[4], vc = x.x[5];
-    return {std::abs(vc * x.cos[3] - ve * x.cos[2]),
-            std::abs(vc * x.sin[3] - ve * x.sin[2]),
+    const auto [dx, dy] = relative_position_rates(x);
+    return {std::abs(dx),
+            std::abs(dy),
             std::abs(ve) * T(ego_turn_gain),
             std::abs(vc) * T(contender_turn_gain),
             max_abs_accel(ego, ve),
@@ -72,7 +74,7 @@ struct FreeEgoJoint {
   template <class T>
   std::array<RateRange<T>, 6> rate_ranges(const Point<T, 6>& x) const {
     const T ve = x.x[4], vc = x.x[5];
-    const T dx = vc * x.cos[3] - ve * x.cos[2], dy = vc * x.sin[3] - ve * x.sin[2];
+    const auto [dx, dy] = relative_position_rates(x);
     return {RateRange<T>{dx, dx},
             RateRange<T>{dy, dy},
             steering_rate_range(ve, T(ego_turn_gain)),

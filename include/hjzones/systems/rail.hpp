@@ -46,6 +46,15 @@ inline T rail_collision(T x_R, T y_R, T r_col) {
   return std::sqrt(x_R * x_R + y_R * y_R) - r_col;
 }
 
+// The rates of the relative position (x_R, y_R) = C - E in a fixed frame, both vehicles at their
+// headings and speeds (axes 0..3 of the fixed-frame joint states: x_R, y_R, psi_E, psi_C, v_E at
+// 4 and v_C at 5): v_C (cos psi_C, sin psi_C) - v_E (cos psi_E, sin psi_E).
+template <class T>
+inline std::array<T, 2> relative_position_rates(const Point<T, 6>& x) {
+  const T ve = x.x[4], vc = x.x[5];
+  return {vc * x.cos[3] - ve * x.cos[2], vc * x.sin[3] - ve * x.sin[2]};
+}
+
 // The largest change of rail_collision over a grid cell of spacings hx, hy centred on a node:
 // the distance is 1-Lipschitz in (x_R, y_R), so half the cell's diagonal.
 inline double rail_collision_cell_margin(double hx, double hy) {
@@ -170,15 +179,17 @@ struct RailJoint {
   template <class T>
   T hamiltonian(const Point<T, 6>& x, const std::array<T, 6>& p) const {
     const T ve = x.x[4], vc = x.x[5];
-    return p[0] * (vc * x.cos[3] - ve * x.cos[2]) + p[1] * (vc * x.sin[3] - ve * x.sin[2]) +
-           p[2] * ve * T(curvature) + min_steering_term(p[3], vc, T(contender_turn_gain)) +
-           min_accel_term(ego, ve, p[4]) + min_accel_term(contender, vc, p[5]);
+    const auto [dx, dy] = relative_position_rates(x);
+    return p[0] * dx + p[1] * dy + p[2] * ve * T(curvature) +
+           min_steering_term(p[3], vc, T(contender_turn_gain)) + min_accel_term(ego, ve, p[4]) +
+           min_accel_term(contender, vc, p[5]);
   }
   template <class T>
   std::array<T, 6> partial_bounds(const Point<T, 6>& x) const {
     const T ve = x.x[4], vc = x.x[5];
-    return {std::abs(vc * x.cos[3] - ve * x.cos[2]),
-            std::abs(vc * x.sin[3] - ve * x.sin[2]),
+    const auto [dx, dy] = relative_position_rates(x);
+    return {std::abs(dx),
+            std::abs(dy),
             std::abs(ve * T(curvature)),
             std::abs(vc) * T(contender_turn_gain),
             max_abs_accel(ego, ve),
@@ -188,7 +199,7 @@ struct RailJoint {
   template <class T>
   std::array<RateRange<T>, 6> rate_ranges(const Point<T, 6>& x) const {
     const T ve = x.x[4], vc = x.x[5];
-    const T dx = vc * x.cos[3] - ve * x.cos[2], dy = vc * x.sin[3] - ve * x.sin[2];
+    const auto [dx, dy] = relative_position_rates(x);
     const T turn = ve * T(curvature);
     return {RateRange<T>{dx, dx},      RateRange<T>{dy, dy},
             RateRange<T>{turn, turn},  steering_rate_range(vc, T(contender_turn_gain)),
@@ -205,8 +216,9 @@ struct RailJoint {
   template <class T>
   std::array<T, 6> dynamics(const Point<T, 6>& x, const JointInputs<T>& u) const {
     const T ve = x.x[4], vc = x.x[5];
-    return {vc * x.cos[3] - ve * x.cos[2],
-            vc * x.sin[3] - ve * x.sin[2],
+    const auto [dx, dy] = relative_position_rates(x);
+    return {dx,
+            dy,
             ve * T(curvature),
             vc * std::tan(u.contender.steer) / T(contender.wheelbase),
             u.ego.accel,
