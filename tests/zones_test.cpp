@@ -543,10 +543,13 @@ void expect_resume_matches(ConvolutionMethod method, const std::string& phase, i
   EXPECT_EQ(rest.baseline, full.baseline) << phase;
 }
 
+// The turn's baseline has a grid of its own: stopped during it, the checkpoint is the finished
+// zone (in the fused or the sweep's phase at the horizon) and the resume solves the baseline anew.
 TEST(Zones, ResumedFromCheckpointMatchesUninterrupted) {
   expect_resume_matches(ConvolutionMethod::Fused, "zone", 5);
   expect_resume_matches(ConvolutionMethod::Fused, "baseline", 5);
   expect_resume_matches(ConvolutionMethod::Sweep, "zone 2/3", 4);
+  expect_resume_matches(ConvolutionMethod::Sweep, "baseline", 3);
 }
 
 // joint_max_steps (benchmarks) stops the joint solve, not the ego solve, and the values it
