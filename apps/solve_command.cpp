@@ -83,15 +83,17 @@ SolvedExample solve_example(examples::Example<Sys> ex, const SolveRequest& req) 
   check_fits_in_memory(arrays * sizeof(float) * points,
                        fmt::format("example '{}' on {:.4g} grid points", req.example, points));
   const Grid<N> grid(ex.axes);
+  SolveHooks<float> hooks;
+  // Before the first line: a Ctrl-C from then on stops the solve at the end of a step.
+  hooks.stop_requested = install_interrupt_handler();
   estimate_and_check(grid, ex.system, opt, problem, req);
+  std::fflush(stdout);
 
   std::vector<float> v(grid.size());
   for (std::int64_t f = 0; f < grid.size(); ++f) v[f] = float(ex.target(coordinates(grid, f)));
 
   ProgressBar bar(req.example, !req.quiet);
-  SolveHooks<float> hooks;
   hooks.on_step = [&](const StepInfo& s) { bar.update(s); };
-  hooks.stop_requested = install_interrupt_handler();
   const SolveSummary sum = solve(grid, ex.system, opt, problem, std::span<float>(v), hooks);
   bar.finish();
   return {ex.axes, std::move(v), sum, opt, problem};

@@ -24,13 +24,20 @@
 namespace hjzones::cli {
 namespace {
 
-// `closed`: faces the zone's maneuver forbids the ego to cross (none for the baseline).
-void warn_boundary(const Scenario& sc, std::span<const float> v, const char* what,
-                   const std::vector<GridFace>& closed) {
+// The faces of the box on which `v` has nodes inside the set ("x_R lower (12 nodes), ..."), or
+// "". `closed`: faces the zone's maneuver forbids the ego to cross (none for the baseline).
+std::string boundary_text(const Scenario& sc, std::span<const float> v,
+                          const std::vector<GridFace>& closed) {
   std::string faces;
   for (const BoundaryContact& c : boundary_contacts(sc.axes, v, speed_axis_names(sc), closed))
     faces += fmt::format("{}{} {} ({} nodes)", faces.empty() ? "" : ", ", c.axis,
                          c.upper ? "upper" : "lower", c.nodes);
+  return faces;
+}
+
+void warn_boundary(const Scenario& sc, std::span<const float> v, const char* what,
+                   const std::vector<GridFace>& closed) {
+  const std::string faces = boundary_text(sc, v, closed);
   if (!faces.empty())
     fmt::print(stderr,
                "hjzones: warning: the {} touches the grid boundary at {}: it may be cut off "
@@ -123,8 +130,10 @@ int run_compute(const ComputeRequest& req) {
     return s.reason == StopReason::Interrupted ? 128 + (sig ? sig : SIGINT) : 1;
   }
   fmt::print("{}\n", indented(s.report()));
-  warn_boundary(sc, z.zone, "zone", closed_faces(sc));
-  if (req.baseline) warn_boundary(sc, z.baseline, "baseline zone", {});
+  if (req.warn_boundary) {
+    warn_boundary(sc, z.zone, "zone", closed_faces(sc));
+    if (req.baseline) warn_boundary(sc, z.baseline, "baseline zone", baseline_closed_faces(sc));
+  }
 
   write_zone_file(req.out, sc, req.scenario, opt, z);
   std::filesystem::remove(checkpoint_path);
@@ -172,8 +181,8 @@ int run_export(const ExportRequest& req) {
 }
 
 int run_volume(const std::vector<std::string>& files) {
-  fmt::print("{:<32} {:>10} {:>10} {:>8} {:>12}\n", "zone file", "zone", "baseline", "ratio",
-             "start ratio");
+  fmt::print("{:<32} {:>8} {:>10} {:>10} {:>8} {:>8} {:>8} {:>8}\n", "zone file", "margin", "zone",
+             "baseline", "ratio", "start", "raw", "raw st.");
   int rc = 0;
   for (const std::string& file : files) {
     const ZoneFileVolume v = read_zone_volume(file);
@@ -187,18 +196,25 @@ int run_volume(const std::vector<std::string>& files) {
                    file, dataset, bad, v.points);
         rc = 1;
       }
+    const std::string margin = fmt::format("{:.2f} m", v.value_margin);
     if (!v.has_baseline) {
-      fmt::print("{:<32} {:>9.2f}% {:>10} {:>8}\n", file, 100 * v.zone, "-", "-");
+      fmt::print("{:<32} {:>8} {:>9.2f}% {:>10} {:>8} {:>8} {:>8} {:>8}\n", file, margin,
+                 100 * v.zone, "-", "-", "-", "-", "-");
       continue;
     }
-    auto ratio = [](double z, double b) { return b > 0 || std::isnan(b) ? 100 * z / b : 0.0; };
-    fmt::print("{:<32} {:>9.2f}% {:>9.2f}% {:>7.1f}% {:>11.1f}%\n", file, 100 * v.zone,
-               100 * v.baseline, ratio(v.zone, v.baseline), ratio(v.zone_start, v.baseline_start));
+    auto ratio = [](double z, double b) {
+      return fmt::format("{:.1f}%", b > 0 || std::isnan(b) ? 100 * z / b : 0.0);
+    };
+    fmt::print("{:<32} {:>8} {:>9.2f}% {:>9.2f}% {:>8} {:>8} {:>8} {:>8}\n", file, margin,
+               100 * v.zone, 100 * v.baseline, ratio(v.zone, v.baseline),
+               ratio(v.zone_start, v.baseline_start), ratio(v.zone_raw, v.baseline_raw),
+               ratio(v.zone_start_raw, v.baseline_start_raw));
   }
   fmt::print(
-      "(fractions of the grid's nodes with V <= 0; ratio = zone / baseline, as in the paper's "
-      "Table II; start ratio: the same on the maneuver's start slice, psi_E = 0 and y_E = 0 in "
-      "the lane frame, V interpolated there)\n");
+      "(zone, baseline: fractions of the grid's nodes with V <= 0, both lowered by the file's "
+      "value margin; ratio = zone / baseline, as in the paper's Table II; start: the same on the "
+      "maneuver's start slice, psi_E = 0 and y_E = 0 in the lane frame, V interpolated there; "
+      "raw, raw st.: both ratios without the margin)\n");
   return rc;
 }
 
@@ -225,6 +241,7 @@ int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, i
     req.baseline = true;
     req.threads = threads;
     req.quiet = quiet;
+    req.warn_boundary = false;  // said once, under the volume table
     req.out = (od / (std::string(it.name) + ".h5")).string();
     if (const int rc = run_compute(req)) return rc;
   }
@@ -232,7 +249,20 @@ int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, i
   std::vector<std::string> files;
   for (const Item& it : items) files.push_back((od / (std::string(it.name) + ".h5")).string());
   run_volume(files);
-  fmt::print("paper (7D lane change / 6D turn, RTX 3090): 30.3 % / 24.0 %; no emergency stop\n\n");
+  fmt::print("paper (7D lane change / 6D turn, RTX 3090): 30.3 % / 24.0 %; no emergency stop\n");
+  // A demo box is smaller than the zone: collisions are possible from beyond it within the
+  // horizon, and the volumes count the part inside.
+  fmt::print("cut off by the box (faces with nodes inside; the volumes count what lies within):\n");
+  std::vector<ZoneFile> zones;
+  for (const std::string& file : files) {
+    zones.push_back(read_zone_file(file));
+    const ZoneFile& z = zones.back();
+    auto text = [](const std::string& t) { return t.empty() ? std::string("none") : t; };
+    fmt::print("  {:<36} zone: {}; baseline: {}\n", file,
+               text(boundary_text(z.scenario, z.zone, closed_faces(z.scenario))),
+               text(boundary_text(z.scenario, z.baseline, baseline_closed_faces(z.scenario))));
+  }
+  fmt::print("\n");
   // A short run of the paper's completeness protocol on each zone (hjzones verify runs it whole).
   VerifyOptions check;
   check.trials = demo_verification_trials;
@@ -241,8 +271,9 @@ int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, i
       "verification, the paper's protocol on {} initial states per zone (collide and "
       "complete, yet outside the zone: a false negative):\n",
       check.trials);
-  for (const std::string& file : files) {
-    const ZoneFile zone = read_zone_file(file);
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const std::string& file = files[i];
+    const ZoneFile& zone = zones[i];
     const VerifySummary v = verify_zone(zone, check).summary;
     const std::int64_t fn = v.counts[int(TrialClass::FalseNegative)];
     fmt::print("  {:<36} {} trials, {} false negatives ({:.2f} %){}; value margin {:.2f} m\n", file,

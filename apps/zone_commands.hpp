@@ -18,6 +18,7 @@ struct ComputeRequest {
   std::optional<double> step_limit;    // default: the scenario's
   std::string accuracy;                // a preset replacing the scenario's scheme, RK order and CFL
   bool quiet = false;
+  bool warn_boundary = true;      // warn where the zone or baseline touches a face of the box
   double checkpoint_every = 300;  // s of wall time between checkpoints; 0: only on Ctrl-C
   bool resume = false;            // continue from OUT.checkpoint
   std::string out;

@@ -1,6 +1,7 @@
 #include "hjzones/zone_file.hpp"
 
 #include <algorithm>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <limits>
@@ -74,6 +75,26 @@ void write_zone_file(const std::string& path, const Scenario& sc, const std::str
   write_value_file(path, h, arrays);
 }
 
+namespace {
+
+// The value margin attribute, 0 where there is none; `fail` is called for one that is not a finite
+// number >= 0.
+template <class Fail>
+double value_margin_of(const ValueFileContents& header, const Fail& fail) {
+  using namespace zone_file;
+  const auto it = header.attributes.find(value_margin_attribute);
+  if (it == header.attributes.end()) return 0;
+  double m = 0;
+  const char *first = it->second.data(), *last = first + it->second.size();
+  const auto [end, ec] = std::from_chars(first, last, m);
+  if (ec != std::errc() || end != last || !(m >= 0) || !std::isfinite(m))
+    fail(fmt::format("attribute '{}' must be a finite number >= 0 (m), got \"{}\"",
+                     value_margin_attribute, it->second));
+  return m;
+}
+
+}  // namespace
+
 ZoneFile read_zone_file(const std::string& path) {
   using namespace zone_file;
   ZoneFile f;
@@ -100,16 +121,7 @@ ZoneFile read_zone_file(const std::string& path) {
     fail(fmt::format("attribute '{}' is \"{}\" but the scenario's maneuver is \"{}\"",
                      maneuver_attribute, maneuver, maneuver_name(f.scenario.maneuver)));
   if (!same_nodes(f.header.axes, f.scenario.axes)) fail("its axes differ from its scenario's grid");
-  if (const auto it = f.header.attributes.find(value_margin_attribute);
-      it != f.header.attributes.end()) {
-    double m = 0;
-    const char *first = it->second.data(), *last = first + it->second.size();
-    const auto [end, ec] = std::from_chars(first, last, m);
-    if (ec != std::errc() || end != last || !(m >= 0) || !std::isfinite(m))
-      fail(fmt::format("attribute '{}' must be a finite number >= 0 (m), got \"{}\"",
-                       value_margin_attribute, it->second));
-    f.value_margin = m;
-  }
+  f.value_margin = value_margin_of(f.header, fail);
   f.zone = read_finite_dataset(path, value_dataset);
   if (std::find(sets.begin(), sets.end(), baseline_dataset) != sets.end())
     f.baseline = read_finite_dataset(path, baseline_dataset);
@@ -125,19 +137,32 @@ ZoneFileVolume read_zone_volume(const std::string& path) {
   const auto m = h.attributes.find(maneuver_attribute);
   const std::optional<ManeuverSpec> maneuver =
       m == h.attributes.end() ? std::nullopt : make_maneuver(m->second);
-  // (fraction of the grid, fraction of the start slice)
+  out.value_margin = value_margin_of(h, [&](const std::string& why) {
+    throw std::runtime_error(fmt::format("{}: {}", path, why));
+  });
+  // {grid, start slice} fractions, as stored and without the margin (V + m <= 0)
+  using Fractions = std::array<std::pair<double, double>, 2>;
   auto fractions = [&](const char* dataset, std::int64_t& bad) {
-    const std::vector<float> v = read_value_dataset(path, dataset);
+    std::vector<float> v = read_value_dataset(path, dataset);
     bad = count_non_finite(std::span<const float>(v));
-    if (bad) return std::pair{nan, nan};
-    return std::pair{zone_fraction(v),
-                     maneuver ? start_slice_fraction(h.axes, v, start_axes(*maneuver)) : nan};
+    if (bad) return Fractions{std::pair{nan, nan}, std::pair{nan, nan}};
+    auto of = [&] {
+      return std::pair{zone_fraction(v),
+                       maneuver ? start_slice_fraction(h.axes, v, start_axes(*maneuver)) : nan};
+    };
+    const std::pair stored = of();
+    for (float& x : v) x = float(double(x) + out.value_margin);
+    return Fractions{stored, out.value_margin > 0 ? of() : stored};
   };
-  std::tie(out.zone, out.zone_start) = fractions(value_dataset, out.zone_non_finite);
+  const Fractions zone = fractions(value_dataset, out.zone_non_finite);
+  std::tie(out.zone, out.zone_start) = zone[0];
+  std::tie(out.zone_raw, out.zone_start_raw) = zone[1];
   out.has_baseline =
       std::find(h.datasets.begin(), h.datasets.end(), baseline_dataset) != h.datasets.end();
-  std::tie(out.baseline, out.baseline_start) =
-      out.has_baseline ? fractions(baseline_dataset, out.baseline_non_finite) : std::pair{nan, nan};
+  const Fractions base = out.has_baseline ? fractions(baseline_dataset, out.baseline_non_finite)
+                                          : Fractions{std::pair{nan, nan}, std::pair{nan, nan}};
+  std::tie(out.baseline, out.baseline_start) = base[0];
+  std::tie(out.baseline_raw, out.baseline_start_raw) = base[1];
   return out;
 }
 

@@ -223,4 +223,19 @@ std::vector<GridFace> closed_faces(const Scenario& scenario) {
       scenario.maneuver);
 }
 
+std::vector<GridFace> baseline_closed_faces(const Scenario& scenario) {
+  return std::visit(
+      [&](const auto& maneuver) {
+        using Model = decltype(maneuver.model(scenario.ego, scenario.contender, 1.0));
+        using Base = detail::BaselineModel<Model>;
+        if constexpr (Base::free) {
+          const std::string& psi = scenario.axes[Base::type::ego_heading_axis].name;
+          return std::vector<GridFace>{{psi, false}, {psi, true}};
+        } else {
+          return std::vector<GridFace>{};
+        }
+      },
+      scenario.maneuver);
+}
+
 }  // namespace hjzones

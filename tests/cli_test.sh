@@ -210,10 +210,13 @@ if [ "$sanitized" != 1 ]; then
   fi
 fi
 
-# Ctrl-C: the solve stops at the end of a step, exits 130 and writes nothing.
-"$cli" solve air3d --points 151,151,151 --horizon 50 --quiet --out "$dir/int.h5" >"$dir/int" 2>&1 &
+# Ctrl-C: the solve stops at the end of a step, exits 130 and writes nothing. The signal is sent
+# once the handler is in (the step line; a background job starts with SIGINT ignored, so one sent
+# earlier would be lost and the solve would run its whole horizon).
+"$cli" solve air3d --points 151,151,151 --horizon 50 --out "$dir/int.h5" >"$dir/int" 2>&1 &
 pid=$!
-sleep 1
+for _ in $(seq 600); do grep -q "about .* steps" "$dir/int" 2>/dev/null && break; sleep 0.1; done
+sleep 0.5
 kill -INT "$pid"
 rc=0
 wait "$pid" || rc=$?

@@ -129,6 +129,8 @@ Scenario small_turn() {
 TEST(Guards, ZonePlanStepsEqualTheStepsTaken) {
   Scenario s = small_turn();
   s.sweep_collision_times = 3;
+  for (const int k : {0, 1}) s.axes[std::size_t(k)].points = 9;
+  s.axes[2].points = 5, s.axes[3].points = 6, s.axes[4].points = 3, s.axes[5].points = 3;
   for (ConvolutionMethod m : {ConvolutionMethod::Fused, ConvolutionMethod::Sweep}) {
     ZoneOptions o;
     o.method = m;
@@ -139,7 +141,7 @@ TEST(Guards, ZonePlanStepsEqualTheStepsTaken) {
     EXPECT_EQ(p.zone_steps, z.summary.zone.steps);
     EXPECT_EQ(p.baseline_steps, z.summary.baseline.steps);
     EXPECT_DOUBLE_EQ(p.joint_dt, z.summary.zone.dt);
-    EXPECT_EQ(p.joint_points, 13 * 13 * 8 * 8 * 5 * 5);
+    EXPECT_EQ(p.joint_points, 9 * 9 * 5 * 6 * 3 * 3);
     // zone + baseline + the reordering copy, at least; the estimate is an upper bound.
     EXPECT_GE(p.peak_bytes, 3.0 * 4 * p.joint_points);
   }

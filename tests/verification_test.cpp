@@ -496,6 +496,13 @@ TEST(Calibration, FindsTheMarginOfAUniformlyRaisedZoneAndWritesIt) {
   for (float v : back.zone) ASSERT_EQ(v, float(0.5 - s.margin));
   for (float v : back.baseline) ASSERT_EQ(v, float(0.5 - s.margin));  // lowered alike
   EXPECT_EQ(back.header.attributes.at(zone_file::calibration_attribute), s.report());
+  // The volumes as stored (the whole grid) and without the margin (empty, as the solve's).
+  const ZoneFileVolume volume = read_zone_volume(path);
+  EXPECT_DOUBLE_EQ(volume.value_margin, s.margin);
+  EXPECT_DOUBLE_EQ(volume.zone, 1.0);
+  EXPECT_DOUBLE_EQ(volume.baseline, 1.0);
+  EXPECT_DOUBLE_EQ(volume.zone_raw, 0.0);
+  EXPECT_DOUBLE_EQ(volume.baseline_raw, 0.0);
   // Calibrated further: the margins add up, the reports are both kept.
   const std::string again = ::testing::TempDir() + "/hjzones_calibrated_again.h5";
   write_calibrated_zone_file(again, back, 0.5, "second");

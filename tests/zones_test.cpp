@@ -1,4 +1,6 @@
-// The temporal convolution and the zones' ordering properties on small grids.
+// The temporal convolution and the zones' ordering properties on small grids. The ZoneSolves
+// suite solves grids of about 10^5 nodes several times per test, 20-40 times slower under the
+// sanitizers: the sanitizer job skips it (.ci/run), the Zones suite runs the same code there.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -61,7 +63,7 @@ ZoneValues compute(Scenario s, ConvolutionMethod m, bool baseline, int k = 10) {
 // With the sweep's collision times on the fused solve's step times (K = steps, horizon a
 // whole number of steps), the fused value is the sweep's up to the scheme's nonlinearity:
 // for a monotone scheme S(min(a, b)) <= min(S a, S b), so W <= V_sweep (to rounding).
-TEST(Zones, FusedMatchesDenseSweepAndIsNeverLessComplete) {
+TEST(ZoneSolves, FusedMatchesDenseSweepAndIsNeverLessComplete) {
   Scenario s = small_turn();
   s.axes = {{"x_R", "m", -16, 16, 9, false},      {"y_R", "m", -16, 16, 9, false},
             {"psi_E", "rad", 1.0, 2.0, 6, false}, {"psi_C", "rad", -pi, pi, 6, true},
@@ -88,7 +90,7 @@ TEST(Zones, FusedMatchesDenseSweepAndIsNeverLessComplete) {
   EXPECT_GE(zone_fraction(fused.zone), zone_fraction(coarse.zone));
 }
 
-TEST(Zones, ManeuverZoneInsideBaselineAndGrowsWithHorizonAndRadius) {
+TEST(ZoneSolves, ManeuverZoneInsideBaselineAndGrowsWithHorizonAndRadius) {
   const Scenario s = small_turn();
   const ZoneValues z = compute(s, ConvolutionMethod::Fused, true);
   ASSERT_EQ(z.baseline.size(), z.zone.size());
@@ -112,7 +114,7 @@ TEST(Zones, ManeuverZoneInsideBaselineAndGrowsWithHorizonAndRadius) {
 // The sampling margins only ever add states: the collision cell margin widens r_col by half the
 // cell's (x_R, y_R) diagonal, and the zone grows with it and with the safety buffer. With the
 // Godunov flux on upwind1 + RK1 the scheme is monotone, so the zones nest exactly.
-TEST(Zones, CellMarginAndBufferOnlyGrowTheZone) {
+TEST(ZoneSolves, CellMarginAndBufferOnlyGrowTheZone) {
   Scenario s = small_turn();
   s.solver.dissipation = Dissipation::Godunov;
   s.ego_refinement = 4;
@@ -156,7 +158,7 @@ TEST(Zones, StartSliceFractionInterpolatesAcrossTheFixedAxes) {
   EXPECT_EQ(start_axes(maneuvers::LaneChange{}), (std::vector<int>{1, 3}));
 }
 
-TEST(Zones, HandCheckedContenders) {
+TEST(ZoneSolves, HandCheckedContenders) {
   const Scenario s = small_turn();
   const ZoneValues z = compute(s, ConvolutionMethod::Fused, true);
   // Ego at psi_E = 1.4 (0.17 rad, 3.4 m of rail short of the target: 0.34 s at 10 m/s), contender
@@ -204,7 +206,7 @@ Scenario small_stop(double horizon, double tolerance) {
 // centre and touching the contender is in the zone. A tighter lane never enlarges the zone
 // (the constraint only raises V_E; the scheme is monotone up to order_tolerance), and here it
 // removes states.
-TEST(Zones, EmergencyStopAgreesWithKinematicsAndItsLaneConstraint) {
+TEST(ZoneSolves, EmergencyStopAgreesWithKinematicsAndItsLaneConstraint) {
   ZoneOptions o;
   o.baseline = true;
   const Scenario tight = small_stop(1.0, 0.8);
@@ -239,7 +241,7 @@ TEST(Zones, EmergencyStopAgreesWithKinematicsAndItsLaneConstraint) {
 // the limit only removes trajectories, so V never falls below the unlimited zone's (to the
 // monotone scheme's order_tolerance); an ego already in the target lane and heading straight,
 // touching the contender, is still in the zone. A limit beyond the psi_E axis is refused.
-TEST(Zones, LaneChangeHeadingLimitHoldsOnTheWholePath) {
+TEST(ZoneSolves, LaneChangeHeadingLimitHoldsOnTheWholePath) {
   auto small_lane_change = [](double heading_limit) {
     maneuvers::LaneChange lc;
     lc.heading_limit = heading_limit;
@@ -294,7 +296,7 @@ TEST(Zones, LaneChangeHeadingLimitHoldsOnTheWholePath) {
 // so V never falls below the endless rail's (to order_tolerance); an ego past the target heading
 // with the contender on top of it is still in the zone, and one whose collision needs more rail
 // than is left is removed. An end beyond the psi_E axis, or short of the target, is refused.
-TEST(Zones, TurnRailEndHoldsOnTheWholePath) {
+TEST(ZoneSolves, TurnRailEndHoldsOnTheWholePath) {
   auto small_rail = [](double rail_end) {
     Scenario s = small_turn();
     std::get<maneuvers::Turn>(s.maneuver).rail_end = rail_end;
@@ -413,7 +415,7 @@ TEST(Zones, BoundaryContactsNameTheAxis) {
 // zone coincide with the baseline's (spacing 2 pi / 16), so the only difference is the model
 // (and the smaller CFL step its steering allows), within which the zone, too, stays inside the
 // free baseline (5 mm here).
-TEST(Zones, TurnBaselineLetsTheEgoLeaveItsRail) {
+TEST(ZoneSolves, TurnBaselineLetsTheEgoLeaveItsRail) {
   Scenario s = small_turn();
   const double h = 2 * pi / 16;
   s.axes[2] = {"psi_E", "rad", -h, 6 * h, 8, false};
@@ -451,7 +453,7 @@ TEST(Zones, TurnBaselineLetsTheEgoLeaveItsRail) {
 // of G_col over the nodes, and the zone, whose targets max(V_E, G_col) are never below G_col,
 // never falls below that range's minimum. With ghosts extrapolated away from zero or the stages
 // unbounded, values fell far below it (to -40,814 m on the lane change demo's baseline).
-TEST(Zones, ValuesStayWithinTheTargetsRangeOnEveryManeuver) {
+TEST(ZoneSolves, ValuesStayWithinTheTargetsRangeOnEveryManeuver) {
   auto check = [&]<class M>(M maneuver) {
     Scenario s = default_scenario(maneuver);
     for (Axis& a : s.axes)
@@ -506,6 +508,10 @@ TEST(Zones, ClosedFacesAreThoseThePathConstraintForbidsCrossing) {
   lc.heading_limit = 0.5;
   EXPECT_EQ(closed_faces(default_scenario(lc)),
             (std::vector<GridFace>{{"psi_E", false}, {"psi_E", true}}));
+  // The turn's baseline is solved over every heading: its psi_E faces cut nothing off.
+  EXPECT_EQ(baseline_closed_faces(turn(2.4)),
+            (std::vector<GridFace>{{"psi_E", false}, {"psi_E", true}}));
+  EXPECT_TRUE(baseline_closed_faces(default_scenario(lc)).empty());
 }
 
 }  // namespace
@@ -514,16 +520,21 @@ TEST(Zones, ClosedFacesAreThoseThePathConstraintForbidsCrossing) {
 namespace hjzones {
 namespace {
 
-// Stopped after `stop_after` steps of phase `phase`, resumed from the checkpoint: the same
-// zone and baseline, bit for bit, as without the interruption.
-void expect_resume_matches(ConvolutionMethod method, const std::string& phase, int stop_after) {
+// A coarser turn than small_turn: the resume test solves it, with its free baseline, five times
+// per method.
+Scenario coarse_turn() {
   Scenario s = small_turn();
   s.sweep_collision_times = 3;
-  ZoneOptions o;
-  o.method = method;
-  o.baseline = true;
-  const ZoneValues full = compute_zone(s, o);
+  s.axes = {{"x_R", "m", -24, 24, 9, false},      {"y_R", "m", -24, 24, 9, false},
+            {"psi_E", "rad", 0.6, 2.0, 5, false}, {"psi_C", "rad", -pi, pi, 6, true},
+            {"v_E", "m/s", 0, 10, 3, false},      {"v_C", "m/s", 0, 10, 3, false}};
+  return s;
+}
 
+// Stopped after `stop_after` steps of phase `phase`, resumed from the checkpoint: the same
+// zone and baseline, bit for bit, as the uninterrupted `full`.
+void expect_resume_matches(const Scenario& s, const ZoneOptions& o, const ZoneValues& full,
+                           const std::string& phase, int stop_after) {
   std::atomic<bool> stop{false};
   ZoneCheckpoint saved;
   ZoneOptions first = o;
@@ -532,7 +543,7 @@ void expect_resume_matches(ConvolutionMethod method, const std::string& phase, i
     stop = p.rfind(phase, 0) == 0 && st.steps == stop_after;
   };
   first.on_checkpoint = [&](const ZoneCheckpoint& c) { saved = c; };
-  ASSERT_EQ(compute_zone(s, first).summary.reason, StopReason::Interrupted);
+  ASSERT_EQ(compute_zone(s, first).summary.reason, StopReason::Interrupted) << phase;
   ASSERT_GT(saved.time, 0.0);
 
   ZoneOptions second = o;
@@ -546,10 +557,19 @@ void expect_resume_matches(ConvolutionMethod method, const std::string& phase, i
 // The turn's baseline has a grid of its own: stopped during it, the checkpoint is the finished
 // zone (in the fused or the sweep's phase at the horizon) and the resume solves the baseline anew.
 TEST(Zones, ResumedFromCheckpointMatchesUninterrupted) {
-  expect_resume_matches(ConvolutionMethod::Fused, "zone", 5);
-  expect_resume_matches(ConvolutionMethod::Fused, "baseline", 5);
-  expect_resume_matches(ConvolutionMethod::Sweep, "zone 2/3", 4);
-  expect_resume_matches(ConvolutionMethod::Sweep, "baseline", 3);
+  const Scenario s = coarse_turn();
+  for (const ConvolutionMethod m : {ConvolutionMethod::Fused, ConvolutionMethod::Sweep}) {
+    ZoneOptions o;
+    o.method = m;
+    o.baseline = true;
+    const ZoneValues full = compute_zone(s, o);
+    ASSERT_GE(full.summary.zone.steps, 4);
+    if (m == ConvolutionMethod::Fused)
+      expect_resume_matches(s, o, full, "zone", 3);
+    else
+      expect_resume_matches(s, o, full, "zone 2/3", 2);
+    expect_resume_matches(s, o, full, "baseline", 2);
+  }
 }
 
 // joint_max_steps (benchmarks) stops the joint solve, not the ego solve, and the values it

@@ -85,6 +85,10 @@ struct ZoneFileVolume {
   // The same on the maneuver's start slice (start_axes at 0; zones.hpp, start_slice_fraction);
   // NaN without a known maneuver attribute, or where a dataset holds non-finite values.
   double zone_start = 0, baseline_start = 0;
+  // The same four without the file's value margin (V + value_margin <= 0): the sets the solve
+  // gave, before the margin that a calibration or [collision] value_margin took away.
+  double zone_raw = 0, baseline_raw = 0, zone_start_raw = 0, baseline_start_raw = 0;
+  double value_margin = 0;  // m
   bool has_baseline = false;
   std::int64_t zone_non_finite = 0, baseline_non_finite = 0;
   std::int64_t points = 0;

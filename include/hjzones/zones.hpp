@@ -125,5 +125,8 @@ std::vector<BoundaryContact> boundary_contacts(const std::vector<Axis>& axes,
 // constraint holds there whatever the other coordinates: a heading limit or a rail end at the
 // psi_E bounds). The zone is not cut off there; the baseline, which drops the maneuver, is.
 std::vector<GridFace> closed_faces(const Scenario& scenario);
+// The faces of the joint grid that do not cut off the baseline: both ego heading faces where the
+// baseline is solved over the whole circle of headings (the turn's free ego), else none.
+std::vector<GridFace> baseline_closed_faces(const Scenario& scenario);
 
 }  // namespace hjzones
