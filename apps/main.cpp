@@ -311,6 +311,11 @@ int main(int argc, char** argv) {
   calibrate->add_option("--step", cal.options.step, "margin increments, m (default 0.05)");
   calibrate->add_option("--max-rounds", cal.options.max_rounds, "rounds (default 12)");
   calibrate->add_option("--max-margin", cal.options.max_margin, "largest margin, m (default 20)");
+  std::string cal_dataset = "zone";
+  calibrate
+      ->add_option("--dataset", cal_dataset,
+                   "the set calibrated: zone (default) or baseline (its own margin)")
+      ->check(CLI::IsMember({"zone", "baseline"}));
   int cal_threads = 0;
   calibrate->add_option("--threads", cal_threads, "threads (0: all)")->check(threads_check());
   calibrate->add_flag("--resume", cal.resume,
@@ -382,6 +387,7 @@ int main(int argc, char** argv) {
     if (falsify->parsed()) return cli::run_falsify(fal);
     if (calibrate->parsed()) {
       cal.options.verify.threads = cal.options.falsify.threads = cal_threads;
+      cal.options.dataset = parse_zone_dataset(cal_dataset);
       return cli::run_calibrate(cal);
     }
     if (solver_demo->parsed()) return cli::run_demo(demo_out, demo_threads, demo_quiet);

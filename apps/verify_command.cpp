@@ -287,8 +287,8 @@ int run_calibrate(const CalibrateRequest& req) {
                rounds.size(), r.margin, r.seconds, r.fit.false_negatives, r.fit.counterexamples);
     std::fflush(stdout);
   };
-  fmt::print("{}: calibrating the value margin (steps of {:.2f} m, at most {} rounds)\n", req.zone,
-             req.options.step, req.options.max_rounds);
+  fmt::print("{}: calibrating the {}'s value margin (steps of {:.2f} m, at most {} rounds)\n",
+             req.zone, to_string(req.options.dataset), req.options.step, req.options.max_rounds);
   std::fflush(stdout);
   const CalibrationSummary s = calibrate_zone(zone, req.options, hooks);
   fmt::print("{}\n", indented(s.report()));
@@ -300,12 +300,15 @@ int run_calibrate(const CalibrateRequest& req) {
     return 128 + (sig ? sig : SIGINT);
   }
   if (!s.found) return 1;
-  write_calibrated_zone_file(req.out, zone, s.margin, s.report());
+  const ZoneDataset d = req.options.dataset;
+  write_calibrated_zone_file(req.out, zone, d, s.margin, s.report());
   std::filesystem::remove(rounds_path);
+  const double total = zone.margin(d) + s.margin;
   fmt::print(
-      "  wrote {} (value margin {:.2f} m; the scenario key [collision] value_margin = {:.6g} "
-      "makes compute apply it)\n",
-      req.out, zone.value_margin + s.margin, zone.value_margin + s.margin);
+      "  wrote {} ({} value margin {:.2f} m; the scenario key [collision] {} = {:.6g} makes "
+      "compute apply it)\n",
+      req.out, to_string(d), total,
+      d == ZoneDataset::Zone ? "value_margin" : "baseline_value_margin", total);
   if (!s.confirmed())
     fmt::print(
         "  the disjoint set has misses: calibrate {} further, fitting on them and confirming on "

@@ -24,20 +24,29 @@
 namespace hjzones::cli {
 namespace {
 
-// The faces of the box on which `v` has nodes inside the set ("x_R lower (12 nodes), ..."), or
-// "". `closed`: faces the zone's maneuver forbids the ego to cross (none for the baseline).
-std::string boundary_text(const Scenario& sc, std::span<const float> v,
+// The faces of the box on which `v` has nodes inside the set, short: "x_R, y_C, psi_E lower" (an
+// axis alone: both of its faces), or "none". `closed`: as for warn_boundary.
+std::string faces_summary(const Scenario& sc, std::span<const float> v,
                           const std::vector<GridFace>& closed) {
+  const std::vector<BoundaryContact> c =
+      boundary_contacts(sc.axes, v, speed_axis_names(sc), closed);
+  std::string out;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const bool both = i + 1 < c.size() && c[i + 1].axis == c[i].axis;
+    out += fmt::format("{}{}{}", out.empty() ? "" : ", ", c[i].axis,
+                       both ? "" : (c[i].upper ? " upper" : " lower"));
+    i += both;
+  }
+  return out.empty() ? "none" : out;
+}
+
+// `closed`: faces that cut nothing off (closed_faces, baseline_closed_faces).
+void warn_boundary(const Scenario& sc, std::span<const float> v, const char* what,
+                   const std::vector<GridFace>& closed) {
   std::string faces;
   for (const BoundaryContact& c : boundary_contacts(sc.axes, v, speed_axis_names(sc), closed))
     faces += fmt::format("{}{} {} ({} nodes)", faces.empty() ? "" : ", ", c.axis,
                          c.upper ? "upper" : "lower", c.nodes);
-  return faces;
-}
-
-void warn_boundary(const Scenario& sc, std::span<const float> v, const char* what,
-                   const std::vector<GridFace>& closed) {
-  const std::string faces = boundary_text(sc, v, closed);
   if (!faces.empty())
     fmt::print(stderr,
                "hjzones: warning: the {} touches the grid boundary at {}: it may be cut off "
@@ -196,7 +205,10 @@ int run_volume(const std::vector<std::string>& files) {
                    file, dataset, bad, v.points);
         rc = 1;
       }
-    const std::string margin = fmt::format("{:.2f} m", v.value_margin);
+    const std::string margin =
+        v.has_baseline && v.baseline_value_margin != v.value_margin
+            ? fmt::format("{:.2f}/{:.2f}", v.value_margin, v.baseline_value_margin)
+            : fmt::format("{:.2f} m", v.value_margin);
     if (!v.has_baseline) {
       fmt::print("{:<32} {:>8} {:>9.2f}% {:>10} {:>8} {:>8} {:>8} {:>8}\n", file, margin,
                  100 * v.zone, "-", "-", "-", "-", "-");
@@ -211,10 +223,11 @@ int run_volume(const std::vector<std::string>& files) {
                ratio(v.zone_start_raw, v.baseline_start_raw));
   }
   fmt::print(
-      "(zone, baseline: fractions of the grid's nodes with V <= 0, both lowered by the file's "
-      "value margin; ratio = zone / baseline, as in the paper's Table II; start: the same on the "
+      "(margin: the zone's value margin, and the baseline's after a / where it has its own; zone, "
+      "baseline: fractions of the grid's nodes with V <= 0, each lowered by its margin; ratio = "
+      "zone / baseline, as in the paper's Table II; start: the same on the "
       "maneuver's start slice, psi_E = 0 and y_E = 0 in the lane frame, V interpolated there; "
-      "raw, raw st.: both ratios without the margin)\n");
+      "raw, raw st.: both ratios without the margins)\n");
   return rc;
 }
 
@@ -252,15 +265,14 @@ int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, i
   fmt::print("paper (7D lane change / 6D turn, RTX 3090): 30.3 % / 24.0 %; no emergency stop\n");
   // A demo box is smaller than the zone: collisions are possible from beyond it within the
   // horizon, and the volumes count the part inside.
-  fmt::print("cut off by the box (faces with nodes inside; the volumes count what lies within):\n");
+  fmt::print("box faces the sets reach (cut off there: the volumes count the part inside):\n");
   std::vector<ZoneFile> zones;
   for (const std::string& file : files) {
     zones.push_back(read_zone_file(file));
     const ZoneFile& z = zones.back();
-    auto text = [](const std::string& t) { return t.empty() ? std::string("none") : t; };
     fmt::print("  {:<36} zone: {}; baseline: {}\n", file,
-               text(boundary_text(z.scenario, z.zone, closed_faces(z.scenario))),
-               text(boundary_text(z.scenario, z.baseline, baseline_closed_faces(z.scenario))));
+               faces_summary(z.scenario, z.zone, closed_faces(z.scenario)),
+               faces_summary(z.scenario, z.baseline, baseline_closed_faces(z.scenario)));
   }
   fmt::print("\n");
   // A short run of the paper's completeness protocol on each zone (hjzones verify runs it whole).

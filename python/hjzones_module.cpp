@@ -138,6 +138,7 @@ PYBIND11_MODULE(hjzones, m) {
       .def_property_readonly("rank", &Zone::rank)
       .def_property_readonly("has_baseline", &Zone::has_baseline)
       .def_property_readonly("value_margin", &Zone::value_margin)
+      .def_property_readonly("baseline_value_margin", &Zone::baseline_value_margin)
       .def_property_readonly(
           "maneuver",
           [](const Zone& z) { return std::string(maneuver_name(z.scenario().maneuver)); })

@@ -48,6 +48,11 @@ std::string CalibrationCheck::report() const {
 
 namespace {
 
+// The calibrated dataset's values.
+const std::vector<float>& values_of(const ZoneFile& zone, ZoneDataset d) {
+  return d == ZoneDataset::Zone ? zone.zone : zone.baseline;
+}
+
 // Both instruments on `zone` (its values already lowered), with `seed`; nothing if `keep_going`
 // stopped them.
 std::optional<CalibrationCheck> check(const ZoneFile& zone, const CalibrationOptions& o,
@@ -59,18 +64,19 @@ std::optional<CalibrationCheck> check(const ZoneFile& zone, const CalibrationOpt
   c.seed = seed;
   VerifyOptions vo = o.verify;
   vo.seed = seed;
-  vo.dataset = ZoneDataset::Zone;
+  vo.dataset = o.dataset;
   const VerifySummary v = verify_zone(zone, vo, progress).summary;
   if (v.interrupted) return std::nullopt;
   c.trials = v.trials;
   c.box_false_negatives = v.leaving_false_negatives;
   c.false_negatives = v.counts[int(TrialClass::FalseNegative)] - v.leaving_false_negatives;
   c.false_negative_max = c.false_negatives ? v.inside_false_negative_max : 0.0;
-  // A zone that fills its grid leaves no state outside to search from.
-  if (std::none_of(zone.zone.begin(), zone.zone.end(), [](float x) { return x > 0; })) return c;
+  // A set that fills its grid leaves no state outside to search from.
+  const std::vector<float>& values = values_of(zone, o.dataset);
+  if (std::none_of(values.begin(), values.end(), [](float x) { return x > 0; })) return c;
   FalsifyOptions fo = o.falsify;
   fo.seed = seed;
-  fo.dataset = ZoneDataset::Zone;
+  fo.dataset = o.dataset;
   const FalsifyResult r = falsify_zone(zone, fo, progress);
   if (r.summary.interrupted) return std::nullopt;
   c.states = r.summary.states;
@@ -91,7 +97,7 @@ double next_margin(const CalibrationRound& r, double step) {
 }
 
 // Throws unless `finished` is what this run would have computed first (the margins chain, the
-// seed, the first round's zone fraction: the zone's own values).
+// seed, the first round's set fraction: the dataset's own values).
 void check_finished(const std::vector<CalibrationRound>& finished, const ZoneFile& zone,
                     const CalibrationOptions& o) {
   double margin = 0;
@@ -106,19 +112,22 @@ void check_finished(const std::vector<CalibrationRound>& finished, const ZoneFil
     if (f.margin != margin) fail(fmt::format("margin {} m, expected {} m", f.margin, margin));
     if (f.fit.seed != o.fit_seed) fail(fmt::format("seed {}, expected {}", f.fit.seed, o.fit_seed));
     if (f.fit.clean() && r + 1 != finished.size()) fail("a clean round that is not the last");
-    if (r == 0 && f.zone_fraction != zone_fraction(zone.zone))
-      fail(fmt::format("zone fraction {}, the zone's is {}", f.zone_fraction,
-                       zone_fraction(zone.zone)));
+    const double own = zone_fraction(values_of(zone, o.dataset));
+    if (r == 0 && f.zone_fraction != own)
+      fail(fmt::format("{} fraction {}, the {}'s is {}", to_string(o.dataset), f.zone_fraction,
+                       to_string(o.dataset), own));
     margin = next_margin(f, o.step);
   }
 }
 
-// Both datasets lowered alike, so that the zone/baseline ratio compares like with like.
-ZoneFile lowered(const ZoneFile& zone, double margin) {
+// The calibrated dataset lowered by `margin`, the other as it is (it has a margin of its own).
+ZoneFile lowered(const ZoneFile& zone, double margin, ZoneDataset d) {
   ZoneFile z = zone;
   ZoneValues values{std::move(z.zone), std::move(z.baseline), {}};
-  lower_values(values, margin);
+  const bool base = d == ZoneDataset::Baseline;
+  lower_values(values, base ? 0 : margin, base ? margin : 0);
   z.zone = std::move(values.zone), z.baseline = std::move(values.baseline);
+  (base ? z.baseline_value_margin : z.value_margin) += margin;
   return z;
 }
 
@@ -144,6 +153,10 @@ CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   options.validate();
+  if (options.dataset == ZoneDataset::Baseline && zone.baseline.empty())
+    throw std::invalid_argument(
+        "CalibrationOptions.dataset is \"baseline\" but the zone file has no baseline (compute "
+        "it with --baseline)");
   check_finished(hooks.finished, zone, options);
   CalibrationSummary out;
   out.rounds = hooks.finished;
@@ -159,8 +172,8 @@ CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions
       out.margin = last.margin;
       if (last.fit.clean()) {
         out.found = true;
-        const auto confirm =
-            check(lowered(zone, last.margin), options, options.confirm_seed, hooks.keep_going);
+        const auto confirm = check(lowered(zone, last.margin, options.dataset), options,
+                                   options.confirm_seed, hooks.keep_going);
         if (!confirm) return finish(true);
         out.confirm = *confirm;
         return finish(false);
@@ -169,10 +182,10 @@ CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions
     if (int(out.rounds.size()) >= options.max_rounds || margin > options.max_margin)
       return finish(false);
     const auto round_start = Clock::now();
-    const ZoneFile z = lowered(zone, margin);
+    const ZoneFile z = lowered(zone, margin, options.dataset);
     CalibrationRound round;
     round.margin = margin;
-    round.zone_fraction = zone_fraction(z.zone);
+    round.zone_fraction = zone_fraction(values_of(z, options.dataset));
     const auto fit = check(z, options, options.fit_seed, hooks.keep_going);
     if (!fit) return finish(true);
     round.fit = *fit;
@@ -183,16 +196,20 @@ CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions
   }
 }
 
-void write_calibrated_zone_file(const std::string& path, const ZoneFile& zone, double margin,
-                                const std::string& calibration) {
+void write_calibrated_zone_file(const std::string& path, const ZoneFile& zone, ZoneDataset dataset,
+                                double margin, const std::string& calibration) {
   using namespace zone_file;
+  if (dataset == ZoneDataset::Baseline && zone.baseline.empty())
+    throw std::invalid_argument("write_calibrated_zone_file: the zone file has no baseline");
   ValueFileContents h = zone.header;
   h.datasets.clear();
-  h.attributes[value_margin_attribute] = fmt::format("{}", zone.value_margin + margin);
-  // A file calibrated before keeps that report too: the margin it holds is the sum of both.
+  const ZoneFile z = lowered(zone, margin, dataset);
+  h.attributes[value_margin_attribute] = fmt::format("{}", z.value_margin);
+  h.attributes[baseline_value_margin_attribute] = fmt::format("{}", z.baseline_value_margin);
+  // A file calibrated before keeps that report too: each margin it holds is the sum of its own.
+  const std::string report = fmt::format("{} dataset: {}", to_string(dataset), calibration);
   std::string& reports = h.attributes[calibration_attribute];
-  reports = reports.empty() ? calibration : reports + "\nthen, calibrated further:\n" + calibration;
-  const ZoneFile z = lowered(zone, margin);
+  reports = reports.empty() ? report : reports + "\nthen, calibrated further:\n" + report;
   std::vector<std::pair<std::string, std::span<const float>>> arrays = {{value_dataset, z.zone}};
   if (!z.baseline.empty()) arrays.emplace_back(baseline_dataset, z.baseline);
   write_value_file(path, h, arrays);
@@ -206,10 +223,13 @@ std::string calibration_identity(const std::string& zone_path, const Calibration
   return fmt::format(
       "# calibration of {}: trials {}, headings {}, ego speeds {}, contender speeds {}, "
       "profiles [{}], safety buffer {}; states {}, band {}, random share {}, at start {}, pieces "
-      "{}, evaluations {}, search step {}, search margin {}; fit seed {}, confirm seed {}, step {}",
+      "{}, evaluations {}, search step {}, search margin {}; fit seed {}, confirm seed {}, step "
+      "{}; "
+      "dataset {}",
       zone_path, v.trials, v.headings, v.ego_speeds, v.contender_speeds, profiles,
       int(v.safety_buffer), f.states, f.band, f.random_share, int(f.at_start), f.pieces,
-      f.evaluations, f.search_step, f.margin, o.fit_seed, o.confirm_seed, o.step);
+      f.evaluations, f.search_step, f.margin, o.fit_seed, o.confirm_seed, o.step,
+      to_string(o.dataset));
 }
 
 namespace {

@@ -446,11 +446,16 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
       s.completion);
 
   if (const toml::table* t = r.table(root, "", "collision")) {
-    r.check_keys(*t, "collision", {"radius", "safety_buffer", "cell_margin", "value_margin"});
+    r.check_keys(
+        *t, "collision",
+        {"radius", "safety_buffer", "cell_margin", "value_margin", "baseline_value_margin"});
     r.number(*t, "collision", "radius", "> 0 (m)", positive, s.collision_radius);
     r.number(*t, "collision", "safety_buffer", ">= 0 (m)", non_negative, s.safety_buffer);
     r.boolean(*t, "collision", "cell_margin", s.cell_margin);
     r.number(*t, "collision", "value_margin", ">= 0 (m)", non_negative, s.value_margin);
+    double m = 0;
+    if (r.number(*t, "collision", "baseline_value_margin", ">= 0 (m)", non_negative, m))
+      s.baseline_value_margin = m;
   }
 
   for (std::string_view table : tables)
@@ -548,6 +553,9 @@ void Scenario::validate() const {
     fail("safety_buffer", fmt::format("must be finite and >= 0 m, got {}", safety_buffer));
   if (!non_negative(value_margin))
     fail("value_margin", fmt::format("must be finite and >= 0 m, got {}", value_margin));
+  if (baseline_value_margin && !non_negative(*baseline_value_margin))
+    fail("baseline_value_margin",
+         fmt::format("must be finite and >= 0 m, got {}", *baseline_value_margin));
 
   for (const auto* v : {&ego, &contender}) {
     const std::string name = v == &ego ? "ego" : "contender";

@@ -69,7 +69,8 @@ void write_zone_file(const std::string& path, const Scenario& sc, const std::str
                        {sweep_collision_times_attribute, std::to_string(sc.sweep_collision_times)},
                        {wall_seconds_attribute, fmt::format("{:.3f}", z.summary.wall_seconds)},
                        {program_version_attribute, program_version()},
-                       {value_margin_attribute, fmt::format("{}", sc.value_margin)}});
+                       {value_margin_attribute, fmt::format("{}", sc.value_margin)},
+                       {baseline_value_margin_attribute, fmt::format("{}", sc.baseline_margin())}});
   std::vector<std::pair<std::string, std::span<const float>>> arrays = {{value_dataset, z.zone}};
   if (o.baseline) arrays.emplace_back(baseline_dataset, z.baseline);
   write_value_file(path, h, arrays);
@@ -77,20 +78,28 @@ void write_zone_file(const std::string& path, const Scenario& sc, const std::str
 
 namespace {
 
-// The value margin attribute, 0 where there is none; `fail` is called for one that is not a finite
-// number >= 0.
+// The margin attribute `name`, `absent` where there is none; `fail` is called for one that is not
+// a finite number >= 0.
 template <class Fail>
-double value_margin_of(const ValueFileContents& header, const Fail& fail) {
-  using namespace zone_file;
-  const auto it = header.attributes.find(value_margin_attribute);
-  if (it == header.attributes.end()) return 0;
+double margin_of(const ValueFileContents& header, const char* name, double absent,
+                 const Fail& fail) {
+  const auto it = header.attributes.find(name);
+  if (it == header.attributes.end()) return absent;
   double m = 0;
   const char *first = it->second.data(), *last = first + it->second.size();
   const auto [end, ec] = std::from_chars(first, last, m);
   if (ec != std::errc() || end != last || !(m >= 0) || !std::isfinite(m))
-    fail(fmt::format("attribute '{}' must be a finite number >= 0 (m), got \"{}\"",
-                     value_margin_attribute, it->second));
+    fail(fmt::format("attribute '{}' must be a finite number >= 0 (m), got \"{}\"", name,
+                     it->second));
   return m;
+}
+
+// {zone, baseline} margins; the baseline's is the zone's in a file written before it had its own.
+template <class Fail>
+std::pair<double, double> margins_of(const ValueFileContents& header, const Fail& fail) {
+  using namespace zone_file;
+  const double zone = margin_of(header, value_margin_attribute, 0.0, fail);
+  return {zone, margin_of(header, baseline_value_margin_attribute, zone, fail)};
 }
 
 }  // namespace
@@ -121,7 +130,7 @@ ZoneFile read_zone_file(const std::string& path) {
     fail(fmt::format("attribute '{}' is \"{}\" but the scenario's maneuver is \"{}\"",
                      maneuver_attribute, maneuver, maneuver_name(f.scenario.maneuver)));
   if (!same_nodes(f.header.axes, f.scenario.axes)) fail("its axes differ from its scenario's grid");
-  f.value_margin = value_margin_of(f.header, fail);
+  std::tie(f.value_margin, f.baseline_value_margin) = margins_of(f.header, fail);
   f.zone = read_finite_dataset(path, value_dataset);
   if (std::find(sets.begin(), sets.end(), baseline_dataset) != sets.end())
     f.baseline = read_finite_dataset(path, baseline_dataset);
@@ -137,12 +146,12 @@ ZoneFileVolume read_zone_volume(const std::string& path) {
   const auto m = h.attributes.find(maneuver_attribute);
   const std::optional<ManeuverSpec> maneuver =
       m == h.attributes.end() ? std::nullopt : make_maneuver(m->second);
-  out.value_margin = value_margin_of(h, [&](const std::string& why) {
-    throw std::runtime_error(fmt::format("{}: {}", path, why));
-  });
+  std::tie(out.value_margin, out.baseline_value_margin) = margins_of(
+      h,
+      [&](const std::string& why) { throw std::runtime_error(fmt::format("{}: {}", path, why)); });
   // {grid, start slice} fractions, as stored and without the margin (V + m <= 0)
   using Fractions = std::array<std::pair<double, double>, 2>;
-  auto fractions = [&](const char* dataset, std::int64_t& bad) {
+  auto fractions = [&](const char* dataset, double margin, std::int64_t& bad) {
     std::vector<float> v = read_value_dataset(path, dataset);
     bad = count_non_finite(std::span<const float>(v));
     if (bad) return Fractions{std::pair{nan, nan}, std::pair{nan, nan}};
@@ -151,15 +160,16 @@ ZoneFileVolume read_zone_volume(const std::string& path) {
                        maneuver ? start_slice_fraction(h.axes, v, start_axes(*maneuver)) : nan};
     };
     const std::pair stored = of();
-    for (float& x : v) x = float(double(x) + out.value_margin);
-    return Fractions{stored, out.value_margin > 0 ? of() : stored};
+    for (float& x : v) x = float(double(x) + margin);
+    return Fractions{stored, margin > 0 ? of() : stored};
   };
-  const Fractions zone = fractions(value_dataset, out.zone_non_finite);
+  const Fractions zone = fractions(value_dataset, out.value_margin, out.zone_non_finite);
   std::tie(out.zone, out.zone_start) = zone[0];
   std::tie(out.zone_raw, out.zone_start_raw) = zone[1];
   out.has_baseline =
       std::find(h.datasets.begin(), h.datasets.end(), baseline_dataset) != h.datasets.end();
-  const Fractions base = out.has_baseline ? fractions(baseline_dataset, out.baseline_non_finite)
+  const Fractions base = out.has_baseline ? fractions(baseline_dataset, out.baseline_value_margin,
+                                                      out.baseline_non_finite)
                                           : Fractions{std::pair{nan, nan}, std::pair{nan, nan}};
   std::tie(out.baseline, out.baseline_start) = base[0];
   std::tie(out.baseline_raw, out.baseline_start_raw) = base[1];

@@ -80,8 +80,8 @@ ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options) {
   return with_engine(scenario, options, [&](auto& engine) {
     check_zone_plan(engine.plan(), scenario, options);
     ZoneValues z = engine.run();
-    if (scenario.value_margin > 0 && z.summary.reason == StopReason::ReachedHorizon)
-      lower_values(z, scenario.value_margin);
+    if (z.summary.reason == StopReason::ReachedHorizon)
+      lower_values(z, scenario.value_margin, scenario.baseline_margin());
     return z;
   });
 }
@@ -117,9 +117,11 @@ std::string ZoneSummary::report() const {
                          double(peak_resident_bytes()) / mib);
 }
 
-void lower_values(ZoneValues& values, double margin) {
-  for (std::vector<float>* d : {&values.zone, &values.baseline})
-    for (float& v : *d) v = float(double(v) - margin);
+void lower_values(ZoneValues& values, double zone_margin, double baseline_margin) {
+  for (const auto& [d, margin] :
+       {std::pair{&values.zone, zone_margin}, std::pair{&values.baseline, baseline_margin}})
+    if (margin != 0)
+      for (float& v : *d) v = float(double(v) - margin);
 }
 
 double zone_fraction(std::span<const float> v) {

@@ -135,6 +135,14 @@ if grep -q "calibrated margin" "$dir/cal"; then
   "$cli" verify "$dir/tiny_cal.h5" --trials 24 --headings 2 --ego-speeds 2 --contender-speeds 1 \
     --profiles 0 --quiet | grep -q "TP .* TN .* FP .* FN"
 fi
+# the baseline's own margin: its attribute, the zone's values untouched
+"$cli" calibrate "$dir/tiny.h5" --dataset baseline --out "$dir/tiny_calb.h5" --trials 24 \
+  --states 6 --quiet >"$dir/calb" || test $? -eq 1
+grep -q "calibrating the baseline's value margin" "$dir/calb"
+if grep -q "calibrated margin" "$dir/calb"; then
+  h5diff "$dir/tiny.h5" "$dir/tiny_calb.h5" /value /value
+  grep -q "baseline_value_margin" "$dir/calb"
+fi
 if "$cli" calibrate "$dir/tiny.h5" --out "$dir/x.h5" --fit-seed 3 --confirm-seed 3 2>"$dir/err"; then
   echo "expected failure for equal seeds"; exit 1
 fi

@@ -490,29 +490,55 @@ TEST(Calibration, FindsTheMarginOfAUniformlyRaisedZoneAndWritesIt) {
   ZoneFile in = f;
   in.header.attributes = {{zone_file::scenario_attribute, "[scenario]\nmaneuver = \"turn\"\n"},
                           {zone_file::maneuver_attribute, "turn"}};
-  write_calibrated_zone_file(path, in, s.margin, s.report());
+  write_calibrated_zone_file(path, in, ZoneDataset::Zone, s.margin, s.report());
   const ZoneFile back = read_zone_file(path);
   EXPECT_DOUBLE_EQ(back.value_margin, s.margin);
+  EXPECT_DOUBLE_EQ(back.baseline_value_margin, 0.0);
   for (float v : back.zone) ASSERT_EQ(v, float(0.5 - s.margin));
-  for (float v : back.baseline) ASSERT_EQ(v, float(0.5 - s.margin));  // lowered alike
-  EXPECT_EQ(back.header.attributes.at(zone_file::calibration_attribute), s.report());
-  // The volumes as stored (the whole grid) and without the margin (empty, as the solve's).
+  for (float v : back.baseline) ASSERT_EQ(v, 0.5f);  // it has a margin of its own
+  EXPECT_EQ(back.header.attributes.at(zone_file::calibration_attribute),
+            "zone dataset: " + s.report());
+  // The volumes as stored (the zone the whole grid) and without the margins (empty, the solve's).
   const ZoneFileVolume volume = read_zone_volume(path);
   EXPECT_DOUBLE_EQ(volume.value_margin, s.margin);
   EXPECT_DOUBLE_EQ(volume.zone, 1.0);
-  EXPECT_DOUBLE_EQ(volume.baseline, 1.0);
+  EXPECT_DOUBLE_EQ(volume.baseline, 0.0);
   EXPECT_DOUBLE_EQ(volume.zone_raw, 0.0);
   EXPECT_DOUBLE_EQ(volume.baseline_raw, 0.0);
   // Calibrated further: the margins add up, the reports are both kept.
   const std::string again = ::testing::TempDir() + "/hjzones_calibrated_again.h5";
-  write_calibrated_zone_file(again, back, 0.5, "second");
+  write_calibrated_zone_file(again, back, ZoneDataset::Zone, 0.5, "second");
   const ZoneFile twice = read_zone_file(again);
   EXPECT_DOUBLE_EQ(twice.value_margin, s.margin + 0.5);
   for (float v : twice.zone) ASSERT_EQ(v, float(double(float(0.5 - s.margin)) - 0.5));
   EXPECT_EQ(twice.header.attributes.at(zone_file::calibration_attribute),
-            s.report() + "\nthen, calibrated further:\nsecond");
+            "zone dataset: " + s.report() + "\nthen, calibrated further:\nzone dataset: second");
   std::remove(again.c_str());
+
+  // The baseline calibrated on its own: a margin of the same bounds (it is raised alike), the zone
+  // kept as calibrated above; the rounds' fraction is the baseline's.
+  CalibrationOptions ob = o;
+  ob.dataset = ZoneDataset::Baseline;
+  const CalibrationSummary sb = calibrate_zone(back, ob);
+  ASSERT_TRUE(sb.confirmed()) << sb.report();
+  EXPECT_GE(sb.margin, 0.5);
+  EXPECT_LE(sb.margin, 0.75);
+  EXPECT_DOUBLE_EQ(sb.rounds[0].zone_fraction, 0.0);
+  const std::string both = ::testing::TempDir() + "/hjzones_calibrated_both.h5";
+  write_calibrated_zone_file(both, back, ZoneDataset::Baseline, sb.margin, sb.report());
+  const ZoneFile b = read_zone_file(both);
+  EXPECT_DOUBLE_EQ(b.value_margin, s.margin);
+  EXPECT_DOUBLE_EQ(b.baseline_value_margin, sb.margin);
+  EXPECT_EQ(b.zone, back.zone);
+  for (float v : b.baseline) ASSERT_EQ(v, float(0.5 - sb.margin));
+  const ZoneFileVolume vb = read_zone_volume(both);
+  EXPECT_DOUBLE_EQ(vb.baseline, 1.0);
+  EXPECT_DOUBLE_EQ(vb.baseline_raw, 0.0);
+  std::remove(both.c_str());
   std::remove(path.c_str());
+  ZoneFile no_baseline = f;
+  no_baseline.baseline.clear();
+  EXPECT_THROW(calibrate_zone(no_baseline, ob), std::invalid_argument);
 
   CalibrationOptions bad = o;
   bad.confirm_seed = bad.fit_seed;

@@ -4,8 +4,9 @@
 // last step of a complete zone, after the numerical levers (the Godunov flux, the sound sampling
 // of both targets): it covers what the grid still loses, at the price of volume. A margin on the
 // value, unlike a larger collision radius, also covers misses of the maneuver's part of the zone
-// (the ego's completion value), and needs no new solve: the calibrated zone file holds V - m
-// (the baseline lowered alike, so that Table II's ratio compares sets with the same margin).
+// (the ego's completion value), and needs no new solve: the calibrated zone file holds V - m in the
+// calibrated dataset (the zone's or the baseline's: each has its own margin, so that Table II's
+// ratio compares two complete sets).
 //
 // Round r lowers the values by m_r (m_0 = 0), runs the paper's protocol (verify_zone) and the
 // two-player search (falsify_zone) with the fit seed, and collects the misses a margin can cure:
@@ -29,6 +30,11 @@ namespace hjzones {
 struct CalibrationOptions {
   VerifyOptions verify;    // the protocol of every round (its seed is replaced by the two below)
   FalsifyOptions falsify;  // the search of every round (likewise)
+  // The set calibrated: the zone (a miss: a collision that completes the maneuver from outside
+  // it) or the baseline (any collision from outside it). Its dataset alone is lowered; each set
+  // has a margin of its own, so that the zone/baseline ratio compares two complete sets. The
+  // instruments' own `dataset` fields are replaced by this one.
+  ZoneDataset dataset = ZoneDataset::Zone;
   std::uint64_t fit_seed = 1;
   std::uint64_t confirm_seed = 2;  // != fit_seed
   double step = 0.05;              // m, > 0: margin increments are whole multiples of it
@@ -58,7 +64,7 @@ struct CalibrationCheck {
 
 struct CalibrationRound {
   double margin = 0;
-  double zone_fraction = 0;  // of {V <= margin}
+  double zone_fraction = 0;  // of the calibrated set {V <= margin}
   CalibrationCheck fit;
   double seconds = 0;
 };
@@ -84,9 +90,10 @@ struct CalibrationHooks {
   std::vector<CalibrationRound> finished;
 };
 
-// Calibrates the zone dataset of `zone` (its values as stored: a file calibrated before is
-// calibrated further). Throws std::invalid_argument for bad options, or for finished rounds that
-// do not follow from this zone and these options (naming the first that does not).
+// Calibrates the options' dataset of `zone` (its values as stored: a file calibrated before is
+// calibrated further). Throws std::invalid_argument for bad options, a baseline calibration of a
+// file without one, or finished rounds that do not follow from this zone and these options
+// (naming the first that does not).
 CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions& options,
                                   const CalibrationHooks& hooks = {});
 
@@ -102,10 +109,11 @@ std::vector<CalibrationRound> read_calibration_rounds(const std::string& path,
 // must share with the interrupted one.
 std::string calibration_identity(const std::string& zone_path, const CalibrationOptions& options);
 
-// Writes `zone` to `path` (atomically) with its zone and baseline values lowered by `margin`, the
-// file's value margin attribute raised by it, and `calibration` (the summary's report) stored
-// after the reports of earlier calibrations of the file.
-void write_calibrated_zone_file(const std::string& path, const ZoneFile& zone, double margin,
-                                const std::string& calibration);
+// Writes `zone` to `path` (atomically) with the values of `dataset` lowered by `margin`, that
+// dataset's margin attribute (value_margin or baseline_value_margin) raised by it, and
+// `calibration` (the summary's report) stored after the reports of earlier calibrations of the
+// file.
+void write_calibrated_zone_file(const std::string& path, const ZoneFile& zone, ZoneDataset dataset,
+                                double margin, const std::string& calibration);
 
 }  // namespace hjzones

@@ -2,6 +2,7 @@
 // TOML file (docs/scenarios.md lists every key with its unit and default).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,10 +36,13 @@ struct Scenario {
   // largest change of the centre distance over a grid cell (the maneuver's
   // collision_cell_margin), so that a node counts as colliding if any point of its cell does.
   bool cell_margin = true;
-  // m, >= 0: the zone's and the baseline's values are lowered by this after the computation
-  // (zone = {V <= margin}): where a calibration (hjzones calibrate) found one, it makes compute
-  // apply it.
+  // m, >= 0: the zone's values are lowered by this after the computation (zone = {V <= margin}):
+  // where a calibration (hjzones calibrate) found one, it makes compute apply it.
   double value_margin = 0.0;
+  // m, >= 0: the same for the baseline, from its own calibration (hjzones calibrate --dataset
+  // baseline); unset: value_margin, both sets lowered alike.
+  std::optional<double> baseline_value_margin;
+  double baseline_margin() const { return baseline_value_margin.value_or(value_margin); }
   Completion completion = Completion::ByHorizon;
 
   systems::VehicleLimits ego, contender;

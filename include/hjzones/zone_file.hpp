@@ -28,11 +28,13 @@ inline constexpr const char* sweep_collision_times_attribute = "sweep_collision_
 inline constexpr const char* solver_attribute = "solver";  // "eno2 RK2 CFL 0.75"
 inline constexpr const char* wall_seconds_attribute = "wall_seconds";
 inline constexpr const char* program_version_attribute = "program_version";
-// The value margin m (metres, shortest round-trip decimal) the stored values are lowered by:
-// both datasets hold V - m (the scenario's [collision] value_margin, plus what calibration added;
+// The value margin m (metres, shortest round-trip decimal) the zone's stored values are lowered
+// by: `value` holds V - m (the scenario's [collision] value_margin, plus what calibration added;
 // calibration.hpp), and `calibration` says how a calibrated margin was found. A file without the
-// attribute has m = 0.
+// attribute has m = 0. `baseline_value_margin` is the baseline's (its own calibration, or the
+// scenario's baseline_value_margin); a file without it has the baseline lowered by m too.
 inline constexpr const char* value_margin_attribute = "value_margin";
+inline constexpr const char* baseline_value_margin_attribute = "baseline_value_margin";
 inline constexpr const char* calibration_attribute = "calibration";
 
 // "hjzones 0.1.0".
@@ -71,6 +73,10 @@ struct ZoneFile {
   Scenario scenario;
   std::vector<float> zone, baseline;
   double value_margin = 0;  // m: the zone dataset holds V - value_margin (value_margin_attribute)
+  double baseline_value_margin = 0;  // m: the baseline's (baseline_value_margin_attribute)
+  double margin(ZoneDataset d) const {
+    return d == ZoneDataset::Zone ? value_margin : baseline_value_margin;
+  }
 };
 // Throws std::runtime_error naming the file and what is wrong: not a value file, no `value`
 // dataset, a missing or unparsable scenario, a `maneuver` attribute or axes that disagree with
@@ -85,10 +91,10 @@ struct ZoneFileVolume {
   // The same on the maneuver's start slice (start_axes at 0; zones.hpp, start_slice_fraction);
   // NaN without a known maneuver attribute, or where a dataset holds non-finite values.
   double zone_start = 0, baseline_start = 0;
-  // The same four without the file's value margin (V + value_margin <= 0): the sets the solve
-  // gave, before the margin that a calibration or [collision] value_margin took away.
+  // The same four without the file's value margins (V + margin <= 0): the sets the solves gave,
+  // before the margins that a calibration or [collision] value_margin took away.
   double zone_raw = 0, baseline_raw = 0, zone_start_raw = 0, baseline_start_raw = 0;
-  double value_margin = 0;  // m
+  double value_margin = 0, baseline_value_margin = 0;  // m
   bool has_baseline = false;
   std::int64_t zone_non_finite = 0, baseline_non_finite = 0;
   std::int64_t points = 0;

@@ -86,14 +86,15 @@ ZonePlan plan_zone(const Scenario& scenario, const ZoneOptions& options);
 // has, or more steps in a phase than the scenario's solver.step_limit.
 void check_zone_plan(const ZonePlan& plan, const Scenario& scenario, const ZoneOptions& options);
 
-// Computes the zone of a scenario on its grid (scenario.axes, joint order), its values (and the
-// baseline's) lowered by scenario.value_margin. Refuses, before allocating, a plan that
-// check_zone_plan refuses.
+// Computes the zone of a scenario on its grid (scenario.axes, joint order), its values lowered by
+// scenario.value_margin (the baseline's by scenario.baseline_margin()). Refuses, before
+// allocating, a plan that check_zone_plan refuses.
 ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options = {});
 
-// Lowers the zone's and the baseline's values by `margin` (m): the value margin of a calibrated
-// zone (calibration.hpp), which compute applies for [collision] value_margin.
-void lower_values(ZoneValues& values, double margin);
+// Lowers the zone's values by `zone_margin` and the baseline's by `baseline_margin` (m): the value
+// margins of a calibrated zone and baseline (calibration.hpp), which compute applies for
+// [collision] value_margin and baseline_value_margin.
+void lower_values(ZoneValues& values, double zone_margin, double baseline_margin);
 
 // Fraction of grid nodes with value <= 0.
 double zone_fraction(std::span<const float> values);
