@@ -5,7 +5,7 @@
 
 For each zone file (with a `baseline` dataset) and each node of its `v_E` axis: the fraction of
 the start slice's nodes inside the zone and inside the baseline, as stored (both lowered by the
-file's value margin) and without it (V + margin <= 0), and their ratios. The start slice is the
+file's value margins) and without them (V + margin <= 0), and their ratios. The start slice is the
 maneuver's start (psi_E = 0; and y_E = 0 for the lane-frame maneuvers), V interpolated linearly
 across those axes from the nodes around 0, as `hjzones volume` does; summed over the speeds it
 is that command's start ratio. Needs h5py and numpy (Debian: python3-h5py).
@@ -49,6 +49,9 @@ def main(paths):
             lower, upper = list(a["lower"]), list(a["upper"])
             points, periodic = list(a["points"]), list(a["periodic"])
             margin = float(attribute_text(a, "value_margin")) if "value_margin" in a else 0.0
+            # Files without the baseline's own margin lowered it by the zone's.
+            base_margin = (float(attribute_text(a, "baseline_value_margin"))
+                           if "baseline_value_margin" in a else margin)
             fixed = [n for n in ("psi_E", "y_E") if n in names]
             zone = f["value"][...].astype(np.float64)
             base = f["baseline"][...].astype(np.float64)
@@ -57,19 +60,19 @@ def main(paths):
         k = rest.index("v_E")
         kv = names.index("v_E")
         speeds = np.linspace(lower[kv], upper[kv], points[kv])
-        print(f"{path}: start slice ({', '.join(n + ' = 0' for n in fixed)}), value margin "
-              f"{margin:.2f} m")
+        print(f"{path}: start slice ({', '.join(n + ' = 0' for n in fixed)}), value margins "
+              f"{margin:.2f} m (zone), {base_margin:.2f} m (baseline)")
         print(f"  {'v_E':>6} {'zone':>8} {'baseline':>9} {'ratio':>7}   {'raw zone':>8} "
               f"{'raw base':>8} {'raw ratio':>9}")
         for i, v in enumerate(speeds):
             zi, bi = np.take(z, i, axis=k), np.take(b, i, axis=k)
             fz, fb = np.mean(zi <= 0), np.mean(bi <= 0)
-            rz, rb = np.mean(zi + margin <= 0), np.mean(bi + margin <= 0)
+            rz, rb = np.mean(zi + margin <= 0), np.mean(bi + base_margin <= 0)
             ratio = lambda x, y: f"{100 * x / y:.1f}%" if y > 0 else "-"
             print(f"  {v:>6.2f} {100 * fz:>7.2f}% {100 * fb:>8.2f}% {ratio(fz, fb):>7}   "
                   f"{100 * rz:>7.2f}% {100 * rb:>7.2f}% {ratio(rz, rb):>9}")
         fz, fb = np.mean(z <= 0), np.mean(b <= 0)
-        rz, rb = np.mean(z + margin <= 0), np.mean(b + margin <= 0)
+        rz, rb = np.mean(z + margin <= 0), np.mean(b + base_margin <= 0)
         print(f"  {'all':>6} {100 * fz:>7.2f}% {100 * fb:>8.2f}% {100 * fz / fb:>6.1f}%   "
               f"{100 * rz:>7.2f}% {100 * rb:>7.2f}% {100 * rz / rb:>8.1f}%")
 
