@@ -69,9 +69,10 @@ endif()
 if(HJZONES_FUZZ)
   # Everything (library, fuzz targets) gets coverage instrumentation for libFuzzer plus ASan and
   # UBSan, every UBSan finding aborting; fuzz/CMakeLists.txt links the targets with
-  # -fsanitize=fuzzer, other executables get the sanitizer runtimes only.
+  # -fsanitize=fuzzer, other executables get the sanitizer runtimes only. Line tables are all a
+  # crash report needs (file and line of each frame).
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
-                      -fno-omit-frame-pointer -g)
+                      -fno-omit-frame-pointer -gline-tables-only)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
