@@ -34,8 +34,7 @@ build="build-fuzz"
 
 echo "== fuzz build (clang, libFuzzer + ASan + UBSan, -march=x86-64) in $build"
 cmake -S . -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-  -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS="-O1" -DCMAKE_CXX_FLAGS_DEBUG="-gline-tables-only" \
-  -DHJZONES_FUZZ=ON -DHJZONES_WERROR=ON \
+  -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS="-O1" -DHJZONES_FUZZ=ON -DHJZONES_WERROR=ON \
   -DHJZONES_ARCH=x86-64 -DHJZONES_BUILD_TESTS=OFF -DHJZONES_BUILD_BENCHMARKS=OFF
 cmake --build "$build" --parallel "${HJZONES_FUZZ_JOBS:-2}" --target "${targets[@]}"
 

@@ -22,15 +22,12 @@ import sys
 import h5py
 import numpy as np
 
-from start_slice_by_speed import attribute_text, start_slice
+from start_slice_by_speed import read_grid_and_margins, start_slice
 
 
 def load(path):
     with h5py.File(path, "r") as f:
-        a = f.attrs
-        names = [n.decode() if isinstance(n, bytes) else str(n) for n in a["axis_names"]]
-        axes = [list(a[k]) for k in ("lower", "upper", "points", "periodic")]
-        margin = float(attribute_text(a, "value_margin")) if "value_margin" in a else 0.0
+        names, axes, margin, _ = read_grid_and_margins(f)
         return names, axes, f["value"][...].astype(np.float64) + margin, margin
 
 
@@ -57,9 +54,24 @@ def linear_along(values, k, axes, x):
 
 
 def at_state(values, axes, state):
-    for k in range(len(state) - 1, -1, -1):
-        values = linear_along(values, k, axes, np.array([state[k]])).take(0, axis=k)
-    return float(values)
+    """values interpolated multilinearly at one state: the 2^N nodes around it are cut out first,
+    so a state costs no pass over the grid."""
+    cell, weights = [], []
+    for k, x in enumerate(state):
+        lower, upper, n, periodic = (a[k] for a in axes)
+        if periodic:
+            t = (x - lower) / ((upper - lower) / n)
+            i = int(np.floor(t))
+            cell.append([i % n, (i + 1) % n])
+        else:
+            t = min(max((x - lower) / ((upper - lower) / (n - 1)), 0), n - 1)
+            i = min(int(np.floor(t)), n - 2)
+            cell.append([i, i + 1])
+        weights.append(t - i)
+    corners = values[np.ix_(*cell)]
+    for w in weights:  # each step removes the leading axis
+        corners = corners[0] * (1 - w) + corners[1] * w
+    return float(corners)
 
 
 def distance(names, get):

@@ -21,6 +21,18 @@ def attribute_text(attrs, name):
     return v.decode() if isinstance(v, bytes) else str(v)
 
 
+def read_grid_and_margins(f):
+    """An open zone file's axis names, [lower, upper, points, periodic] lists and value margins
+    (zone, baseline): 0 without the attribute, the zone's for a file without the baseline's own."""
+    a = f.attrs
+    names = [n.decode() if isinstance(n, bytes) else str(n) for n in a["axis_names"]]
+    axes = [list(a[k]) for k in ("lower", "upper", "points", "periodic")]
+    margin = float(attribute_text(a, "value_margin")) if "value_margin" in a else 0.0
+    base_margin = (float(attribute_text(a, "baseline_value_margin"))
+                   if "baseline_value_margin" in a else margin)
+    return names, axes, margin, base_margin
+
+
 def at_zero(values, axis, lower, spacing):
     """values interpolated linearly along `axis` at coordinate 0."""
     t = (0.0 - lower) / spacing
@@ -44,14 +56,8 @@ def start_slice(values, names, lower, upper, points, periodic, fixed):
 def main(paths):
     for path in paths:
         with h5py.File(path, "r") as f:
-            a = f.attrs
-            names = [n.decode() if isinstance(n, bytes) else str(n) for n in a["axis_names"]]
-            lower, upper = list(a["lower"]), list(a["upper"])
-            points, periodic = list(a["points"]), list(a["periodic"])
-            margin = float(attribute_text(a, "value_margin")) if "value_margin" in a else 0.0
-            # Files without the baseline's own margin lowered it by the zone's.
-            base_margin = (float(attribute_text(a, "baseline_value_margin"))
-                           if "baseline_value_margin" in a else margin)
+            names, axes, margin, base_margin = read_grid_and_margins(f)
+            lower, upper, points, periodic = axes
             fixed = [n for n in ("psi_E", "y_E") if n in names]
             zone = f["value"][...].astype(np.float64)
             base = f["baseline"][...].astype(np.float64)
