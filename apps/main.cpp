@@ -1,5 +1,9 @@
 // hjzones command line: solve shipped examples, run the demo.
+#include <fcntl.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <limits>
 #include <stdexcept>
@@ -51,6 +55,32 @@ CLI::Validator number_check(const char* what, double lo, bool open_lo) {
       bound);
 }
 
+CLI::Validator integer_check(const char* what, long long lo, long long hi) {
+  return CLI::Validator(
+      [=](std::string& text) {
+        try {
+          parse_integer(text, what, lo, hi);
+        } catch (const std::exception&) {
+          return fmt::format("'{}' must be an integer in [{}, {}]", text, lo, hi);
+        }
+        return std::string();
+      },
+      fmt::format("{}..{}", lo, hi));
+}
+
+CLI::Validator finite_check(const char* what) {
+  return CLI::Validator(
+      [=](std::string& text) {
+        try {
+          parse_finite_number(text, what);
+        } catch (const std::exception&) {
+          return fmt::format("'{}' must be a finite number", text);
+        }
+        return std::string();
+      },
+      "finite");
+}
+
 // The examples' grid flags, parsed by the library's strict list parsers.
 struct AxisFlags {
   std::string points, lower, upper;
@@ -87,9 +117,28 @@ void check_subcommand(CLI::App& app, int argc, char** argv) {
       fmt::format("unknown subcommand '{}' (subcommands: {})", argv[1], names));
 }
 
+// A closed standard stream's descriptor would go to the next file opened, and printing would
+// write into that file: each closed one is opened on /dev/null. Returns whether standard output
+// was open.
+bool open_standard_streams() {
+  bool stdout_open = true;
+  for (int fd = 0; fd <= 2; ++fd)
+    if (fcntl(fd, F_GETFD) == -1 && errno == EBADF) {
+      if (fd == 1) stdout_open = false;
+      if (open("/dev/null", O_RDWR) < 0) break;  // takes fd, the lowest free descriptor
+    }
+  return stdout_open;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (!open_standard_streams()) {
+    fmt::print(stderr,
+               "hjzones: error: standard output is closed; give it a file (>/dev/null to "
+               "discard what hjzones prints)\n");
+    return 2;
+  }
   CLI::App app{"hjzones: Hamilton-Jacobi reachability for perception safety zones"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "hjzones " HJZONES_VERSION);
@@ -169,7 +218,8 @@ int main(int argc, char** argv) {
   query->add_option("STATES", q.states, "CSV file, a header naming the zone's axes")->required();
   query->add_option("--out", q.out, "CSV file to write (default -: standard output)");
   query->add_option("--dataset", q.dataset, "zone (default) | baseline | both");
-  query->add_option("--margin", q.margin, "inside if V <= margin, m (default 0)");
+  query->add_option("--margin", q.margin, "inside if V <= margin, m (default 0)")
+      ->check(finite_check("--margin"));
   query->add_option("--threads", q.threads, "threads (0: all)")->check(threads_check());
 
   cli::ExportRequest ex;
@@ -179,7 +229,12 @@ int main(int argc, char** argv) {
   exp->add_option("--out", ex.out, "the compact zone file")->required();
   exp->add_option("--bits", ex.bits, "8 or 16 (default 16)");
   exp->add_option("--scale", ex.scale,
-                  "m: codes evenly spaced in asinh(V / scale), finest near 0 (default 1)");
+                  "m: codes evenly spaced in asinh(V / scale), finest near 0 (default 1)")
+      ->check(number_check("--scale", 0, true));
+  exp->add_option("--max-growth", ex.max_growth,
+                  "fail if the compact zone holds more nodes than the float one by more than "
+                  "this share (default 0.01)")
+      ->check(number_check("--max-growth", 0, false));
 
   cli::SceneRequest sc;
   CLI::App* scene = app.add_subcommand(
@@ -190,8 +245,9 @@ int main(int argc, char** argv) {
   scene
       ->add_option("--ego", sc.ego,
                    "the ego's obstacle id (default: the planning problem's vehicle)")
-      ->check(CLI::PositiveNumber);
-  scene->add_option("--margin", sc.margin, "inside if V <= margin, m (default 0)");
+      ->check(integer_check("--ego", 1, std::numeric_limits<long>::max()));
+  scene->add_option("--margin", sc.margin, "inside if V <= margin, m (default 0)")
+      ->check(finite_check("--margin"));
   scene->add_option("--draw", sc.draw, "steps to draw, comma separated")->delimiter(',');
   scene->add_option("--draw-dir", sc.draw_dir, "folder for the pictures (default .)");
   scene->add_option("--format", sc.format, "png (default) | svg");
@@ -205,7 +261,7 @@ int main(int argc, char** argv) {
   frames->add_option("--from", fr.scenario, "CommonRoad scenario (XML, 2020a)")->required();
   frames->add_option("--out", fr.out, "frames file to write (JSON Lines)")->required();
   frames->add_option("--ego", fr.ego, "the ego's obstacle id (default: the planning problem's)")
-      ->check(CLI::PositiveNumber);
+      ->check(integer_check("--ego", 1, std::numeric_limits<long>::max()));
   frames->add_option("--miss-rate", fr.detector.miss_rate,
                      "miss probability at distance 0 (default 0.05), rising to 1 at --range");
   frames->add_option("--range", fr.detector.range, "detection range, m (default 100)");
@@ -225,10 +281,14 @@ int main(int argc, char** argv) {
       "and a radius");
   filter->add_option("ZONE", fi.zone, "zone file (HDF5)")->required();
   filter->add_option("FRAMES", fi.frames, "frames file (JSON Lines, hjzones frames)")->required();
-  filter->add_option("--match-radius", fi.options.match_radius,
-                     "a detection matches an object within this, m (default 2)");
-  filter->add_option("--radius", fi.options.radius, "the plain distance subset, m (default 50)");
-  filter->add_option("--margin", fi.options.margin, "inside if V <= margin, m (default 0)");
+  filter
+      ->add_option("--match-radius", fi.options.match_radius,
+                   "a detection matches an object within this, m (default 2)")
+      ->check(number_check("--match-radius", 0, true));
+  filter->add_option("--radius", fi.options.radius, "the plain distance subset, m (default 50)")
+      ->check(number_check("--radius", 0, true));
+  filter->add_option("--margin", fi.options.margin, "inside if V <= margin, m (default 0)")
+      ->check(finite_check("--margin"));
   filter->add_option("--threads", fi.options.threads, "threads (0: all)")->check(threads_check());
 
   std::string demo_out = "out", demo_scenarios = "scenarios";
@@ -356,8 +416,12 @@ int main(int argc, char** argv) {
     fmt::print(stderr, "hjzones: error: {}\n", e.what());
     return 2;
   }
-  CLI11_PARSE(app, argc, argv);
-  try {
+  auto run = [&]() -> int {
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {  // CLI11_PARSE, but the output checked below
+      return app.exit(e);
+    }
     if (solve->parsed()) {
       axis_flags.apply(req);
       if (step_limit) req.options.step_limit = *step_limit;
@@ -392,8 +456,20 @@ int main(int argc, char** argv) {
     }
     if (solver_demo->parsed()) return cli::run_demo(demo_out, demo_threads, demo_quiet);
     return cli::run_zone_demo(demo_scenarios, demo_out, demo_threads, demo_quiet);
+  };
+  int rc = 0;
+  try {
+    rc = run();
   } catch (const std::exception& e) {
     fmt::print(stderr, "hjzones: error: {}\n", e.what());
-    return 2;
+    rc = 2;
   }
+  // What was printed must have reached standard output (a full disk, a closed pipe): a command
+  // whose output was lost does not succeed.
+  if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    fmt::print(stderr, "hjzones: error: writing to standard output failed: {}\n",
+               std::strerror(errno));
+    return rc ? rc : 2;
+  }
+  return rc;
 }

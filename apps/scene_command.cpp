@@ -16,8 +16,7 @@
 namespace hjzones::cli {
 
 int run_scene(const SceneRequest& req) {
-  if (!(req.view >= 0 && std::isfinite(req.view)))
-    throw std::invalid_argument(fmt::format("--view: {} must be a number >= 0", req.view));
+  check_scene_view(req.view, "--view");
   if (req.format != "png" && req.format != "svg")
     throw std::invalid_argument(fmt::format("--format: '{}' must be png or svg", req.format));
   if (req.out != "-") check_output_file(req.out, "--out", {req.zone, req.scenario});
@@ -31,6 +30,16 @@ int run_scene(const SceneRequest& req) {
           fmt::format("--draw: step {} is not one the ego is on record at "
                       "({} to {})",
                       step, ego.first_step, last));
+  std::vector<std::pair<std::string, std::string>> outputs{
+      {"--out", req.out == "-" ? "" : req.out}};
+  for (int step : req.draw)
+    outputs.emplace_back(
+        "a picture of --draw",
+        (std::filesystem::path(req.draw_dir) /
+         fmt::format("{}_step{}.{}", std::filesystem::path(req.scenario).stem().string(), step,
+                     req.format))
+            .string());
+  check_distinct_outputs(outputs);
   if (!req.draw.empty()) std::filesystem::create_directories(req.draw_dir);
 
   const std::vector<SceneRow> rows =
@@ -53,12 +62,9 @@ int run_scene(const SceneRequest& req) {
                            c.off_grid_by_axis[k]);
     fmt::print(report, "off the grid along (the first axis outside the box): {}\n", why);
   }
-  for (int step : req.draw) {
-    const std::string path =
-        (std::filesystem::path(req.draw_dir) /
-         fmt::format("{}_step{}.{}", std::filesystem::path(req.scenario).stem().string(), step,
-                     req.format))
-            .string();
+  for (std::size_t k = 0; k < req.draw.size(); ++k) {
+    const int step = req.draw[k];
+    const std::string& path = outputs[k + 1].second;
     draw_scene_step(path, zone, scene, ego, rows, step, req.view);
     fmt::print(report, "drew {}\n", path);
   }

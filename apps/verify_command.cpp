@@ -40,9 +40,24 @@ VerificationProgress progress_printer(const char* what, bool quiet) {
   };
 }
 
-void check_outputs(const std::vector<std::string>& files, const std::string& zone) {
-  for (const std::string& f : files)
-    if (!f.empty()) check_output_file(f, "output", {zone});
+// The (flag, path) outputs of one run: each writable and not the zone file, no two the same, and
+// none in the --plot folder, whose files the pictures are (their names are theirs to choose).
+void check_outputs(const std::vector<std::pair<std::string, std::string>>& files,
+                   const std::string& zone, const std::string& plot_dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path pictures =
+      plot_dir.empty() ? fs::path() : fs::weakly_canonical(fs::absolute(plot_dir, ec), ec);
+  for (const auto& [flag, path] : files) {
+    if (path.empty()) continue;
+    check_output_file(path, flag, {zone});
+    if (!plot_dir.empty() &&
+        fs::weakly_canonical(fs::absolute(path, ec), ec).parent_path() == pictures)
+      throw std::invalid_argument(fmt::format(
+          "{} '{}' lies in the --plot folder '{}', which the pictures fill; write it elsewhere",
+          flag, path, plot_dir));
+  }
+  check_distinct_outputs(files);
 }
 
 std::string plot_dir(const std::string& dir) {
@@ -220,7 +235,7 @@ int run_verify(const VerifyRequest& req) {
     finished = read_trials_csv(req.csv, names);
     fmt::print("resuming: {} trials finished in {}\n", finished.size(), req.csv);
   }
-  check_outputs({req.csv}, req.zone);
+  check_outputs({{"--csv", req.csv}}, req.zone, req.plot_dir);
   const std::string dir = plot_dir(req.plot_dir);
   const VerifyResult result =
       verify_zone(f, r.options, progress_printer("verify", req.quiet), finished);
@@ -238,7 +253,12 @@ int run_verify(const VerifyRequest& req) {
     plot_verification(dir, f, r, result);
     fmt::print("wrote pictures to {}\n", dir);
   }
-  return result.summary.interrupted ? 130 : 0;
+  if (result.summary.interrupted) return 130;
+  if (result.summary.verified_nothing()) {
+    fmt::print(stderr, "hjzones: error: {}: no run was simulated; nothing is verified\n", req.zone);
+    return 1;
+  }
+  return 0;
 }
 
 int run_falsify(const FalsifyRequest& req) {
@@ -247,7 +267,9 @@ int run_falsify(const FalsifyRequest& req) {
   r.options.validate();
   if (req.plot_count < 0) throw std::invalid_argument("--plot-count must be >= 0");
   const ZoneFile f = read_zone_file(req.zone);
-  check_outputs({req.csv, req.counterexamples, req.paths}, req.zone);
+  check_outputs(
+      {{"--csv", req.csv}, {"--counterexamples", req.counterexamples}, {"--paths", req.paths}},
+      req.zone, req.plot_dir);
   const std::string dir = plot_dir(req.plot_dir);
   const FalsifyResult result = falsify_zone(f, r.options, progress_printer("falsify", req.quiet));
   fmt::print("{}", result.summary.report());
@@ -273,7 +295,11 @@ int run_calibrate(const CalibrateRequest& req) {
   check_output_file(rounds_path, "calibration rounds", {req.zone});
   const std::string identity = calibration_identity(req.zone, req.options);
   CalibrationHooks hooks;
-  if (req.resume) {
+  if (req.resume && !std::filesystem::exists(rounds_path)) {
+    // Interrupted in its first round: nothing was kept, and resuming is starting again.
+    fmt::print("resuming: no round finished before ({} does not exist); starting at round 1\n",
+               rounds_path);
+  } else if (req.resume) {
     hooks.finished = read_calibration_rounds(rounds_path, identity);
     fmt::print("resuming: {} rounds finished in {}\n", hooks.finished.size(), rounds_path);
   }
@@ -293,13 +319,22 @@ int run_calibrate(const CalibrateRequest& req) {
   const CalibrationSummary s = calibrate_zone(zone, req.options, hooks);
   fmt::print("{}\n", indented(s.report()));
   if (s.interrupted) {
-    fmt::print(stderr,
-               "hjzones: interrupted; {} finished rounds are in {}; continue with --resume\n",
-               s.rounds.size(), rounds_path);
+    if (s.rounds.empty())
+      fmt::print(stderr,
+                 "hjzones: interrupted in the first round; no round finished, so nothing is "
+                 "kept\n");
+    else
+      fmt::print(stderr,
+                 "hjzones: interrupted; {} finished rounds are in {}; continue with --resume\n",
+                 s.rounds.size(), rounds_path);
     const int sig = interrupt_signal();
     return 128 + (sig ? sig : SIGINT);
   }
-  if (!s.found) return 1;
+  if (!s.found) {
+    fmt::print(stderr, "hjzones: error: {}: no margin removed the misses ({})\n", req.zone,
+               s.limit);
+    return 1;
+  }
   const ZoneDataset d = req.options.dataset;
   write_calibrated_zone_file(req.out, zone, d, s.margin, s.report());
   std::filesystem::remove(rounds_path);

@@ -176,16 +176,9 @@ int run_query(const QueryRequest& req) {
 }
 
 int run_export(const ExportRequest& req) {
-  const QuantiseSummary s = export_quantised_zone(req.zone, req.out, {req.bits, req.scale});
+  const QuantiseSummary s =
+      export_quantised_zone(req.zone, req.out, {req.bits, req.scale, req.max_growth});
   fmt::print("{}", s.report());
-  for (const QuantisedDatasetReport& d : s.datasets)
-    if (d.inside_lost || d.raised) {
-      fmt::print(stderr,
-                 "hjzones: error: {}: the quantised '{}' lost {} inside nodes and raised {} "
-                 "values\n",
-                 req.out, d.name, d.inside_lost, d.raised);
-      return 1;
-    }
   return 0;
 }
 

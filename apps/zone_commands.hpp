@@ -37,7 +37,8 @@ int run_query(const QueryRequest& req);
 struct ExportRequest {
   std::string zone, out;
   int bits = 16;
-  double scale = 1.0;  // m
+  double scale = 1.0;        // m
+  double max_growth = 0.01;  // QuantiseOptions::max_growth
 };
 int run_export(const ExportRequest& req);
 // Removes the PATH.tmp an interrupted write left next to each of `paths`, saying so on stderr.

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "hjzones/output_file.hpp"
 #include "hjzones/scenario.hpp"
 #include "hjzones/zone.hpp"
 #include "hjzones/zone_file.hpp"
@@ -80,11 +81,15 @@ py::array grid(py::object self, const std::string& dataset) {
 }
 
 // Computes the zone of `scenario` into `out` (the command line's compute, without its
-// checkpoints); progress(phase, time reached, horizon) after each step. Ctrl-C stops it.
+// checkpoints); progress(phase, time reached, horizon) after each step. Ctrl-C stops it. The
+// output and the thread count are checked as the command line checks them, before any step.
 Zone compute(const std::string& scenario, const std::string& out, bool baseline, int threads,
              const std::function<void(const std::string&, double, double)>& progress) {
   Scenario sc = load_scenario(scenario);
+  team_size(threads, "compute");
   if (threads) sc.solver.threads = threads;
+  remove_stale_temporary(out);
+  check_output_file(out, "out", {scenario});
   ZoneOptions opt;
   opt.baseline = baseline;
   std::atomic<bool> stop{false};

@@ -32,8 +32,11 @@ void write_cairo_picture(const std::string& path, int width, int height,
     std::remove(tmp.c_str());
     throw;
   }
+  // A drawing error (a non-invertible transform, a NaN coordinate) leaves the picture blank:
+  // it fails the write like a surface error.
+  cairo_status_t status = cairo_status(cr);
   cairo_destroy(cr);
-  cairo_status_t status = cairo_surface_status(surface);
+  if (status == CAIRO_STATUS_SUCCESS) status = cairo_surface_status(surface);
   if (status == CAIRO_STATUS_SUCCESS && ext == ".png")
     status = cairo_surface_write_to_png(surface, tmp.c_str());
   cairo_surface_finish(surface);

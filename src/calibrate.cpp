@@ -29,8 +29,8 @@ void CalibrationOptions::validate() const {
   if (!(step > 0 && std::isfinite(step))) fail("step", fmt::format("must be > 0 m, got {}", step));
   if (max_rounds < 1 || max_rounds > 100)
     fail("max_rounds", fmt::format("must be in [1, 100], got {}", max_rounds));
-  if (!(max_margin > 0 && std::isfinite(max_margin)))
-    fail("max_margin", fmt::format("must be > 0 m, got {}", max_margin));
+  if (!(max_margin > 0 && max_margin <= max_value_margin))
+    fail("max_margin", fmt::format("must be in (0, {}] m, got {}", max_value_margin, max_margin));
 }
 
 double CalibrationCheck::largest_miss() const {
@@ -67,6 +67,11 @@ std::optional<CalibrationCheck> check(const ZoneFile& zone, const CalibrationOpt
   vo.dataset = o.dataset;
   const VerifySummary v = verify_zone(zone, vo, progress).summary;
   if (v.interrupted) return std::nullopt;
+  if (v.verified_nothing())
+    throw std::runtime_error(fmt::format(
+        "calibrate: the protocol (seed {}) simulated no run: in none of its {} trials does the "
+        "ego complete the maneuver with the profiles given",
+        seed, v.trials));
   c.trials = v.trials;
   c.box_false_negatives = v.leaving_false_negatives;
   c.false_negatives = v.counts[int(TrialClass::FalseNegative)] - v.leaving_false_negatives;
@@ -142,7 +147,8 @@ std::string CalibrationSummary::report() const {
   if (interrupted)
     return s + (found ? fmt::format("interrupted while confirming the margin {:.2f} m", margin)
                       : std::string("interrupted before a margin removed the misses"));
-  if (!found) return s + fmt::format("no margin up to {:.2f} m removed the misses", margin);
+  if (!found)
+    return s + fmt::format("no margin up to {:.2f} m removed the misses ({})", margin, limit);
   s += fmt::format("calibrated margin {:.2f} m; confirmation: {}\n", margin, confirm.report());
   return s + (confirmed() ? "confirmed: no miss on the disjoint set"
                           : "NOT confirmed: the disjoint set still has misses");
@@ -179,8 +185,15 @@ CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions
         return finish(false);
       }
     }
-    if (int(out.rounds.size()) >= options.max_rounds || margin > options.max_margin)
+    if (int(out.rounds.size()) >= options.max_rounds) {
+      out.limit = fmt::format("max_rounds = {} rounds run", options.max_rounds);
       return finish(false);
+    }
+    if (margin > options.max_margin) {
+      out.limit = fmt::format("the next round's margin {:.2f} m exceeds max_margin = {:.2f} m",
+                              margin, options.max_margin);
+      return finish(false);
+    }
     const auto round_start = Clock::now();
     const ZoneFile z = lowered(zone, margin, options.dataset);
     CalibrationRound round;
@@ -256,20 +269,20 @@ void write_calibration_rounds(const std::string& path, const std::string& identi
 
 std::vector<CalibrationRound> read_calibration_rounds(const std::string& path,
                                                       const std::string& identity) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(fmt::format("{}: cannot open", path));
+  detail::TextLines in(path);
   std::string line;
-  std::getline(in, line);
+  in.next(line);
   if (line != identity)
     throw std::runtime_error(fmt::format(
         "{}:1: written for another zone or other options (it says '{}', this run is '{}')", path,
         line, identity));
-  std::getline(in, line);
+  in.next(line);
   const std::vector<std::string> head = detail::split_csv_line(line);
   if (line != rounds_header)
     throw std::runtime_error(fmt::format("{}:2: not a calibration rounds header", path));
   std::vector<CalibrationRound> out;
-  for (int row = 3; std::getline(in, line); ++row) {
+  while (in.next(line)) {
+    const int row = in.row();
     const std::vector<std::string> f = detail::split_csv_line(line);
     if (f.size() != head.size())
       throw std::runtime_error(fmt::format("{}:{}: {} columns, expected {} (a truncated file?)",

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <set>
 #include <stdexcept>
 #include <string_view>
@@ -190,6 +191,8 @@ const SceneObstacle* Scene::obstacle(long id) const {
 }
 
 Scene read_commonroad(const std::string& path) {
+  if (std::filesystem::is_directory(path))  // pugixml would report an allocation failure
+    throw std::runtime_error(fmt::format("{}: is a directory, not a CommonRoad XML file", path));
   pugi::xml_document doc;
   const pugi::xml_parse_result parsed = doc.load_file(path.c_str());
   if (!parsed)

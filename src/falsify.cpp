@@ -33,7 +33,8 @@ void FalsifyOptions::validate() const {
     fail("search_step", fmt::format("must be in (0, 0.25] s, got {}", search_step));
   if (!(margin >= 0 && std::isfinite(margin)))
     fail("margin", fmt::format("must be >= 0, got {}", margin));
-  if (threads < 0) fail("threads", fmt::format("must be >= 0, got {}", threads));
+  if (threads < 0 || threads > max_threads)
+    fail("threads", fmt::format("must be in [0, {}], got {}", max_threads, threads));
 }
 
 namespace {

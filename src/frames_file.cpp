@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "hjzones/perception.hpp"
+#include "hjzones/resources.hpp"
 #include "text_file.hpp"
 
 namespace hjzones {
@@ -89,18 +90,21 @@ void write_frames(const std::string& path, const FramesFile& file) {
 }
 
 FramesFile read_frames(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(fmt::format("{}: cannot open", path));
+  detail::TextLines in(path);
   FramesFile file;
   std::string text;
   LineReader r{path, 0};
-  while (std::getline(in, text)) {
-    ++r.line;
+  double bytes = 0;  // read so far: the frames take about as much memory as their text
+  while (in.next(text)) {
+    r.line = in.row();
+    bytes += double(text.size());
+    if (r.line % 4096 == 0)
+      check_fits_in_memory(2 * bytes, fmt::format("{}: {} frames", path, r.line));
     if (text.find_first_not_of(" \t\r") == std::string::npos) continue;
     json j;
     try {
       j = json::parse(text);
-    } catch (const json::parse_error& e) {
+    } catch (const json::exception& e) {  // a syntax error, or a number beyond a double
       throw std::runtime_error(fmt::format("{}:{}: not JSON: {}", path, r.line, e.what()));
     }
     if (r.line == 1) {

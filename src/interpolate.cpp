@@ -15,6 +15,10 @@ AxisBracket bracket(const Axis& axis, double x) {
   double t = (x - axis.lower) / h;
   const int n = axis.points;
   if (axis.periodic) {
+    if (!(std::abs(t) <= max_periodic_wraps * n))
+      throw std::out_of_range(
+          fmt::format("axis '{}': coordinate {} is more than {} periods from [{}, {}]", axis.name,
+                      x, max_periodic_wraps, axis.lower, axis.upper));
     t = std::fmod(t, double(n));
     if (t < 0) t += n;
     const int i0 = std::min(int(std::floor(t)), n - 1);

@@ -15,6 +15,24 @@ namespace hjzones {
 
 namespace fs = std::filesystem;
 
+void check_distinct_outputs(const std::vector<std::pair<std::string, std::string>>& outputs) {
+  std::error_code ec;
+  auto same = [&](const std::string& a, const std::string& b) {
+    if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+    return fs::weakly_canonical(fs::absolute(a, ec), ec) ==
+           fs::weakly_canonical(fs::absolute(b, ec), ec);
+  };
+  for (std::size_t i = 0; i < outputs.size(); ++i)
+    for (std::size_t j = i + 1; j < outputs.size(); ++j) {
+      const auto& [what_a, a] = outputs[i];
+      const auto& [what_b, b] = outputs[j];
+      if (!a.empty() && !b.empty() && same(a, b))
+        throw std::invalid_argument(
+            fmt::format("{} '{}' and {} '{}' name the same file; give each output its own", what_a,
+                        a, what_b, b));
+    }
+}
+
 void check_output_file(const std::string& path, std::string_view what,
                        const std::vector<std::string>& inputs) {
   auto fail = [&](const std::string& why) {

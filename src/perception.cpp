@@ -126,10 +126,21 @@ double DetectionCounts::precision() const {
   return n ? double(matched) / double(n) : std::numeric_limits<double>::quiet_NaN();
 }
 
+void FilterOptions::validate() const {
+  auto positive = [](double v, const char* field) {
+    if (!(v > 0 && std::isfinite(v)))
+      throw std::invalid_argument(
+          fmt::format("FilterOptions.{} = {} must be a finite number > 0 (m)", field, v));
+  };
+  positive(match_radius, "match_radius");
+  positive(radius, "radius");
+  check_margin(margin, "FilterOptions.margin");
+  team_size(threads, "FilterOptions");
+}
+
 PerceptionMetrics evaluate_perception(const Zone& zone, const FramesFile& file,
                                       const FilterOptions& o) {
-  if (!(o.match_radius > 0)) throw std::invalid_argument("filter: match_radius must be > 0");
-  if (!(o.radius > 0)) throw std::invalid_argument("filter: radius must be > 0");
+  o.validate();
   const bool lane = std::visit(
       [](const auto& m) {
         return std::decay_t<decltype(m)>::frame_reference == FrameReference::EgoLane;

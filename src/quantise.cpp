@@ -22,8 +22,12 @@ double slack(double v) {
 void QuantiseOptions::validate() const {
   if (bits != 8 && bits != 16)
     throw std::invalid_argument(fmt::format("quantise: bits = {} must be 8 or 16", bits));
-  if (!(scale > 0 && std::isfinite(scale)))
-    throw std::invalid_argument(fmt::format("quantise: scale = {} must be a number > 0", scale));
+  if (!(scale >= 1e-6 && scale <= 1e6))
+    throw std::invalid_argument(
+        fmt::format("quantise: scale = {} must be in [1e-6, 1e6] m", scale));
+  if (!(max_growth >= 0 && max_growth <= 1e6))
+    throw std::invalid_argument(
+        fmt::format("quantise: max_growth = {} must be in [0, 1e6]", max_growth));
 }
 
 QuantisedDataset quantise_towards_inside(const std::string& name, std::span<const float> values,
@@ -79,26 +83,52 @@ QuantiseSummary export_quantised_zone(const std::string& in, const std::string& 
   header.attributes["quantised"] =
       fmt::format("{} bits, asinh(V / {} m), rounded towards the inside, from {}", options.bits,
                   options.scale, in);
-  write_value_file(out, header, datasets);
-
+  // Staged: `out` is replaced only by a file that passed the comparison below.
+  const std::string staged = out + ".tmp";
+  write_value_file(staged, header, datasets);
   QuantiseSummary s{
-      in, out, options.bits, std::filesystem::file_size(in), std::filesystem::file_size(out), {}};
-  const ZoneFile back = read_zone_file(out);
-  for (std::size_t k = 0; k < datasets.size(); ++k) {
-    const std::vector<float>& v = *originals[k];
-    const std::vector<float>& d = k == 0 ? back.zone : back.baseline;
-    QuantisedDatasetReport r{datasets[k].name};
-    for (std::size_t i = 0; i < v.size(); ++i) {
-      const double below = double(v[i]) - double(d[i]);
-      r.worst_below = std::max(r.worst_below, below);
-      if (std::abs(v[i]) <= 1) r.worst_below_near = std::max(r.worst_below_near, below);
-      r.inside_float += v[i] <= 0;
-      r.inside_quantised += d[i] <= 0;
-      r.inside_lost += v[i] <= 0 && d[i] > 0;
-      r.raised += d[i] > v[i];
+      in, out, options.bits, std::filesystem::file_size(in), std::filesystem::file_size(staged),
+      {}};
+  std::string failure;
+  try {
+    const ZoneFile back = read_zone_file(staged);
+    for (std::size_t k = 0; k < datasets.size(); ++k) {
+      const std::vector<float>& v = *originals[k];
+      const std::vector<float>& d = k == 0 ? back.zone : back.baseline;
+      QuantisedDatasetReport r{datasets[k].name};
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        const double below = double(v[i]) - double(d[i]);
+        r.worst_below = std::max(r.worst_below, below);
+        if (std::abs(v[i]) <= 1) r.worst_below_near = std::max(r.worst_below_near, below);
+        r.inside_float += v[i] <= 0;
+        r.inside_quantised += d[i] <= 0;
+        r.inside_lost += v[i] <= 0 && d[i] > 0;
+        r.raised += d[i] > v[i];
+      }
+      const double growth = double(r.inside_quantised - r.inside_float) /
+                            double(std::max<std::int64_t>(1, r.inside_float));
+      std::string why;
+      if (r.inside_lost || r.raised)
+        why = fmt::format("the {}-bit '{}' lost {} inside nodes and raised {} values", options.bits,
+                          r.name, r.inside_lost, r.raised);
+      else if (growth > options.max_growth)
+        why = fmt::format(
+            "the {}-bit codes of scale {} m grow the '{}' zone from {} to {} nodes (+{:.3g} %, "
+            "more than max_growth {:.3g} %); choose a scale near the values near the boundary "
+            "(default 1 m) or 16 bits",
+            options.bits, options.scale, r.name, r.inside_float, r.inside_quantised, 100 * growth,
+            100 * options.max_growth);
+      if (failure.empty()) failure = why;
+      s.datasets.push_back(r);
     }
-    s.datasets.push_back(r);
+  } catch (const std::exception& e) {
+    failure = fmt::format("the compact file failed its own reading: {}", e.what());
   }
+  if (!failure.empty()) {
+    std::filesystem::remove(staged);
+    throw std::runtime_error(fmt::format("export: {}; {} not written", failure, out));
+  }
+  std::filesystem::rename(staged, out);
   return s;
 }
 

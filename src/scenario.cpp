@@ -452,9 +452,10 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
     r.number(*t, "collision", "radius", "> 0 (m)", positive, s.collision_radius);
     r.number(*t, "collision", "safety_buffer", ">= 0 (m)", non_negative, s.safety_buffer);
     r.boolean(*t, "collision", "cell_margin", s.cell_margin);
-    r.number(*t, "collision", "value_margin", ">= 0 (m)", non_negative, s.value_margin);
+    const auto margin = [](double v) { return v >= 0 && v <= max_value_margin; };
+    r.number(*t, "collision", "value_margin", "in [0, 10000] (m)", margin, s.value_margin);
     double m = 0;
-    if (r.number(*t, "collision", "baseline_value_margin", ">= 0 (m)", non_negative, m))
+    if (r.number(*t, "collision", "baseline_value_margin", "in [0, 10000] (m)", margin, m))
       s.baseline_value_margin = m;
   }
 
@@ -551,11 +552,13 @@ void Scenario::validate() const {
     fail("collision_radius", fmt::format("must be finite and > 0 m, got {}", collision_radius));
   if (!non_negative(safety_buffer))
     fail("safety_buffer", fmt::format("must be finite and >= 0 m, got {}", safety_buffer));
-  if (!non_negative(value_margin))
-    fail("value_margin", fmt::format("must be finite and >= 0 m, got {}", value_margin));
-  if (baseline_value_margin && !non_negative(*baseline_value_margin))
+  const auto margin = [](double v) { return v >= 0 && v <= max_value_margin; };
+  if (!margin(value_margin))
+    fail("value_margin",
+         fmt::format("must be in [0, {}] m, got {}", max_value_margin, value_margin));
+  if (baseline_value_margin && !margin(*baseline_value_margin))
     fail("baseline_value_margin",
-         fmt::format("must be finite and >= 0 m, got {}", *baseline_value_margin));
+         fmt::format("must be in [0, {}] m, got {}", max_value_margin, *baseline_value_margin));
 
   for (const auto* v : {&ego, &contender}) {
     const std::string name = v == &ego ? "ego" : "contender";

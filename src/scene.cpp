@@ -97,8 +97,14 @@ SceneEgo scene_ego(const Scene& scene, long obstacle_id) {
   return lane_following_ego(scene, pp);
 }
 
+void SceneOptions::validate() const {
+  check_margin(margin, "SceneOptions.margin");
+  team_size(threads, "SceneOptions");
+}
+
 std::vector<SceneRow> evaluate_scene(const Zone& zone, const Scene& scene, const SceneEgo& ego,
                                      const SceneOptions& options) {
+  options.validate();
   const FrameReference reference = frame_reference_of(zone);
   if (reference == FrameReference::EgoLane && scene.lanelets.empty())
     throw std::runtime_error(

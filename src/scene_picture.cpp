@@ -72,9 +72,16 @@ void vehicle_path(cairo_t* cr, const Pose& p, double length, double width) {
 
 }  // namespace
 
+void check_scene_view(double view, std::string_view what) {
+  if (!(view == 0 || (view >= 0.5 && view <= 1e5)))
+    throw std::invalid_argument(fmt::format(
+        "{} = {} must be 0 (the zone's box) or a half-width in [0.5, 100000] m", what, view));
+}
+
 void draw_scene_step(const std::string& path, const Zone& zone, const Scene& scene,
                      const SceneEgo& ego, const std::vector<SceneRow>& rows, int step,
                      double view) {
+  check_scene_view(view, "view");
   const int k = step - ego.first_step;
   if (k < 0 || k >= int(ego.poses.size()))
     throw std::invalid_argument(

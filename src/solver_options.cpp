@@ -1,5 +1,7 @@
 #include "hjzones/solver_options.hpp"
 
+#include <omp.h>
+
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -32,6 +34,13 @@ namespace {
   throw std::invalid_argument("solver options: " + msg);
 }
 }  // namespace
+
+int team_size(int threads, std::string_view what) {
+  if (threads < 0 || threads > max_threads)
+    throw std::invalid_argument(fmt::format("{}: threads = {} must be in [0, {}] (0: all cores)",
+                                            what, threads, max_threads));
+  return threads > 0 ? threads : omp_get_max_threads();
+}
 
 void SchemeOptions::validate() const {
   if (rk_order < 1 || rk_order > 3) fail(fmt::format("rk_order = {} must be 1, 2 or 3", rk_order));

@@ -259,7 +259,10 @@ ValueFileContents read_header(hid_t file, const std::string& path) {
   for (const std::string& name : attr_names) {
     if (reserved_set().count(name) != 0) continue;
     Attribute a = open_attribute(file, name, path);
-    if (a.type_class != H5T_STRING || a.count != 1) continue;
+    if (a.type_class != H5T_STRING || a.count != 1) {
+      h.non_string_attributes.push_back(name);
+      continue;
+    }
     h.attributes[name] = read_strings(a, name, path)[0];
   }
 

@@ -45,18 +45,18 @@ void write_trials_csv(const std::string& path, const VerifyResult& r) {
 
 std::vector<Trial> read_trials_csv(const std::string& path,
                                    const std::vector<std::string>& axis_names) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(fmt::format("{}: cannot open", path));
+  detail::TextLines in(path);
   const std::size_t n = axis_names.size(), columns = n + 13;
   std::string line;
-  std::getline(in, line);
+  in.next(line);
   std::vector<std::string> head = detail::split_csv_line(line);
   if (head.size() != columns || head[0] != "trial" ||
       !std::equal(axis_names.begin(), axis_names.end(), head.begin() + 1))
     throw std::runtime_error(
         fmt::format("{}:1: not a trials file of this zone (its columns differ)", path));
   std::vector<Trial> out;
-  for (int row = 2; std::getline(in, line); ++row) {
+  while (in.next(line)) {
+    const int row = in.row();
     const std::vector<std::string> f = detail::split_csv_line(line);
     auto number = [&](std::size_t k) { return detail::csv_number(path, row, head[k], f[k]); };
     if (f.size() != columns)

@@ -149,8 +149,8 @@ bool for_each_item(std::int64_t n, int threads, std::vector<char>& finished,
   std::atomic<bool> stop{false};
   std::mutex report;
   std::exception_ptr error;
-#pragma omp parallel for schedule(dynamic, 1) \
-    num_threads(threads > 0 ? threads : omp_get_max_threads())
+  const int team = team_size(threads, "verification");
+#pragma omp parallel for schedule(dynamic, 1) num_threads(team)
   for (std::int64_t i = 0; i < n; ++i) {
     if (stop.load(std::memory_order_relaxed) || finished[std::size_t(i)]) continue;
     try {

@@ -37,7 +37,8 @@ void VerifyOptions::validate() const {
     fail("contender_speeds", fmt::format("must be >= 1, got {}", contender_speeds));
   for (double p : profiles)
     if (!std::isfinite(p)) fail("profiles", "must be finite numbers");
-  if (threads < 0) fail("threads", fmt::format("must be >= 0, got {}", threads));
+  if (threads < 0 || threads > max_threads)
+    fail("threads", fmt::format("must be in [0, {}], got {}", max_threads, threads));
   mpc.validate();
 }
 
@@ -159,6 +160,16 @@ std::vector<double> run_profiles(const M& m, const Scenario& sc, const VerifyOpt
   return o.profiles.empty() ? m.default_profiles(sc.ego) : o.profiles;
 }
 
+// Two records of one trial, equal in every field the trials file holds (NaN equal to NaN).
+bool same_record(const Trial& a, const Trial& b) {
+  auto same = [](double x, double y) { return x == y || (std::isnan(x) && std::isnan(y)); };
+  return a.index == b.index && a.state == b.state && same(a.zone_value, b.zone_value) &&
+         a.observed == b.observed && a.profile == b.profile && same(a.value, b.value) &&
+         same(a.closest_distance, b.closest_distance) && same(a.closest_time, b.closest_time) &&
+         a.completing_runs == b.completing_runs && a.at_box_face == b.at_box_face &&
+         a.leaving_axis == b.leaving_axis;
+}
+
 template <class M>
 VerifyResult verify_maneuver(const M& m, const ZoneFile& f, const VerifyOptions& o,
                              const VerificationProgress& progress,
@@ -172,20 +183,8 @@ VerifyResult verify_maneuver(const M& m, const ZoneFile& f, const VerifyOptions&
   r.profile_name = std::string(M::profile_name);
   const std::int64_t n = std::int64_t(states.size());
   r.trials.resize(std::size_t(n));
-  std::vector<char> finished(std::size_t(n), 0);
-  for (const Trial& t : finished_before) {
-    const std::size_t i = std::size_t(t.index);
-    if (t.index < 0 || t.index >= n ||
-        t.state != std::vector<double>(states[i].begin(), states[i].end()))
-      throw std::invalid_argument(fmt::format(
-          "resumed trial {} does not match this run's lattice (another zone file, seed or "
-          "lattice options)",
-          t.index));
-    r.trials[i] = t;
-    finished[i] = 1;
-  }
   std::atomic<std::int64_t> simulated{0};
-  const bool stop = detail::for_each_item(n, o.threads, finished, progress, [&](std::int64_t i) {
+  auto simulate_trial = [&](std::int64_t i) {
     const auto& z0 = states[std::size_t(i)];
     Trial t;
     t.index = i;
@@ -209,7 +208,39 @@ VerifyResult verify_maneuver(const M& m, const ZoneFile& f, const VerifyOptions&
       }
       t.observed = j <= 0;
     }
-    r.trials[std::size_t(i)] = std::move(t);
+    return t;
+  };
+  // A resumed trial must be this run's: its state and zone value (the same lattice, zone file and
+  // dataset), and for a few of them the whole record simulated again (the same profiles, buffer
+  // and contender: the simulation is deterministic).
+  std::vector<char> finished(std::size_t(n), 0);
+  const std::size_t resumed = finished_before.size();
+  for (std::size_t k = 0; k < resumed; ++k) {
+    const Trial& t = finished_before[k];
+    const std::size_t i = std::size_t(t.index);
+    if (t.index < 0 || t.index >= n ||
+        t.state != std::vector<double>(states[i].begin(), states[i].end()))
+      throw std::invalid_argument(fmt::format(
+          "resumed trial {} does not match this run's lattice (another zone file, seed or "
+          "lattice options)",
+          t.index));
+    if (t.zone_value != c.zone_value(states[i]))
+      throw std::invalid_argument(fmt::format(
+          "resumed trial {} has zone value {} where this run's {} has {} (another zone file or "
+          "dataset)",
+          t.index, t.zone_value, to_string(o.dataset), c.zone_value(states[i])));
+    if ((k == 0 || k == resumed / 2 || k == resumed - 1) &&
+        !same_record(t, simulate_trial(t.index)))
+      throw std::invalid_argument(fmt::format(
+          "resumed trial {} simulated again differs from its record (other profiles, safety "
+          "buffer or contender options)",
+          t.index));
+    r.trials[i] = t;
+    finished[i] = 1;
+  }
+  simulated = 0;
+  const bool stop = detail::for_each_item(n, o.threads, finished, progress, [&](std::int64_t i) {
+    r.trials[std::size_t(i)] = simulate_trial(i);
   });
   if (stop) {
     std::vector<Trial> kept;
@@ -290,9 +321,12 @@ std::string VerifySummary::report() const {
       fmt::format("{} {}: {} trials ({} runs) in {:.1f} s, {:.1f} trials/s{}\n", maneuver, dataset,
                   trials, runs, seconds, seconds > 0 ? double(trials) / seconds : 0.0,
                   interrupted ? " (interrupted)" : "");
-  if (dataset == "zone")
-    out += fmt::format("  {} trials ({:.1f} %) have a run whose ego completes the maneuver\n",
-                       completing, 100.0 * double(completing) / n);
+  out += fmt::format("  {} trials ({:.1f} %) have a run whose ego completes the maneuver\n",
+                     completing, 100.0 * double(completing) / n);
+  if (verified_nothing())
+    out +=
+        "  nothing is verified: with no run whose ego completes the maneuver none was "
+        "simulated (other profiles?)\n";
   out += fmt::format("  TP {:.1f} %  TN {:.1f} %  FP {:.1f} %  FN {:.2f} % ({} false negatives",
                      pct(TrialClass::TruePositive), pct(TrialClass::TrueNegative),
                      pct(TrialClass::FalsePositive), pct(TrialClass::FalseNegative),

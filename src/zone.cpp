@@ -25,6 +25,11 @@ ZoneVerdict verdict_of(double v, double margin) {
                        : (v <= margin ? ZoneVerdict::Inside : ZoneVerdict::Outside);
 }
 
+void check_margin(double margin, std::string_view what) {
+  if (!std::isfinite(margin))
+    throw std::invalid_argument(fmt::format("{} = {} must be a finite number (m)", what, margin));
+}
+
 namespace {
 
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
@@ -44,12 +49,14 @@ double corners(const float* v, const std::int64_t* up, const double* w) {
 
 }  // namespace
 
-// On the grid along axis a at t = (z - lower) / h: any finite t on a periodic axis, within the
-// reference interpolation's relative tolerance of [0, points - 1] (interpolate.hpp) elsewhere.
+// On the grid along axis a at t = (z - lower) / h: within max_periodic_wraps periods on a periodic
+// axis, within the reference interpolation's relative tolerance of [0, points - 1]
+// (interpolate.hpp) elsewhere; never a NaN (the comparisons fail for it).
 namespace {
 template <class AxisLookup>
 bool on_axis(const AxisLookup& a, double t) {
-  return std::isfinite(t) && (a.periodic || (t >= -1e-9 && t <= a.last + 1e-9));
+  return a.periodic ? std::abs(t) <= max_periodic_wraps * a.points
+                    : t >= -1e-9 && t <= a.last + 1e-9;
 }
 }  // namespace
 
@@ -60,14 +67,14 @@ bool Zone::locate(const AxisLookup* axes, const double* state, std::int64_t& bas
   for (int k = 0; k < N; ++k) {
     const AxisLookup& a = axes[k];
     double t = (state[k] - a.lower) * a.inverse_spacing;
-    if (!std::isfinite(t)) return false;
+    if (!on_axis(a, t)) return false;
     int i = 0;
     if (a.periodic) {
-      t -= a.points * std::floor(t / a.points);
+      // The rounding of the wrap may leave t a hair outside [0, points].
+      t = std::clamp(t - a.points * std::floor(t / a.points), 0.0, double(a.points));
       i = std::min(int(t), a.points - 1);
       up[k] = (i + 1 == a.points ? -i : 1) * a.stride;
     } else {
-      if (!on_axis(a, t)) return false;
       t = std::clamp(t, 0.0, a.last);
       i = std::min(int(t), a.points - 2);
       up[k] = a.stride;
@@ -230,6 +237,7 @@ double Zone::value(std::span<const double> state, ZoneDataset dataset) const {
 }
 
 ZoneVerdict Zone::verdict(std::span<const double> state, double margin, ZoneDataset dataset) const {
+  check_margin(margin, "zone query: margin");
   return verdict_of(value(state, dataset), margin);
 }
 
@@ -250,7 +258,7 @@ void Zone::value(std::span<const double> states, std::span<double> out, ZoneData
     throw std::invalid_argument(fmt::format(
         "zone query: {} coordinates are not {} states of rank {}", states.size(), out.size(), d));
   const float* data = values(dataset).data();
-  const int team = threads > 0 ? threads : omp_get_max_threads();
+  const int team = team_size(threads, "zone query");
   with_rank([&]<int N>() {
     batch_rank<N>(lookup_.data(), data, states.data(), out.data(), std::int64_t(out.size()), team);
   });
@@ -258,6 +266,7 @@ void Zone::value(std::span<const double> states, std::span<double> out, ZoneData
 
 void Zone::verdict(std::span<const double> states, std::span<ZoneVerdict> out, double margin,
                    ZoneDataset dataset, int threads) const {
+  check_margin(margin, "zone query: margin");
   std::vector<double> v(out.size());
   value(states, v, dataset, threads);
   for (std::size_t i = 0; i < v.size(); ++i) out[i] = verdict_of(v[i], margin);

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "hjzones/resources.hpp"
 #include "hjzones/zone.hpp"
 #include "text_file.hpp"
 
@@ -17,10 +18,9 @@ namespace {
 
 // The states of `path` in the zone's axis order, row-major.
 std::vector<double> read_states(const std::string& path, const Zone& zone) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(fmt::format("{}: cannot open", path));
+  detail::TextLines in(path);
   std::string line;
-  if (!std::getline(in, line)) throw std::runtime_error(fmt::format("{}: empty file", path));
+  if (!in.next(line)) throw std::runtime_error(fmt::format("{}: empty file", path));
   const std::vector<std::string> head = detail::split_csv_line(line);
   std::vector<std::size_t> column;
   for (const Axis& a : zone.axes()) {
@@ -32,7 +32,13 @@ std::vector<double> read_states(const std::string& path, const Zone& zone) {
     column.push_back(c);
   }
   std::vector<double> states;
-  for (int row = 2; std::getline(in, line); ++row) {
+  while (in.next(line)) {
+    const int row = in.row();
+    // An input that never ends (a device) is refused before it outgrows the machine: the states
+    // and their answers take about 2 x 8 bytes a coordinate.
+    if (row % 65536 == 0)
+      check_fits_in_memory(2.0 * sizeof(double) * double(states.size()),
+                           fmt::format("{}: the query of {} states", path, row));
     if (line.empty() || line == "\r") continue;
     const std::vector<std::string> f = detail::split_csv_line(line);
     if (f.size() != head.size())
@@ -45,9 +51,15 @@ std::vector<double> read_states(const std::string& path, const Zone& zone) {
 
 }  // namespace
 
+void QueryCsvOptions::validate() const {
+  if (datasets.empty()) throw std::invalid_argument("QueryCsvOptions.datasets: no dataset");
+  check_margin(margin, "QueryCsvOptions.margin");
+  team_size(threads, "QueryCsvOptions");
+}
+
 std::int64_t query_csv(const Zone& zone, const std::string& states_path,
                        const std::string& out_path, const QueryCsvOptions& o) {
-  if (o.datasets.empty()) throw std::invalid_argument("query_csv: no dataset asked for");
+  o.validate();
   for (ZoneDataset d : o.datasets) (void)zone.values(d);  // a missing baseline throws now
   const std::vector<double> states = read_states(states_path, zone);
   const std::size_t d = std::size_t(zone.rank()), n = states.size() / d;

@@ -122,7 +122,7 @@ class ZoneEngine {
         tab_(grid_),
         base_tab_(base_grid_),
         ego_tab_(ego_grid_) {
-    threads_ = sc_.solver.threads > 0 ? sc_.solver.threads : omp_get_max_threads();
+    threads_ = team_size(sc_.solver.threads, "zone computation");
     if constexpr (path_capable) path_ = model.path_constrained();
     for (int j = 0; j < NE; ++j)
       ego_stride_in_joint_[position[ego_axes[j]]] = lifted_grid_.stride(j);

@@ -79,18 +79,26 @@ void write_zone_file(const std::string& path, const Scenario& sc, const std::str
 namespace {
 
 // The margin attribute `name`, `absent` where there is none; `fail` is called for one that is not
-// a finite number >= 0.
+// a number in [0, max_value_margin].
 template <class Fail>
 double margin_of(const ValueFileContents& header, const char* name, double absent,
                  const Fail& fail) {
   const auto it = header.attributes.find(name);
-  if (it == header.attributes.end()) return absent;
+  if (it == header.attributes.end()) {
+    const auto& other = header.non_string_attributes;
+    if (std::find(other.begin(), other.end(), name) != other.end())
+      fail(fmt::format(
+          "attribute '{}' is not a string; hjzones writes it as the text of a number in [0, {}] "
+          "(m)",
+          name, max_value_margin));
+    return absent;
+  }
   double m = 0;
   const char *first = it->second.data(), *last = first + it->second.size();
   const auto [end, ec] = std::from_chars(first, last, m);
-  if (ec != std::errc() || end != last || !(m >= 0) || !std::isfinite(m))
-    fail(fmt::format("attribute '{}' must be a finite number >= 0 (m), got \"{}\"", name,
-                     it->second));
+  if (ec != std::errc() || end != last || !(m >= 0 && m <= max_value_margin))
+    fail(fmt::format("attribute '{}' must be a number in [0, {}] (m), got \"{}\"", name,
+                     max_value_margin, it->second));
   return m;
 }
 

@@ -33,3 +33,5 @@ add_test(NAME cli_smoke COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET
   $<BOOL:${HJZONES_SANITIZE}>)
 add_test(NAME cli_bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.sh
   $<TARGET_FILE:hjzones_cli> $<BOOL:${HJZONES_SANITIZE}>)
+add_test(NAME cli_bad_input_commands COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_commands_test.sh
+  $<TARGET_FILE:hjzones_cli> $<BOOL:${HJZONES_SANITIZE}>)

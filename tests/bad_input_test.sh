@@ -5,46 +5,7 @@
 set -euo pipefail
 cli="$1"
 sanitized="${2:-0}"  # 1 in the sanitizer build: skip the slower interrupt-and-resume cases
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-
-# expect_error CASE PATTERN COMMAND...: non-zero exit without a signal, PATTERN in stderr.
-expect_error() {
-  local name="$1" pattern="$2" rc=0
-  shift 2
-  "$@" >"$dir/stdout" 2>"$dir/stderr" || rc=$?
-  if [ "$rc" -eq 0 ]; then
-    fail "$name: exit 0"
-  elif [ "$rc" -ge 128 ]; then
-    fail "$name: killed by signal $((rc - 128))"; cat "$dir/stderr"
-  elif ! grep -q -- "$pattern" "$dir/stderr"; then
-    fail "$name: stderr lacks '$pattern':"; cat "$dir/stderr"
-  fi
-}
-# unchanged FILE...: each file's checksum is the one recorded by `record`.
-record() { sha256sum "$@" >"$dir/sums"; }
-unchanged() { sha256sum --quiet -c "$dir/sums" || fail "$1: an existing file changed"; }
-
-cat >"$dir/tiny.toml" <<'TOML'
-[scenario]
-maneuver = "turn"
-horizon = 1.0
-[grid.x_R]
-points = 9
-[grid.y_R]
-points = 9
-[grid.psi_E]
-points = 6
-[grid.psi_C]
-points = 6
-[grid.v_E]
-points = 3
-[grid.v_C]
-points = 3
-TOML
-"$cli" compute "$dir/tiny.toml" --baseline --quiet --out "$dir/tiny.h5" >/dev/null
+source "$(dirname "$0")/bad_input_lib.sh"
 at="psi_E=0,v_E=5,v_C=5"
 record "$dir/tiny.h5" "$dir/tiny.toml"
 
@@ -235,8 +196,4 @@ with h5py.File(sys.argv[1], 'r+') as f:
 expect_error "11 duplicate axis names" "x_R" "$cli" volume "$dir/dup.h5"
 
 unchanged "final"  # tiny.h5 and tiny.toml, used by every case
-if [ "$failures" -ne 0 ]; then
-  echo "bad_input_test: $failures failed"
-  exit 1
-fi
-echo "bad_input_test: ok"
+finish bad_input_test

@@ -34,7 +34,7 @@ test ! -e "$dir/x.h5"
 cat >"$dir/tiny.toml" <<'TOML'
 [scenario]
 maneuver = "turn"
-horizon = 1.0
+horizon = 4.0
 [grid.x_R]
 points = 9
 [grid.y_R]
@@ -58,7 +58,7 @@ grep -q "tiny.h5 .*%.*%.*%" "$dir/vol"
 test -s "$dir/tiny.svg"
 # verify and falsify end to end: the table, a CSV row per trial or state, pictures.
 "$cli" verify "$dir/tiny.h5" --trials 24 --headings 2 --ego-speeds 2 --contender-speeds 1 \
-  --profiles 0 --quiet --csv "$dir/trials.csv" --plot "$dir/vplots" >"$dir/ver"
+  --quiet --csv "$dir/trials.csv" --plot "$dir/vplots" >"$dir/ver"
 grep -q "TP .* TN .* FP .* FN" "$dir/ver"
 test "$(wc -l <"$dir/trials.csv")" -eq 25
 head -1 "$dir/trials.csv" | grep -q "^trial,x_R,y_R,psi_E,psi_C,v_E,v_C,zone_value,"
@@ -103,7 +103,7 @@ test -s "$dir/pics/two_lane_road_step2.svg"
 if "$cli" scene "$dir/tiny.h5" "$road" --view -1 >/dev/null 2>"$dir/err"; then
   echo "expected failure for a negative view"; exit 1
 fi
-grep -q -- "--view: -1 must be a number >= 0" "$dir/err"
+grep -q -- "--view = -1 must be 0 (the zone's box) or a half-width" "$dir/err"
 if "$cli" scene "$dir/tiny.h5" "$dir/states.csv" 2>"$dir/err"; then
   echo "expected failure for a file that is not CommonRoad XML"; exit 1
 fi
@@ -133,7 +133,7 @@ if grep -q "calibrated margin" "$dir/cal"; then
   test ! -e "$dir/tiny_cal.h5.rounds.csv"  # the finished rounds are dropped once written
   "$cli" volume "$dir/tiny_cal.h5" | grep -q "tiny_cal.h5 .*%"
   "$cli" verify "$dir/tiny_cal.h5" --trials 24 --headings 2 --ego-speeds 2 --contender-speeds 1 \
-    --profiles 0 --quiet | grep -q "TP .* TN .* FP .* FN"
+    --quiet | grep -q "TP .* TN .* FP .* FN"
 fi
 # the baseline's own margin: its attribute, the zone's values untouched
 "$cli" calibrate "$dir/tiny.h5" --dataset baseline --out "$dir/tiny_calb.h5" --trials 24 \
@@ -147,10 +147,10 @@ if "$cli" calibrate "$dir/tiny.h5" --out "$dir/x.h5" --fit-seed 3 --confirm-seed
   echo "expected failure for equal seeds"; exit 1
 fi
 grep -q "confirm_seed" "$dir/err"
-if "$cli" calibrate "$dir/tiny.h5" --out "$dir/y.h5" --resume 2>"$dir/err"; then
-  echo "expected failure for --resume without finished rounds"; exit 1
-fi
-grep -q "y.h5.rounds.csv: cannot open" "$dir/err"
+# --resume with no round finished before starts at round 1 (and says so).
+"$cli" calibrate "$dir/tiny.h5" --out "$dir/y.h5" --trials 24 --states 6 --max-rounds 1 --quiet \
+  --resume >"$dir/res" 2>&1 || true
+grep -q "no round finished before" "$dir/res"
 if "$cli" verify "$dir/tiny_sweep.h5" --dataset baseline --quiet 2>"$dir/err"; then
   echo "expected failure for a missing baseline"; exit 1
 fi

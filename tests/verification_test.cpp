@@ -191,7 +191,7 @@ VerifyOptions few_trials(int trials, int ego_speeds, int contender_speeds) {
   VerifyOptions o;
   o.trials = trials;
   o.headings = 2, o.ego_speeds = ego_speeds, o.contender_speeds = contender_speeds;
-  o.profiles = {0.0};
+  o.profiles = {3.0};  // full throttle: the ego completes the turn from every start
   return o;
 }
 
@@ -263,7 +263,8 @@ TEST(Verify, NamesTheAxisARunLeavesTheBoxByAndCountsTheOthers) {
 }
 
 TEST(Verify, AnInterruptedRunResumedFromItsCsvEqualsAnUninterruptedOne) {
-  const ZoneFile f = raised_zone(Turn{}, 1.0f);
+  ZoneFile f = raised_zone(Turn{}, 1.0f);
+  f.zone.assign(f.zone.size(), 1.25f);  // the datasets differ, as a zone and its baseline do
   VerifyOptions o = few_trials(16, 1, 1);
   o.dataset = ZoneDataset::Baseline;
   o.threads = 1;
@@ -287,9 +288,17 @@ TEST(Verify, AnInterruptedRunResumedFromItsCsvEqualsAnUninterruptedOne) {
     EXPECT_EQ(resumed.trials[i].leaving_axis, full.trials[i].leaving_axis);
   }
   EXPECT_EQ(resumed.summary.counts, full.summary.counts);
-  // Trials of another lattice are refused.
+  // Trials of another lattice, dataset, zone or profiles are refused (the last by simulating
+  // resumed trials again).
   VerifyOptions other = o;
   other.seed = 2;
+  EXPECT_THROW(verify_zone(f, other, {}, back), std::invalid_argument);
+  other = o;
+  other.dataset = ZoneDataset::Zone;
+  EXPECT_THROW(verify_zone(f, other, {}, back), std::invalid_argument);
+  EXPECT_THROW(verify_zone(raised_zone(Turn{}, 1.5f), o, {}, back), std::invalid_argument);
+  other = o;
+  other.profiles = {full.profiles.back() * 0.5};
   EXPECT_THROW(verify_zone(f, other, {}, back), std::invalid_argument);
   std::remove(csv.c_str());
 }

@@ -104,6 +104,54 @@ TEST(ZoneQuery, PeriodicAxesWrap) {
   EXPECT_NEAR(z.value(x), 0.75 * psi.coordinate(psi.points - 1) + 0.25 * psi.lower, 1e-6);
 }
 
+// Far beyond its range a periodic coordinate holds no angle: off the grid, in the batch and the
+// reference interpolation alike, from max_periodic_wraps periods on (it crashed at 1e25 and
+// extrapolated at 3e18); nearer, it wraps.
+TEST(ZoneQuery, PeriodicCoordinatesFarOutAreOffTheGrid) {
+  const Zone z(zone_of(small_turn(), [](const std::vector<double>& x) { return x[3]; }));
+  const Axis& psi = z.axes()[3];
+  const double period = psi.upper - psi.lower;
+  std::vector<double> x = {1, 2, 0.5, 0.3, 4, 5};
+  const double v = z.value(x);
+  x[3] = 0.3 + period * (max_periodic_wraps - 2);
+  EXPECT_NEAR(z.value(x), v, 1e-6);  // the double's rounding at 2^20 periods: 1e-9 rad
+  EXPECT_NEAR(interpolate(z.axes(), z.values(), x), v, 1e-6);
+  for (double far : {0.3 + period * (max_periodic_wraps + 2), -3e18, 3e18, 1e25, -1e300}) {
+    x[3] = far;
+    EXPECT_TRUE(std::isnan(z.value(x))) << far;
+    EXPECT_EQ(z.off_grid_axis(x), 3) << far;
+    EXPECT_THROW(interpolate(z.axes(), z.values(), x), std::out_of_range) << far;
+    std::vector<double> batch;
+    for (int i = 0; i < 5000; ++i) batch.insert(batch.end(), x.begin(), x.end());
+    std::vector<double> out(5000);
+    z.value(batch, out);
+    EXPECT_TRUE(std::isnan(out[0]) && std::isnan(out[4999])) << far;
+  }
+}
+
+// Arguments that would make nonsense of a query are refused: a margin that is not finite (NaN
+// or -inf put every state outside), a thread count outside [0, max_threads] (libgomp crashed).
+TEST(ZoneQuery, NonsenseArgumentsAreRefused) {
+  const Zone z(zone_of(small_turn(), [](const std::vector<double>&) { return -1.0; }));
+  const std::vector<double> x = {0, 0, 0.5, 0, 5, 5};
+  std::vector<double> states;
+  for (int i = 0; i < 5000; ++i) states.insert(states.end(), x.begin(), x.end());
+  std::vector<double> values(5000);
+  std::vector<ZoneVerdict> verdicts(5000);
+  for (double m : {std::nan(""), std::numeric_limits<double>::infinity(),
+                   -std::numeric_limits<double>::infinity()}) {
+    EXPECT_THROW(z.verdict(x, m), std::invalid_argument) << m;
+    EXPECT_THROW(z.verdict(states, verdicts, m), std::invalid_argument) << m;
+  }
+  for (int threads : {-1, max_threads + 1, 100000}) {
+    EXPECT_THROW(z.value(states, values, ZoneDataset::Zone, threads), std::invalid_argument);
+    EXPECT_THROW(z.verdict(states, verdicts, 0, ZoneDataset::Zone, threads), std::invalid_argument);
+  }
+  QueryCsvOptions o;
+  o.margin = std::nan("");
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+}
+
 TEST(ZoneQuery, OffTheGridIsADistinctAnswer) {
   const Zone z(zone_of(small_turn(), [](const std::vector<double>&) { return -1.0; }));
   std::vector<double> x = {0, 0, 0.5, 0, 5, 5};

@@ -73,7 +73,8 @@ struct CalibrationSummary {
   std::vector<CalibrationRound> rounds;  // the resumed ones first
   bool found = false;                    // a round was clean on the fit set
   double margin = 0;                     // its margin (the last round's if none)
-  CalibrationCheck confirm;              // with the confirm seed, if found
+  std::string limit;         // when none was found and not interrupted: the limit that stopped it
+  CalibrationCheck confirm;  // with the confirm seed, if found
   bool interrupted = false;  // keep_going stopped it: `rounds` are the finished ones, no verdict
   bool confirmed() const { return found && confirm.clean() && !interrupted; }
   double seconds = 0;          // of this run (the resumed rounds' own times are in them)

@@ -26,6 +26,12 @@ struct Axis {
   void validate(const std::string& context) const;
 };
 
+// A periodic axis wraps a coordinate at most this many periods from its range; one farther (a
+// heading of 1e25 rad) is off the grid: a double that large holds no angle to the grid's
+// precision (at 2^20 periods of 2 pi its rounding is 1e-9 rad), and its cell index would
+// overflow.
+inline constexpr double max_periodic_wraps = 1 << 20;
+
 // Row-major (first axis slowest) index mapping of a grid with points n_0 .. n_{N-1}:
 //   flat(i_0, .., i_{N-1}) = sum_k i_k * stride_k,
 //   stride_{N-1} = 1,  stride_k = stride_{k+1} * n_{k+1}.

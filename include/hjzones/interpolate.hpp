@@ -11,8 +11,9 @@
 namespace hjzones {
 
 // The two neighbouring nodes of coordinate x on one axis and the weight of the upper one:
-// value = (1 - w) u[i0] + w u[i1]. A periodic axis wraps; on a non-periodic axis x must lie in
-// [lower, upper] (else std::out_of_range naming the axis and its range); x must be finite.
+// value = (1 - w) u[i0] + w u[i1]. A periodic axis wraps x within max_periodic_wraps periods
+// (grid.hpp); on a non-periodic axis x must lie in [lower, upper]; else, and for a non-finite x,
+// std::out_of_range naming the axis and its range.
 struct AxisBracket {
   int i0 = 0, i1 = 0;
   double w = 0;

@@ -5,6 +5,7 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace hjzones {
@@ -16,6 +17,11 @@ namespace hjzones {
 // file is removed first).
 void check_output_file(const std::string& path, std::string_view what,
                        const std::vector<std::string>& inputs = {});
+
+// Throws std::invalid_argument "WHAT1 'P1' and WHAT2 'P2' name the same file" when two of the
+// (WHAT, PATH) `outputs` of one run would be written to one file (by identity when both exist,
+// else by absolute, normalised path, a symbolic link followed); empty paths are skipped.
+void check_distinct_outputs(const std::vector<std::pair<std::string, std::string>>& outputs);
 
 // Removes PATH.tmp (a regular file or a link, never what a link points to) left behind by a
 // writer that was killed while writing; returns whether there was one.

@@ -88,10 +88,12 @@ struct PerceptionMetrics {
   int frames = 0;
 };
 struct FilterOptions {
-  double match_radius = 2.0;  // m, > 0
-  double radius = 50;         // m, > 0: the plain distance subset
-  double margin = 0;          // m: in the zone if V <= margin
-  int threads = 0;
+  double match_radius = 2.0;  // m, finite, > 0
+  double radius = 50;         // m, finite, > 0: the plain distance subset
+  double margin = 0;          // m, finite: in the zone if V <= margin
+  int threads = 0;            // 0..max_threads, 0: all cores
+  // Throws std::invalid_argument naming the field of a value out of its range.
+  void validate() const;
 };
 // Throws std::runtime_error for a frame without a lane where the zone's maneuver needs one.
 PerceptionMetrics evaluate_perception(const Zone& zone, const FramesFile& frames,

@@ -25,7 +25,12 @@ namespace hjzones {
 
 struct QuantiseOptions {
   int bits = 16;       // 8 or 16
-  double scale = 1.0;  // m, > 0: below it the codes are nearly evenly spaced in metres
+  double scale = 1.0;  // m, in [1e-6, 1e6]: below it the codes are nearly evenly spaced in metres
+  // export_quantised_zone fails when the compact zone holds more nodes than the float one by more
+  // than this share of the float zone's: the codes of a scale far from the values' (a scale of
+  // 1 km spaces 8-bit codes 160 m apart on a lane change) would grow the zone without a word. The
+  // shipped zones grow by at most 0.12 % at 8 bits (docs/queries.md).
+  double max_growth = 0.01;  // in [0, 1e6]
   // Throws std::invalid_argument naming the field.
   void validate() const;
 };
@@ -53,7 +58,9 @@ struct QuantiseSummary {
 };
 
 // Writes `in`'s zone file with its datasets quantised to `out` (attributes kept, plus
-// "quantised"), then reads `out` back as a user would and compares it with `in` node by node.
+// "quantised"): to OUT.tmp first, read back as a user would and compared with `in` node by node,
+// renamed onto `out` only if no inside node was lost, no value raised and the zone grew by at
+// most max_growth; else std::runtime_error saying which, OUT.tmp removed and `out` untouched.
 QuantiseSummary export_quantised_zone(const std::string& in, const std::string& out,
                                       const QuantiseOptions& options);
 

@@ -22,6 +22,10 @@ inline constexpr int max_sweep_collision_times = 10000;
 inline constexpr int max_ego_snapshots = 100000;
 inline constexpr int max_ego_refinement = 64;
 
+// The largest value margin (m) a scenario, a zone file or a calibration may hold: 10 km, far
+// beyond any box's size (a larger one puts every state of the box inside).
+inline constexpr double max_value_margin = 1e4;
+
 struct Scenario {
   std::string source;  // file name (for messages)
   std::string text;    // the scenario file's text, stored in zone files
@@ -36,11 +40,12 @@ struct Scenario {
   // largest change of the centre distance over a grid cell (the maneuver's
   // collision_cell_margin), so that a node counts as colliding if any point of its cell does.
   bool cell_margin = true;
-  // m, >= 0: the zone's values are lowered by this after the computation (zone = {V <= margin}):
-  // where a calibration (hjzones calibrate) found one, it makes compute apply it.
+  // m, in [0, max_value_margin]: the zone's values are lowered by this after the computation
+  // (zone = {V <= margin}): where a calibration (hjzones calibrate) found one, it makes compute
+  // apply it.
   double value_margin = 0.0;
-  // m, >= 0: the same for the baseline, from its own calibration (hjzones calibrate --dataset
-  // baseline); unset: value_margin, both sets lowered alike.
+  // m, in [0, max_value_margin]: the same for the baseline, from its own calibration (hjzones
+  // calibrate --dataset baseline); unset: value_margin, both sets lowered alike.
   std::optional<double> baseline_value_margin;
   double baseline_margin() const { return baseline_value_margin.value_or(value_margin); }
   Completion completion = Completion::ByHorizon;

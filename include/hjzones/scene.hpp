@@ -52,8 +52,11 @@ struct SceneRow {
 
 struct SceneOptions {
   long ego = 0;       // the ego's obstacle id (0: the planning problem's vehicle)
-  double margin = 0;  // m: inside if V <= margin
-  int threads = 0;    // for the batch query; the rows do not depend on it
+  double margin = 0;  // m, finite: inside if V <= margin
+  int threads = 0;    // 0..max_threads (0: all cores), for the batch query; the rows do not
+                      // depend on it
+  // Throws std::invalid_argument naming the field of a value out of its range.
+  void validate() const;
 };
 
 // Every (step, object) pair of the steps at which the ego is on record, in step then object-id
@@ -81,5 +84,9 @@ void write_scene_csv(const std::string& path, const Zone& zone, const Scene& sce
 void draw_scene_step(const std::string& path, const Zone& zone, const Scene& scene,
                      const SceneEgo& ego, const std::vector<SceneRow>& rows, int step,
                      double view = 0);
+// A `view` draw_scene_step can show: 0, or a half-width in [0.5, 1e5] m (a smaller one shows less
+// than a vehicle, a larger one draws every vehicle smaller than a pixel, a blank picture). Throws
+// std::invalid_argument naming `what`.
+void check_scene_view(double view, std::string_view what);
 
 }  // namespace hjzones

@@ -121,7 +121,7 @@ struct StepEstimate {
 template <class Sys, int N>
 StepEstimate estimate_steps(const Grid<N>& grid, const Sys& sys, const SchemeOptions& scheme,
                             const SolveProblem& problem) {
-  const int threads = scheme.threads > 0 ? scheme.threads : omp_get_max_threads();
+  const int threads = team_size(scheme.threads, "solve");
   const AxisTables<float, N> tab(grid);
   const double rate = dissipation_bounds(grid, sys, tab, scheme.dissipation, threads).first;
   const double dt = rate > 0 ? scheme.cfl / rate : problem.horizon;
@@ -146,8 +146,8 @@ inline void check_step_limit(const SchemeOptions& scheme, const SolveProblem& pr
 template <class T>
 std::int64_t count_non_finite(std::span<const T> v, int threads = 0) {
   std::int64_t bad = 0;
-  if (threads <= 0) threads = omp_get_max_threads();
-#pragma omp parallel for num_threads(threads) reduction(+ : bad) schedule(static)
+  const int team = team_size(threads, "count_non_finite");
+#pragma omp parallel for num_threads(team) reduction(+ : bad) schedule(static)
   for (std::int64_t i = 0; i < std::int64_t(v.size()); ++i) bad += !std::isfinite(v[i]);
   return bad;
 }
@@ -159,7 +159,7 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SchemeOptions
                         const SolveProblem& problem, std::span<T> values,
                         const SolveHooks<T>& hooks) {
   const auto start = std::chrono::steady_clock::now();
-  const int threads = scheme.threads > 0 ? scheme.threads : omp_get_max_threads();
+  const int threads = team_size(scheme.threads, "solve");
   const AxisTables<T, N> tab(grid);
   const auto [rate, alpha] = dissipation_bounds(grid, sys, tab, D, threads);
   const double cfl_dt = rate > 0 ? scheme.cfl / rate : problem.horizon;

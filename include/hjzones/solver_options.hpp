@@ -26,6 +26,11 @@ enum class Accuracy { Low, Medium, High, VeryHigh };
 
 // More OpenMP threads than this are refused (libgomp fails on 100000 threads).
 inline constexpr int max_threads = 1024;
+// The OpenMP team for a `threads` argument: `threads`, or OpenMP's default for 0. Every parallel
+// entry point (solves, queries, verification) takes its team from here, so the library, the
+// command line and Python refuse the same counts: std::invalid_argument naming `what` outside
+// [0, max_threads].
+int team_size(int threads, std::string_view what);
 
 // How to solve: the same for every solve of a computation (a scenario's [solver] table).
 struct SchemeOptions {

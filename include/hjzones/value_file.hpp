@@ -21,6 +21,10 @@ struct ValueFileContents {
   double time = 0.0;       // time-to-go s of the value function (seconds)
   // Free-form string metadata (scheme, rk, cfl, program_version, scenario text, ...).
   std::map<std::string, std::string> attributes;
+  // Names of the other attributes that are not one string (a number, an array), which
+  // `attributes` leaves out; filled by read_value_file_header, so that a reader expecting one of
+  // them as a string can say so instead of taking it as absent.
+  std::vector<std::string> non_string_attributes;
   // Names of the float datasets present ("value", "baseline", ...), sorted by name; filled by
   // read_value_file_header and ignored by write_value_file. Quantised datasets are listed too,
   // and in `quantised_bits` with their code width.

@@ -81,6 +81,9 @@ struct VerifySummary {
   double inside_false_negative_max = 0;  // the largest zone value of the FN that stay inside
   double seconds = 0;
   bool interrupted = false;
+  // No trial had a run whose ego completes the maneuver (profiles it cannot drive): no run was
+  // simulated, and the table's "0 false negatives" verifies nothing.
+  bool verified_nothing() const { return trials > 0 && completing == 0; }
   std::string report() const;  // Table I with the paper's figures beside it
 };
 

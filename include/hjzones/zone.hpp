@@ -5,7 +5,8 @@
 //   V(z) = sum over the 2^N corners c of the cell holding z of  prod_k w_k(c_k) * V[c],
 //   t_k = (z_k - lower_k) / h_k,  i_k = floor(t_k),
 //   w_k(i_k + 1) = t_k - i_k,  w_k(i_k) = 1 - (t_k - i_k),
-// exact for multilinear functions of the nodes' values. A periodic axis (a heading) wraps. On a
+// exact for multilinear functions of the nodes' values. A periodic axis (a heading) wraps, within
+// max_periodic_wraps periods of its range (grid.hpp; farther is off the grid). On a
 // non-periodic axis a coordinate outside [lower, upper] is outside the modelled box: the value is
 // NaN and the verdict OffGrid, never clamped to an answer. That holds for the speed axes too,
 // whose bounds are the vehicles' model limits: the zone says nothing of a vehicle faster than
@@ -28,11 +29,15 @@ namespace hjzones {
 enum class ZoneVerdict : std::uint8_t {
   Inside,   // V <= margin
   Outside,  // V > margin
-  OffGrid,  // a coordinate outside the modelled box on a non-periodic axis, or not finite
+  OffGrid,  // a coordinate outside the modelled box or the periodic wraps, or not finite
 };
 std::string_view to_string(ZoneVerdict v);  // "inside", "outside", "off_grid"
 // The verdict of a queried value: OffGrid for NaN (Zone::value's answer off the grid).
 ZoneVerdict verdict_of(double value, double margin);
+// A margin (m) must be a finite number: NaN would make every state outside, -inf every state
+// outside and +inf every one inside. Throws std::invalid_argument "WHAT = M must be a finite
+// number (m)". Every query entry point taking a margin checks it here.
+void check_margin(double margin, std::string_view what);
 
 class Zone {
  public:
@@ -110,9 +115,11 @@ class Zone {
 // empty off the grid). Throws std::runtime_error naming the file, row and column of a bad field
 // or a missing axis column, before anything is written. Returns the number of rows.
 struct QueryCsvOptions {
-  std::vector<ZoneDataset> datasets = {ZoneDataset::Zone};
-  double margin = 0;  // m: inside if V <= margin
-  int threads = 0;
+  std::vector<ZoneDataset> datasets = {ZoneDataset::Zone};  // at least one
+  double margin = 0;                                        // m, finite: inside if V <= margin
+  int threads = 0;                                          // 0..max_threads, 0: all cores
+  // Throws std::invalid_argument naming the field of a value out of its range.
+  void validate() const;
 };
 std::int64_t query_csv(const Zone& zone, const std::string& states_path,
                        const std::string& out_path, const QueryCsvOptions& options = {});

@@ -194,3 +194,43 @@ def test_filter_reports_what_the_command_line_reports(tiny):
     assert m["frames"] == 4 and m["zone"]["objects"] > 0 and m["detector"].startswith("simulated")
     a = m["all"]
     assert a["recall"] == pytest.approx(a["matched"] / a["objects"])
+
+
+def test_nonsense_arguments_are_refused_as_on_the_command_line(tiny, tmp_path):
+    """The library's checks, shared with the command line (docs/reliability.md, second table)."""
+    zone, d, _ = tiny
+    s = random_states(zone, 5000, 4)
+    for threads in (-1, 1025, 100000):
+        with pytest.raises(ValueError, match=r"threads = -?\d+ must be in \[0, 1024\]"):
+            zone.value(s, threads=threads)
+        with pytest.raises(ValueError, match="threads"):
+            zone.verdict(s, threads=threads)
+        with pytest.raises(ValueError, match="threads"):
+            hjzones.scene(zone, ROAD, threads=threads)
+    for margin in (math.nan, math.inf, -math.inf):
+        with pytest.raises(ValueError, match="must be a finite number"):
+            zone.verdict(s[0], margin=margin)
+        with pytest.raises(ValueError, match="must be a finite number"):
+            zone.verdict(s, margin=margin)
+        with pytest.raises(ValueError, match="must be a finite number"):
+            hjzones.scene(zone, ROAD, margin=margin)
+    # A heading far beyond its range holds no angle: off the grid (1e25 crashed the interpreter).
+    for far in (1e25, -3e18):
+        x = s[0].copy()
+        x[3] = far
+        assert math.isnan(zone.value(x))
+        assert zone.verdict(x) == hjzones.Verdict.OFF_GRID
+        assert np.isnan(zone.value(np.tile(x, (5000, 1)))).all()
+    # compute checks its output as the command line does: never over its own scenario.
+    scenario = tmp_path / "s.toml"
+    scenario.write_text(TINY)
+    with pytest.raises(ValueError, match="is the input file"):
+        hjzones.compute(str(scenario), str(scenario))
+    assert scenario.read_text() == TINY
+    with pytest.raises(ValueError, match="threads"):
+        hjzones.compute(str(scenario), str(tmp_path / "z.h5"), threads=-2)
+    # Inputs without line ends, directories, a number beyond a double: named, not endless.
+    with pytest.raises(RuntimeError, match="a line longer than"):
+        hjzones.filter(zone, "/dev/zero")
+    with pytest.raises(RuntimeError, match="is a directory"):
+        hjzones.scene(zone, str(tmp_path))
