@@ -9,8 +9,10 @@ sanitized="${2:-0}"  # 1 in the sanitizer build: skip the interrupt case
 source "$(dirname "$0")/bad_input_lib.sh"
 road="$(dirname "$0")/data/two_lane_road.xml"
 axes="x_R,y_R,psi_E,psi_C,v_E,v_C"
-# A turn that can complete (horizon 4 s), and the same grid with another collision radius.
-sed 's/^horizon = 1.0$/horizon = 4.0/' "$dir/tiny.toml" >"$dir/t4.toml"
+# A turn that can complete (horizon 4 s; a coarser grid, to be quick under the sanitizers), and
+# the same grid with another collision radius.
+sed 's/^horizon = 1.0$/horizon = 4.0/; s/points = 9/points = 5/; s/points = 6/points = 4/' \
+  "$dir/tiny.toml" >"$dir/t4.toml"
 sed 's/^horizon = 4.0$/horizon = 4.0\n[collision]\nradius = 5.0/' "$dir/t4.toml" >"$dir/t4b.toml"
 for s in t4 t4b; do "$cli" compute "$dir/$s.toml" --baseline --quiet --out "$dir/$s.h5" >/dev/null; done
 "$cli" frames --from "$road" --out "$dir/frames.jsonl" >/dev/null

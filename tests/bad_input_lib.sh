@@ -4,12 +4,14 @@
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 failures=0
+cases=0  # expect_error calls: the refusals tried
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 
 # expect_error CASE PATTERN COMMAND...: non-zero exit without a signal, PATTERN in stderr.
 expect_error() {
   local name="$1" pattern="$2" rc=0
   shift 2
+  cases=$((cases + 1))
   "$@" >"$dir/stdout" 2>"$dir/stderr" || rc=$?
   if [ "$rc" -eq 0 ]; then
     fail "$name: exit 0"
@@ -48,5 +50,5 @@ finish() {
     echo "$1: $failures failed"
     exit 1
   fi
-  echo "$1: ok"
+  echo "$1: ok ($cases refusals tried)"
 }

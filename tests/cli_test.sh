@@ -34,7 +34,7 @@ test ! -e "$dir/x.h5"
 cat >"$dir/tiny.toml" <<'TOML'
 [scenario]
 maneuver = "turn"
-horizon = 4.0
+horizon = 1.0
 [grid.x_R]
 points = 9
 [grid.y_R]
@@ -56,8 +56,12 @@ grep -q "1 solve(s)" "$dir/log" && { echo "sweep ran one solve"; exit 1; }
 grep -q "tiny.h5 .*%.*%.*%" "$dir/vol"
 "$cli" plot "$dir/tiny.h5" --axes x_R,y_R --at psi_E=0,psi_C=0,v_E=5,v_C=5 --out "$dir/tiny.svg"
 test -s "$dir/tiny.svg"
-# verify and falsify end to end: the table, a CSV row per trial or state, pictures.
-"$cli" verify "$dir/tiny.h5" --trials 24 --headings 2 --ego-speeds 2 --contender-speeds 1 \
+# verify and falsify end to end: the table, a CSV row per trial or state, pictures. The tiny
+# zone's 1 s are too short for the turn: verify and calibrate take a coarser grid and 4 s.
+sed 's/^horizon = 1.0$/horizon = 4.0/; s/points = 9/points = 5/; s/points = 6/points = 4/' \
+  "$dir/tiny.toml" >"$dir/done.toml"
+"$cli" compute "$dir/done.toml" --baseline --quiet --out "$dir/done.h5" >/dev/null 2>&1
+"$cli" verify "$dir/done.h5" --trials 24 --headings 2 --ego-speeds 2 --contender-speeds 1 \
   --quiet --csv "$dir/trials.csv" --plot "$dir/vplots" >"$dir/ver"
 grep -q "TP .* TN .* FP .* FN" "$dir/ver"
 test "$(wc -l <"$dir/trials.csv")" -eq 25
@@ -125,30 +129,34 @@ if "$cli" filter "$dir/tiny.h5" "$dir/bad.jsonl" 2>"$dir/err"; then
   echo "expected failure for a frame without its fields"; exit 1
 fi
 grep -q "bad.jsonl:2: time: is missing" "$dir/err"
-# calibrate: rounds, the verdict, a file holding the margin that volume and verify read.
-"$cli" calibrate "$dir/tiny.h5" --out "$dir/tiny_cal.h5" --trials 24 --states 6 --quiet \
-  >"$dir/cal" || test $? -eq 1  # 1: not confirmed on the disjoint set (a verdict, not a failure)
-grep -q "round 1: margin 0.00 m" "$dir/cal"
-if grep -q "calibrated margin" "$dir/cal"; then
-  test ! -e "$dir/tiny_cal.h5.rounds.csv"  # the finished rounds are dropped once written
-  "$cli" volume "$dir/tiny_cal.h5" | grep -q "tiny_cal.h5 .*%"
-  "$cli" verify "$dir/tiny_cal.h5" --trials 24 --headings 2 --ego-speeds 2 --contender-speeds 1 \
-    --quiet | grep -q "TP .* TN .* FP .* FN"
-fi
-# the baseline's own margin: its attribute, the zone's values untouched
-"$cli" calibrate "$dir/tiny.h5" --dataset baseline --out "$dir/tiny_calb.h5" --trials 24 \
-  --states 6 --quiet >"$dir/calb" || test $? -eq 1
-grep -q "calibrating the baseline's value margin" "$dir/calb"
-if grep -q "calibrated margin" "$dir/calb"; then
-  h5diff "$dir/tiny.h5" "$dir/tiny_calb.h5" /value /value
-  grep -q "baseline_value_margin" "$dir/calb"
+# calibrate: rounds, the verdict, a file holding the margin that volume and verify read (not
+# under the sanitizers: 50 s there, and tests/verification_test.cpp runs the same calibration
+# code under them).
+if [ "$sanitized" != 1 ]; then
+  "$cli" calibrate "$dir/done.h5" --out "$dir/tiny_cal.h5" --trials 24 --states 6 --quiet \
+    >"$dir/cal" || test $? -eq 1  # 1: not confirmed on the disjoint set (a verdict, not a failure)
+  grep -q "round 1: margin 0.00 m" "$dir/cal"
+  if grep -q "calibrated margin" "$dir/cal"; then
+    test ! -e "$dir/tiny_cal.h5.rounds.csv"  # the finished rounds are dropped once written
+    "$cli" volume "$dir/tiny_cal.h5" | grep -q "tiny_cal.h5 .*%"
+    "$cli" verify "$dir/tiny_cal.h5" --trials 24 --headings 2 --ego-speeds 2 --contender-speeds 1 \
+      --quiet | grep -q "TP .* TN .* FP .* FN"
+  fi
+  # the baseline's own margin: its attribute, the zone's values untouched
+  "$cli" calibrate "$dir/done.h5" --dataset baseline --out "$dir/tiny_calb.h5" --trials 24 \
+    --states 6 --quiet >"$dir/calb" || test $? -eq 1
+  grep -q "calibrating the baseline's value margin" "$dir/calb"
+  if grep -q "calibrated margin" "$dir/calb"; then
+    h5diff "$dir/done.h5" "$dir/tiny_calb.h5" /value /value
+    grep -q "baseline_value_margin" "$dir/calb"
+  fi
 fi
 if "$cli" calibrate "$dir/tiny.h5" --out "$dir/x.h5" --fit-seed 3 --confirm-seed 3 2>"$dir/err"; then
   echo "expected failure for equal seeds"; exit 1
 fi
 grep -q "confirm_seed" "$dir/err"
 # --resume with no round finished before starts at round 1 (and says so).
-"$cli" calibrate "$dir/tiny.h5" --out "$dir/y.h5" --trials 24 --states 6 --max-rounds 1 --quiet \
+"$cli" calibrate "$dir/done.h5" --out "$dir/y.h5" --trials 24 --states 6 --max-rounds 1 --quiet \
   --resume >"$dir/res" 2>&1 || true
 grep -q "no round finished before" "$dir/res"
 if "$cli" verify "$dir/tiny_sweep.h5" --dataset baseline --quiet 2>"$dir/err"; then
