@@ -26,59 +26,55 @@ namespace {
 
 using namespace hjzones;
 
-// CLI11's own range checks print DBL_MAX in full; these name the bound in words.
-// CLI11 names the option in front of these messages.
-CLI::Validator threads_check() {
+// CLI11's own range checks print DBL_MAX in full; these name the bound in words, through the
+// library's strict parsers. CLI11 names the option in front of these messages.
+// `accepts(text)` is false (or throws) for a value the option refuses; `must_be` says why.
+template <class Accepts>
+CLI::Validator strict_check(Accepts accepts, const std::string& must_be,
+                            const std::string& description) {
   return CLI::Validator(
-      [](std::string& text) {
+      [=](std::string& text) {
         try {
-          parse_integer(text, "--threads", 0, max_threads);
+          if (accepts(text)) return std::string();
         } catch (const std::exception&) {
-          return fmt::format("'{}' must be an integer in [0, {}] (0: all cores)", text,
-                             max_threads);
         }
-        return std::string();
+        return fmt::format("'{}' must be {}", text, must_be);
       },
+      description);
+}
+CLI::Validator integer_check(const char* what, long long lo, long long hi) {
+  return strict_check(
+      [=](const std::string& t) {
+        parse_integer(t, what, lo, hi);
+        return true;
+      },
+      fmt::format("an integer in [{}, {}]", lo, hi), fmt::format("{}..{}", lo, hi));
+}
+CLI::Validator threads_check() {
+  return strict_check(
+      [](const std::string& t) {
+        parse_integer(t, "--threads", 0, max_threads);
+        return true;
+      },
+      fmt::format("an integer in [0, {}] (0: all cores)", max_threads),
       fmt::format("0..{}", max_threads));
 }
 CLI::Validator number_check(const char* what, double lo, bool open_lo) {
   const std::string bound = fmt::format("{} {}", open_lo ? ">" : ">=", lo);
-  return CLI::Validator(
-      [=](std::string& text) {
-        try {
-          const double v = parse_finite_number(text, what);
-          if (open_lo ? v > lo : v >= lo) return std::string();
-        } catch (const std::exception&) {
-        }
-        return fmt::format("'{}' must be a finite number {}", text, bound);
+  return strict_check(
+      [=](const std::string& t) {
+        const double v = parse_finite_number(t, what);
+        return open_lo ? v > lo : v >= lo;
       },
-      bound);
+      "a finite number " + bound, bound);
 }
-
-CLI::Validator integer_check(const char* what, long long lo, long long hi) {
-  return CLI::Validator(
-      [=](std::string& text) {
-        try {
-          parse_integer(text, what, lo, hi);
-        } catch (const std::exception&) {
-          return fmt::format("'{}' must be an integer in [{}, {}]", text, lo, hi);
-        }
-        return std::string();
-      },
-      fmt::format("{}..{}", lo, hi));
-}
-
 CLI::Validator finite_check(const char* what) {
-  return CLI::Validator(
-      [=](std::string& text) {
-        try {
-          parse_finite_number(text, what);
-        } catch (const std::exception&) {
-          return fmt::format("'{}' must be a finite number", text);
-        }
-        return std::string();
+  return strict_check(
+      [=](const std::string& t) {
+        parse_finite_number(t, what);
+        return true;
       },
-      "finite");
+      "a finite number", "finite");
 }
 
 // The examples' grid flags, parsed by the library's strict list parsers.

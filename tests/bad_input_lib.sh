@@ -25,23 +25,7 @@ expect_error() {
 record() { sha256sum "$@" >"$dir/sums"; }
 unchanged() { sha256sum --quiet -c "$dir/sums" || fail "$1: an existing file changed"; }
 
-cat >"$dir/tiny.toml" <<'TOML'
-[scenario]
-maneuver = "turn"
-horizon = 1.0
-[grid.x_R]
-points = 9
-[grid.y_R]
-points = 9
-[grid.psi_E]
-points = 6
-[grid.psi_C]
-points = 6
-[grid.v_E]
-points = 3
-[grid.v_C]
-points = 3
-TOML
+cp "$(dirname "${BASH_SOURCE[0]}")/data/tiny_turn.toml" "$dir/tiny.toml"
 "$cli" compute "$dir/tiny.toml" --baseline --quiet --out "$dir/tiny.h5" >/dev/null
 
 # finish NAME: the verdict over every case.

@@ -31,23 +31,7 @@ fi
 grep -q "eno9" "$dir/err"
 test ! -e "$dir/x.h5"
 # A tiny turn zone end to end: compute (fused, sweep), volume, plot; a bad key names file and line.
-cat >"$dir/tiny.toml" <<'TOML'
-[scenario]
-maneuver = "turn"
-horizon = 1.0
-[grid.x_R]
-points = 9
-[grid.y_R]
-points = 9
-[grid.psi_E]
-points = 6
-[grid.psi_C]
-points = 6
-[grid.v_E]
-points = 3
-[grid.v_C]
-points = 3
-TOML
+cp "$(dirname "$0")/data/tiny_turn.toml" "$dir/tiny.toml"
 "$cli" compute "$dir/tiny.toml" --baseline --quiet --out "$dir/tiny.h5" >"$dir/log" 2>&1
 grep -q "wrote" "$dir/log"
 "$cli" compute "$dir/tiny.toml" --method sweep --quiet --out "$dir/tiny_sweep.h5" >"$dir/log" 2>&1

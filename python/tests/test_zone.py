@@ -13,22 +13,9 @@ import pytest
 
 import hjzones
 
-TINY = """[scenario]
-maneuver = "turn"
-horizon = 1.0
-[grid.x_R]
-points = 9
-[grid.y_R]
-points = 9
-[grid.psi_E]
-points = 6
-[grid.psi_C]
-points = 6
-[grid.v_E]
-points = 3
-[grid.v_C]
-points = 3
-"""
+DATA = os.path.join(os.path.dirname(__file__), "..", "..", "tests", "data")
+with open(os.path.join(DATA, "tiny_turn.toml")) as f:
+    TINY = f.read()  # the tests' tiny turn zone, 1 s horizon
 
 
 @pytest.fixture(scope="module")
@@ -148,7 +135,7 @@ def test_an_exception_in_progress_stops_compute_and_writes_nothing(tmp_path):
         hjzones.compute(str(tmp_path / "tiny.toml"), str(tmp_path / "x.h5"))
 
 
-ROAD = os.path.join(os.path.dirname(__file__), "..", "..", "tests", "data", "two_lane_road.xml")
+ROAD = os.path.join(DATA, "two_lane_road.xml")
 
 
 def test_scene_columns_equal_the_command_lines_table(tiny):
