@@ -520,10 +520,10 @@ TEST(Zones, ClosedFacesAreThoseThePathConstraintForbidsCrossing) {
 namespace hjzones {
 namespace {
 
-// A coarser turn than small_turn: the resume test solves it, with its free baseline, five times
-// per method.
+// A coarser and shorter turn than small_turn: the resume test solves it, with its free baseline,
+// five times per method (the 1 s horizon still gives each phase several steps to stop in).
 Scenario coarse_turn() {
-  Scenario s = small_turn();
+  Scenario s = small_turn(1.0);
   s.sweep_collision_times = 3;
   s.axes = {{"x_R", "m", -24, 24, 9, false},      {"y_R", "m", -24, 24, 9, false},
             {"psi_E", "rad", 0.6, 2.0, 5, false}, {"psi_C", "rad", -pi, pi, 6, true},
