@@ -1,7 +1,6 @@
 // The frames file as JSON Lines, on nlohmann::json: one object per line, each field looked up by
 // name and type-checked, so that an error names the line and the field.
 #include <cmath>
-#include <fstream>
 #include <stdexcept>
 #include <string>
 

@@ -1,7 +1,6 @@
 // CSV files of the verification results (verification.hpp).
 #include <algorithm>
 #include <cstdio>
-#include <fstream>
 #include <stdexcept>
 #include <string>
 

@@ -1,7 +1,6 @@
 // Batch zone queries between CSV files (zone.hpp).
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
