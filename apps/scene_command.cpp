@@ -88,8 +88,7 @@ int run_frames(const FramesRequest& req) {
 }
 
 int run_filter(const FilterRequest& req) {
-  if (!(req.options.match_radius > 0)) throw std::invalid_argument("--match-radius must be > 0");
-  if (!(req.options.radius > 0)) throw std::invalid_argument("--radius must be > 0");
+  req.options.validate();  // before the files are read
   const Zone zone(req.zone);
   const FramesFile frames = read_frames(req.frames);
   const PerceptionMetrics m = evaluate_perception(zone, frames, req.options);

@@ -183,7 +183,6 @@ VerifyResult verify_maneuver(const M& m, const ZoneFile& f, const VerifyOptions&
   r.profile_name = std::string(M::profile_name);
   const std::int64_t n = std::int64_t(states.size());
   r.trials.resize(std::size_t(n));
-  std::atomic<std::int64_t> simulated{0};
   auto simulate_trial = [&](std::int64_t i) {
     const auto& z0 = states[std::size_t(i)];
     Trial t;
@@ -195,7 +194,6 @@ VerifyResult verify_maneuver(const M& m, const ZoneFile& f, const VerifyOptions&
     for (std::size_t p = 0; p < r.profiles.size() && !t.observed; ++p) {
       const Run<M> run = simulate_run(c, o, z0, r.profiles[p]);
       t.completing_runs += run.completes;
-      simulated += run.completes;
       const double j = c.zone ? run.value.value : run.value.baseline;
       if (j < t.value || p == 0) {
         t.value = j, t.profile = int(p);
@@ -238,9 +236,10 @@ VerifyResult verify_maneuver(const M& m, const ZoneFile& f, const VerifyOptions&
     r.trials[i] = t;
     finished[i] = 1;
   }
-  simulated = 0;
+  std::atomic<std::int64_t> simulated{0};  // runs of this call: a run is simulated if it completes
   const bool stop = detail::for_each_item(n, o.threads, finished, progress, [&](std::int64_t i) {
     r.trials[std::size_t(i)] = simulate_trial(i);
+    simulated += r.trials[std::size_t(i)].completing_runs;
   });
   if (stop) {
     std::vector<Trial> kept;
