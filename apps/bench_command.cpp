@@ -89,6 +89,23 @@ std::string shape(const std::vector<Axis>& axes) {
   return s;
 }
 
+// The Godunov flux's time per step over each Lax-Friedrichs flux's on the same grid, scheme and
+// threads (a regression of the Godunov kernel shows here first: both fluxes share the stencils).
+void print_flux_ratios(const std::map<std::string, std::map<Dissipation, double>>& by_flux) {
+  bool header = false;
+  for (const auto& [row, steps] : by_flux)
+    for (const Dissipation lf : {Dissipation::GlobalLF, Dissipation::LocalLF}) {
+      if (!steps.contains(Dissipation::Godunov) || !steps.contains(lf)) continue;
+      if (!header)
+        fmt::print(
+            "\n| grid | scheme | threads | against | Godunov / Lax-Friedrichs, time per step "
+            "|\n|---|---|---|---|---|\n");
+      header = true;
+      fmt::print("{} {} | {:.2f} |\n", row, to_string(lf),
+                 steps.at(Dissipation::Godunov) / steps.at(lf));
+    }
+}
+
 }  // namespace
 
 int run_bench(const BenchRequest& req) {
@@ -103,6 +120,9 @@ int run_bench(const BenchRequest& req) {
   std::vector<Accuracy> presets;
   for (const std::string& a : req.accuracies) presets.push_back(parse_accuracy(a));
   const Scenario base = load_scenario(req.scenario);
+  std::vector<Dissipation> fluxes;
+  for (const std::string& d : req.dissipations) fluxes.push_back(parse_dissipation(d));
+  if (fluxes.empty()) fluxes.push_back(base.solver.dissipation);
   const double cache_bytes =
       req.cache_mib > 0 ? req.cache_mib * 1048576.0 : double(sysconf(_SC_LEVEL3_CACHE_SIZE));
   if (!(cache_bytes > 0))
@@ -115,34 +135,43 @@ int run_bench(const BenchRequest& req) {
       "traffic model with a {:.0f} MiB last-level cache\n\n",
       req.scenario, req.steps - 1, cache_bytes / 1048576.0);
   fmt::print(
-      "| grid | points | scheme | threads | time/step (s) | Mupdates/s | B/update (model) | "
+      "| grid | points | scheme | flux | threads | time/step (s) | Mupdates/s | B/update (model) | "
       "GB/s (model) | steps to T | zone solve (s, projected) | peak RSS (MiB) | "
-      "speed-up vs 1 thread |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "speed-up vs 1 thread |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::fflush(stdout);
   std::map<std::string, ChartSeries> series;
+  // Time per step by (grid, scheme, threads) and flux, for the Godunov / Lax-Friedrichs table.
+  std::map<std::string, std::map<Dissipation, double>> by_flux;
   for (const Accuracy preset : presets)
-    for (double f : fractions) {
-      Scenario sc = base;
-      sc.axes = scaled_axes(base.axes, f);
-      sc.solver.apply(preset);
-      double one_thread = 0;
-      for (int t : req.threads) {
-        const Row r = run_row(sc, t, req.steps, cache_bytes);
-        if (t == 1) one_thread = r.step_seconds;
-        fmt::print(
-            "| {} | {:.2f} M | {} + RK{} | {} | {:.3f} | {:.1f} | {:.0f} | {:.2f} | {} | "
-            "{:.0f} | {:.0f} | {} |\n",
-            shape(sc.axes), r.points / 1e6, to_string(sc.solver.scheme), sc.solver.rk_order, t,
-            r.step_seconds, r.updates_per_second / 1e6, r.bytes,
-            r.bytes * r.updates_per_second / 1e9, r.projected_steps, r.projected, r.peak_mib,
-            one_thread > 0 && t > 1 ? fmt::format("{:.2f}", one_thread / r.step_seconds) : "-");
-        std::fflush(stdout);
-        ChartSeries& s = series[fmt::format("{} + RK{}, {} thread{}", to_string(sc.solver.scheme),
-                                            sc.solver.rk_order, t, t > 1 ? "s" : "")];
-        s.x.push_back(double(r.points));
-        s.y.push_back(r.step_seconds);
+    for (double f : fractions)
+      for (const Dissipation flux : fluxes) {
+        Scenario sc = base;
+        sc.axes = scaled_axes(base.axes, f);
+        sc.solver.apply(preset);
+        sc.solver.dissipation = flux;
+        const std::string scheme =
+            fmt::format("{} + RK{}", to_string(sc.solver.scheme), sc.solver.rk_order);
+        double one_thread = 0;
+        for (int t : req.threads) {
+          const Row r = run_row(sc, t, req.steps, cache_bytes);
+          if (t == 1) one_thread = r.step_seconds;
+          fmt::print(
+              "| {} | {:.2f} M | {} | {} | {} | {:.3f} | {:.1f} | {:.0f} | {:.2f} | {} | "
+              "{:.0f} | {:.0f} | {} |\n",
+              shape(sc.axes), r.points / 1e6, scheme, to_string(flux), t, r.step_seconds,
+              r.updates_per_second / 1e6, r.bytes, r.bytes * r.updates_per_second / 1e9,
+              r.projected_steps, r.projected, r.peak_mib,
+              one_thread > 0 && t > 1 ? fmt::format("{:.2f}", one_thread / r.step_seconds) : "-");
+          std::fflush(stdout);
+          ChartSeries& s = series[fmt::format("{}, {}, {} thread{}", scheme, to_string(flux), t,
+                                              t > 1 ? "s" : "")];
+          s.x.push_back(double(r.points));
+          s.y.push_back(r.step_seconds);
+          by_flux[fmt::format("| {} | {} | {} |", shape(sc.axes), scheme, t)][flux] =
+              r.step_seconds;
+        }
       }
-    }
+  print_flux_ratios(by_flux);
   if (!req.plot.empty()) {
     LineChart c;
     c.title = fmt::format("{}: time per step of the fused zone solve", req.scenario);

@@ -320,6 +320,11 @@ int main(int argc, char** argv) {
       ->delimiter(',');
   bench->add_option("--accuracy", bench_req.accuracies, "presets, comma separated (low..very_high)")
       ->delimiter(',');
+  bench
+      ->add_option("--dissipation", bench_req.dissipations,
+                   "numerical Hamiltonians, comma separated (godunov|global|local; default: the "
+                   "scenario's); godunov with another prints their ratio of time per step")
+      ->delimiter(',');
   bench->add_option("--steps", bench_req.steps, "joint steps per row (>= 3; the first not timed)");
   bench->add_option("--cache-mib", bench_req.cache_mib,
                     "last-level cache of the traffic model, MiB (default: the system's)");

@@ -51,8 +51,10 @@ struct PermutedSystem {
   requires SeparableSystem<Sys, T> std::array<RateRange<T>, N> rate_ranges(const Point<T, N>& q)
   const {
     const std::array<RateRange<T>, N> r = system.template rate_ranges<T>(to_system(q));
+    // Member by member: GCC's vectoriser gives up on a whole-struct copy ("more than one data
+    // ref in stmt"), which left every Godunov line loop of a permuted system scalar.
     std::array<RateRange<T>, N> out;
-    for (int k = 0; k < N; ++k) out[k] = r[Order[k]];
+    for (int k = 0; k < N; ++k) out[k].lo = r[Order[k]].lo, out[k].hi = r[Order[k]].hi;
     return out;
   }
 };

@@ -225,9 +225,11 @@ class StageKernel {
     // so it is written last.
     const T* b = base + off;
     if (bounded_) {
+      // min(max()) on values, not std::clamp: its references keep GCC from vectorising the loop
+      // (the same result, NaN included: a NaN passes through both).
 #pragma omp simd
       for (int i = 0; i < n; ++i)
-        r[i] = c.c0 * b[i] + c.c1 * std::clamp(u[i] + c.dt * r[i], lo[i], hi[i]);
+        r[i] = c.c0 * b[i] + c.c1 * std::min(std::max(u[i] + c.dt * r[i], lo[i]), hi[i]);
     } else {
 #pragma omp simd
       for (int i = 0; i < n; ++i) r[i] = c.c0 * b[i] + c.c1 * (u[i] + c.dt * r[i]);
