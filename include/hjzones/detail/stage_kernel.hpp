@@ -225,11 +225,15 @@ class StageKernel {
     // so it is written last.
     const T* b = base + off;
     if (bounded_) {
-      // min(max()) on values, not std::clamp: its references keep GCC from vectorising the loop
-      // (the same result, NaN included: a NaN passes through both).
+      // The clamp as selects on values: std::clamp's (and std::min's) references to lo[i] and
+      // hi[i] become a load through a selected pointer, which GCC does not vectorise. The same
+      // result as std::clamp, NaN included (it passes through).
 #pragma omp simd
-      for (int i = 0; i < n; ++i)
-        r[i] = c.c0 * b[i] + c.c1 * std::min(std::max(u[i] + c.dt * r[i], lo[i]), hi[i]);
+      for (int i = 0; i < n; ++i) {
+        const T x = u[i] + c.dt * r[i], l = lo[i], h = hi[i];
+        const T clamped = x < l ? l : (h < x ? h : x);
+        r[i] = c.c0 * b[i] + c.c1 * clamped;
+      }
     } else {
 #pragma omp simd
       for (int i = 0; i < n; ++i) r[i] = c.c0 * b[i] + c.c1 * (u[i] + c.dt * r[i]);
