@@ -163,6 +163,11 @@ grep -q "best" "$dir/err"
   --plot "$dir/scaling.png" >"$dir/bench"
 test "$(grep -c '^| 9x.* upwind1 + RK1 |' "$dir/bench")" -eq 4
 test -s "$dir/scaling.png"
+# bench --dissipation: a row per flux, then their ratio of time per step (a positive number).
+"$cli" bench "$dir/tiny.toml" --fractions 1 --threads 1 --accuracy low --steps 3 \
+  --dissipation godunov,global >"$dir/bench_flux"
+test "$(grep -c '^| 9x.* upwind1 + RK1 | \(godunov\|global\) | 1 |' "$dir/bench_flux")" -eq 2
+grep -q '^| 9x.* upwind1 + RK1 | 1 | global | [0-9]*\.[0-9][0-9] |$' "$dir/bench_flux"
 if "$cli" bench "$dir/tiny.toml" --steps 2 2>"$dir/err"; then
   echo "expected failure for --steps 2"; exit 1
 fi
