@@ -147,8 +147,8 @@ void plot_verification(const std::string& dir, const ZoneFile& f, const VerifyRe
       const bool wanted = has_fn ? t.classify() == TrialClass::FalseNegative
                                  : t.classify() == TrialClass::TruePositive;
       if (!wanted || paths >= (has_fn ? 12 : 5)) continue;
-      const WorldRun run =
-          in_plane(verify_run(f, req.options, t.state, std::max(0, t.profile)), t.state, plane);
+      const WorldRun run = in_plane(
+          verify_run(f, req.options, t.state, std::max(0, t.profile), t.steering), t.state, plane);
       if (run.ego.size() > ego_path.size()) ego_path = run.ego;
       add_path(p, run.contender, contender_colour,
                paths == 0 ? fmt::format("contender ({})", to_string(t.classify())) : "");

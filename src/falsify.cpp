@@ -42,10 +42,11 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr int max_draws = 200000;  // per state, to find one in the band
 
-template <class M>
+// The search on checker Ck's model: the ego's steering is searched where that model lets it
+// steer (the lane frame, the turn's free baseline), the rail's otherwise.
+template <class Ck>
 class Search {
-  using Ck = detail::Checker<M>;
-  using Joint = typename M::Joint;
+  using Joint = typename Ck::Joint;
   using State = typename Ck::State;
   static constexpr int inputs_per_piece = Joint::ego_steers ? 4 : 3;
 
@@ -85,7 +86,7 @@ class Search {
   // The inputs of plan x at piece p.
   systems::JointInputs<double> inputs(const double* x, int p) const {
     const double* u = x + p * inputs_per_piece;
-    const auto& j = c_.model.joint;
+    const Joint& j = c_.joint();
     systems::JointInputs<double> in;
     in.ego.accel = accel_from_unit(j.ego, u[0]);
     if constexpr (Joint::ego_steers)
@@ -102,7 +103,7 @@ class Search {
     const int steps = std::max(1, int(std::ceil(c_.scenario.horizon / h - 1e-9)));
     const double step = c_.scenario.horizon / steps;
     auto tr = simulate_joint(
-        c_.model.joint, z0_, steps, step,
+        c_.joint(), z0_, steps, step,
         [&](int k, const State&) {
           return inputs(x, std::min(o_.pieces - 1, k * o_.pieces / steps));
         },
@@ -192,11 +193,10 @@ class Search {
   int evaluations_ = 0;
 };
 
-template <class M>
-FalsifyResult falsify_maneuver(const M& m, const ZoneFile& f, const FalsifyOptions& o,
-                               const VerificationProgress& progress) {
-  const auto start = Clock::now();
-  const detail::Checker<M> c(m, f, o.dataset, o.safety_buffer);
+template <class Ck>
+FalsifyResult falsify_maneuver(const Ck& c, const ZoneFile& f, const FalsifyOptions& o,
+                               const VerificationProgress& progress, Clock::time_point start) {
+  using M = typename Ck::Maneuver;
   FalsifyResult r;
   for (const Axis& a : f.header.axes) r.axis_names.push_back(a.name);
   const int n = o.states;
@@ -205,11 +205,11 @@ FalsifyResult falsify_maneuver(const M& m, const ZoneFile& f, const FalsifyOptio
   std::vector<std::optional<Counterexample>> found(static_cast<std::size_t>(n));
   std::vector<char> finished(std::size_t(n), 0);
   const bool stop = detail::for_each_item(n, o.threads, finished, progress, [&](std::int64_t i) {
-    Search<M> search(c, o);
+    Search<Ck> search(c, o);
     SearchedState s = search.draw(int(i), i < near);
     const std::vector<double> plan = search.search(s);
     if (s.best_value <= 0) {
-      JointTrajectory<M::Joint::dimension> tr;
+      JointTrajectory<Ck::NJ> tr;
       const TrajectoryValue fine = search.evaluate(plan.data(), reference_step, &tr);
       if (fine.value <= 0) {  // J_baseline for the baseline (no completion asked)
         s.counterexample = true;
@@ -276,8 +276,10 @@ FalsifyResult falsify_maneuver(const M& m, const ZoneFile& f, const FalsifyOptio
 FalsifyResult falsify_zone(const ZoneFile& zone, const FalsifyOptions& options,
                            const VerificationProgress& progress) {
   options.validate();
-  return detail::visit_maneuver(
-      zone, [&](const auto& m) { return falsify_maneuver(m, zone, options, progress); });
+  const auto start = Clock::now();  // the checker's model included
+  return detail::visit_checker(zone, options.dataset, options.safety_buffer, [&](const auto& c) {
+    return falsify_maneuver(c, zone, options, progress, start);
+  });
 }
 
 std::string FalsifySummary::report() const {

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -25,18 +26,24 @@ std::string state_row(const std::vector<double>& z) {
 
 }  // namespace
 
+// The free ego's runs (VerifyResult::steerings) add a column `steering` after the profile's
+// value, its choice's index; other files are as they were.
+constexpr std::string_view steering_column = "steering";
+
 void write_trials_csv(const std::string& path, const VerifyResult& r) {
+  const bool steered = !r.steerings.empty();
   detail::write_text_atomically(path, [&](std::FILE* f) {
     fmt::print(f,
-               "trial,{}zone_value,predicted,observed,class,profile,{},run_value,"
+               "trial,{}zone_value,predicted,observed,class,profile,{},{}run_value,"
                "closest_distance,closest_time,completing_runs,at_box_face,leaving_axis\n",
-               state_header(r.axis_names), r.profile_name);
+               state_header(r.axis_names), r.profile_name,
+               steered ? fmt::format("{},", steering_column) : "");
     for (const Trial& t : r.trials) {
       const double profile = t.profile >= 0 ? r.profiles[std::size_t(t.profile)] : 0.0;
-      fmt::print(f, "{},{}{},{},{},{},{},{},{},{},{},{},{},{}\n", t.index, state_row(t.state),
+      fmt::print(f, "{},{}{},{},{},{},{},{},{}{},{},{},{},{},{}\n", t.index, state_row(t.state),
                  t.zone_value, int(t.predicted()), int(t.observed), to_string(t.classify()),
-                 t.profile, profile, t.value, t.closest_distance, t.closest_time, t.completing_runs,
-                 int(t.at_box_face),
+                 t.profile, profile, steered ? fmt::format("{},", t.steering) : "", t.value,
+                 t.closest_distance, t.closest_time, t.completing_runs, int(t.at_box_face),
                  t.leaves_box() ? r.axis_names[std::size_t(t.leaving_axis)] : "");
     }
   });
@@ -45,10 +52,12 @@ void write_trials_csv(const std::string& path, const VerifyResult& r) {
 std::vector<Trial> read_trials_csv(const std::string& path,
                                    const std::vector<std::string>& axis_names) {
   detail::TextLines in(path);
-  const std::size_t n = axis_names.size(), columns = n + 13;
+  const std::size_t n = axis_names.size();
   std::string line;
   in.next(line);
   std::vector<std::string> head = detail::split_csv_line(line);
+  const std::size_t steered = head.size() == n + 14 && head[n + 7] == steering_column;
+  const std::size_t columns = n + 13 + steered;
   if (head.size() != columns || head[0] != "trial" ||
       !std::equal(axis_names.begin(), axis_names.end(), head.begin() + 1))
     throw std::runtime_error(
@@ -67,12 +76,14 @@ std::vector<Trial> read_trials_csv(const std::string& path,
     t.zone_value = number(n + 1);
     t.observed = number(n + 3) != 0;
     t.profile = int(number(n + 5));
-    t.value = number(n + 7);
-    t.closest_distance = number(n + 8);
-    t.closest_time = number(n + 9);
-    t.completing_runs = int(number(n + 10));
-    t.at_box_face = number(n + 11) != 0;
-    if (const std::string& axis = f[n + 12]; !axis.empty()) {
+    if (steered) t.steering = int(number(n + 7));
+    const std::size_t m = n + steered;  // the columns after it
+    t.value = number(m + 7);
+    t.closest_distance = number(m + 8);
+    t.closest_time = number(m + 9);
+    t.completing_runs = int(number(m + 10));
+    t.at_box_face = number(m + 11) != 0;
+    if (const std::string& axis = f[m + 12]; !axis.empty()) {
       const auto k = std::find(axis_names.begin(), axis_names.end(), axis);
       if (k == axis_names.end())
         throw std::runtime_error(

@@ -15,11 +15,13 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <variant>
 #include <vector>
 
 #include <fmt/format.h>
 
+#include "baseline_model.hpp"
 #include "hjzones/interpolate.hpp"
 #include "hjzones/verification.hpp"
 #include "hjzones/zones.hpp"
@@ -35,10 +37,18 @@ inline std::span<const float> dataset_values(const ZoneFile& f, ZoneDataset data
   return f.baseline;
 }
 
-template <class M>
+// A dataset of a zone file and Sim, the joint model it is simulated on: the one it was solved on
+// (baseline_model.hpp), the maneuver's joint model or, for the baseline of a Model with a
+// `free_joint` (the turn's), that one. visit_checker picks it; the instruments are generic.
+template <class M, class Sim = typename M::Joint>
 struct Checker {
+  using Maneuver = M;
   using Model = typename M::Model;
-  using Joint = typename M::Joint;
+  using Joint = Sim;  // the joint model simulated
+  // The ego off its maneuver's path (the turn's baseline): it steers freely, and its heading axis
+  // is periodic in the model's solve, not a face of the modelling box.
+  static constexpr bool free_ego = !std::is_same_v<Sim, typename M::Joint>;
+  static_assert(!free_ego || std::is_same_v<Sim, typename BaselineModel<Model>::type>);
   static constexpr int NJ = Joint::dimension;
   static constexpr int NE = int(Joint::ego_axes.size());
   using State = std::array<double, std::size_t(NJ)>;
@@ -61,7 +71,23 @@ struct Checker {
         zone(dataset == ZoneDataset::Zone),
         axes(f.header.axes),
         values(dataset_values(f, dataset)),
-        closed(zone ? closed_faces(f.scenario) : std::vector<GridFace>{}) {}
+        closed(zone ? closed_faces(f.scenario) : std::vector<GridFace>{}) {
+    if (free_ego && zone) throw std::logic_error("the maneuver zone is checked on its own model");
+  }
+
+  const Joint& joint() const {
+    if constexpr (free_ego)
+      return BaselineModel<Model>::of(model);
+    else
+      return model.joint;
+  }
+  // Whether axis k bounds the modelling box: a free axis of the maneuver but the free ego's
+  // heading (the file's psi_E range is a window onto the periodic solve).
+  static constexpr bool box_axis(int k) {
+    if constexpr (free_ego)
+      if (k == Joint::ego_heading_axis) return false;
+    return M::axes[std::size_t(k)].role == AxisRole::Free;
+  }
 
   double zone_value(const State& z) const {
     return interpolate(axes, values, std::span<const double>(z.data(), z.size()));
@@ -88,19 +114,17 @@ struct Checker {
       for (int k = 0; k < NJ; ++k) {
         const Axis& a = axes[std::size_t(k)];
         const double x = states[i][std::size_t(k)];
-        if (M::axes[std::size_t(k)].role == AxisRole::Free &&
-            (x < a.lower || x > a.coordinate(a.points - 1)))
-          return k;
+        if (box_axis(k) && (x < a.lower || x > a.coordinate(a.points - 1))) return k;
       }
     return -1;
   }
-  // Within one grid spacing of a face of the modelling box: a non-periodic axis that is not a
-  // speed (whose bounds are model limits, not the box's), and, for the zone, not a closed face
-  // (closed_faces: there the zone's model is not cut off but complete).
+  // Within one grid spacing of a face of the modelling box: a box axis (a non-periodic axis that is
+  // not a speed, whose bounds are model limits, not the box's), and, for the zone, not a closed
+  // face (closed_faces: there the zone's model is not cut off but complete).
   bool at_box_face(const State& z) const {
     for (int k = 0; k < NJ; ++k) {
       const Axis& a = axes[std::size_t(k)];
-      if (M::axes[std::size_t(k)].role != AxisRole::Free) continue;
+      if (!box_axis(k)) continue;
       const double x = z[std::size_t(k)], h = a.spacing(), upper = a.coordinate(a.points - 1);
       const double cell = h * (1 - 1e-9);  // a state on the first interior node is not at the face
       if ((x - a.lower < cell && open(a.name, false)) || (upper - x < cell && open(a.name, true)))
@@ -114,7 +138,8 @@ struct Checker {
 
   // Both vehicles' world poses along a joint trajectory, the ego's position integrated from its
   // world heading and speed (trapezoid rule; the lane frame's state has no ego position along
-  // the road), the contender placed by the joint state relative to it.
+  // the road, the free ego none on its rail), the contender placed by the joint state relative
+  // to it.
   WorldRun world_run(const JointTrajectory<NJ>& tr, const TrajectoryValue& value) const {
     WorldRun out;
     out.step = tr.step;
@@ -175,6 +200,20 @@ bool for_each_item(std::int64_t n, int threads, std::vector<char>& finished,
 template <class F>
 decltype(auto) visit_maneuver(const ZoneFile& f, F&& fn) {
   return std::visit([&](const auto& m) -> decltype(auto) { return fn(m); }, f.scenario.maneuver);
+}
+
+// f(checker) for the zone file's dataset, simulated on the model it was solved on: the one place
+// that picks the free ego (the baseline of a Model with a `free_joint`).
+template <class F>
+decltype(auto) visit_checker(const ZoneFile& f, ZoneDataset dataset, bool safety_buffer, F&& fn) {
+  return visit_maneuver(f, [&](const auto& m) -> decltype(auto) {
+    using M = std::decay_t<decltype(m)>;
+    using Base = BaselineModel<typename M::Model>;
+    if constexpr (Base::free)
+      if (dataset == ZoneDataset::Baseline)
+        return fn(Checker<M, typename Base::type>(m, f, dataset, safety_buffer));
+    return fn(Checker<M>(m, f, dataset, safety_buffer));
+  });
 }
 
 }  // namespace hjzones::detail

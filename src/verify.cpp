@@ -7,6 +7,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -105,25 +106,54 @@ std::vector<std::array<double, M::Joint::dimension>> initial_states(const Scenar
   return out;
 }
 
-// One run: the ego on its reference trajectory of `profile`, the contender driven by a fresh
-// MPC, until the dataset's event (J <= 0) or the horizon.
-template <class M>
+// One run: the ego on its reference trajectory of `profile` (and `steering`, for the free ego),
+// the contender driven by a fresh MPC, until the dataset's event (J <= 0) or the horizon.
+template <int NJ>
 struct Run {
-  JointTrajectory<M::Joint::dimension> trajectory;
+  JointTrajectory<NJ> trajectory;
   TrajectoryValue value;
   bool completes = false;  // the ego's trajectory completes the maneuver (zone) at some step
 };
 
-template <class M>
-Run<M> simulate_run(const detail::Checker<M>& c, const VerifyOptions& o,
-                    const typename detail::Checker<M>::State& z0, double profile) {
-  using Joint = typename M::Joint;
-  using Ck = detail::Checker<M>;
+// The ego's steering choices of checker Ck's runs (VerifyResult::steerings): the free ego's, or
+// none where the ego drives its maneuver's reference trajectory.
+template <class Ck>
+std::vector<double> ego_steerings(const Ck& c) {
+  if constexpr (Ck::free_ego) {
+    const auto s = c.model.free_steerings();
+    return {s.begin(), s.end()};
+  } else {
+    return {};
+  }
+}
+
+// The ego's trajectory of a run: its maneuver's reference at `profile`, or the free ego's at the
+// profile's acceleration holding the steering choice `steering` (systems::FreeEgo: the rail's
+// trajectory for the rail's steering, to rounding).
+template <class Ck>
+EgoTrajectory<Ck::NE> ego_trajectory(const Ck& c, const typename Ck::State& z0, double profile,
+                                     int steering) {
   const Scenario& sc = c.scenario;
-  const auto ego =
-      c.maneuver.reference_trajectory(sc.ego, ego_part<Joint>(z0), sc.horizon, profile);
+  const auto start = ego_part<typename Ck::Joint>(z0);
+  if constexpr (Ck::free_ego) {
+    static_assert(Ck::Maneuver::profile_name == std::string_view("a_E"));
+    const systems::FreeEgo ego(c.joint().ego);
+    const double steer = c.model.free_steerings()[std::size_t(steering)];
+    return simulate_ego(ego, start, sc.horizon, reference_step, [&](const typename Ck::EgoState&) {
+      return systems::VehicleInputs<double>{profile, steer};
+    });
+  } else {
+    return c.maneuver.reference_trajectory(sc.ego, start, sc.horizon, profile);
+  }
+}
+
+template <class Ck>
+Run<Ck::NJ> simulate_run(const Ck& c, const VerifyOptions& o, const typename Ck::State& z0,
+                         double profile, int steering) {
+  const Scenario& sc = c.scenario;
+  const auto ego = ego_trajectory(c, z0, profile, steering);
   const std::vector<double> e = c.completion(std::span<const typename Ck::EgoState>(ego.states));
-  Run<M> out;
+  Run<Ck::NJ> out;
   out.completes = std::any_of(e.begin(), e.end(), [](double v) { return v <= 0; });
   const int steps = int(ego.inputs.size());
   const double h = ego.step;
@@ -138,8 +168,10 @@ Run<M> simulate_run(const detail::Checker<M>& c, const VerifyOptions& o,
   const int every = std::max(1, int(std::lround(o.mpc.period / h)));
   systems::VehicleInputs<double> contender{0, 0};
   const Frame origin{0, 0, 0};
+  // The MPC sees the poses relative to each other only (its cost is a distance), which
+  // world_poses gives for any joint state: the free ego's absolute position is not needed.
   out.trajectory = simulate_joint(
-      c.model.joint, z0, steps, h,
+      c.joint(), z0, steps, h,
       [&](int k, const typename Ck::State& z) {
         if (k % every == 0) {
           const WorldPoses p = c.maneuver.world_poses(z, origin);
@@ -167,20 +199,23 @@ bool same_record(const Trial& a, const Trial& b) {
          a.observed == b.observed && a.profile == b.profile && same(a.value, b.value) &&
          same(a.closest_distance, b.closest_distance) && same(a.closest_time, b.closest_time) &&
          a.completing_runs == b.completing_runs && a.at_box_face == b.at_box_face &&
-         a.leaving_axis == b.leaving_axis;
+         a.leaving_axis == b.leaving_axis && a.steering == b.steering;
 }
 
-template <class M>
-VerifyResult verify_maneuver(const M& m, const ZoneFile& f, const VerifyOptions& o,
+template <class Ck>
+VerifyResult verify_maneuver(const Ck& c, const ZoneFile& f, const VerifyOptions& o,
                              const VerificationProgress& progress,
-                             const std::vector<Trial>& finished_before) {
-  const auto start = Clock::now();
-  const detail::Checker<M> c(m, f, o.dataset, o.safety_buffer);
+                             const std::vector<Trial>& finished_before, Clock::time_point start) {
+  using M = typename Ck::Maneuver;
   const auto states = initial_states<M>(f.scenario, o);
   VerifyResult r;
   for (const Axis& a : f.header.axes) r.axis_names.push_back(a.name);
-  r.profiles = run_profiles(m, f.scenario, o);
+  r.profiles = run_profiles(c.maneuver, f.scenario, o);
   r.profile_name = std::string(M::profile_name);
+  r.steerings = ego_steerings(c);
+  // The runs of a trial: every profile at the first steering choice (the maneuver's own: so a
+  // trial the rail's ego observes is recorded as it is without the choices), then at the next.
+  const int choices = std::max(1, int(r.steerings.size()));
   const std::int64_t n = std::int64_t(states.size());
   r.trials.resize(std::size_t(n));
   auto simulate_trial = [&](std::int64_t i) {
@@ -191,21 +226,23 @@ VerifyResult verify_maneuver(const M& m, const ZoneFile& f, const VerifyOptions&
     t.zone_value = c.zone_value(z0);
     t.at_box_face = c.at_box_face(z0);
     t.value = std::numeric_limits<double>::infinity();
-    for (std::size_t p = 0; p < r.profiles.size() && !t.observed; ++p) {
-      const Run<M> run = simulate_run(c, o, z0, r.profiles[p]);
-      t.completing_runs += run.completes;
-      const double j = c.zone ? run.value.value : run.value.baseline;
-      if (j < t.value || p == 0) {
-        t.value = j, t.profile = int(p);
-        t.closest_distance = run.value.closest_distance;
-        t.closest_time = run.value.closest_time;
-        const double hit = c.zone ? run.value.hit_time : run.value.contact_time;
-        const auto& tr = run.trajectory;
-        t.leaving_axis =
-            j <= 0 ? c.leaving_axis(tr.states, std::size_t(std::lround(hit / tr.step))) : -1;
+    for (int s = 0; s < choices && !t.observed; ++s)
+      for (std::size_t p = 0; p < r.profiles.size() && !t.observed; ++p) {
+        const Run<Ck::NJ> run = simulate_run(c, o, z0, r.profiles[p], s);
+        t.completing_runs += run.completes;
+        const double j = c.zone ? run.value.value : run.value.baseline;
+        if (j < t.value || (p == 0 && s == 0)) {
+          t.value = j, t.profile = int(p);
+          t.steering = r.steerings.empty() ? -1 : s;
+          t.closest_distance = run.value.closest_distance;
+          t.closest_time = run.value.closest_time;
+          const double hit = c.zone ? run.value.hit_time : run.value.contact_time;
+          const auto& tr = run.trajectory;
+          t.leaving_axis =
+              j <= 0 ? c.leaving_axis(tr.states, std::size_t(std::lround(hit / tr.step))) : -1;
+        }
+        t.observed = j <= 0;
       }
-      t.observed = j <= 0;
-    }
     return t;
   };
   // A resumed trial must be this run's: its state and zone value (the same lattice, zone file and
@@ -227,6 +264,15 @@ VerifyResult verify_maneuver(const M& m, const ZoneFile& f, const VerifyOptions&
           "resumed trial {} has zone value {} where this run's {} has {} (another zone file or "
           "dataset)",
           t.index, t.zone_value, to_string(o.dataset), c.zone_value(states[i])));
+    // A run of the free ego names its steering choice, any other none (a rail ego's trials file
+    // of the turn's baseline, say, written before its ego was free).
+    const bool steered = !r.steerings.empty() && t.profile >= 0;
+    if (t.steering < (steered ? 0 : -1) || t.steering >= (steered ? choices : 0))
+      throw std::invalid_argument(fmt::format(
+          "resumed trial {} has steering choice {} where this run's ego has {} (a trials file of "
+          "another dataset or ego)",
+          t.index, t.steering,
+          steered ? fmt::format("choices 0..{}", choices - 1) : std::string("none")));
     if ((k == 0 || k == resumed / 2 || k == resumed - 1) &&
         !same_record(t, simulate_trial(t.index)))
       throw std::invalid_argument(fmt::format(
@@ -294,21 +340,27 @@ std::array<int, 2> position_axes(const ManeuverSpec& maneuver) {
 VerifyResult verify_zone(const ZoneFile& zone, const VerifyOptions& options,
                          const VerificationProgress& progress, const std::vector<Trial>& finished) {
   options.validate();
-  return detail::visit_maneuver(
-      zone, [&](const auto& m) { return verify_maneuver(m, zone, options, progress, finished); });
+  const auto start = Clock::now();  // the checker's model included
+  return detail::visit_checker(zone, options.dataset, options.safety_buffer, [&](const auto& c) {
+    return verify_maneuver(c, zone, options, progress, finished, start);
+  });
 }
 
 WorldRun verify_run(const ZoneFile& zone, const VerifyOptions& options,
-                    const std::vector<double>& state, int profile) {
+                    const std::vector<double>& state, int profile, int steering) {
   options.validate();
-  return detail::visit_maneuver(zone, [&](const auto& m) {
-    using M = std::decay_t<decltype(m)>;
-    const detail::Checker<M> c(m, zone, options.dataset, options.safety_buffer);
-    const std::vector<double> profiles = run_profiles(m, zone.scenario, options);
+  return detail::visit_checker(zone, options.dataset, options.safety_buffer, [&](const auto& c) {
+    const std::vector<double> profiles = run_profiles(c.maneuver, zone.scenario, options);
     if (profile < 0 || profile >= int(profiles.size()))
       throw std::invalid_argument(
           fmt::format("profile {} of {} profiles does not exist", profile, profiles.size()));
-    const Run<M> run = simulate_run(c, options, c.to_state(state), profiles[std::size_t(profile)]);
+    const int choices = int(ego_steerings(c).size());
+    if (steering < -1 || steering >= choices)
+      throw std::invalid_argument(fmt::format(
+          "steering choice {} does not exist (the ego has {})", steering,
+          choices ? fmt::format("choices 0..{}", choices - 1) : std::string("none but -1")));
+    const auto run = simulate_run(c, options, c.to_state(state), profiles[std::size_t(profile)],
+                                  std::max(0, steering));
     return c.world_run(run.trajectory, run.value);
   });
 }

@@ -21,6 +21,7 @@
 #include <span>
 #include <vector>
 
+#include "baseline_model.hpp"
 #include "hjzones/cell_minimum.hpp"
 #include "hjzones/detail/stage_kernel.hpp"
 #include "hjzones/permuted_system.hpp"
@@ -66,25 +67,6 @@ class EgoSnapshots {
   int count_;
   double horizon_;
   AlignedArray<float> data_;
-};
-
-// The baseline's joint model: the maneuver's `free_joint` where it has one (the turn: the ego off
-// its rail, on a grid whose ego heading axis is periodic), else its joint model, on which the
-// lane-frame maneuvers' ego is already free (their maneuver enters only through V_E and p).
-template <class Model>
-struct BaselineModel {
-  using type = decltype(Model::joint);
-  static constexpr bool free = false;
-  static const type& of(const Model& m) { return m.joint; }
-};
-template <class Model>
-requires requires {
-  &Model::free_joint;
-}
-struct BaselineModel<Model> {
-  using type = decltype(Model::free_joint);
-  static constexpr bool free = true;
-  static const type& of(const Model& m) { return m.free_joint; }
 };
 
 template <class Model>

@@ -17,6 +17,7 @@ add_executable(hjzones_tests
   zone_checkpoint_test.cpp
   frames_test.cpp
   verification_test.cpp
+  free_ego_test.cpp
   zone_query_test.cpp
   scene_test.cpp
   perception_test.cpp

@@ -17,6 +17,7 @@
 
 #include <gtest/gtest.h>
 
+#include "bicycle.hpp"
 #include "hjzones/calibration.hpp"
 #include "hjzones/scenario.hpp"
 #include "hjzones/simulation.hpp"
@@ -30,6 +31,8 @@ using maneuvers::LaneChange;
 using maneuvers::Turn;
 using systems::JointInputs;
 using systems::VehicleLimits;
+using test_fixtures::Bicycle;
+using test_fixtures::step;
 constexpr double pi = std::numbers::pi;
 
 auto no_stop = [](int, const auto&) { return false; };
@@ -301,29 +304,6 @@ TEST(Verify, AnInterruptedRunResumedFromItsCsvEqualsAnUninterruptedOne) {
   other.profiles = {full.profiles.back() * 0.5};
   EXPECT_THROW(verify_zone(f, other, {}, back), std::invalid_argument);
   std::remove(csv.c_str());
-}
-
-// Re-simulation in the world frame with the dynamics restated here (docs/zones.md): explicit RK4
-// of two kinematic bicycles, the pieces' inputs held, the speed clipped into its bounds.
-struct Bicycle {
-  double x, y, psi, v;
-};
-Bicycle step(const Bicycle& b, double a, double delta, const VehicleLimits& l, double h) {
-  auto f = [&](const Bicycle& s) {
-    return Bicycle{s.v * std::cos(s.psi), s.v * std::sin(s.psi),
-                   s.v * std::tan(delta) / l.wheelbase, a};
-  };
-  auto add = [](Bicycle s, const Bicycle& k, double w) {
-    return Bicycle{s.x + w * k.x, s.y + w * k.y, s.psi + w * k.psi, s.v + w * k.v};
-  };
-  const Bicycle k1 = f(b), k2 = f(add(b, k1, h / 2)), k3 = f(add(b, k2, h / 2)),
-                k4 = f(add(b, k3, h));
-  Bicycle n{b.x + h / 6 * (k1.x + 2 * k2.x + 2 * k3.x + k4.x),
-            b.y + h / 6 * (k1.y + 2 * k2.y + 2 * k3.y + k4.y),
-            b.psi + h / 6 * (k1.psi + 2 * k2.psi + 2 * k3.psi + k4.psi),
-            b.v + h / 6 * (k1.v + 2 * k2.v + 2 * k3.v + k4.v)};
-  n.v = std::clamp(n.v, l.speed_min, l.speed_max);
-  return n;
 }
 
 // Whether searched state s lies within one cell of a face of axis a of f's grid.

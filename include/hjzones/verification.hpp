@@ -35,7 +35,9 @@ using VerificationProgress = std::function<bool(std::int64_t, std::int64_t)>;
 // `contender_speeds` speeds (cell midpoints). From each state the ego drives each of its
 // maneuver's reference trajectories (one per profile) against a fresh MPC contender; the
 // simulation observes a collision if one of these runs has J <= 0 (J_baseline for the
-// baseline).
+// baseline). On the baseline of a maneuver whose baseline frees the ego (the turn's, off its
+// rail) the ego drives each profile's acceleration at each of its Model's free_steerings (the
+// rail's turn, straight on, the mirrored turn): three runs per profile.
 struct VerifyOptions {
   int trials = 22944;  // initial states, rounded up to a whole number of lattice planes
   int headings = 8, ego_speeds = 4, contender_speeds = 3;  // values per swept slice axis (>= 1)
@@ -57,6 +59,8 @@ struct Trial {
   double zone_value = 0;      // the dataset's V at the state, interpolated multilinearly
   bool observed = false;      // a run collided (and then completed, for the zone)
   int profile = -1;           // the run with the smallest J (the first to collide if one did)
+  int steering = -1;          // that run's steering choice (VerifyResult::steerings) for a free
+                              // ego; -1 for an ego on its maneuver's reference trajectory
   double value = 0;           // that run's J (J_baseline for the baseline)
   double closest_distance = 0, closest_time = 0;  // that run's closest approach (m, s)
   int completing_runs = 0;   // runs whose ego completes the maneuver within the horizon
@@ -91,7 +95,9 @@ struct VerifyResult {
   std::vector<std::string> axis_names;  // the state's columns
   std::vector<double> profiles;
   std::string profile_name;
-  std::vector<Trial> trials;  // in lattice order
+  std::vector<double> steerings;  // the free ego's steering angles (rad), each run at every
+                                  // profile; empty where the ego drives its reference trajectory
+  std::vector<Trial> trials;      // in lattice order
   VerifySummary summary;
 };
 // `finished`: trials of an earlier, interrupted run of the same zone and options (read back by
@@ -102,14 +108,16 @@ VerifyResult verify_zone(const ZoneFile& zone, const VerifyOptions& options,
                          const std::vector<Trial>& finished = {});
 
 // One run in the world (for pictures and tests): both vehicles' poses every step, the ego
-// starting at the origin with the maneuver's frame on the x axis, and the run's J.
+// starting at the origin with the maneuver's frame on the x axis, and the run's J. `steering`:
+// the free ego's choice (Trial::steering); -1 the maneuver's own steering (for the free ego its
+// first choice, the rail's).
 struct WorldRun {
   double step = 0;
   std::vector<Pose> ego, contender;
   TrajectoryValue value;
 };
 WorldRun verify_run(const ZoneFile& zone, const VerifyOptions& options,
-                    const std::vector<double>& state, int profile);
+                    const std::vector<double>& state, int profile, int steering = -1);
 
 // The two-player search. States: outside the zone (V > 0), the first (1 - random_share) of them
 // near its boundary (V <= band), the rest anywhere in the grid's box; at the maneuver's start
@@ -117,7 +125,9 @@ WorldRun verify_run(const ZoneFile& zone, const VerifyOptions& options,
 // are optimised for J <= -margin: the constant bang-bang plans first, then NLopt's BOBYQA from
 // the best two, then its MLSL (multi-level single linkage on a low-discrepancy sequence, with
 // BOBYQA as the local search), within `evaluations` simulations at `search_step`. A plan found
-// is re-simulated at the reference step (0.01 s); if J <= 0 there, it is a counterexample.
+// is re-simulated at the reference step (0.01 s); if J <= 0 there, it is a counterexample. Each
+// dataset is simulated on the model it was solved on: the ego's steering is searched too where
+// that model lets it steer (the lane frame; the turn's baseline, off its rail).
 struct FalsifyOptions {
   int states = 2000;
   double band = 3.0;          // > 0
@@ -152,7 +162,8 @@ struct Counterexample {
   std::int64_t index = 0;  // its draw (SearchedState::index)
   std::vector<double> state;
   double zone_value = 0;
-  // Per piece: (a_E, delta_E, a_C, delta_C); the rail's delta_E is its fixed steering.
+  // Per piece: (a_E, delta_E, a_C, delta_C); on the turn's rail (its zone) delta_E is the rail's
+  // fixed steering.
   std::vector<std::array<double, 4>> inputs;
   double piece_seconds = 0;
   TrajectoryValue value;  // at the reference step

@@ -174,6 +174,10 @@ struct Turn {
     Joint joint;
     // The maneuver-free baseline's model: the ego off the rail (free_ego.hpp).
     systems::FreeEgoJoint free_joint;
+    // Its ego's steering in the protocol (verification.hpp), each held at each profile: the
+    // paper's "union of all dynamically feasible maneuvers" sampled as the rail's turn, straight
+    // on and the mirrored turn.
+    std::array<double, 3> free_steerings() const { return {ego.rail_steer, 0.0, -ego.rail_steer}; }
     double psi_des, r_col;
     double psi_end = 0;  // rad, the rail's end; 0: none
     template <class T>

@@ -15,7 +15,13 @@
 //       - |p_2 v_E| tan(steer_max_E) / d_E - |p_3 v_C| tan(steer_max_C) / d_C
 //       + min_{a in A_E(v_E)} p_4 a + min_{a in A_C(v_C)} p_5 a
 // The rail's psi_E' = v_E turn_sign / radius is one of the ego's rates (the rail needs less than
-// steer_max), so every rail trajectory is one of these and V_free <= V_rail.
+// steer_max), so every rail trajectory is one of these and V_free <= V_rail. The axes and their
+// storage are the rail's (RailJoint), so that a baseline on this model reads like the zone and
+// the verification simulates it with the same code (dynamics below).
+//
+// FreeEgo, state (psi_E, v_E): the ego alone, psi_E' = v_E tan(delta_E) / d_E, v_E' = a_E; what
+// the protocol's ego drives off the rail (verification.hpp). It has no Hamiltonian: no grid
+// solves it (the baseline asks no completion of the ego).
 #pragma once
 
 #include <array>
@@ -81,6 +87,38 @@ struct FreeEgoJoint {
             steering_rate_range(vc, T(contender_turn_gain)),
             admissible_accel(ego, ve),
             admissible_accel(contender, vc)};
+  }
+  // The minimising inputs; 0 where a coefficient vanishes.
+  template <class T>
+  JointInputs<T> optimal_inputs(const Point<T, 6>& x, const std::array<T, 6>& p) const {
+    const T ve = x.x[4], vc = x.x[5];
+    return {{argmin_accel(ego, ve, p[4]), argmin_steer(ego, ve, p[2])},
+            {argmin_accel(contender, vc, p[5]), argmin_steer(contender, vc, p[3])}};
+  }
+  // f(x, u), both vehicles' steering used. Two tan calls: the simulation's inputs are arbitrary.
+  template <class T>
+  std::array<T, 6> dynamics(const Point<T, 6>& x, const JointInputs<T>& u) const {
+    const T ve = x.x[4], vc = x.x[5];
+    const auto [dx, dy] = relative_position_rates(x);
+    return {dx,
+            dy,
+            ve * std::tan(u.ego.steer) / T(ego.wheelbase),
+            vc * std::tan(u.contender.steer) / T(contender.wheelbase),
+            u.ego.accel,
+            u.contender.accel};
+  }
+};
+
+struct FreeEgo {
+  static constexpr int dimension = 2;
+  static constexpr int speed_axis = 1;  // v_E
+  VehicleLimits ego;
+
+  explicit FreeEgo(const VehicleLimits& ego_limits) : ego(ego_limits) { ego.validate("FreeEgo"); }
+
+  template <class T>
+  std::array<T, 2> dynamics(const Point<T, 2>& x, const VehicleInputs<T>& u) const {
+    return {x.x[1] * std::tan(u.steer) / T(ego.wheelbase), u.accel};
   }
 };
 
