@@ -621,10 +621,12 @@ TEST(ScenarioFiles, ShippedScenariosLoadAndValidate) {
     double horizon;
     std::vector<int> points;
     std::int64_t total;
+    SpatialScheme scheme = SpatialScheme::ENO2;  // accuracy medium: ENO2 + RK2
+    int rk_order = 2;
   };
   const Expected files[] = {
       {"lane_change.toml", "lane_change", 3.0, {52, 15, 23, 11, 16, 7, 7}, 154714560},
-      {"turn90.toml", "turn", 4.0, {52, 51, 15, 20, 9, 7}, 50122800},
+      {"turn90.toml", "turn", 4.0, {52, 51, 15, 20, 9, 7}, 50122800, SpatialScheme::WENO5, 3},
       {"turn90_fine.toml", "turn", 4.0, {61, 63, 15, 24, 9, 9}, 112061880},
       {"lane_change_demo.toml", "lane_change", 3.0, {30, 7, 9, 5, 8, 5, 5}, 1890000},
       {"lane_change_highway.toml", "lane_change", 3.0, {51, 7, 9, 5, 8, 6, 6}, 4626720},
@@ -643,8 +645,8 @@ TEST(ScenarioFiles, ShippedScenariosLoadAndValidate) {
     EXPECT_EQ(s.axes.size(), hjzones::joint_axis_names(s.maneuver).size());
     for (std::size_t k = 0; k < s.axes.size(); ++k) EXPECT_EQ(s.axes[k].points, e.points[k]) << k;
     EXPECT_EQ(hjzones::point_count(s.axes), e.total);
-    EXPECT_EQ(s.solver.scheme, SpatialScheme::ENO2);  // accuracy medium
-    EXPECT_EQ(s.solver.rk_order, 2);
+    EXPECT_EQ(s.solver.scheme, e.scheme);
+    EXPECT_EQ(s.solver.rk_order, e.rk_order);
     std::ifstream in(path);
     std::stringstream text;
     text << in.rdbuf();
