@@ -175,33 +175,34 @@ int main(int argc, char** argv) {
   solve->add_option("--out", req.out, "value file to write (HDF5)")->required();
 
   cli::ComputeRequest comp;
+  comp.job.out_argument = "--out";
   std::string method = "fused";
   CLI::App* compute = app.add_subcommand("compute", "compute a maneuver zone from a scenario");
-  compute->add_option("SCENARIO", comp.scenario, "scenario file (TOML)")->required();
+  compute->add_option("SCENARIO", comp.job.scenario, "scenario file (TOML)")->required();
   compute->add_option("--method", method, "fused (one solve, default) | sweep (K solves)");
   compute
-      ->add_option("--collision-times", comp.collision_times,
+      ->add_option("--collision-times", comp.job.collision_times,
                    "K of --method sweep (default: the scenario's sweep_collision_times)")
       ->check(CLI::Range(1, max_sweep_collision_times));
-  compute->add_flag("--baseline", comp.baseline, "also compute the zone without the maneuver");
-  compute->add_option("--accuracy", comp.accuracy,
+  compute->add_flag("--baseline", comp.job.baseline, "also compute the zone without the maneuver");
+  compute->add_option("--accuracy", comp.job.accuracy,
                       "preset replacing the scenario's solver.accuracy: low | medium | high | "
                       "very_high");
-  compute->add_option("--threads", comp.threads, "OpenMP threads (0: all; default: scenario's)")
+  compute->add_option("--threads", comp.job.threads, "OpenMP threads (0: all; default: scenario's)")
       ->check(threads_check());
   compute
-      ->add_option("--step-limit", comp.step_limit,
+      ->add_option("--step-limit", comp.job.step_limit,
                    "refuse a solve needing more steps than this (default: the scenario's "
                    "solver.step_limit, 100000)")
       ->check(number_check("--step-limit", 1, false));
   compute->add_flag("--quiet", comp.quiet, "no progress bar");
   compute
-      ->add_option("--checkpoint-every", comp.checkpoint_every,
+      ->add_option("--checkpoint-every", comp.job.checkpoint_every,
                    "seconds between checkpoints to OUT.checkpoint (default 300; 0: only on "
                    "Ctrl-C)")
       ->check(number_check("--checkpoint-every", 0, false));
-  compute->add_flag("--resume", comp.resume, "continue from OUT.checkpoint");
-  compute->add_option("--out", comp.out, "zone file to write (HDF5)")->required();
+  compute->add_flag("--resume", comp.job.resume, "continue from OUT.checkpoint");
+  compute->add_option("--out", comp.job.out, "zone file to write (HDF5)")->required();
 
   std::vector<std::string> volume_files;
   CLI::App* volume = app.add_subcommand("volume", "zone and baseline volumes and their ratio");
@@ -439,7 +440,7 @@ int main(int argc, char** argv) {
     if (plot->parsed()) return cli::run_plot(plot_req);
     if (bench->parsed()) return cli::run_bench(bench_req);
     if (compute->parsed()) {
-      comp.method = parse_method(method);
+      comp.job.method = parse_method(method);
       return cli::run_compute(comp);
     }
     if (volume->parsed()) return cli::run_volume(volume_files);

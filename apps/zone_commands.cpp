@@ -4,20 +4,17 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <limits>
 #include <memory>
-#include <numbers>
 
 #include <fmt/format.h>
 
+#include "hjzones/compute_job.hpp"
 #include "hjzones/output_file.hpp"
 #include "hjzones/progress.hpp"
 #include "hjzones/quantise.hpp"
-#include "hjzones/resources.hpp"
 #include "hjzones/solve.hpp"
 #include "hjzones/verification.hpp"
 #include "hjzones/zone.hpp"
-#include "hjzones/zone_checkpoint.hpp"
 #include "hjzones/zone_file.hpp"
 #include "plot_command.hpp"
 
@@ -25,7 +22,8 @@ namespace hjzones::cli {
 namespace {
 
 // The faces of the box on which `v` has nodes inside the set, short: "x_R, y_C, psi_E lower" (an
-// axis alone: both of its faces), or "none". `closed`: as for warn_boundary.
+// axis alone: both of its faces), or "none". `closed`: faces that cut nothing off
+// (closed_faces, baseline_closed_faces).
 std::string faces_summary(const Scenario& sc, std::span<const float> v,
                           const std::vector<GridFace>& closed) {
   const std::vector<BoundaryContact> c =
@@ -40,126 +38,41 @@ std::string faces_summary(const Scenario& sc, std::span<const float> v,
   return out.empty() ? "none" : out;
 }
 
-// `closed`: faces that cut nothing off (closed_faces, baseline_closed_faces).
-void warn_boundary(const Scenario& sc, std::span<const float> v, const char* what,
-                   const std::vector<GridFace>& closed) {
-  std::string faces;
-  for (const BoundaryContact& c : boundary_contacts(sc.axes, v, speed_axis_names(sc), closed))
-    faces += fmt::format("{}{} {} ({} nodes)", faces.empty() ? "" : ", ", c.axis,
-                         c.upper ? "upper" : "lower", c.nodes);
-  if (!faces.empty())
-    fmt::print(stderr,
-               "hjzones: warning: the {} touches the grid boundary at {}: it may be cut off "
-               "there; widen those axes\n",
-               what, faces);
-}
-
-std::string grid_text(const std::vector<Axis>& axes) {
-  std::string s;
-  for (const Axis& a : axes) s += (s.empty() ? "" : " x ") + std::to_string(a.points);
-  return fmt::format("{} = {} points", s, point_count(axes));
-}
-
 }  // namespace
 
 int run_compute(const ComputeRequest& req) {
-  Scenario sc = load_scenario(req.scenario);
-  if (!req.accuracy.empty()) sc.solver.apply(parse_accuracy(req.accuracy));
-  if (req.step_limit) sc.solver.step_limit = *req.step_limit;
-  if (req.threads) sc.solver.threads = *req.threads;
-  if (req.collision_times) sc.sweep_collision_times = *req.collision_times;
-  ZoneOptions opt;
-  opt.method = req.method;
-  opt.baseline = req.baseline;
-  // Checkpoints next to the output; the identity ties one to this scenario and these options.
-  const std::string checkpoint_path = req.out + ".checkpoint";
-  remove_stale_temporaries({req.out, checkpoint_path});
-  // Everything that could fail at the end is checked before the first step.
-  check_output_file(req.out, "--out", {req.scenario});
-  check_output_file(checkpoint_path, "checkpoint", {req.scenario});
-
   std::unique_ptr<ProgressBar> bar;
   std::string phase;
-  opt.on_step = [&](const std::string& p, const StepInfo& s) {
+  ComputeJobEvents events;
+  events.message = [&](const std::string& line) {
+    if (bar) bar->finish();
+    fmt::print("{}\n", line);
+    std::fflush(stdout);  // the plan's line says the solve (and its Ctrl-C handling) has begun
+  };
+  events.warning = [&](const std::string& line) {
+    if (bar) bar->finish();
+    fmt::print(stderr, "hjzones: {}\n", line);
+  };
+  events.on_step = [&](const std::string& p, const StepInfo& s) {
     if (p != phase) bar = std::make_unique<ProgressBar>(p, !req.quiet), phase = p;
     bar->update(s);
   };
-  opt.stop_requested = install_interrupt_handler();
-  const std::map<std::string, std::string> identity = zone_file::identity(sc, opt);
-  ZoneCheckpoint resume_from;
-  if (req.resume) {
-    resume_from = read_zone_checkpoint(checkpoint_path, identity);
-    opt.resume = &resume_from;
-    fmt::print("resuming from {} (phase {}, s = {:.4g})\n", checkpoint_path, resume_from.phase,
-               resume_from.time);
-  }
-  opt.checkpoint_every_seconds = req.checkpoint_every;
-  // A checkpoint that cannot be written (disk full) costs only the work since the last one:
-  // warn and go on.
-  bool last_checkpoint_written = true;
-  opt.on_checkpoint = [&](const ZoneCheckpoint& c) {
-    try {
-      write_zone_checkpoint(checkpoint_path, c, identity);
-      last_checkpoint_written = true;
-    } catch (const std::exception& e) {
-      last_checkpoint_written = false;
-      if (bar) bar->finish();
-      fmt::print(stderr, "hjzones: warning: checkpoint not written, the computation goes on: {}\n",
-                 e.what());
-    }
-  };
-
-  fmt::print(
-      "{}: {} zone, grid {}, {} + RK{}, method {}{}\n", req.scenario, maneuver_title(sc.maneuver),
-      grid_text(sc.axes), to_string(sc.solver.scheme), sc.solver.rk_order, to_string(req.method),
-      req.method == ConvolutionMethod::Sweep ? fmt::format(" (K = {})", sc.sweep_collision_times)
-                                             : "");
-  // Planned with the hooks set: the checkpoints' copies and a resumed state count.
-  const ZonePlan plan = plan_zone(sc, opt);
-  check_zone_plan(plan, sc, opt);
-  fmt::print("{}\n", indented(plan.report()));
-  if (plan.exceeds_available_memory())
-    fmt::print(stderr,
-               "hjzones: warning: the computation may need more memory than is available now; it "
-               "may swap\n");
-  std::fflush(stdout);  // the lines say the solve (and its Ctrl-C handling) has begun
-  const ZoneValues z = compute_zone(sc, opt);
+  events.stop_requested = install_interrupt_handler();
+  const ComputeJobSummary s = run_compute_job(req.job, events);
   bar.reset();
-  const ZoneSummary& s = z.summary;
-  if (s.reason != StopReason::ReachedHorizon) {
-    if (last_checkpoint_written)
-      fmt::print(stderr, "hjzones: stopped early ({}); {} not written; continue with --resume\n",
-                 to_string(s.reason), req.out);
-    else
-      fmt::print(stderr,
-                 "hjzones: stopped early ({}); {} not written, and the checkpoint could "
-                 "not be written either\n",
-                 to_string(s.reason), req.out);
-    const int sig = interrupt_signal();
-    return s.reason == StopReason::Interrupted ? 128 + (sig ? sig : SIGINT) : 1;
-  }
-  fmt::print("{}\n", indented(s.report()));
-  if (req.warn_boundary) {
-    warn_boundary(sc, z.zone, "zone", closed_faces(sc));
-    if (req.baseline) warn_boundary(sc, z.baseline, "baseline zone", baseline_closed_faces(sc));
-  }
-
-  write_zone_file(req.out, sc, req.scenario, opt, z);
-  std::filesystem::remove(checkpoint_path);
-  fmt::print("  wrote {}\n", req.out);
-  return 0;
+  if (s.written) return 0;
+  fmt::print(stderr, "hjzones: stopped early ({}); {} not written{}\n", to_string(s.zone.reason),
+             req.job.out,
+             s.checkpoint_written ? "; continue with --resume"
+                                  : ", and the checkpoint could not be written either");
+  const int sig = interrupt_signal();
+  return s.zone.reason == StopReason::Interrupted ? 128 + (sig ? sig : SIGINT) : 1;
 }
 
 void remove_stale_temporaries(const std::vector<std::string>& paths) {
   for (const std::string& p : paths)
     if (remove_stale_temporary(p))
       fmt::print(stderr, "hjzones: removed {}.tmp, left by an interrupted write\n", p);
-}
-
-std::string indented(const std::string& report) {
-  std::string out = "  ";
-  for (char c : report) out += c == '\n' ? std::string("\n  ") : std::string(1, c);
-  return out;
 }
 
 int run_query(const QueryRequest& req) {
@@ -243,12 +156,13 @@ int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, i
        {"", {"x_R", "y_C"}, {"y_E=0", "psi_E=0", "psi_C=0", "v_E=7.5", "v_C=7.5"}, ""}}};
   for (const Item& it : items) {
     ComputeRequest req;
-    req.scenario = (sd / (std::string(it.name) + ".toml")).string();
-    req.baseline = true;
-    req.threads = threads;
+    req.job.scenario = (sd / (std::string(it.name) + ".toml")).string();
+    req.job.baseline = true;
+    req.job.threads = threads;
+    req.job.warn_boundary = false;  // said once, under the volume table
+    req.job.out = (od / (std::string(it.name) + ".h5")).string();
+    req.job.out_argument = "--out";
     req.quiet = quiet;
-    req.warn_boundary = false;  // said once, under the volume table
-    req.out = (od / (std::string(it.name) + ".h5")).string();
     if (const int rc = run_compute(req)) return rc;
   }
   fmt::print("\n");

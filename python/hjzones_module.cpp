@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "hjzones/output_file.hpp"
+#include "hjzones/compute_job.hpp"
 #include "hjzones/scenario.hpp"
 #include "hjzones/zone.hpp"
 #include "hjzones/zone_file.hpp"
@@ -80,42 +80,64 @@ py::array grid(py::object self, const std::string& dataset) {
   return a;
 }
 
-// Computes the zone of `scenario` into `out` (the command line's compute, without its
-// checkpoints); progress(phase, time reached, horizon) after each step. Ctrl-C stops it. The
-// output and the thread count are checked as the command line checks them, before any step.
+// Computes the zone of `scenario` into `out`: the command line's `hjzones compute` (the same
+// job, compute_job.hpp: its checks before the first step, checkpoints, resume, warnings), with
+// progress(phase, time reached, horizon) after each step and log(line) for each line the command
+// line prints. Ctrl-C stops it (KeyboardInterrupt) and leaves a checkpoint for resume=True; the
+// job's warnings become Python warnings (RuntimeWarning) once it ends.
 Zone compute(const std::string& scenario, const std::string& out, bool baseline, int threads,
-             const std::function<void(const std::string&, double, double)>& progress) {
-  Scenario sc = load_scenario(scenario);
-  team_size(threads, "compute");
-  if (threads) sc.solver.threads = threads;
-  remove_stale_temporary(out);
-  check_output_file(out, "out", {scenario});
-  ZoneOptions opt;
-  opt.baseline = baseline;
+             const std::function<void(const std::string&, double, double)>& progress,
+             const std::function<void(const std::string&)>& log, bool resume,
+             double checkpoint_every, const std::string& accuracy) {
+  ComputeJob job;
+  job.scenario = scenario;
+  job.out = out;
+  job.baseline = baseline;
+  if (threads) job.threads = threads;
+  job.resume = resume;
+  job.checkpoint_every = checkpoint_every;
+  job.accuracy = accuracy;
   std::atomic<bool> stop{false};
-  opt.stop_requested = &stop;
   std::optional<py::error_already_set> failure;
-  opt.on_step = [&](const std::string& phase, const StepInfo& s) {
+  // Runs f with the GIL; a Python exception (Ctrl-C included) stops the job and is raised after.
+  auto with_python = [&](auto&& f) {
     py::gil_scoped_acquire acquire;
     if (stop) return;
     try {
       if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-      if (progress) progress(phase, s.time, s.horizon);
+      f();
     } catch (py::error_already_set& e) {
       failure = std::move(e);
       stop = true;
     }
   };
-  ZoneValues z;
+  std::vector<std::string> warnings;
+  ComputeJobEvents events;
+  events.stop_requested = &stop;
+  events.on_step = [&](const std::string& phase, const StepInfo& s) {
+    with_python([&] {
+      if (progress) progress(phase, s.time, s.horizon);
+    });
+  };
+  events.message = [&](const std::string& line) {
+    with_python([&] {
+      if (log) log(line);
+    });
+  };
+  events.warning = [&](const std::string& line) { warnings.push_back(line); };
+  ComputeJobSummary summary;
   {
     py::gil_scoped_release release;
-    z = compute_zone(sc, opt);
+    summary = run_compute_job(job, events);
   }
+  for (const std::string& w : warnings)
+    if (PyErr_WarnEx(PyExc_RuntimeWarning, ("hjzones.compute: " + w).c_str(), 1) != 0)
+      throw py::error_already_set();
   if (failure) throw std::move(*failure);
-  if (z.summary.reason != StopReason::ReachedHorizon)
-    throw std::runtime_error("compute: stopped early (" + std::string(to_string(z.summary.reason)) +
-                             ")");
-  write_zone_file(out, sc, scenario, opt, z);
+  if (!summary.written)
+    throw std::runtime_error("compute: stopped early (" +
+                             std::string(to_string(summary.zone.reason)) + "); " + out +
+                             " not written");
   return Zone(out);
 }
 
@@ -173,8 +195,10 @@ PYBIND11_MODULE(hjzones, m) {
           "ego"_a, "object"_a, "reference"_a,
           "the zone's coordinates of an object seen from the ego (world poses)");
   m.def("compute", &compute, "scenario"_a, "out"_a, "baseline"_a = true, "threads"_a = 0,
-        "progress"_a = nullptr,
-        "computes a scenario's zone into the file `out` and opens it; progress(phase, time, "
-        "horizon) after each step");
+        "progress"_a = nullptr, "log"_a = nullptr, "resume"_a = false, "checkpoint_every"_a = 300.0,
+        "accuracy"_a = "",
+        "computes a scenario's zone into the file `out` (as `hjzones compute`) and opens it; "
+        "progress(phase, time, horizon) after each step, log(line) for each line of its report; "
+        "stopped (Ctrl-C), it leaves OUT.checkpoint for resume=True");
   bind_scene(m);
 }

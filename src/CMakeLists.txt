@@ -37,6 +37,7 @@ add_library(hjzones
   road.cpp
   scene.cpp
   scene_picture.cpp
+  compute_job.cpp
   zone_checkpoint.cpp
   zone.cpp
   zone_csv.cpp

@@ -65,4 +65,10 @@ int interrupt_signal() {
   return g_signal.load();
 }
 
+std::string indented(const std::string& report) {
+  std::string out = "  ";
+  for (char c : report) out += c == '\n' ? std::string("\n  ") : std::string(1, c);
+  return out;
+}
+
 }  // namespace hjzones

@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include "hjzones/compute_job.hpp"
 #include "hjzones/interpolate.hpp"
 #include "hjzones/maneuvers.hpp"
 #include "hjzones/solve.hpp"
@@ -605,6 +606,58 @@ TEST(Zones, ResumeRejectsAForeignCheckpoint) {
   EXPECT_THROW(compute_zone(s, o), std::invalid_argument);  // fused run, sweep checkpoint
   c.phase = "zone";
   EXPECT_THROW(compute_zone(s, o), std::invalid_argument);  // no grid
+}
+
+// The compute job's checks name the field and its constraint; every one of them, and the output
+// path's, holds before anything is solved (no progress reported, nothing written).
+TEST(ComputeJob, RefusesBadJobsBeforeTheFirstStep) {
+  ComputeJob ok;
+  ok.scenario = "s.toml", ok.out = "z.h5";
+  EXPECT_NO_THROW(ok.validate());
+  auto expect_refused = [&](ComputeJob job, const std::string& field, const std::string& why) {
+    try {
+      job.validate();
+      ADD_FAILURE() << field << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(why), std::string::npos) << e.what();
+    }
+  };
+  ComputeJob j = ok;
+  j.scenario.clear();
+  expect_refused(j, "ComputeJob.scenario", "empty");
+  j = ok, j.out.clear();
+  expect_refused(j, "ComputeJob.out", "empty");
+  j = ok, j.threads = -1;
+  expect_refused(j, "ComputeJob.threads", "[0, 1024]");
+  j = ok, j.collision_times = 0;
+  expect_refused(j, "ComputeJob.collision_times", "[1, 10000]");
+  j = ok, j.step_limit = std::numeric_limits<double>::quiet_NaN();
+  expect_refused(j, "ComputeJob.step_limit", ">= 1");
+  j = ok, j.checkpoint_every = -1;
+  expect_refused(j, "ComputeJob.checkpoint_every", ">= 0");
+
+  // A job writing onto its own scenario stops before the first step, the scenario untouched.
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "hjzones_job_test";
+  std::filesystem::create_directories(dir);
+  const std::string scenario = (dir / "tiny.toml").string();
+  std::filesystem::copy_file(std::string(HJZONES_TEST_DATA_DIR) + "/tiny_turn.toml", scenario,
+                             std::filesystem::copy_options::overwrite_existing);
+  const auto size = std::filesystem::file_size(scenario);
+  ComputeJob self;
+  self.scenario = self.out = scenario;
+  int steps = 0;
+  ComputeJobEvents events;
+  events.on_step = [&](const std::string&, const StepInfo&) { ++steps; };
+  try {
+    run_compute_job(self, events);
+    ADD_FAILURE() << "the scenario was overwritten";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("is the input file"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(steps, 0);
+  EXPECT_EQ(std::filesystem::file_size(scenario), size);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -33,4 +33,7 @@ const std::atomic<bool>* install_interrupt_handler();
 // The signal that set the flag (SIGINT or SIGTERM), 0 if none did.
 int interrupt_signal();
 
+// Each line of a library report indented by two spaces, under a command's or a job's heading.
+std::string indented(const std::string& report);
+
 }  // namespace hjzones

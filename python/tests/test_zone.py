@@ -23,8 +23,10 @@ def tiny(tmp_path_factory):
     d = tmp_path_factory.mktemp("zone")
     (d / "tiny.toml").write_text(TINY)
     calls = []
-    zone = hjzones.compute(str(d / "tiny.toml"), str(d / "tiny.h5"), baseline=True, threads=1,
-                           progress=lambda phase, t, horizon: calls.append((phase, t, horizon)))
+    with pytest.warns(RuntimeWarning, match="the zone touches the grid boundary at psi_E upper"):
+        zone = hjzones.compute(str(d / "tiny.toml"), str(d / "tiny.h5"), baseline=True,
+                               threads=1,
+                               progress=lambda phase, t, horizon: calls.append((phase, t, horizon)))
     return zone, d, calls
 
 
@@ -133,6 +135,39 @@ def test_an_exception_in_progress_stops_compute_and_writes_nothing(tmp_path):
     with pytest.raises(ValueError, match="tiny.toml"):
         (tmp_path / "tiny.toml").write_text(TINY.replace("horizon = 1.0", "horizon = -1.0"))
         hjzones.compute(str(tmp_path / "tiny.toml"), str(tmp_path / "x.h5"))
+
+
+def test_compute_is_the_command_lines_job(tiny, tmp_path):
+    """compute runs `hjzones compute`'s job: its report lines, its warnings, and a checkpoint left
+    by an interrupted run from which resume=True finishes the fixture's file bit for bit."""
+    zone, _, _ = tiny
+    (tmp_path / "tiny.toml").write_text(TINY)
+    out = str(tmp_path / "r.h5")
+
+    def stop(phase, t, horizon):
+        if phase == "baseline" and t > 0:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        hjzones.compute(str(tmp_path / "tiny.toml"), out, threads=1, progress=stop)
+    assert not os.path.exists(out) and os.path.exists(out + ".checkpoint")
+    lines = []
+    with pytest.warns(RuntimeWarning, match="the zone touches the grid boundary at psi_E upper"):
+        resumed = hjzones.compute(str(tmp_path / "tiny.toml"), out, threads=1, resume=True,
+                                  log=lines.append)
+    assert lines[0].startswith("resuming from " + out + ".checkpoint (phase ")
+    assert "plan: ego" in lines[2] and lines[-1] == "  wrote " + out
+    assert not os.path.exists(out + ".checkpoint")
+    for dataset in ("zone", "baseline"):
+        assert np.array_equal(resumed.grid(dataset), zone.grid(dataset))
+    # A checkpoint of other options is refused, naming the attribute that differs.
+    with pytest.raises(KeyboardInterrupt):
+        hjzones.compute(str(tmp_path / "tiny.toml"), out, threads=1, progress=stop)
+    with pytest.raises(RuntimeError, match="checkpoint"):
+        hjzones.compute(str(tmp_path / "tiny.toml"), out, threads=1, resume=True,
+                        accuracy="high")
+    with pytest.raises(ValueError, match="ComputeJob.checkpoint_every"):
+        hjzones.compute(str(tmp_path / "tiny.toml"), out, checkpoint_every=-1.0)
 
 
 ROAD = os.path.join(DATA, "two_lane_road.xml")
