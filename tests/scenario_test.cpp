@@ -626,7 +626,7 @@ TEST(ScenarioFiles, ShippedScenariosLoadAndValidate) {
   };
   const Expected files[] = {
       {"lane_change.toml", "lane_change", 3.0, {52, 15, 23, 11, 16, 7, 7}, 154714560},
-      {"turn90.toml", "turn", 4.0, {52, 51, 15, 20, 9, 7}, 50122800, SpatialScheme::WENO5, 3},
+      {"turn90.toml", "turn", 4.0, {52, 51, 17, 20, 9, 7}, 56805840, SpatialScheme::WENO5, 3},
       {"turn90_fine.toml", "turn", 4.0, {61, 63, 15, 24, 9, 9}, 112061880},
       {"lane_change_demo.toml", "lane_change", 3.0, {30, 7, 9, 5, 8, 5, 5}, 1890000},
       {"lane_change_highway.toml", "lane_change", 3.0, {51, 7, 9, 5, 8, 6, 6}, 4626720},
