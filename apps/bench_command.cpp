@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -182,6 +183,32 @@ int run_bench(const BenchRequest& req) {
     fmt::print("\nwrote {}\n", req.plot);
   }
   return 0;
+}
+
+}  // namespace hjzones::cli
+
+namespace hjzones::cli {
+
+Command add_bench_command(CLI::App& app) {
+  auto req = std::make_shared<BenchRequest>();
+  CLI::App* bench = app.add_subcommand(
+      "bench", "time the fused zone solve of a scenario on scaled grids (table, scaling plot)");
+  bench->add_option("SCENARIO", req->scenario, "scenario file (TOML)")->required();
+  bench->add_option("--fractions", req->fractions, "grid sizes as fractions of the scenario's")
+      ->delimiter(',');
+  bench->add_option("--threads", req->threads, "thread counts, comma separated")->delimiter(',');
+  bench->add_option("--accuracy", req->accuracies, "presets, comma separated (low..very_high)")
+      ->delimiter(',');
+  bench
+      ->add_option("--dissipation", req->dissipations,
+                   "numerical Hamiltonians, comma separated (godunov|global|local; default: the "
+                   "scenario's); godunov with another prints their ratio of time per step")
+      ->delimiter(',');
+  bench->add_option("--steps", req->steps, "joint steps per row (>= 3; the first not timed)");
+  bench->add_option("--cache-mib", req->cache_mib,
+                    "last-level cache of the traffic model, MiB (default: the system's)");
+  bench->add_option("--plot", req->plot, "scaling plot to write (.png or .svg)");
+  return {bench, [req] { return run_bench(*req); }};
 }
 
 }  // namespace hjzones::cli

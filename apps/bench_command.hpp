@@ -3,6 +3,8 @@
 #include <string>
 #include <vector>
 
+#include "flags.hpp"
+
 namespace hjzones::cli {
 
 // `hjzones bench`: time steps of the fused zone solve of a scenario on scaled grids.
@@ -20,5 +22,7 @@ struct BenchRequest {
 };
 
 int run_bench(const BenchRequest& req);
+
+Command add_bench_command(CLI::App& app);
 
 }  // namespace hjzones::cli

@@ -1,6 +1,7 @@
 #include "plot_command.hpp"
 
 #include <algorithm>
+#include <memory>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -55,6 +56,22 @@ int run_plot(const PlotRequest& req) {
   fmt::print("wrote {} ({} x {} slice{})\n", req.out, h.axes[ax].name, h.axes[ay].name,
              has_baseline ? ", with baseline" : "");
   return 0;
+}
+
+}  // namespace hjzones::cli
+
+namespace hjzones::cli {
+
+Command add_plot_command(CLI::App& app) {
+  auto req = std::make_shared<PlotRequest>();
+  CLI::App* plot = app.add_subcommand("plot", "draw a 2D slice of a value or zone file (PNG/SVG)");
+  plot->add_option("FILE", req->file, "value file (HDF5)")->required();
+  plot->add_option("--axes", req->axes, "the two axes to draw: NAME,NAME")
+      ->delimiter(',')
+      ->required();
+  plot->add_option("--at", req->at, "the other axes' values: NAME=VALUE,...")->delimiter(',');
+  plot->add_option("--out", req->out, "picture to write (.png or .svg)")->required();
+  return {plot, [req] { return run_plot(*req); }};
 }
 
 }  // namespace hjzones::cli

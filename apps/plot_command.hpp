@@ -3,6 +3,8 @@
 #include <string>
 #include <vector>
 
+#include "flags.hpp"
+
 namespace hjzones::cli {
 
 struct PlotRequest {
@@ -14,5 +16,7 @@ struct PlotRequest {
 
 // Draws a 2D slice of a value file's `value` (filled) and `baseline` (outlined, if present).
 int run_plot(const PlotRequest& req);
+
+Command add_plot_command(CLI::App& app);
 
 }  // namespace hjzones::cli

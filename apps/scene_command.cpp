@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
+#include <memory>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -113,6 +115,74 @@ int run_filter(const FilterRequest& req) {
       "the zone's grid and are in no zone subset)\n",
       req.options.match_radius, m.off_grid);
   return 0;
+}
+
+}  // namespace hjzones::cli
+
+namespace hjzones::cli {
+
+Command add_scene_command(CLI::App& app) {
+  auto sc = std::make_shared<SceneRequest>();
+  CLI::App* scene = app.add_subcommand(
+      "scene", "the zone's verdict on every object at every step of a CommonRoad scenario");
+  scene->add_option("ZONE", sc->zone, "zone file (HDF5)")->required();
+  scene->add_option("SCENARIO", sc->scenario, "CommonRoad scenario (XML, 2020a)")->required();
+  scene->add_option("--out", sc->out, "CSV table to write (default -: standard output)");
+  scene
+      ->add_option("--ego", sc->ego,
+                   "the ego's obstacle id (default: the planning problem's vehicle)")
+      ->check(integer_check("--ego", 1, std::numeric_limits<long>::max()));
+  scene->add_option("--margin", sc->margin, "inside if V <= margin, m (default 0)")
+      ->check(finite_check("--margin"));
+  scene->add_option("--draw", sc->draw, "steps to draw, comma separated")->delimiter(',');
+  scene->add_option("--draw-dir", sc->draw_dir, "folder for the pictures (default .)");
+  scene->add_option("--format", sc->format, "png (default) | svg");
+  scene->add_option("--view", sc->view,
+                    "pictures: half-width of the view around the ego, m (default: the zone's box)");
+  scene->add_option("--threads", sc->threads, "threads (0: all)")->check(threads_check());
+  return {scene, [sc] { return run_scene(*sc); }};
+}
+
+Command add_frames_command(CLI::App& app) {
+  auto fr = std::make_shared<FramesRequest>();
+  CLI::App* frames = app.add_subcommand(
+      "frames", "perception frames (JSON Lines) from a CommonRoad scenario, simulated detector");
+  frames->add_option("--from", fr->scenario, "CommonRoad scenario (XML, 2020a)")->required();
+  frames->add_option("--out", fr->out, "frames file to write (JSON Lines)")->required();
+  frames->add_option("--ego", fr->ego, "the ego's obstacle id (default: the planning problem's)")
+      ->check(integer_check("--ego", 1, std::numeric_limits<long>::max()));
+  DetectorOptions& d = fr->detector;
+  frames->add_option("--miss-rate", d.miss_rate,
+                     "miss probability at distance 0 (default 0.05), rising to 1 at --range");
+  frames->add_option("--range", d.range, "detection range, m (default 100)");
+  frames->add_option("--detector-noise", d.position_noise,
+                     "position noise (standard deviation), m (default 0.3)");
+  frames->add_option("--heading-noise", d.heading_noise, "heading noise, rad (default 0.05)");
+  frames->add_option("--speed-noise", d.speed_noise, "speed noise, m/s (default 0.3)");
+  frames->add_option("--false-alarms", d.false_alarms, "mean false alarms per frame (default 0.5)");
+  frames->add_option("--seed", d.seed, "random seed (default 1)");
+  return {frames, [fr] { return run_frames(*fr); }};
+}
+
+Command add_filter_command(CLI::App& app) {
+  auto fi = std::make_shared<FilterRequest>();
+  CLI::App* filter = app.add_subcommand(
+      "filter",
+      "detection recall and precision over all objects, the zone's, the baseline's "
+      "and a radius");
+  filter->add_option("ZONE", fi->zone, "zone file (HDF5)")->required();
+  filter->add_option("FRAMES", fi->frames, "frames file (JSON Lines, hjzones frames)")->required();
+  FilterOptions& o = fi->options;
+  filter
+      ->add_option("--match-radius", o.match_radius,
+                   "a detection matches an object within this, m (default 2)")
+      ->check(number_check("--match-radius", 0, true));
+  filter->add_option("--radius", o.radius, "the plain distance subset, m (default 50)")
+      ->check(number_check("--radius", 0, true));
+  filter->add_option("--margin", o.margin, "inside if V <= margin, m (default 0)")
+      ->check(finite_check("--margin"));
+  filter->add_option("--threads", o.threads, "threads (0: all)")->check(threads_check());
+  return {filter, [fi] { return run_filter(*fi); }};
 }
 
 }  // namespace hjzones::cli

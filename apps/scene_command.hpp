@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "flags.hpp"
 #include "hjzones/perception.hpp"
 
 namespace hjzones::cli {
@@ -35,5 +36,10 @@ struct FilterRequest {
   FilterOptions options;
 };
 int run_filter(const FilterRequest& req);
+
+// `hjzones scene`, `frames` and `filter`.
+Command add_scene_command(CLI::App& app);
+Command add_frames_command(CLI::App& app);
+Command add_filter_command(CLI::App& app);
 
 }  // namespace hjzones::cli

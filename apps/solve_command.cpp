@@ -3,11 +3,16 @@
 #include <algorithm>
 #include <csignal>
 #include <filesystem>
+#include <limits>
+#include <memory>
+#include <optional>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
 #include "examples.hpp"
+#include "hjzones/arguments.hpp"
+#include "hjzones/boundary.hpp"
 #include "hjzones/output_file.hpp"
 #include "hjzones/progress.hpp"
 #include "hjzones/resources.hpp"
@@ -190,6 +195,90 @@ int run_demo(const std::string& out_dir, int threads, bool quiet) {
                    {"x", "y"},
                    {"psi=3.14159265"},
                    (std::filesystem::path(out_dir) / "air3d_psi_pi.png").string()});
+}
+
+}  // namespace hjzones::cli
+
+namespace hjzones::cli {
+namespace {
+
+// The examples' grid flags, parsed by the library's strict list parsers.
+struct AxisFlags {
+  std::string points, lower, upper;
+  void apply(SolveRequest& req) const {
+    if (!points.empty())
+      for (long long n : parse_integer_list(points, "--points", 3, std::numeric_limits<int>::max()))
+        req.points.push_back(int(n));
+    if (!lower.empty()) req.lower = parse_number_list(lower, "--lower");
+    if (!upper.empty()) req.upper = parse_number_list(upper, "--upper");
+  }
+};
+
+// What the solve command's flags hold before they become a SolveRequest.
+struct SolveFlags {
+  SolveRequest req;
+  AxisFlags axes;
+  std::string scheme, accuracy, mode, dissipation = "global", boundary = "extrapolate";
+  std::optional<int> rk;
+  std::optional<double> cfl, horizon, step_limit;
+};
+
+}  // namespace
+
+Command add_solve_command(CLI::App& app) {
+  auto f = std::make_shared<SolveFlags>();
+  CLI::App* solve = app.add_subcommand("solve", "solve a shipped example and write its value");
+  solve->add_option("EXAMPLE", f->req.example, examples::names())->required();
+  solve->add_option("--points", f->axes.points, "points per axis, comma separated");
+  solve->add_option("--lower", f->axes.lower, "lower bound per axis, comma separated");
+  solve->add_option("--upper", f->axes.upper,
+                    "upper bound per axis, comma separated (periodic: end of period)");
+  solve->add_option("--horizon", f->horizon, "final time-to-go T [s]")
+      ->check(number_check("--horizon", 0, true));
+  solve->add_option("--accuracy", f->accuracy,
+                    "preset: low (upwind1+RK1) | medium (eno2+RK2, default) | high (weno5+RK3) "
+                    "| very_high (weno5+RK3, CFL 0.5)");
+  solve->add_option("--scheme", f->scheme,
+                    fmt::format("{} (overrides --accuracy)", scheme_names()));
+  solve->add_option("--rk", f->rk, "Runge-Kutta order 1|2|3 (overrides --accuracy)");
+  solve->add_option("--cfl", f->cfl, "CFL number in (0, 1] (default 0.75)")
+      ->check(number_check("--cfl", 0, true));
+  solve
+      ->add_option("--step-limit", f->step_limit,
+                   "refuse a solve needing more steps than this (default 100000)")
+      ->check(number_check("--step-limit", 1, false));
+  solve->add_option("--dissipation", f->dissipation,
+                    std::string(dissipation_names) + ": Lax-Friedrichs or per-axis Godunov");
+  solve->add_option("--boundary", f->boundary,
+                    std::string(boundary_names) +
+                        ": ghost values beyond a non-periodic face (default extrapolate)");
+  solve->add_option("--mode", f->mode, "set|tube (default: the example's)");
+  solve->add_option("--threads", f->req.options.threads, "OpenMP threads (0: all)")
+      ->check(threads_check());
+  solve->add_flag("--quiet", f->req.quiet, "no progress bar");
+  solve->add_option("--out", f->req.out, "value file to write (HDF5)")->required();
+  return {solve, [f] {
+            SolveRequest& req = f->req;
+            f->axes.apply(req);
+            if (f->step_limit) req.options.step_limit = *f->step_limit;
+            req.options.apply(f->accuracy.empty() ? Accuracy::Medium : parse_accuracy(f->accuracy));
+            if (!f->scheme.empty()) req.options.scheme = parse_scheme(f->scheme);
+            if (f->rk) req.options.rk_order = *f->rk;
+            if (f->cfl) req.options.cfl = *f->cfl;
+            req.options.dissipation = parse_dissipation(f->dissipation);
+            req.options.boundary = parse_boundary(f->boundary);
+            if (!f->mode.empty()) req.mode = parse_mode(f->mode);
+            req.horizon = f->horizon;
+            return run_solve(req);
+          }};
+}
+
+Command add_solver_demo_command(CLI::App& app) {
+  auto f = std::make_shared<DemoFlags>();
+  CLI::App* demo =
+      app.add_subcommand("solver-demo", "the solver demo: single integrator and air3D");
+  add_demo_flags(demo, *f);
+  return {demo, [f] { return run_demo(f->out_dir, f->threads, f->quiet); }};
 }
 
 }  // namespace hjzones::cli

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "flags.hpp"
 #include "hjzones/solver_options.hpp"
 
 namespace hjzones::cli {
@@ -24,5 +25,9 @@ struct SolveRequest {
 int run_solve(const SolveRequest& req);
 // The main job's demo: air3D and the single integrator against its analytic solution.
 int run_demo(const std::string& out_dir, int threads, bool quiet);
+
+// `hjzones solve` and `hjzones solver-demo`.
+Command add_solve_command(CLI::App& app);
+Command add_solver_demo_command(CLI::App& app);
 
 }  // namespace hjzones::cli

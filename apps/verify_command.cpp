@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <stdexcept>
+#include <string>
 
 #include <fmt/format.h>
 
@@ -350,6 +351,117 @@ int run_calibrate(const CalibrateRequest& req) {
         "fresh ones (--fit-seed {} --confirm-seed {})\n",
         req.out, req.options.confirm_seed, req.options.confirm_seed + 1);
   return s.confirmed() ? 0 : 1;
+}
+
+}  // namespace hjzones::cli
+
+namespace hjzones::cli {
+namespace {
+
+// The flags verify and falsify share.
+void add_check_flags(CLI::App* app, std::string& zone, std::string& dataset, bool& buffer,
+                     int& threads, std::string& plot, bool& quiet) {
+  app->add_option("ZONE", zone, "zone file (HDF5)")->required();
+  app->add_option("--dataset", dataset, "zone (default) | baseline");
+  app->add_flag("--with-buffer", buffer, "collide at collision_radius + safety_buffer");
+  app->add_option("--threads", threads, "threads (0: all)")->check(threads_check());
+  app->add_option("--plot", plot, "folder for pictures (PNG and SVG)");
+  app->add_flag("--quiet", quiet, "no progress");
+}
+
+}  // namespace
+
+Command add_verify_command(CLI::App& app) {
+  auto ver = std::make_shared<VerifyRequest>();
+  VerifyOptions& o = ver->options;
+  CLI::App* verify = app.add_subcommand(
+      "verify", "the paper's completeness protocol on a zone file (Table I: TP/TN/FP/FN)");
+  add_check_flags(verify, ver->zone, ver->dataset, o.safety_buffer, o.threads, ver->plot_dir,
+                  ver->quiet);
+  verify->add_option("--trials", o.trials, "initial states (default 22944)")
+      ->check(CLI::Range(1, 100000000));
+  verify->add_option("--headings", o.headings, "contender headings swept (default 8)")
+      ->check(CLI::Range(1, 1000));
+  verify->add_option("--ego-speeds", o.ego_speeds, "ego speeds swept (default 4)")
+      ->check(CLI::Range(1, 1000));
+  verify->add_option("--contender-speeds", o.contender_speeds, "contender speeds swept (default 3)")
+      ->check(CLI::Range(1, 1000));
+  verify
+      ->add_option("--profiles", o.profiles,
+                   "the ego's reference profiles (a_E, or the stop's deceleration), comma "
+                   "separated (default: the maneuver's)")
+      ->delimiter(',');
+  verify->add_option("--seed", o.seed, "the lattice's random shift (default 1)");
+  verify->add_option("--csv", ver->csv, "every trial to this CSV file");
+  verify->add_flag("--resume", ver->resume,
+                   "keep the trials of the --csv file of an interrupted run and do the rest");
+  return {verify, [ver] { return run_verify(*ver); }};
+}
+
+Command add_calibrate_command(CLI::App& app) {
+  auto cal = std::make_shared<CalibrateRequest>();
+  auto dataset = std::make_shared<std::string>("zone");
+  auto threads = std::make_shared<int>(0);
+  CalibrationOptions& o = cal->options;
+  CLI::App* calibrate = app.add_subcommand(
+      "calibrate",
+      "the smallest value margin with no miss in verify and falsify, confirmed on "
+      "other trials; writes the zone file with the margin applied");
+  calibrate->add_option("ZONE", cal->zone, "zone file (HDF5)")->required();
+  calibrate->add_option("--out", cal->out, "the calibrated zone file")->required();
+  calibrate->add_option("--trials", o.verify.trials, "protocol trials (default 22944)")
+      ->check(CLI::Range(1, 100000000));
+  calibrate->add_option("--states", o.falsify.states, "searched states (default 2000)")
+      ->check(CLI::Range(1, 100000000));
+  calibrate->add_option("--fit-seed", o.fit_seed, "seed of the fitting set (default 1)");
+  calibrate->add_option("--confirm-seed", o.confirm_seed, "seed of the confirming set (default 2)");
+  calibrate->add_option("--step", o.step, "margin increments, m (default 0.05)");
+  calibrate->add_option("--max-rounds", o.max_rounds, "rounds (default 12)");
+  calibrate->add_option("--max-margin", o.max_margin, "largest margin, m (default 20)");
+  calibrate
+      ->add_option("--dataset", *dataset,
+                   "the set calibrated: zone (default) or baseline (its own margin)")
+      ->check(CLI::IsMember({"zone", "baseline"}));
+  calibrate->add_option("--threads", *threads, "threads (0: all)")->check(threads_check());
+  calibrate->add_flag("--resume", cal->resume,
+                      "keep the finished rounds of an interrupted run (OUT.rounds.csv)");
+  calibrate->add_flag("--quiet", cal->quiet, "no progress");
+  return {calibrate, [cal, dataset, threads] {
+            cal->options.verify.threads = cal->options.falsify.threads = *threads;
+            cal->options.dataset = parse_zone_dataset(*dataset);
+            return run_calibrate(*cal);
+          }};
+}
+
+Command add_falsify_command(CLI::App& app) {
+  auto fal = std::make_shared<FalsifyRequest>();
+  FalsifyOptions& o = fal->options;
+  CLI::App* falsify = app.add_subcommand(
+      "falsify", "search both vehicles' inputs for collisions from states outside a zone");
+  add_check_flags(falsify, fal->zone, fal->dataset, o.safety_buffer, o.threads, fal->plot_dir,
+                  fal->quiet);
+  falsify->add_option("--states", o.states, "states searched (default 2000)")
+      ->check(CLI::Range(1, 100000000));
+  falsify->add_option("--band", o.band, "near the boundary: 0 < V <= band (default 3)")
+      ->check(number_check("--band", 0, true));
+  falsify
+      ->add_option("--random-share", o.random_share,
+                   "share of states drawn anywhere outside (default 0.2)")
+      ->check(CLI::Range(0.0, 1.0));
+  falsify->add_flag("--at-start", o.at_start,
+                    "states at the maneuver's start (psi_E = 0, y_E = 0)");
+  falsify->add_option("--pieces", o.pieces, "constant input pieces (default 4)")
+      ->check(CLI::Range(1, 16));
+  falsify->add_option("--evaluations", o.evaluations, "simulations per state (default 2000)")
+      ->check(CLI::Range(100, 100000000));
+  falsify->add_option("--seed", o.seed, "the states' random seed (default 1)");
+  falsify->add_option("--csv", fal->csv, "every searched state to this CSV file");
+  falsify->add_option("--counterexamples", fal->counterexamples,
+                      "the counterexamples and their inputs to this CSV file");
+  falsify->add_option("--paths", fal->paths, "the counterexamples' world paths to this CSV file");
+  falsify->add_option("--plot-count", fal->plot_count, "counterexamples drawn (default 12)")
+      ->check(CLI::Range(0, 100000));
+  return {falsify, [fal] { return run_falsify(*fal); }};
 }
 
 }  // namespace hjzones::cli

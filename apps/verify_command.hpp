@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "flags.hpp"
 #include "hjzones/calibration.hpp"
 #include "hjzones/verification.hpp"
 
@@ -30,5 +31,10 @@ struct CalibrateRequest {
   bool quiet = false;
 };
 int run_calibrate(const CalibrateRequest& req);
+
+// `hjzones verify`, `calibrate` and `falsify`.
+Command add_verify_command(CLI::App& app);
+Command add_calibrate_command(CLI::App& app);
+Command add_falsify_command(CLI::App& app);
 
 }  // namespace hjzones::cli

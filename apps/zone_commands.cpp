@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -207,6 +209,96 @@ int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, i
     if (const int rc = run_plot(it.plot)) return rc;
   }
   return 0;
+}
+
+}  // namespace hjzones::cli
+
+namespace hjzones::cli {
+
+Command add_compute_command(CLI::App& app) {
+  auto req = std::make_shared<ComputeRequest>();
+  auto method = std::make_shared<std::string>("fused");
+  ComputeJob& job = req->job;
+  job.out_argument = "--out";
+  CLI::App* compute = app.add_subcommand("compute", "compute a maneuver zone from a scenario");
+  compute->add_option("SCENARIO", job.scenario, "scenario file (TOML)")->required();
+  compute->add_option("--method", *method, "fused (one solve, default) | sweep (K solves)");
+  compute
+      ->add_option("--collision-times", job.collision_times,
+                   "K of --method sweep (default: the scenario's sweep_collision_times)")
+      ->check(CLI::Range(1, max_sweep_collision_times));
+  compute->add_flag("--baseline", job.baseline, "also compute the zone without the maneuver");
+  compute->add_option("--accuracy", job.accuracy,
+                      "preset replacing the scenario's solver.accuracy: low | medium | high | "
+                      "very_high");
+  compute->add_option("--threads", job.threads, "OpenMP threads (0: all; default: scenario's)")
+      ->check(threads_check());
+  compute
+      ->add_option("--step-limit", job.step_limit,
+                   "refuse a solve needing more steps than this (default: the scenario's "
+                   "solver.step_limit, 100000)")
+      ->check(number_check("--step-limit", 1, false));
+  compute->add_flag("--quiet", req->quiet, "no progress bar");
+  compute
+      ->add_option("--checkpoint-every", job.checkpoint_every,
+                   "seconds between checkpoints to OUT.checkpoint (default 300; 0: only on "
+                   "Ctrl-C)")
+      ->check(number_check("--checkpoint-every", 0, false));
+  compute->add_flag("--resume", job.resume, "continue from OUT.checkpoint");
+  compute->add_option("--out", job.out, "zone file to write (HDF5)")->required();
+  return {compute, [req, method] {
+            req->job.method = parse_method(*method);
+            return run_compute(*req);
+          }};
+}
+
+Command add_volume_command(CLI::App& app) {
+  auto files = std::make_shared<std::vector<std::string>>();
+  CLI::App* volume = app.add_subcommand("volume", "zone and baseline volumes and their ratio");
+  volume->add_option("ZONE", *files, "zone files (HDF5)")->required();
+  return {volume, [files] { return run_volume(*files); }};
+}
+
+Command add_query_command(CLI::App& app) {
+  auto q = std::make_shared<QueryRequest>();
+  CLI::App* query = app.add_subcommand(
+      "query", "the zone's value and verdict (inside, outside, off_grid) at the states of a CSV");
+  query->add_option("ZONE", q->zone, "zone file (HDF5)")->required();
+  query->add_option("STATES", q->states, "CSV file, a header naming the zone's axes")->required();
+  query->add_option("--out", q->out, "CSV file to write (default -: standard output)");
+  query->add_option("--dataset", q->dataset, "zone (default) | baseline | both");
+  query->add_option("--margin", q->margin, "inside if V <= margin, m (default 0)")
+      ->check(finite_check("--margin"));
+  query->add_option("--threads", q->threads, "threads (0: all)")->check(threads_check());
+  return {query, [q] { return run_query(*q); }};
+}
+
+Command add_export_command(CLI::App& app) {
+  auto ex = std::make_shared<ExportRequest>();
+  CLI::App* exp = app.add_subcommand(
+      "export", "a compact zone file: values as 8- or 16-bit codes, rounded towards the inside");
+  exp->add_option("ZONE", ex->zone, "zone file (HDF5)")->required();
+  exp->add_option("--out", ex->out, "the compact zone file")->required();
+  exp->add_option("--bits", ex->bits, "8 or 16 (default 16)");
+  exp->add_option("--scale", ex->scale,
+                  "m: codes evenly spaced in asinh(V / scale), finest near 0 (default 1)")
+      ->check(number_check("--scale", 0, true));
+  exp->add_option("--max-growth", ex->max_growth,
+                  "fail if the compact zone holds more nodes than the float one by more than "
+                  "this share (default 0.01)")
+      ->check(number_check("--max-growth", 0, false));
+  return {exp, [ex] { return run_export(*ex); }};
+}
+
+Command add_demo_command(CLI::App& app) {
+  auto f = std::make_shared<DemoFlags>();
+  auto scenarios = std::make_shared<std::string>("scenarios");
+  CLI::App* demo = app.add_subcommand(
+      "demo", "the main job: demo lane-change, turn and emergency-stop zones, table, pictures");
+  demo->add_option("--scenarios", *scenarios, "folder with the *_demo.toml scenarios");
+  add_demo_flags(demo, *f);
+  return {demo,
+          [f, scenarios] { return run_zone_demo(*scenarios, f->out_dir, f->threads, f->quiet); }};
 }
 
 }  // namespace hjzones::cli

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "flags.hpp"
 #include "hjzones/compute_job.hpp"
 #include "hjzones/zones.hpp"
 
@@ -40,5 +41,12 @@ void remove_stale_temporaries(const std::vector<std::string>& paths);
 // the volume table and a picture each.
 int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, int threads,
                   bool quiet);
+
+// `hjzones compute`, `volume`, `query`, `export` and `demo`.
+Command add_compute_command(CLI::App& app);
+Command add_volume_command(CLI::App& app);
+Command add_query_command(CLI::App& app);
+Command add_export_command(CLI::App& app);
+Command add_demo_command(CLI::App& app);
 
 }  // namespace hjzones::cli
