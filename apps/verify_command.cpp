@@ -341,8 +341,8 @@ int run_calibrate(const CalibrateRequest& req) {
   std::filesystem::remove(rounds_path);
   const double total = zone.margin(d) + s.margin;
   fmt::print(
-      "  wrote {} ({} value margin {:.2f} m; the scenario key [collision] {} = {:.6g} makes "
-      "compute apply it)\n",
+      "  wrote {} ({} value margin {:.2f} m, in its stored scenario too; the scenario key "
+      "[collision] {} = {:.6g} makes compute apply it)\n",
       req.out, to_string(d), total,
       d == ZoneDataset::Zone ? "value_margin" : "baseline_value_margin", total);
   if (!s.confirmed())

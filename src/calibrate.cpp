@@ -210,21 +210,14 @@ CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions
 
 void write_calibrated_zone_file(const std::string& path, const ZoneFile& zone, ZoneDataset dataset,
                                 double margin, const std::string& calibration) {
-  using namespace zone_file;
   if (dataset == ZoneDataset::Baseline && zone.baseline.empty())
     throw std::invalid_argument("write_calibrated_zone_file: the zone file has no baseline");
-  ValueFileContents h = zone.header;
-  h.datasets.clear();
-  const ZoneFile z = lowered(zone, margin, dataset);
-  h.attributes[value_margin_attribute] = fmt::format("{}", z.value_margin);
-  h.attributes[baseline_value_margin_attribute] = fmt::format("{}", z.baseline_value_margin);
+  ZoneFile z = lowered(zone, margin, dataset);
   // A file calibrated before keeps that report too: each margin it holds is the sum of its own.
   const std::string report = fmt::format("{} dataset: {}", to_string(dataset), calibration);
-  std::string& reports = h.attributes[calibration_attribute];
+  std::string& reports = z.header.attributes[zone_file::calibration_attribute];
   reports = reports.empty() ? report : reports + "\nthen, calibrated further:\n" + report;
-  std::vector<std::pair<std::string, std::span<const float>>> arrays = {{value_dataset, z.zone}};
-  if (!z.baseline.empty()) arrays.emplace_back(baseline_dataset, z.baseline);
-  write_value_file(path, h, arrays);
+  write_zone_file(path, z);
 }
 
 std::string calibration_identity(const std::string& zone_path, const CalibrationOptions& o) {

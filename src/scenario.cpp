@@ -1,6 +1,7 @@
 // Scenario files (docs/scenarios.md): TOML parsing with toml++, defaults, validation.
 #include "hjzones/scenario.hpp"
 
+#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -10,6 +11,8 @@
 #include <initializer_list>
 #include <limits>
 #include <numbers>
+#include <optional>
+#include <regex>
 #include <span>
 #include <sstream>
 #include <stdexcept>
@@ -636,6 +639,90 @@ void Scenario::validate() const {
   if (ego_snapshots < 2 || ego_snapshots > max_ego_snapshots)
     fail("ego_snapshots",
          fmt::format("must be in [2, {}], got {}", max_ego_snapshots, ego_snapshots));
+}
+
+namespace {
+
+// A margin as a TOML float that reads back to the same double (shortest round trip, ".0" added
+// to what would read as an integer).
+std::string toml_float(double v) {
+  std::string t = fmt::format("{}", v);
+  if (t.find_first_of(".eEn") == std::string::npos) t += ".0";
+  return t;
+}
+
+// The edit line by line; nullopt where the [collision] table is not written with its own header
+// and one `key = value` line per key.
+std::optional<std::string> margins_edited_by_line(
+    const std::string& text, const toml::table& root,
+    const std::array<std::pair<const char*, double>, 2>& keys) {
+  std::vector<std::string> lines;
+  for (std::size_t at = 0;;) {
+    const std::size_t end = text.find('\n', at);
+    lines.push_back(text.substr(at, end == std::string::npos ? std::string::npos : end - at));
+    if (end == std::string::npos) break;
+    at = end + 1;
+  }
+  const toml::table* collision = root["collision"].as_table();
+  if (!collision) {
+    std::string out = text;
+    if (!out.empty() && out.back() != '\n') out += '\n';
+    out += "\n[collision]\n";
+    for (const auto& [key, value] : keys) out += fmt::format("{} = {}\n", key, toml_float(value));
+    return out;
+  }
+  const std::size_t header = collision->source().begin.line;  // 1-based; 0 if implicit
+  static const std::regex header_line(R"(^\s*\[\s*collision\s*\]\s*(#.*)?$)");
+  if (collision->is_inline() || header == 0 || header > lines.size() ||
+      !std::regex_match(lines[header - 1], header_line))
+    return std::nullopt;
+  std::vector<std::string> added;
+  for (const auto& [key, value] : keys) {
+    const toml::node* node = collision->get(key);
+    if (!node) {
+      added.push_back(fmt::format("{} = {}", key, toml_float(value)));
+      continue;
+    }
+    const std::size_t line = node->source().begin.line;
+    const std::regex key_line(fmt::format(R"(^(\s*{}\s*=\s*)([^\s#]+)(.*)$)", key));
+    std::smatch m;
+    if (line == 0 || line > lines.size() || !std::regex_match(lines[line - 1], m, key_line))
+      return std::nullopt;
+    lines[line - 1] = m[1].str() + toml_float(value) + m[3].str();
+  }
+  lines.insert(lines.begin() + std::ptrdiff_t(header), added.begin(), added.end());
+  std::string out;
+  for (std::size_t k = 0; k < lines.size(); ++k) out += (k ? "\n" : "") + lines[k];
+  return out;
+}
+
+}  // namespace
+
+std::string with_value_margins(const std::string& text, const std::string& source,
+                               double value_margin, double baseline_value_margin) {
+  const Scenario before = parse_scenario(text, source);
+  const toml::table root = toml::parse(mask_toml_unsafe_code_points(text), source);
+  const std::array<std::pair<const char*, double>, 2> keys = {
+      std::pair{"value_margin", value_margin},
+      std::pair{"baseline_value_margin", baseline_value_margin}};
+  auto as_wanted = [&](const std::string& edited) {
+    const Scenario after = parse_scenario(edited, source);
+    return after.value_margin == value_margin && after.baseline_margin() == baseline_value_margin &&
+           after.maneuver.index() == before.maneuver.index() && after.horizon == before.horizon &&
+           same_nodes(after.axes, before.axes);
+  };
+  if (const auto edited = margins_edited_by_line(text, root, keys); edited && as_wanted(*edited))
+    return *edited;
+  toml::table copy = root;
+  if (!copy["collision"].as_table()) copy.insert_or_assign("collision", toml::table{});
+  for (const auto& [key, value] : keys) copy["collision"].as_table()->insert_or_assign(key, value);
+  std::ostringstream out;
+  out << "# written out again by hjzones with its value margins set (comments not kept)\n"
+      << toml::toml_formatter(copy) << "\n";
+  if (!as_wanted(out.str()))
+    throw std::logic_error(
+        fmt::format("{}: the value margins could not be written into the text", source));
+  return out.str();
 }
 
 }  // namespace hjzones

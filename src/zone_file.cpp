@@ -55,6 +55,25 @@ std::map<std::string, std::string> identity(const Scenario& sc, const ZoneOption
 
 }  // namespace zone_file
 
+void write_zone_file(const std::string& path, ValueFileContents header, std::span<const float> zone,
+                     std::span<const float> baseline, double value_margin,
+                     double baseline_value_margin) {
+  using namespace zone_file;
+  auto& a = header.attributes;
+  a[value_margin_attribute] = fmt::format("{}", value_margin);
+  a[baseline_value_margin_attribute] = fmt::format("{}", baseline_value_margin);
+  if (const auto text = a.find(scenario_attribute); text != a.end()) {
+    const std::string source = fmt::format("{} (attribute '{}')", path, scenario_attribute);
+    const Scenario stored = parse_scenario(text->second, source);
+    if (stored.value_margin != value_margin || stored.baseline_margin() != baseline_value_margin)
+      text->second = with_value_margins(text->second, source, value_margin, baseline_value_margin);
+  }
+  header.datasets.clear();
+  std::vector<std::pair<std::string, std::span<const float>>> arrays = {{value_dataset, zone}};
+  if (!baseline.empty()) arrays.emplace_back(baseline_dataset, baseline);
+  write_value_file(path, header, arrays);
+}
+
 void write_zone_file(const std::string& path, const Scenario& sc, const std::string& scenario_file,
                      const ZoneOptions& o, const ZoneValues& z) {
   using namespace zone_file;
@@ -68,12 +87,14 @@ void write_zone_file(const std::string& path, const Scenario& sc, const std::str
                        {method_attribute, std::string(to_string(o.method))},
                        {sweep_collision_times_attribute, std::to_string(sc.sweep_collision_times)},
                        {wall_seconds_attribute, fmt::format("{:.3f}", z.summary.wall_seconds)},
-                       {program_version_attribute, program_version()},
-                       {value_margin_attribute, fmt::format("{}", sc.value_margin)},
-                       {baseline_value_margin_attribute, fmt::format("{}", sc.baseline_margin())}});
-  std::vector<std::pair<std::string, std::span<const float>>> arrays = {{value_dataset, z.zone}};
-  if (o.baseline) arrays.emplace_back(baseline_dataset, z.baseline);
-  write_value_file(path, h, arrays);
+                       {program_version_attribute, program_version()}});
+  write_zone_file(path, std::move(h), z.zone,
+                  o.baseline ? std::span<const float>(z.baseline) : std::span<const float>(),
+                  sc.value_margin, sc.baseline_margin());
+}
+
+void write_zone_file(const std::string& path, const ZoneFile& z) {
+  write_zone_file(path, z.header, z.zone, z.baseline, z.value_margin, z.baseline_value_margin);
 }
 
 namespace {

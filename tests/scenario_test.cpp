@@ -668,3 +668,34 @@ TEST(ScenarioFiles, ShippedScenariosLoadAndValidate) {
     }
   }
 }
+
+// The two margins written into a scenario text: on their lines (comments and the rest kept), under
+// the [collision] header when absent, in a new table at the end, and by toml++ for an inline
+// table; each result parses to the margins asked for and to the same grid.
+TEST(ScenarioParse, WithValueMarginsEditsTheTextInPlace) {
+  const std::string head = "# a turn\n[scenario]\nmaneuver = \"turn\"\n";
+  const std::string with_keys = head +
+                                "[collision]\nradius = 2.5\nvalue_margin = 3.25  # calibrated\n"
+                                "baseline_value_margin = 1\n[grid.x_R]\npoints = 9\n";
+  const std::string edited =
+      hjzones::with_value_margins(with_keys, "t.toml", 1.7000000000000002, 0.05);
+  EXPECT_EQ(edited, head +
+                        "[collision]\nradius = 2.5\nvalue_margin = 1.7000000000000002  # "
+                        "calibrated\nbaseline_value_margin = 0.05\n[grid.x_R]\npoints = 9\n");
+  const std::string header_only = head + "[collision]  # the collision\nradius = 3.0\n";
+  EXPECT_EQ(hjzones::with_value_margins(header_only, "t.toml", 2, 0),
+            head +
+                "[collision]  # the collision\nvalue_margin = 2.0\nbaseline_value_margin = "
+                "0.0\nradius = 3.0\n");
+  EXPECT_EQ(hjzones::with_value_margins(head, "t.toml", 0.5, 0.25),
+            head + "\n[collision]\nvalue_margin = 0.5\nbaseline_value_margin = 0.25\n");
+  const std::string inline_table = "collision = { radius = 3.0, value_margin = 1.0 }\n" + head;
+  const std::string rewritten = hjzones::with_value_margins(inline_table, "t.toml", 0.75, 0.5);
+  EXPECT_EQ(rewritten.rfind("# written out again by hjzones", 0), 0u) << rewritten;
+  EXPECT_TRUE(hjzones::same_nodes(hjzones::parse_scenario(edited, "t.toml").axes,
+                                  hjzones::parse_scenario(with_keys, "t.toml").axes));
+  const Scenario r = hjzones::parse_scenario(rewritten, "t.toml");
+  EXPECT_DOUBLE_EQ(r.value_margin, 0.75);
+  EXPECT_DOUBLE_EQ(r.baseline_margin(), 0.5);
+  EXPECT_DOUBLE_EQ(r.collision_radius, 3.0);
+}

@@ -483,6 +483,9 @@ TEST(Calibration, FindsTheMarginOfAUniformlyRaisedZoneAndWritesIt) {
   const ZoneFile back = read_zone_file(path);
   EXPECT_DOUBLE_EQ(back.value_margin, s.margin);
   EXPECT_DOUBLE_EQ(back.baseline_value_margin, 0.0);
+  // One margin: the file's stored scenario, given a [collision] table, computes this zone.
+  EXPECT_DOUBLE_EQ(back.scenario.value_margin, s.margin);
+  EXPECT_DOUBLE_EQ(back.scenario.baseline_margin(), 0.0);
   for (float v : back.zone) ASSERT_EQ(v, float(0.5 - s.margin));
   for (float v : back.baseline) ASSERT_EQ(v, 0.5f);  // it has a margin of its own
   EXPECT_EQ(back.header.attributes.at(zone_file::calibration_attribute),
@@ -499,6 +502,7 @@ TEST(Calibration, FindsTheMarginOfAUniformlyRaisedZoneAndWritesIt) {
   write_calibrated_zone_file(again, back, ZoneDataset::Zone, 0.5, "second");
   const ZoneFile twice = read_zone_file(again);
   EXPECT_DOUBLE_EQ(twice.value_margin, s.margin + 0.5);
+  EXPECT_DOUBLE_EQ(twice.scenario.value_margin, s.margin + 0.5);
   for (float v : twice.zone) ASSERT_EQ(v, float(double(float(0.5 - s.margin)) - 0.5));
   EXPECT_EQ(twice.header.attributes.at(zone_file::calibration_attribute),
             "zone dataset: " + s.report() + "\nthen, calibrated further:\nzone dataset: second");
@@ -518,6 +522,8 @@ TEST(Calibration, FindsTheMarginOfAUniformlyRaisedZoneAndWritesIt) {
   const ZoneFile b = read_zone_file(both);
   EXPECT_DOUBLE_EQ(b.value_margin, s.margin);
   EXPECT_DOUBLE_EQ(b.baseline_value_margin, sb.margin);
+  EXPECT_DOUBLE_EQ(b.scenario.value_margin, s.margin);
+  EXPECT_DOUBLE_EQ(b.scenario.baseline_margin(), sb.margin);
   EXPECT_EQ(b.zone, back.zone);
   for (float v : b.baseline) ASSERT_EQ(v, float(0.5 - sb.margin));
   const ZoneFileVolume vb = read_zone_volume(both);

@@ -88,4 +88,13 @@ std::vector<std::string> speed_axis_names(const Scenario& s);
 Scenario parse_scenario(const std::string& text, const std::string& source);
 Scenario load_scenario(const std::string& path);
 
+// The scenario text `text` (parsed as from `source`) with its [collision] value_margin and
+// baseline_value_margin set to these (m): the value on a key's line replaced, comments and
+// layout kept; a key it lacks added under the [collision] header (a table it lacks, at the end).
+// A text where that cannot be done line by line (an inline or dotted [collision] table) is
+// written out again by toml++, without its comments. Either way the result is checked to parse
+// with these margins and the same maneuver, horizon and grid (std::logic_error otherwise).
+std::string with_value_margins(const std::string& text, const std::string& source,
+                               double value_margin, double baseline_value_margin);
+
 }  // namespace hjzones

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <map>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -53,8 +54,16 @@ std::map<std::string, std::string> identity(const Scenario& scenario, const Zone
 
 namespace hjzones {
 
-// Writes the zone (and the baseline, if computed) of `scenario` to `path` atomically
-// (write_value_file); `scenario_file` is the path it was read from.
+// The one writer of zone files: `header`'s axes, time and attributes, the margin attributes set
+// to the two margins (m), and the stored scenario's [collision] margins set to the same where
+// they differ (with_value_margins), so that a file's own scenario computes its zone; the
+// datasets `zone` and, unless empty, `baseline` (the header's dataset list is not used); written
+// atomically (write_value_file).
+void write_zone_file(const std::string& path, ValueFileContents header, std::span<const float> zone,
+                     std::span<const float> baseline, double value_margin,
+                     double baseline_value_margin);
+// Writes the zone (and the baseline, if computed) of `scenario` to `path`; `scenario_file` is the
+// path it was read from.
 void write_zone_file(const std::string& path, const Scenario& scenario,
                      const std::string& scenario_file, const ZoneOptions& options,
                      const ZoneValues& values);
@@ -82,6 +91,8 @@ struct ZoneFile {
 // dataset, a missing or unparsable scenario, a `maneuver` attribute or axes that disagree with
 // the scenario, a non-finite value.
 ZoneFile read_zone_file(const std::string& path);
+// Writes `z` (its header, values and margins) with the one writer above.
+void write_zone_file(const std::string& path, const ZoneFile& z);
 
 // The volumes a zone file holds: fractions of the grid's nodes with V <= 0, NaN where a dataset
 // holds non-finite values (such a node is neither inside nor outside; the file is damaged or
