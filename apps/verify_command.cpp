@@ -19,6 +19,7 @@
 #include "hjzones/output_file.hpp"
 #include "hjzones/plot.hpp"
 #include "hjzones/progress.hpp"
+#include "hjzones/verification_jobs.hpp"
 #include "hjzones/zone_file.hpp"
 #include "zone_commands.hpp"
 
@@ -39,26 +40,6 @@ VerificationProgress progress_printer(const char* what, bool quiet) {
     }
     return !interrupted->load();
   };
-}
-
-// The (flag, path) outputs of one run: each writable and not the zone file, no two the same, and
-// none in the --plot folder, whose files the pictures are (their names are theirs to choose).
-void check_outputs(const std::vector<std::pair<std::string, std::string>>& files,
-                   const std::string& zone, const std::string& plot_dir) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::path pictures =
-      plot_dir.empty() ? fs::path() : fs::weakly_canonical(fs::absolute(plot_dir, ec), ec);
-  for (const auto& [flag, path] : files) {
-    if (path.empty()) continue;
-    check_output_file(path, flag, {zone});
-    if (!plot_dir.empty() &&
-        fs::weakly_canonical(fs::absolute(path, ec), ec).parent_path() == pictures)
-      throw std::invalid_argument(fmt::format(
-          "{} '{}' lies in the --plot folder '{}', which the pictures fill; write it elsewhere",
-          flag, path, plot_dir));
-  }
-  check_distinct_outputs(files);
 }
 
 std::string plot_dir(const std::string& dir) {
@@ -223,39 +204,47 @@ void plot_counterexamples(const std::string& dir, const ZoneFile& f, const Falsi
 
 }  // namespace
 
+// The job's report lines on standard output, its warnings on standard error, its progress as
+// progress_printer's, and Ctrl-C or SIGTERM as its stop.
+VerificationJobEvents job_events(const char* what, bool quiet) {
+  VerificationJobEvents e;
+  e.message = [](const std::string& line) {
+    fmt::print("{}\n", line);
+    std::fflush(stdout);
+  };
+  e.warning = [](const std::string& line) { fmt::print(stderr, "hjzones: {}\n", line); };
+  const VerificationProgress printer = progress_printer(what, quiet);
+  e.progress = [printer](std::int64_t done, std::int64_t total) { printer(done, total); };
+  e.stop_requested = install_interrupt_handler();
+  return e;
+}
+
 int run_verify(const VerifyRequest& req) {
-  VerifyRequest r = req;
-  r.options.dataset = parse_zone_dataset(req.dataset);
-  r.options.validate();
-  const ZoneFile f = read_zone_file(req.zone);
-  if (req.resume && req.csv.empty()) throw std::invalid_argument("--resume needs --csv FILE");
-  std::vector<Trial> finished;
-  if (req.resume) {
-    std::vector<std::string> names;
-    for (const Axis& a : f.header.axes) names.push_back(a.name);
-    finished = read_trials_csv(req.csv, names);
-    fmt::print("resuming: {} trials finished in {}\n", finished.size(), req.csv);
-  }
-  check_outputs({{"--csv", req.csv}}, req.zone, req.plot_dir);
+  VerifyJob job;
+  job.zone = req.zone;
+  job.options = req.options;
+  job.options.dataset = parse_zone_dataset(req.dataset);
+  job.csv = req.csv;
+  job.resume = req.resume;
+  job.pictures = req.plot_dir;
+  job.names.prefix = "--";
+  job.validate();
   const std::string dir = plot_dir(req.plot_dir);
-  const VerifyResult result =
-      verify_zone(f, r.options, progress_printer("verify", req.quiet), finished);
-  fmt::print("{}", result.summary.report());
-  if (result.summary.interrupted)
+  const VerifyJobResult r = run_verify_job(job, job_events("verify", req.quiet));
+  const VerifySummary& s = r.result.summary;
+  if (s.interrupted)
     fmt::print(stderr, "hjzones: interrupted; {}\n",
                req.csv.empty()
                    ? "the finished trials are lost (no --csv)"
-                   : "the finished trials go to " + req.csv + "; continue with --resume");
-  if (!req.csv.empty()) {
-    write_trials_csv(req.csv, result);
-    fmt::print("wrote {} ({} trials)\n", req.csv, result.trials.size());
-  }
+                   : "the finished trials went to " + req.csv + "; continue with --resume");
   if (!dir.empty()) {
-    plot_verification(dir, f, r, result);
+    VerifyRequest plotted = req;
+    plotted.options = job.options;
+    plot_verification(dir, r.file, plotted, r.result);
     fmt::print("wrote pictures to {}\n", dir);
   }
-  if (result.summary.interrupted) return 130;
-  if (result.summary.verified_nothing()) {
+  if (s.interrupted) return 130;
+  if (s.verified_nothing()) {
     fmt::print(stderr, "hjzones: error: {}: no run was simulated; nothing is verified\n", req.zone);
     return 1;
   }
@@ -263,62 +252,37 @@ int run_verify(const VerifyRequest& req) {
 }
 
 int run_falsify(const FalsifyRequest& req) {
-  FalsifyRequest r = req;
-  r.options.dataset = parse_zone_dataset(req.dataset);
-  r.options.validate();
   if (req.plot_count < 0) throw std::invalid_argument("--plot-count must be >= 0");
-  const ZoneFile f = read_zone_file(req.zone);
-  check_outputs(
-      {{"--csv", req.csv}, {"--counterexamples", req.counterexamples}, {"--paths", req.paths}},
-      req.zone, req.plot_dir);
+  FalsifyJob job;
+  job.zone = req.zone;
+  job.options = req.options;
+  job.options.dataset = parse_zone_dataset(req.dataset);
+  job.csv = req.csv;
+  job.counterexamples = req.counterexamples;
+  job.paths = req.paths;
+  job.pictures = req.plot_dir;
+  job.names.prefix = "--";
+  job.validate();
   const std::string dir = plot_dir(req.plot_dir);
-  const FalsifyResult result = falsify_zone(f, r.options, progress_printer("falsify", req.quiet));
-  fmt::print("{}", result.summary.report());
-  if (!req.csv.empty()) write_searched_csv(req.csv, result);
-  if (!req.counterexamples.empty()) write_counterexamples_csv(req.counterexamples, result);
-  if (!req.paths.empty()) write_counterexample_paths_csv(req.paths, result);
-  for (const std::string* out : {&req.csv, &req.counterexamples, &req.paths})
-    if (!out->empty()) fmt::print("wrote {}\n", *out);
+  const FalsifyJobResult r = run_falsify_job(job, job_events("falsify", req.quiet));
   if (!dir.empty()) {
-    plot_counterexamples(dir, f, r, result);
+    FalsifyRequest plotted = req;
+    plotted.options = job.options;
+    plot_counterexamples(dir, r.file, plotted, r.result);
     fmt::print("wrote pictures to {}\n", dir);
   }
-  return result.summary.interrupted ? 130 : 0;
+  return r.result.summary.interrupted ? 130 : 0;
 }
 
 int run_calibrate(const CalibrateRequest& req) {
-  req.options.validate();
-  const ZoneFile zone = read_zone_file(req.zone);
-  // The finished rounds go next to the output, so that an interrupted run continues there.
-  const std::string rounds_path = req.out + ".rounds.csv";
-  remove_stale_temporaries({req.out, rounds_path});
-  check_output_file(req.out, "--out", {req.zone});
-  check_output_file(rounds_path, "calibration rounds", {req.zone});
-  const std::string identity = calibration_identity(req.zone, req.options);
-  CalibrationHooks hooks;
-  if (req.resume && !std::filesystem::exists(rounds_path)) {
-    // Interrupted in its first round: nothing was kept, and resuming is starting again.
-    fmt::print("resuming: no round finished before ({} does not exist); starting at round 1\n",
-               rounds_path);
-  } else if (req.resume) {
-    hooks.finished = read_calibration_rounds(rounds_path, identity);
-    fmt::print("resuming: {} rounds finished in {}\n", hooks.finished.size(), rounds_path);
-  }
-  const std::atomic<bool>* interrupted = install_interrupt_handler();
-  hooks.keep_going = [interrupted] { return !interrupted->load(); };
-  std::vector<CalibrationRound> rounds = hooks.finished;
-  hooks.round_finished = [&](const CalibrationRound& r) {
-    rounds.push_back(r);
-    write_calibration_rounds(rounds_path, identity, rounds);
-    fmt::print("  round {}: margin {:.2f} m, {:.0f} s: {} false negatives, {} counterexamples\n",
-               rounds.size(), r.margin, r.seconds, r.fit.false_negatives, r.fit.counterexamples);
-    std::fflush(stdout);
-  };
-  fmt::print("{}: calibrating the {}'s value margin (steps of {:.2f} m, at most {} rounds)\n",
-             req.zone, to_string(req.options.dataset), req.options.step, req.options.max_rounds);
-  std::fflush(stdout);
-  const CalibrationSummary s = calibrate_zone(zone, req.options, hooks);
-  fmt::print("{}\n", indented(s.report()));
+  CalibrationJob job;
+  job.zone = req.zone;
+  job.out = req.out;
+  job.options = req.options;
+  job.resume = req.resume;
+  job.names.prefix = "--";
+  const CalibrationJobResult r = run_calibration_job(job, job_events("calibrate", req.quiet));
+  const CalibrationSummary& s = r.summary;
   if (s.interrupted) {
     if (s.rounds.empty())
       fmt::print(stderr,
@@ -327,7 +291,7 @@ int run_calibrate(const CalibrateRequest& req) {
     else
       fmt::print(stderr,
                  "hjzones: interrupted; {} finished rounds are in {}; continue with --resume\n",
-                 s.rounds.size(), rounds_path);
+                 s.rounds.size(), r.rounds_path);
     const int sig = interrupt_signal();
     return 128 + (sig ? sig : SIGINT);
   }
@@ -336,15 +300,6 @@ int run_calibrate(const CalibrateRequest& req) {
                s.limit);
     return 1;
   }
-  const ZoneDataset d = req.options.dataset;
-  write_calibrated_zone_file(req.out, zone, d, s.margin, s.report());
-  std::filesystem::remove(rounds_path);
-  const double total = zone.margin(d) + s.margin;
-  fmt::print(
-      "  wrote {} ({} value margin {:.2f} m, in its stored scenario too; the scenario key "
-      "[collision] {} = {:.6g} makes compute apply it)\n",
-      req.out, to_string(d), total,
-      d == ZoneDataset::Zone ? "value_margin" : "baseline_value_margin", total);
   if (!s.confirmed())
     fmt::print(
         "  the disjoint set has misses: calibrate {} further, fitting on them and confirming on "

@@ -71,12 +71,6 @@ int run_compute(const ComputeRequest& req) {
   return s.zone.reason == StopReason::Interrupted ? 128 + (sig ? sig : SIGINT) : 1;
 }
 
-void remove_stale_temporaries(const std::vector<std::string>& paths) {
-  for (const std::string& p : paths)
-    if (remove_stale_temporary(p))
-      fmt::print(stderr, "hjzones: removed {}.tmp, left by an interrupted write\n", p);
-}
-
 int run_query(const QueryRequest& req) {
   QueryCsvOptions o;
   o.margin = req.margin, o.threads = req.threads;

@@ -34,8 +34,6 @@ struct ExportRequest {
   double max_growth = 0.01;  // QuantiseOptions::max_growth
 };
 int run_export(const ExportRequest& req);
-// Removes the PATH.tmp an interrupted write left next to each of `paths`, saying so on stderr.
-void remove_stale_temporaries(const std::vector<std::string>& paths);
 
 // The main job: every *_demo scenario (lane change, turn, emergency stop), fused with baseline,
 // the volume table and a picture each.

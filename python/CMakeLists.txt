@@ -7,7 +7,8 @@ endif()
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development)
 find_package(pybind11 CONFIG REQUIRED)
 # NO_EXTRAS: no link-time optimisation (its serial LTRANS warning) and no stripping.
-pybind11_add_module(hjzones_python NO_EXTRAS hjzones_module.cpp scene_bindings.cpp)
+pybind11_add_module(hjzones_python NO_EXTRAS hjzones_module.cpp scene_bindings.cpp
+                     verification_bindings.cpp)
 set_target_properties(hjzones_python PROPERTIES OUTPUT_NAME hjzones)
 target_link_libraries(hjzones_python PRIVATE hjzones)
 # `cmake --install build --component python --prefix VENV` puts the module into the virtual

@@ -19,6 +19,7 @@
 #include "hjzones/zone_file.hpp"
 #include "hjzones/zones.hpp"
 #include "scene_bindings.hpp"
+#include "verification_bindings.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
@@ -201,4 +202,5 @@ PYBIND11_MODULE(hjzones, m) {
         "progress(phase, time, horizon) after each step, log(line) for each line of its report; "
         "stopped (Ctrl-C), it leaves OUT.checkpoint for resume=True");
   bind_scene(m);
+  bind_verification(m);
 }

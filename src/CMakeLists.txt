@@ -38,6 +38,7 @@ add_library(hjzones
   scene.cpp
   scene_picture.cpp
   compute_job.cpp
+  verification_jobs.cpp
   zone_checkpoint.cpp
   zone.cpp
   zone_csv.cpp

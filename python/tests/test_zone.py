@@ -170,6 +170,56 @@ def test_compute_is_the_command_lines_job(tiny, tmp_path):
         hjzones.compute(str(tmp_path / "tiny.toml"), out, checkpoint_every=-1.0)
 
 
+def test_verify_falsify_calibrate_are_the_command_lines_jobs(tmp_path):
+    """verify, falsify and calibrate on a coarse 4 s turn (the tiny one's 1 s are too short for
+    the turn to complete), against `hjzones verify` and `hjzones falsify` on the same file, seed
+    and options: the same counts; verify resumed from its CSV gives them again; the calibrated
+    file holds the margin it reports; bad input is refused before any trial."""
+    coarse = (TINY.replace("horizon = 1.0", "horizon = 4.0").replace("points = 9", "points = 5")
+              .replace("points = 6", "points = 4"))
+    (tmp_path / "c.toml").write_text(coarse)
+    zone_path = str(tmp_path / "c.h5")
+    with pytest.warns(RuntimeWarning):
+        hjzones.compute(str(tmp_path / "c.toml"), zone_path, threads=1)
+    cli = os.environ["HJZONES_CLI"]
+    lines, done = [], []
+    v = hjzones.verify(zone_path, trials=96, csv=str(tmp_path / "t.csv"), threads=1,
+                       progress=lambda d, n: done.append((d, n)), log=lines.append)
+    assert v["trials"] == 96
+    assert (v["true_positives"] + v["true_negatives"] + v["false_positives"]
+            + v["false_negatives"]) == 96
+    assert lines[-1] == "wrote " + str(tmp_path / "t.csv") + " (96 trials)"
+    assert done and all(0 <= d <= n == 96 for d, n in done)
+    table = subprocess.run([cli, "verify", zone_path, "--trials", "96", "--quiet"], check=True,
+                           capture_output=True, text=True).stdout
+    assert v["report"].split("\n", 1)[1] in table  # the first line holds the time taken
+    again = hjzones.verify(zone_path, trials=96, csv=str(tmp_path / "t.csv"), resume=True)
+    assert {k: again[k] for k in v if k != "report"} == {k: v[k] for k in v if k != "report"}
+    f = hjzones.falsify(zone_path, states=6, threads=1,
+                        counterexamples=str(tmp_path / "ce.csv"))
+    assert f["states"] == 6 and os.path.exists(tmp_path / "ce.csv")
+    searched = subprocess.run([cli, "falsify", zone_path, "--states", "6", "--quiet"],
+                              check=True, capture_output=True, text=True).stdout
+    assert f["report"].split("\n", 1)[1] in searched
+    out = str(tmp_path / "cal.h5")
+    c = hjzones.calibrate(zone_path, out, trials=96, states=6, threads=1)
+    assert c["written"] and c["rounds"] >= 1
+    assert hjzones.Zone(out).value_margin == pytest.approx(c["margin"], abs=1e-12)
+    assert not os.path.exists(out + ".rounds.csv")
+    with pytest.raises(ValueError, match="needs csv FILE"):
+        hjzones.verify(zone_path, resume=True)
+
+    def stop(d, n):
+        raise ValueError("stop here")
+
+    with pytest.raises(ValueError, match="stop here"):  # a callback's exception stops the job
+        hjzones.verify(zone_path, trials=96, progress=stop)
+    with pytest.raises(ValueError, match="is the input file"):
+        hjzones.calibrate(zone_path, zone_path)
+    with pytest.raises(ValueError, match="confirm_seed"):
+        hjzones.calibrate(zone_path, str(tmp_path / "x.h5"), fit_seed=3, confirm_seed=3)
+
+
 ROAD = os.path.join(DATA, "two_lane_road.xml")
 
 
