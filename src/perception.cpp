@@ -141,11 +141,8 @@ void FilterOptions::validate() const {
 PerceptionMetrics evaluate_perception(const Zone& zone, const FramesFile& file,
                                       const FilterOptions& o) {
   o.validate();
-  const bool lane = std::visit(
-      [](const auto& m) {
-        return std::decay_t<decltype(m)>::frame_reference == FrameReference::EgoLane;
-      },
-      zone.scenario().maneuver);
+  const FrameReference where = frame_reference(zone.scenario().maneuver);
+  const bool lane = where == FrameReference::EgoLane;
 
   // Every object's and every detection's joint state, queried in two batches.
   const std::size_t d = std::size_t(zone.rank());
@@ -155,7 +152,7 @@ PerceptionMetrics evaluate_perception(const Zone& zone, const FramesFile& file,
       throw std::runtime_error(
           fmt::format("frame at step {} has no \"lane\"; the {} zone measures in the ego's lane",
                       f.step, maneuver_title(zone.scenario().maneuver)));
-    const Frame reference = lane ? *f.lane : Frame{f.ego.x, f.ego.y, f.ego.heading};
+    const Frame reference = maneuver_frame(where, f.ego, f.lane);
     for (const auto* list : {&f.objects, &f.detections})
       for (const PerceivedObject& p : *list) {
         const std::vector<double> z = zone.joint_state(f.ego, p.pose, reference);

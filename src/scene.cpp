@@ -52,11 +52,6 @@ SceneEgo obstacle_ego(const SceneObstacle& o, std::string description) {
   return {o.id, std::move(description), o.length, o.width, o.first_step, o.poses};
 }
 
-FrameReference frame_reference_of(const Zone& zone) {
-  return std::visit([](const auto& m) { return std::decay_t<decltype(m)>::frame_reference; },
-                    zone.scenario().maneuver);
-}
-
 }  // namespace
 
 std::string_view to_string(SceneClass c) {
@@ -105,7 +100,7 @@ void SceneOptions::validate() const {
 std::vector<SceneRow> evaluate_scene(const Zone& zone, const Scene& scene, const SceneEgo& ego,
                                      const SceneOptions& options) {
   options.validate();
-  const FrameReference reference = frame_reference_of(zone);
+  const FrameReference reference = frame_reference(zone.scenario().maneuver);
   if (reference == FrameReference::EgoLane && scene.lanelets.empty())
     throw std::runtime_error(
         fmt::format("{}: the {} measures in the ego's lane, and the scene has no lanelets",
@@ -114,8 +109,8 @@ std::vector<SceneRow> evaluate_scene(const Zone& zone, const Scene& scene, const
   for (std::size_t k = 0; k < ego.poses.size(); ++k) {
     const int step = ego.first_step + int(k);
     const Pose& e = ego.poses[k];
-    const Frame frame =
-        reference == FrameReference::EgoPose ? Frame{e.x, e.y, e.heading} : *lane_frame(scene, e);
+    const Frame frame = maneuver_frame(
+        reference, e, reference == FrameReference::EgoLane ? lane_frame(scene, e) : std::nullopt);
     for (const SceneObstacle& o : scene.obstacles) {
       if (o.id == ego.obstacle_id) continue;
       const std::optional<Pose> p = o.at(step);

@@ -12,6 +12,7 @@
 
 #include "cairo_output.hpp"
 #include "hjzones/maneuvers.hpp"
+#include "hjzones/road.hpp"
 #include "hjzones/scene.hpp"
 
 namespace hjzones {
@@ -47,11 +48,7 @@ std::array<std::array<double, 2>, 4> box_corners(const Zone& zone, const Frame& 
       if (names[k] == name) return zone.axes()[k];
     throw std::invalid_argument(fmt::format("zone has no axis {}", name));
   };
-  const bool lane = std::visit(
-      [](const auto& m) {
-        return std::decay_t<decltype(m)>::frame_reference == FrameReference::EgoLane;
-      },
-      zone.scenario().maneuver);
+  const bool lane = frame_reference(zone.scenario().maneuver) == FrameReference::EgoLane;
   const Axis& along = axis("x_R");
   const Axis& left = axis(lane ? "y_C" : "y_R");
   const std::array<double, 2> e = to_frame(frame, ego.x, ego.y);
