@@ -42,12 +42,6 @@ VerificationProgress progress_printer(const char* what, bool quiet) {
   };
 }
 
-std::string plot_dir(const std::string& dir) {
-  if (dir.empty()) return dir;
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
 using Rgb = std::array<double, 3>;
 constexpr Rgb class_colour[] = {
     {0.10, 0.60, 0.20}, {0.62, 0.62, 0.62}, {0.95, 0.60, 0.10}, {0.85, 0.05, 0.05}};
@@ -228,8 +222,7 @@ int run_verify(const VerifyRequest& req) {
   job.resume = req.resume;
   job.pictures = req.plot_dir;
   job.names.prefix = "--";
-  job.validate();
-  const std::string dir = plot_dir(req.plot_dir);
+  const std::string& dir = req.plot_dir;
   const VerifyJobResult r = run_verify_job(job, job_events("verify", req.quiet));
   const VerifySummary& s = r.result.summary;
   if (s.interrupted)
@@ -262,8 +255,7 @@ int run_falsify(const FalsifyRequest& req) {
   job.paths = req.paths;
   job.pictures = req.plot_dir;
   job.names.prefix = "--";
-  job.validate();
-  const std::string dir = plot_dir(req.plot_dir);
+  const std::string& dir = req.plot_dir;
   const FalsifyJobResult r = run_falsify_job(job, job_events("falsify", req.quiet));
   if (!dir.empty()) {
     FalsifyRequest plotted = req;

@@ -52,6 +52,8 @@ void check_outputs(const std::vector<std::pair<std::string, std::string>>& files
                       name, path, pictures_name, pictures));
   }
   check_distinct_outputs(files);
+  // Created once the checks passed, so that a failure to create it comes before the first trial.
+  if (!pictures.empty()) fs::create_directories(pictures);
 }
 
 void require_zone(const std::string& zone, const char* job) {

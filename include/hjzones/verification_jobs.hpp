@@ -41,7 +41,8 @@ struct VerifyJob {
   VerifyOptions options;  // its dataset included
   std::string csv;        // every trial to this CSV file; "": none
   bool resume = false;    // keep the trials of `csv` from an interrupted run, simulate the rest
-  std::string pictures;   // a folder the caller fills with pictures (`plot`; no output there)
+  // A folder the caller fills with pictures (`plot`): no output may lie in it; created.
+  std::string pictures;
   OutputNames names;
   void validate() const;  // throws std::invalid_argument naming the field
 };
