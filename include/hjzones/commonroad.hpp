@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "hjzones/world.hpp"
+#include "hjzones/geometry.hpp"
 
 namespace hjzones {
 

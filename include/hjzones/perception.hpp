@@ -18,8 +18,8 @@
 #include <vector>
 
 #include "hjzones/commonroad.hpp"
+#include "hjzones/geometry.hpp"
 #include "hjzones/scene.hpp"
-#include "hjzones/world.hpp"
 #include "hjzones/zone.hpp"
 
 namespace hjzones {

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "hjzones/commonroad.hpp"
+#include "hjzones/geometry.hpp"
 #include "hjzones/maneuvers.hpp"
-#include "hjzones/world.hpp"
 
 namespace hjzones {
 

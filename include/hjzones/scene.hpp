@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "hjzones/commonroad.hpp"
-#include "hjzones/world.hpp"
+#include "hjzones/geometry.hpp"
 #include "hjzones/zone.hpp"
 
 namespace hjzones {

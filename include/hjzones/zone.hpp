@@ -19,9 +19,9 @@
 #include <string_view>
 #include <vector>
 
+#include "hjzones/geometry.hpp"
 #include "hjzones/grid.hpp"
 #include "hjzones/scenario.hpp"
-#include "hjzones/world.hpp"
 #include "hjzones/zone_file.hpp"
 
 namespace hjzones {

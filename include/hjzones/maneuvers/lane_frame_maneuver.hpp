@@ -20,11 +20,11 @@
 
 #include <fmt/format.h>
 
+#include "hjzones/geometry.hpp"
 #include "hjzones/grid.hpp"
 #include "hjzones/maneuver.hpp"
 #include "hjzones/system.hpp"
 #include "hjzones/systems/lane_frame.hpp"
-#include "hjzones/world.hpp"
 
 namespace hjzones::maneuvers {
 

@@ -41,9 +41,9 @@
 #include <string>
 #include <string_view>
 
+#include "hjzones/geometry.hpp"
 #include "hjzones/system.hpp"
 #include "hjzones/systems/vehicle.hpp"
-#include "hjzones/world.hpp"
 
 namespace hjzones::systems {
 
