@@ -21,11 +21,11 @@
 //   std::array<double, NJ> joint_state(const Pose& ego, const Pose& contender,
 //                                      const Frame& reference) const;
 //   WorldPoses world_poses(const std::array<double, NJ>& joint, const Frame& reference) const;
-//                               // world poses (world.hpp) to joint coordinates and back; the
+//                               // world poses (geometry.hpp) to joint coordinates and back; the
 //                               // reference is the maneuver's frame in the world (the lane, the
 //                               // rail's start; docs/zones.md, "Frames")
 //   static constexpr FrameReference frame_reference;  // where that frame lies in a traffic
-//                                                     // scene (world.hpp)
+//                                                     // scene (geometry.hpp)
 //   EgoTrajectory<NE> reference_trajectory(const systems::VehicleLimits& ego,
 //                                          const std::array<double, NE>& start, double horizon,
 //                                          ...) const;

@@ -69,7 +69,7 @@ class Zone {
   int off_grid_axis(std::span<const double> state) const;
 
   // The joint coordinates of an object seen from the ego, both given by world poses, with the
-  // maneuver's reference in the world (the lane frame, the turn's rail start; world.hpp): the
+  // maneuver's reference in the world (the lane frame, the turn's rail start; geometry.hpp): the
   // maneuver's own joint_state, in the zone's axis order.
   std::vector<double> joint_state(const Pose& ego, const Pose& object,
                                   const Frame& reference) const;
