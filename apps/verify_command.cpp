@@ -26,10 +26,8 @@
 namespace hjzones::cli {
 namespace {
 
-// "verify: 1234/22944" on stderr when it is a terminal, at most 5 times a second; false
-// (stop) once Ctrl-C or SIGTERM arrived.
-VerificationProgress progress_printer(const char* what, bool quiet) {
-  const std::atomic<bool>* interrupted = install_interrupt_handler();
+// "verify: 1234/22944" on stderr when it is a terminal, at most 5 times a second.
+std::function<void(std::int64_t, std::int64_t)> progress_printer(const char* what, bool quiet) {
   const bool tty = !quiet && isatty(fileno(stderr));
   auto last = std::make_shared<std::chrono::steady_clock::time_point>();
   return [=](std::int64_t done, std::int64_t total) {
@@ -38,7 +36,6 @@ VerificationProgress progress_printer(const char* what, bool quiet) {
       *last = now;
       fmt::print(stderr, "\r{}: {}/{}{}", what, done, total, done == total ? "\n" : "");
     }
-    return !interrupted->load();
   };
 }
 
@@ -85,7 +82,7 @@ void write_both(const std::string& stem, const SlicePlot& p) {
 // Fig. 3 of the paper: per slice (contender heading and both speeds) with the most false
 // negatives (then true positives), the zone, the trials' initial states by class, the ego's
 // path and the contender's paths of the false negatives (or of some true positives).
-void plot_verification(const std::string& dir, const ZoneFile& f, const VerifyRequest& req,
+void plot_verification(const std::string& dir, const ZoneFile& f, const VerifyOptions& o,
                        const VerifyResult& r) {
   const std::array<int, 2> plane = position_axes(f.scenario.maneuver);
   std::map<std::vector<double>, std::vector<std::size_t>> slices;
@@ -108,7 +105,7 @@ void plot_verification(const std::string& dir, const ZoneFile& f, const VerifyRe
   for (std::size_t s = 0; s < std::min<std::size_t>(6, ranked.size()); ++s) {
     const std::vector<std::size_t>& idx = *ranked[s].second;
     const Trial& first = r.trials[idx[0]];
-    SlicePlot p = slice_at(f, req.options.dataset, plane, first.state);
+    SlicePlot p = slice_at(f, o.dataset, plane, first.state);
     std::string where;
     for (std::size_t k = 0; k < r.axis_names.size(); ++k)
       if (int(k) != plane[0] && int(k) != plane[1])
@@ -123,8 +120,8 @@ void plot_verification(const std::string& dir, const ZoneFile& f, const VerifyRe
       const bool wanted = has_fn ? t.classify() == TrialClass::FalseNegative
                                  : t.classify() == TrialClass::TruePositive;
       if (!wanted || paths >= (has_fn ? 12 : 5)) continue;
-      const WorldRun run = in_plane(
-          verify_run(f, req.options, t.state, std::max(0, t.profile), t.steering), t.state, plane);
+      const WorldRun run =
+          in_plane(verify_run(f, o, t.state, std::max(0, t.profile), t.steering), t.state, plane);
       if (run.ego.size() > ego_path.size()) ego_path = run.ego;
       add_path(p, run.contender, contender_colour,
                paths == 0 ? fmt::format("contender ({})", to_string(t.classify())) : "");
@@ -150,8 +147,8 @@ void plot_verification(const std::string& dir, const ZoneFile& f, const VerifyRe
 
 // One picture per counterexample (largest zone values first, those the box explains last):
 // the zone slice at its state, both paths, the starts and the positions at the collision.
-void plot_counterexamples(const std::string& dir, const ZoneFile& f, const FalsifyRequest& req,
-                          const FalsifyResult& r) {
+void plot_counterexamples(const std::string& dir, const ZoneFile& f, const FalsifyOptions& o,
+                          int plot_count, const FalsifyResult& r) {
   const std::array<int, 2> plane = position_axes(f.scenario.maneuver);
   std::vector<const Counterexample*> order;
   for (const Counterexample& c : r.counterexamples) order.push_back(&c);
@@ -160,13 +157,11 @@ void plot_counterexamples(const std::string& dir, const ZoneFile& f, const Falsi
   std::stable_sort(order.begin(), order.end(), [&](const auto* a, const auto* b) {
     return boxed(a) != boxed(b) ? !boxed(a) : a->zone_value > b->zone_value;
   });
-  for (std::size_t n = 0; n < std::min<std::size_t>(std::size_t(req.plot_count), order.size());
-       ++n) {
+  for (std::size_t n = 0; n < std::min<std::size_t>(std::size_t(plot_count), order.size()); ++n) {
     Counterexample c = *order[n];
     c.run = in_plane(std::move(c.run), c.state, plane);
-    SlicePlot p = slice_at(f, req.options.dataset, plane, c.state);
-    const double t_hit =
-        req.options.dataset == ZoneDataset::Zone ? c.value.hit_time : c.value.contact_time;
+    SlicePlot p = slice_at(f, o.dataset, plane, c.state);
+    const double t_hit = o.dataset == ZoneDataset::Zone ? c.value.hit_time : c.value.contact_time;
     p.title = fmt::format("state {}: V = {:.2f}, collision at t = {:.2f} s", c.index, c.zone_value,
                           t_hit);
     add_path(p, c.run.ego, ego_colour, "ego path");
@@ -207,38 +202,29 @@ VerificationJobEvents job_events(const char* what, bool quiet) {
     std::fflush(stdout);
   };
   e.warning = [](const std::string& line) { fmt::print(stderr, "hjzones: {}\n", line); };
-  const VerificationProgress printer = progress_printer(what, quiet);
-  e.progress = [printer](std::int64_t done, std::int64_t total) { printer(done, total); };
+  e.progress = progress_printer(what, quiet);
   e.stop_requested = install_interrupt_handler();
   return e;
 }
 
 int run_verify(const VerifyRequest& req) {
-  VerifyJob job;
-  job.zone = req.zone;
-  job.options = req.options;
+  VerifyJob job = req.job;
   job.options.dataset = parse_zone_dataset(req.dataset);
-  job.csv = req.csv;
-  job.resume = req.resume;
-  job.pictures = req.plot_dir;
   job.names.prefix = "--";
-  const std::string& dir = req.plot_dir;
   const VerifyJobResult r = run_verify_job(job, job_events("verify", req.quiet));
   const VerifySummary& s = r.result.summary;
   if (s.interrupted)
     fmt::print(stderr, "hjzones: interrupted; {}\n",
-               req.csv.empty()
+               job.csv.empty()
                    ? "the finished trials are lost (no --csv)"
-                   : "the finished trials went to " + req.csv + "; continue with --resume");
-  if (!dir.empty()) {
-    VerifyRequest plotted = req;
-    plotted.options = job.options;
-    plot_verification(dir, r.file, plotted, r.result);
-    fmt::print("wrote pictures to {}\n", dir);
+                   : "the finished trials went to " + job.csv + "; continue with --resume");
+  if (!job.pictures.empty()) {
+    plot_verification(job.pictures, r.file, job.options, r.result);
+    fmt::print("wrote pictures to {}\n", job.pictures);
   }
   if (s.interrupted) return 130;
   if (s.verified_nothing()) {
-    fmt::print(stderr, "hjzones: error: {}: no run was simulated; nothing is verified\n", req.zone);
+    fmt::print(stderr, "hjzones: error: {}: no run was simulated; nothing is verified\n", job.zone);
     return 1;
   }
   return 0;
@@ -246,32 +232,19 @@ int run_verify(const VerifyRequest& req) {
 
 int run_falsify(const FalsifyRequest& req) {
   if (req.plot_count < 0) throw std::invalid_argument("--plot-count must be >= 0");
-  FalsifyJob job;
-  job.zone = req.zone;
-  job.options = req.options;
+  FalsifyJob job = req.job;
   job.options.dataset = parse_zone_dataset(req.dataset);
-  job.csv = req.csv;
-  job.counterexamples = req.counterexamples;
-  job.paths = req.paths;
-  job.pictures = req.plot_dir;
   job.names.prefix = "--";
-  const std::string& dir = req.plot_dir;
   const FalsifyJobResult r = run_falsify_job(job, job_events("falsify", req.quiet));
-  if (!dir.empty()) {
-    FalsifyRequest plotted = req;
-    plotted.options = job.options;
-    plot_counterexamples(dir, r.file, plotted, r.result);
-    fmt::print("wrote pictures to {}\n", dir);
+  if (!job.pictures.empty()) {
+    plot_counterexamples(job.pictures, r.file, job.options, req.plot_count, r.result);
+    fmt::print("wrote pictures to {}\n", job.pictures);
   }
   return r.result.summary.interrupted ? 130 : 0;
 }
 
 int run_calibrate(const CalibrateRequest& req) {
-  CalibrationJob job;
-  job.zone = req.zone;
-  job.out = req.out;
-  job.options = req.options;
-  job.resume = req.resume;
+  CalibrationJob job = req.job;
   job.names.prefix = "--";
   const CalibrationJobResult r = run_calibration_job(job, job_events("calibrate", req.quiet));
   const CalibrationSummary& s = r.summary;
@@ -288,7 +261,7 @@ int run_calibrate(const CalibrateRequest& req) {
     return 128 + (sig ? sig : SIGINT);
   }
   if (!s.found) {
-    fmt::print(stderr, "hjzones: error: {}: no margin removed the misses ({})\n", req.zone,
+    fmt::print(stderr, "hjzones: error: {}: no margin removed the misses ({})\n", job.zone,
                s.limit);
     return 1;
   }
@@ -296,7 +269,7 @@ int run_calibrate(const CalibrateRequest& req) {
     fmt::print(
         "  the disjoint set has misses: calibrate {} further, fitting on them and confirming on "
         "fresh ones (--fit-seed {} --confirm-seed {})\n",
-        req.out, req.options.confirm_seed, req.options.confirm_seed + 1);
+        job.out, job.options.confirm_seed, job.options.confirm_seed + 1);
   return s.confirmed() ? 0 : 1;
 }
 
@@ -320,10 +293,11 @@ void add_check_flags(CLI::App* app, std::string& zone, std::string& dataset, boo
 
 Command add_verify_command(CLI::App& app) {
   auto ver = std::make_shared<VerifyRequest>();
-  VerifyOptions& o = ver->options;
+  VerifyJob& job = ver->job;
+  VerifyOptions& o = job.options;
   CLI::App* verify = app.add_subcommand(
       "verify", "the paper's completeness protocol on a zone file (Table I: TP/TN/FP/FN)");
-  add_check_flags(verify, ver->zone, ver->dataset, o.safety_buffer, o.threads, ver->plot_dir,
+  add_check_flags(verify, job.zone, ver->dataset, o.safety_buffer, o.threads, job.pictures,
                   ver->quiet);
   verify->add_option("--trials", o.trials, "initial states (default 22944)")
       ->check(CLI::Range(1, 100000000));
@@ -339,8 +313,8 @@ Command add_verify_command(CLI::App& app) {
                    "separated (default: the maneuver's)")
       ->delimiter(',');
   verify->add_option("--seed", o.seed, "the lattice's random shift (default 1)");
-  verify->add_option("--csv", ver->csv, "every trial to this CSV file");
-  verify->add_flag("--resume", ver->resume,
+  verify->add_option("--csv", job.csv, "every trial to this CSV file");
+  verify->add_flag("--resume", job.resume,
                    "keep the trials of the --csv file of an interrupted run and do the rest");
   return {verify, [ver] { return run_verify(*ver); }};
 }
@@ -349,13 +323,14 @@ Command add_calibrate_command(CLI::App& app) {
   auto cal = std::make_shared<CalibrateRequest>();
   auto dataset = std::make_shared<std::string>("zone");
   auto threads = std::make_shared<int>(0);
-  CalibrationOptions& o = cal->options;
+  CalibrationJob& job = cal->job;
+  CalibrationOptions& o = job.options;
   CLI::App* calibrate = app.add_subcommand(
       "calibrate",
       "the smallest value margin with no miss in verify and falsify, confirmed on "
       "other trials; writes the zone file with the margin applied");
-  calibrate->add_option("ZONE", cal->zone, "zone file (HDF5)")->required();
-  calibrate->add_option("--out", cal->out, "the calibrated zone file")->required();
+  calibrate->add_option("ZONE", job.zone, "zone file (HDF5)")->required();
+  calibrate->add_option("--out", job.out, "the calibrated zone file")->required();
   calibrate->add_option("--trials", o.verify.trials, "protocol trials (default 22944)")
       ->check(CLI::Range(1, 100000000));
   calibrate->add_option("--states", o.falsify.states, "searched states (default 2000)")
@@ -370,22 +345,24 @@ Command add_calibrate_command(CLI::App& app) {
                    "the set calibrated: zone (default) or baseline (its own margin)")
       ->check(CLI::IsMember({"zone", "baseline"}));
   calibrate->add_option("--threads", *threads, "threads (0: all)")->check(threads_check());
-  calibrate->add_flag("--resume", cal->resume,
+  calibrate->add_flag("--resume", job.resume,
                       "keep the finished rounds of an interrupted run (OUT.rounds.csv)");
   calibrate->add_flag("--quiet", cal->quiet, "no progress");
   return {calibrate, [cal, dataset, threads] {
-            cal->options.verify.threads = cal->options.falsify.threads = *threads;
-            cal->options.dataset = parse_zone_dataset(*dataset);
+            CalibrationOptions& options = cal->job.options;
+            options.verify.threads = options.falsify.threads = *threads;
+            options.dataset = parse_zone_dataset(*dataset);
             return run_calibrate(*cal);
           }};
 }
 
 Command add_falsify_command(CLI::App& app) {
   auto fal = std::make_shared<FalsifyRequest>();
-  FalsifyOptions& o = fal->options;
+  FalsifyJob& job = fal->job;
+  FalsifyOptions& o = job.options;
   CLI::App* falsify = app.add_subcommand(
       "falsify", "search both vehicles' inputs for collisions from states outside a zone");
-  add_check_flags(falsify, fal->zone, fal->dataset, o.safety_buffer, o.threads, fal->plot_dir,
+  add_check_flags(falsify, job.zone, fal->dataset, o.safety_buffer, o.threads, job.pictures,
                   fal->quiet);
   falsify->add_option("--states", o.states, "states searched (default 2000)")
       ->check(CLI::Range(1, 100000000));
@@ -402,10 +379,10 @@ Command add_falsify_command(CLI::App& app) {
   falsify->add_option("--evaluations", o.evaluations, "simulations per state (default 2000)")
       ->check(CLI::Range(100, 100000000));
   falsify->add_option("--seed", o.seed, "the states' random seed (default 1)");
-  falsify->add_option("--csv", fal->csv, "every searched state to this CSV file");
-  falsify->add_option("--counterexamples", fal->counterexamples,
+  falsify->add_option("--csv", job.csv, "every searched state to this CSV file");
+  falsify->add_option("--counterexamples", job.counterexamples,
                       "the counterexamples and their inputs to this CSV file");
-  falsify->add_option("--paths", fal->paths, "the counterexamples' world paths to this CSV file");
+  falsify->add_option("--paths", job.paths, "the counterexamples' world paths to this CSV file");
   falsify->add_option("--plot-count", fal->plot_count, "counterexamples drawn (default 12)")
       ->check(CLI::Range(0, 100000));
   return {falsify, [fal] { return run_falsify(*fal); }};

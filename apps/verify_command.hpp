@@ -3,31 +3,29 @@
 #include <string>
 
 #include "flags.hpp"
-#include "hjzones/calibration.hpp"
-#include "hjzones/verification.hpp"
+#include "hjzones/verification_jobs.hpp"
 
 namespace hjzones::cli {
 
+// Each command: the library's job (verification_jobs.hpp), the dataset's spelling, pictures in
+// the job's `pictures` folder, and no progress with `quiet`.
 struct VerifyRequest {
-  std::string zone, dataset = "zone", csv, plot_dir;
-  VerifyOptions options;
-  bool resume = false;  // keep the finished trials of the --csv file of an interrupted run
+  VerifyJob job;
+  std::string dataset = "zone";
   bool quiet = false;
 };
 int run_verify(const VerifyRequest& req);
 
 struct FalsifyRequest {
-  std::string zone, dataset = "zone", csv, counterexamples, paths, plot_dir;
-  FalsifyOptions options;
+  FalsifyJob job;
+  std::string dataset = "zone";
   int plot_count = 12;  // pictures of the counterexamples of largest zone value
   bool quiet = false;
 };
 int run_falsify(const FalsifyRequest& req);
 
 struct CalibrateRequest {
-  std::string zone, out;
-  CalibrationOptions options;
-  bool resume = false;  // continue from OUT.rounds.csv
+  CalibrationJob job;
   bool quiet = false;
 };
 int run_calibrate(const CalibrateRequest& req);

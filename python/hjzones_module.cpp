@@ -18,6 +18,7 @@
 #include "hjzones/zone.hpp"
 #include "hjzones/zone_file.hpp"
 #include "hjzones/zones.hpp"
+#include "python_job.hpp"
 #include "scene_bindings.hpp"
 #include "verification_bindings.hpp"
 
@@ -84,8 +85,8 @@ py::array grid(py::object self, const std::string& dataset) {
 // Computes the zone of `scenario` into `out`: the command line's `hjzones compute` (the same
 // job, compute_job.hpp: its checks before the first step, checkpoints, resume, warnings), with
 // progress(phase, time reached, horizon) after each step and log(line) for each line the command
-// line prints. Ctrl-C stops it (KeyboardInterrupt) and leaves a checkpoint for resume=True; the
-// job's warnings become Python warnings (RuntimeWarning) once it ends.
+// line prints. Ctrl-C stops it (KeyboardInterrupt, python_job.hpp) and leaves a checkpoint for
+// resume=True; the job's warnings become RuntimeWarning once it ends.
 Zone compute(const std::string& scenario, const std::string& out, bool baseline, int threads,
              const std::function<void(const std::string&, double, double)>& progress,
              const std::function<void(const std::string&)>& log, bool resume,
@@ -98,43 +99,18 @@ Zone compute(const std::string& scenario, const std::string& out, bool baseline,
   job.resume = resume;
   job.checkpoint_every = checkpoint_every;
   job.accuracy = accuracy;
-  std::atomic<bool> stop{false};
-  std::optional<py::error_already_set> failure;
-  // Runs f with the GIL; a Python exception (Ctrl-C included) stops the job and is raised after.
-  auto with_python = [&](auto&& f) {
-    py::gil_scoped_acquire acquire;
-    if (stop) return;
-    try {
-      if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-      f();
-    } catch (py::error_already_set& e) {
-      failure = std::move(e);
-      stop = true;
-    }
-  };
-  std::vector<std::string> warnings;
+  PythonJob py_job;
   ComputeJobEvents events;
-  events.stop_requested = &stop;
+  events.stop_requested = py_job.stop_flag();
   events.on_step = [&](const std::string& phase, const StepInfo& s) {
-    with_python([&] {
-      if (progress) progress(phase, s.time, s.horizon);
-    });
+    if (progress) py_job.call([&] { progress(phase, s.time, s.horizon); });
   };
   events.message = [&](const std::string& line) {
-    with_python([&] {
-      if (log) log(line);
-    });
+    if (log) py_job.call([&] { log(line); });
   };
-  events.warning = [&](const std::string& line) { warnings.push_back(line); };
-  ComputeJobSummary summary;
-  {
-    py::gil_scoped_release release;
-    summary = run_compute_job(job, events);
-  }
-  for (const std::string& w : warnings)
-    if (PyErr_WarnEx(PyExc_RuntimeWarning, ("hjzones.compute: " + w).c_str(), 1) != 0)
-      throw py::error_already_set();
-  if (failure) throw std::move(*failure);
+  events.warning = [&](const std::string& line) { py_job.warning(line); };
+  const ComputeJobSummary summary =
+      py_job.run("hjzones.compute", [&] { return run_compute_job(job, events); });
   if (!summary.written)
     throw std::runtime_error("compute: stopped early (" +
                              std::string(to_string(summary.zone.reason)) + "); " + out +

@@ -1,22 +1,19 @@
 // The module's verification functions: hjzones.verify, falsify and calibrate run the command
 // line's jobs (verification_jobs.hpp: the same checks before the first trial, resume, files),
-// with progress(done, total) and log(line) callbacks; Ctrl-C stops them (KeyboardInterrupt), and
-// a calibration keeps its finished rounds for resume=True.
+// with progress(done, total) and log(line) callbacks; Ctrl-C stops them (KeyboardInterrupt,
+// python_job.hpp), and a calibration keeps its finished rounds for resume=True.
 #include "verification_bindings.hpp"
 
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
 
-#include <atomic>
-#include <csignal>
 #include <cstdint>
-#include <optional>
 #include <string>
-#include <vector>
 
 #include <fmt/format.h>
 
 #include "hjzones/verification_jobs.hpp"
+#include "python_job.hpp"
 
 namespace py = pybind11;
 using namespace pybind11::literals;
@@ -27,64 +24,19 @@ namespace {
 using Progress = std::function<void(std::int64_t, std::int64_t)>;
 using Log = std::function<void(const std::string&)>;
 
-// One job's stop flag: set by SIGINT while the job runs (Python's own handler is put back
-// afterwards) and by an exception of a callback, which is raised once the job has returned.
-class JobStop {
- public:
-  JobStop() {
-    flag_ = false;
-    struct sigaction sa {};
-    sa.sa_handler = [](int) { flag_ = true; };
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, &python_handler_);
-  }
-  ~JobStop() { sigaction(SIGINT, &python_handler_, nullptr); }
-  JobStop(const JobStop&) = delete;
-  JobStop& operator=(const JobStop&) = delete;
-
-  // The job's events over the Python callbacks, each called with the GIL.
-  VerificationJobEvents events(const Progress& progress, const Log& log) {
-    VerificationJobEvents e;
-    e.stop_requested = &flag_;
-    e.progress = [this, progress](std::int64_t done, std::int64_t total) {
-      if (progress) call([&] { progress(done, total); });
-    };
-    e.message = [this, log](const std::string& line) {
-      if (log) call([&] { log(line); });
-    };
-    e.warning = [this](const std::string& line) { warnings_.push_back(line); };
-    return e;
-  }
-  // After the job, with the GIL: its warnings as RuntimeWarning, then a callback's exception or
-  // KeyboardInterrupt for a Ctrl-C.
-  void raise(const char* what) {
-    for (const std::string& w : warnings_)
-      if (PyErr_WarnEx(PyExc_RuntimeWarning, (std::string(what) + ": " + w).c_str(), 1) != 0)
-        throw py::error_already_set();
-    if (failure_) throw std::move(*failure_);
-    if (flag_) {
-      PyErr_SetNone(PyExc_KeyboardInterrupt);
-      throw py::error_already_set();
-    }
-  }
-
- private:
-  template <class F>
-  void call(F&& f) {
-    py::gil_scoped_acquire acquire;
-    if (failure_) return;
-    try {
-      f();
-    } catch (py::error_already_set& e) {
-      failure_ = std::move(e);
-      flag_ = true;
-    }
-  }
-  static inline std::atomic<bool> flag_{false};
-  struct sigaction python_handler_ {};
-  std::optional<py::error_already_set> failure_;
-  std::vector<std::string> warnings_;
-};
+// The verification job's events over the Python callbacks.
+VerificationJobEvents events(PythonJob& py_job, const Progress& progress, const Log& log) {
+  VerificationJobEvents e;
+  e.stop_requested = py_job.stop_flag();
+  e.progress = [&py_job, progress](std::int64_t done, std::int64_t total) {
+    if (progress) py_job.call([&] { progress(done, total); });
+  };
+  e.message = [&py_job, log](const std::string& line) {
+    if (log) py_job.call([&] { log(line); });
+  };
+  e.warning = [&py_job](const std::string& line) { py_job.warning(line); };
+  return e;
+}
 
 py::dict verify(const std::string& zone, int trials, std::uint64_t seed, const std::string& dataset,
                 const std::string& csv, bool resume, int threads, const Progress& progress,
@@ -93,13 +45,9 @@ py::dict verify(const std::string& zone, int trials, std::uint64_t seed, const s
   job.zone = zone, job.csv = csv, job.resume = resume;
   job.options.trials = trials, job.options.seed = seed, job.options.threads = threads;
   job.options.dataset = parse_zone_dataset(dataset);
-  JobStop stop;
-  VerifyJobResult r;
-  {
-    py::gil_scoped_release release;
-    r = run_verify_job(job, stop.events(progress, log));
-  }
-  stop.raise("hjzones.verify");
+  PythonJob py_job;
+  const VerifyJobResult r = py_job.run(
+      "hjzones.verify", [&] { return run_verify_job(job, events(py_job, progress, log)); });
   const VerifySummary& s = r.result.summary;
   return py::dict("trials"_a = s.trials,
                   "true_positives"_a = s.counts[int(TrialClass::TruePositive)],
@@ -117,13 +65,9 @@ py::dict falsify(const std::string& zone, int states, std::uint64_t seed,
   job.zone = zone, job.counterexamples = counterexamples, job.csv = csv;
   job.options.states = states, job.options.seed = seed, job.options.threads = threads;
   job.options.dataset = parse_zone_dataset(dataset);
-  JobStop stop;
-  FalsifyJobResult r;
-  {
-    py::gil_scoped_release release;
-    r = run_falsify_job(job, stop.events(progress, log));
-  }
-  stop.raise("hjzones.falsify");
+  PythonJob py_job;
+  const FalsifyJobResult r = py_job.run(
+      "hjzones.falsify", [&] { return run_falsify_job(job, events(py_job, progress, log)); });
   const FalsifySummary& s = r.result.summary;
   return py::dict("states"_a = s.states, "counterexamples"_a = s.counterexamples,
                   "leaving_counterexamples"_a = s.leaving_counterexamples,
@@ -141,13 +85,9 @@ py::dict calibrate(const std::string& zone, const std::string& out, int trials, 
   o.fit_seed = fit_seed, o.confirm_seed = confirm_seed;
   o.verify.threads = o.falsify.threads = threads;
   o.dataset = parse_zone_dataset(dataset);
-  JobStop stop;
-  CalibrationJobResult r;
-  {
-    py::gil_scoped_release release;
-    r = run_calibration_job(job, stop.events(progress, log));
-  }
-  stop.raise("hjzones.calibrate");
+  PythonJob py_job;
+  const CalibrationJobResult r = py_job.run(
+      "hjzones.calibrate", [&] { return run_calibration_job(job, events(py_job, progress, log)); });
   const CalibrationSummary& s = r.summary;
   if (!s.found)
     throw std::runtime_error(
