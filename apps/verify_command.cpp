@@ -337,6 +337,11 @@ Command add_calibrate_command(CLI::App& app) {
       ->check(CLI::Range(1, 100000000));
   calibrate->add_option("--fit-seed", o.fit_seed, "seed of the fitting set (default 1)");
   calibrate->add_option("--confirm-seed", o.confirm_seed, "seed of the confirming set (default 2)");
+  calibrate
+      ->add_option("--per-clearance", o.per_clearance,
+                   "a local margin: m(z) = a + B c(z), B m more per m of clearance c between the "
+                   "vehicles, held; the rounds find a (default 0: uniform)")
+      ->check(CLI::Range(0.0, max_margin_per_clearance));
   calibrate->add_option("--step", o.step, "margin increments, m (default 0.05)");
   calibrate->add_option("--max-rounds", o.max_rounds, "rounds (default 12)");
   calibrate->add_option("--max-margin", o.max_margin, "largest margin, m (default 20)");

@@ -107,10 +107,13 @@ int run_volume(const std::vector<std::string>& files) {
                    file, dataset, bad, v.points);
         rc = 1;
       }
-    const std::string margin =
-        v.has_baseline && v.baseline_value_margin != v.value_margin
-            ? fmt::format("{:.2f}/{:.2f}", v.value_margin, v.baseline_value_margin)
-            : fmt::format("{:.2f} m", v.value_margin);
+    auto number = [](const ValueMargin& m) {
+      return m.per_clearance == 0 ? fmt::format("{:.2f}", m.uniform)
+                                  : fmt::format("{:.2f}+{:.2g}c", m.uniform, m.per_clearance);
+    };
+    const std::string margin = v.has_baseline && v.baseline_value_margin != v.value_margin
+                                   ? number(v.value_margin) + "/" + number(v.baseline_value_margin)
+                                   : number(v.value_margin) + " m";
     if (!v.has_baseline) {
       fmt::print("{:<32} {:>8} {:>9.2f}% {:>10} {:>8} {:>8} {:>8} {:>8}\n", file, margin,
                  100 * v.zone, "-", "-", "-", "-", "-");
@@ -125,7 +128,8 @@ int run_volume(const std::vector<std::string>& files) {
                ratio(v.zone_start_raw, v.baseline_start_raw));
   }
   fmt::print(
-      "(margin: the zone's value margin, and the baseline's after a / where it has its own; zone, "
+      "(margin: the zone's value margin, and the baseline's after a / where it has its own; a+bc: "
+      "a local margin, b m more per m of clearance c between the vehicles; zone, "
       "baseline: fractions of the grid's nodes with V <= 0, each lowered by its margin; ratio = "
       "zone / baseline, as in the paper's Table II; start: the same on the "
       "maneuver's start slice, psi_E = 0 and y_E = 0 in the lane frame, V interpolated there; "
@@ -191,10 +195,14 @@ int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, i
     const ZoneFile& zone = zones[i];
     const VerifySummary v = verify_zone(zone, check).summary;
     const std::int64_t fn = v.counts[int(TrialClass::FalseNegative)];
-    fmt::print("  {:<36} {} trials, {} false negatives ({:.2f} %){}; value margin {:.2f} m\n", file,
+    fmt::print("  {:<36} {} trials, {} false negatives ({:.2f} %){}; value margin {}\n", file,
                v.trials, fn, 100.0 * double(fn) / double(v.trials),
                fn ? fmt::format(", the largest at zone value {:.2f}", v.false_negative_max) : "",
-               zone.value_margin);
+               zone.value_margin.per_clearance == 0
+                   ? zone.value_margin.describe()
+                   : fmt::format("{} ({:.2f} m at contact, {:.2f} m at the box's farthest corner)",
+                                 zone.value_margin.describe(), zone.value_margin.uniform,
+                                 zone.value_margin.at(largest_clearance(zone.scenario))));
   }
   fmt::print("\n");
   for (Item it : items) {

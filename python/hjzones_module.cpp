@@ -141,8 +141,13 @@ PYBIND11_MODULE(hjzones, m) {
       .def(py::init<const std::string&>(), "path"_a)
       .def_property_readonly("rank", &Zone::rank)
       .def_property_readonly("has_baseline", &Zone::has_baseline)
-      .def_property_readonly("value_margin", &Zone::value_margin)
-      .def_property_readonly("baseline_value_margin", &Zone::baseline_value_margin)
+      .def_property_readonly("value_margin", [](const Zone& z) { return z.value_margin().uniform; })
+      .def_property_readonly("value_margin_per_clearance",
+                             [](const Zone& z) { return z.value_margin().per_clearance; })
+      .def_property_readonly("baseline_value_margin",
+                             [](const Zone& z) { return z.baseline_value_margin().uniform; })
+      .def_property_readonly("baseline_value_margin_per_clearance",
+                             [](const Zone& z) { return z.baseline_value_margin().per_clearance; })
       .def_property_readonly(
           "maneuver",
           [](const Zone& z) { return std::string(maneuver_name(z.scenario().maneuver)); })

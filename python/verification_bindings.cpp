@@ -77,12 +77,14 @@ py::dict falsify(const std::string& zone, int states, std::uint64_t seed,
 
 py::dict calibrate(const std::string& zone, const std::string& out, int trials, int states,
                    std::uint64_t fit_seed, std::uint64_t confirm_seed, const std::string& dataset,
-                   bool resume, int threads, const Progress& progress, const Log& log) {
+                   double per_clearance, bool resume, int threads, const Progress& progress,
+                   const Log& log) {
   CalibrationJob job;
   job.zone = zone, job.out = out, job.resume = resume;
   CalibrationOptions& o = job.options;
   o.verify.trials = trials, o.falsify.states = states;
   o.fit_seed = fit_seed, o.confirm_seed = confirm_seed;
+  o.per_clearance = per_clearance;
   o.verify.threads = o.falsify.threads = threads;
   o.dataset = parse_zone_dataset(dataset);
   PythonJob py_job;
@@ -92,8 +94,9 @@ py::dict calibrate(const std::string& zone, const std::string& out, int trials, 
   if (!s.found)
     throw std::runtime_error(
         fmt::format("hjzones.calibrate: {}: no margin removed the misses ({})", zone, s.limit));
-  return py::dict("margin"_a = r.margin, "found"_a = s.found, "confirmed"_a = s.confirmed(),
-                  "rounds"_a = s.rounds.size(), "written"_a = r.written, "report"_a = s.report());
+  return py::dict("margin"_a = r.margin.uniform, "margin_per_clearance"_a = r.margin.per_clearance,
+                  "found"_a = s.found, "confirmed"_a = s.confirmed(), "rounds"_a = s.rounds.size(),
+                  "written"_a = r.written, "report"_a = s.report());
 }
 
 }  // namespace
@@ -109,8 +112,8 @@ void bind_verification(py::module_& m) {
         "log"_a = nullptr,
         "the two-player counterexample search on a zone file (hjzones falsify), as a dict");
   m.def("calibrate", &calibrate, "zone"_a, "out"_a, "trials"_a = 22944, "states"_a = 2000,
-        "fit_seed"_a = 1, "confirm_seed"_a = 2, "dataset"_a = "zone", "resume"_a = false,
-        "threads"_a = 0, "progress"_a = nullptr, "log"_a = nullptr,
+        "fit_seed"_a = 1, "confirm_seed"_a = 2, "dataset"_a = "zone", "per_clearance"_a = 0.0,
+        "resume"_a = false, "threads"_a = 0, "progress"_a = nullptr, "log"_a = nullptr,
         "the smallest value margin with no miss, confirmed on a disjoint set (hjzones "
         "calibrate); writes `out` and returns the margin and verdict as a dict");
 }

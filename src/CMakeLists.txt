@@ -4,6 +4,7 @@ add_library(hjzones_io
   arguments.cpp
   grid.cpp
   scenario.cpp
+  value_margin.cpp
   solver_options.cpp
   value_file.cpp
   value_file_read.cpp

@@ -28,6 +28,9 @@ void CalibrationOptions::validate() const {
   if (!(step > 0 && std::isfinite(step))) fail("step", fmt::format("must be > 0 m, got {}", step));
   if (max_rounds < 1 || max_rounds > 100)
     fail("max_rounds", fmt::format("must be in [1, 100], got {}", max_rounds));
+  if (!(per_clearance >= 0 && per_clearance <= max_margin_per_clearance))
+    fail("per_clearance", fmt::format("must be in [0, {}] m per m, got {}",
+                                      max_margin_per_clearance, per_clearance));
   if (!(max_margin > 0 && max_margin <= max_value_margin))
     fail("max_margin", fmt::format("must be in (0, {}] m, got {}", max_value_margin, max_margin));
 }
@@ -125,14 +128,16 @@ void check_finished(const std::vector<CalibrationRound>& finished, const ZoneFil
 }
 
 // The calibrated dataset lowered by `margin`, the other as it is (it has a margin of its own).
-ZoneFile lowered(const ZoneFile& zone, double margin, ZoneDataset d) {
+ZoneFile lowered(const ZoneFile& zone, const ValueMargin& margin, ZoneDataset d) {
   ZoneFile z = zone;
-  ZoneValues values{std::move(z.zone), std::move(z.baseline), {}};
   const bool base = d == ZoneDataset::Baseline;
-  lower_values(values, base ? 0 : margin, base ? margin : 0);
-  z.zone = std::move(values.zone), z.baseline = std::move(values.baseline);
-  (base ? z.baseline_value_margin : z.value_margin) += margin;
+  lower_by_margin(z.scenario, base ? z.baseline : z.zone, margin);
+  ValueMargin& held = base ? z.baseline_value_margin : z.value_margin;
+  held.uniform += margin.uniform, held.per_clearance += margin.per_clearance;
   return z;
+}
+ZoneFile lowered(const ZoneFile& zone, double uniform, const CalibrationOptions& o) {
+  return lowered(zone, ValueMargin{uniform, o.per_clearance}, o.dataset);
 }
 
 }  // namespace
@@ -177,7 +182,7 @@ CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions
       out.margin = last.margin;
       if (last.fit.clean()) {
         out.found = true;
-        const auto confirm = check(lowered(zone, last.margin, options.dataset), options,
+        const auto confirm = check(lowered(zone, last.margin, options), options,
                                    options.confirm_seed, hooks.keep_going);
         if (!confirm) return finish(true);
         out.confirm = *confirm;
@@ -194,7 +199,7 @@ CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions
       return finish(false);
     }
     const auto round_start = Clock::now();
-    const ZoneFile z = lowered(zone, margin, options.dataset);
+    const ZoneFile z = lowered(zone, margin, options);
     CalibrationRound round;
     round.margin = margin;
     round.zone_fraction = zone_fraction(values_of(z, options.dataset));
@@ -209,7 +214,7 @@ CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions
 }
 
 void write_calibrated_zone_file(const std::string& path, const ZoneFile& zone, ZoneDataset dataset,
-                                double margin, const std::string& calibration) {
+                                const ValueMargin& margin, const std::string& calibration) {
   if (dataset == ZoneDataset::Baseline && zone.baseline.empty())
     throw std::invalid_argument("write_calibrated_zone_file: the zone file has no baseline");
   ZoneFile z = lowered(zone, margin, dataset);
@@ -230,11 +235,12 @@ std::string calibration_identity(const std::string& zone_path, const Calibration
       "profiles [{}], safety buffer {}; states {}, band {}, random share {}, at start {}, pieces "
       "{}, evaluations {}, search step {}, search margin {}; fit seed {}, confirm seed {}, step "
       "{}; "
-      "dataset {}",
+      "dataset {}{}",
       zone_path, v.trials, v.headings, v.ego_speeds, v.contender_speeds, profiles,
       int(v.safety_buffer), f.states, f.band, f.random_share, int(f.at_start), f.pieces,
       f.evaluations, f.search_step, f.margin, o.fit_seed, o.confirm_seed, o.step,
-      to_string(o.dataset));
+      to_string(o.dataset),
+      o.per_clearance == 0 ? std::string() : fmt::format("; per clearance {}", o.per_clearance));
 }
 
 namespace {

@@ -451,15 +451,22 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
   if (const toml::table* t = r.table(root, "", "collision")) {
     r.check_keys(
         *t, "collision",
-        {"radius", "safety_buffer", "cell_margin", "value_margin", "baseline_value_margin"});
+        {"radius", "safety_buffer", "cell_margin", "value_margin", "value_margin_per_clearance",
+         "baseline_value_margin", "baseline_value_margin_per_clearance"});
     r.number(*t, "collision", "radius", "> 0 (m)", positive, s.collision_radius);
     r.number(*t, "collision", "safety_buffer", ">= 0 (m)", non_negative, s.safety_buffer);
     r.boolean(*t, "collision", "cell_margin", s.cell_margin);
     const auto margin = [](double v) { return v >= 0 && v <= max_value_margin; };
+    const auto slope = [](double v) { return v >= 0 && v <= max_margin_per_clearance; };
     r.number(*t, "collision", "value_margin", "in [0, 10000] (m)", margin, s.value_margin);
+    r.number(*t, "collision", "value_margin_per_clearance", "in [0, 1] (m per m)", slope,
+             s.value_margin_per_clearance);
     double m = 0;
     if (r.number(*t, "collision", "baseline_value_margin", "in [0, 10000] (m)", margin, m))
       s.baseline_value_margin = m;
+    if (r.number(*t, "collision", "baseline_value_margin_per_clearance", "in [0, 1] (m per m)",
+                 slope, m))
+      s.baseline_value_margin_per_clearance = m;
   }
 
   for (std::string_view table : tables)
@@ -556,12 +563,21 @@ void Scenario::validate() const {
   if (!non_negative(safety_buffer))
     fail("safety_buffer", fmt::format("must be finite and >= 0 m, got {}", safety_buffer));
   const auto margin = [](double v) { return v >= 0 && v <= max_value_margin; };
+  const auto slope = [](double v) { return v >= 0 && v <= max_margin_per_clearance; };
   if (!margin(value_margin))
     fail("value_margin",
          fmt::format("must be in [0, {}] m, got {}", max_value_margin, value_margin));
+  if (!slope(value_margin_per_clearance))
+    fail("value_margin_per_clearance",
+         fmt::format("must be in [0, {}] m per m, got {}", max_margin_per_clearance,
+                     value_margin_per_clearance));
   if (baseline_value_margin && !margin(*baseline_value_margin))
     fail("baseline_value_margin",
          fmt::format("must be in [0, {}] m, got {}", max_value_margin, *baseline_value_margin));
+  if (baseline_value_margin_per_clearance && !slope(*baseline_value_margin_per_clearance))
+    fail("baseline_value_margin_per_clearance",
+         fmt::format("must be in [0, {}] m per m, got {}", max_margin_per_clearance,
+                     *baseline_value_margin_per_clearance));
 
   for (const auto* v : {&ego, &contender}) {
     const std::string name = v == &ego ? "ego" : "contender";
@@ -653,9 +669,10 @@ std::string toml_float(double v) {
 
 // The edit line by line; nullopt where the [collision] table is not written with its own header
 // and one `key = value` line per key.
-std::optional<std::string> margins_edited_by_line(
-    const std::string& text, const toml::table& root,
-    const std::array<std::pair<const char*, double>, 2>& keys) {
+using MarginKeys = std::vector<std::pair<const char*, double>>;
+
+std::optional<std::string> margins_edited_by_line(const std::string& text, const toml::table& root,
+                                                  const MarginKeys& keys) {
   std::vector<std::string> lines;
   for (std::size_t at = 0;;) {
     const std::size_t end = text.find('\n', at);
@@ -699,15 +716,20 @@ std::optional<std::string> margins_edited_by_line(
 }  // namespace
 
 std::string with_value_margins(const std::string& text, const std::string& source,
-                               double value_margin, double baseline_value_margin) {
+                               const ValueMargin& zone, const ValueMargin& baseline) {
   const Scenario before = parse_scenario(text, source);
   const toml::table root = toml::parse(mask_toml_unsafe_code_points(text), source);
-  const std::array<std::pair<const char*, double>, 2> keys = {
-      std::pair{"value_margin", value_margin},
-      std::pair{"baseline_value_margin", baseline_value_margin}};
+  MarginKeys keys = {{"value_margin", zone.uniform}, {"baseline_value_margin", baseline.uniform}};
+  // A uniform margin's scenario keeps the keys it had: a growth key only where it is written
+  // already or not 0 (with baseline_value_margin written, its absence means 0 for both).
+  const toml::table* collision = root["collision"].as_table();
+  for (const auto& [key, value] :
+       {std::pair{"value_margin_per_clearance", zone.per_clearance},
+        std::pair{"baseline_value_margin_per_clearance", baseline.per_clearance}})
+    if (value != 0 || (collision && collision->contains(key))) keys.emplace_back(key, value);
   auto as_wanted = [&](const std::string& edited) {
     const Scenario after = parse_scenario(edited, source);
-    return after.value_margin == value_margin && after.baseline_margin() == baseline_value_margin &&
+    return after.zone_margin() == zone && after.baseline_margin() == baseline &&
            after.maneuver.index() == before.maneuver.index() && after.horizon == before.horizon &&
            same_nodes(after.axes, before.axes);
   };

@@ -167,15 +167,20 @@ CalibrationJobResult run_calibration_job(const CalibrationJob& job,
   out.summary = calibrate_zone(zone, job.options, hooks);
   emit(events.message, indented(out.summary.report()));
   if (out.summary.interrupted || !out.summary.found) return out;
-  write_calibrated_zone_file(job.out, zone, d, out.summary.margin, out.summary.report());
+  const ValueMargin added{out.summary.margin, job.options.per_clearance};
+  write_calibrated_zone_file(job.out, zone, d, added, out.summary.report());
   std::filesystem::remove(out.rounds_path);
   out.written = true;
-  out.margin = zone.margin(d) + out.summary.margin;
+  out.margin = {zone.margin(d).uniform + added.uniform,
+                zone.margin(d).per_clearance + added.per_clearance};
+  const std::string key = d == ZoneDataset::Zone ? "value_margin" : "baseline_value_margin";
+  std::string keys = fmt::format("{} = {:.6g}", key, out.margin.uniform);
+  if (out.margin.per_clearance != 0)
+    keys += fmt::format(" and {}_per_clearance = {:.6g}", key, out.margin.per_clearance);
   emit(events.message,
-       fmt::format("  wrote {} ({} value margin {:.2f} m, in its stored scenario too; the scenario "
-                   "key [collision] {} = {:.6g} makes compute apply it)",
-                   job.out, to_string(d), out.margin,
-                   d == ZoneDataset::Zone ? "value_margin" : "baseline_value_margin", out.margin));
+       fmt::format("  wrote {} ({} value margin {}, in its stored scenario too; the scenario "
+                   "key(s) [collision] {} make compute apply it)",
+                   job.out, to_string(d), out.margin.describe(), keys));
   return out;
 }
 

@@ -56,16 +56,26 @@ std::map<std::string, std::string> identity(const Scenario& sc, const ZoneOption
 }  // namespace zone_file
 
 void write_zone_file(const std::string& path, ValueFileContents header, std::span<const float> zone,
-                     std::span<const float> baseline, double value_margin,
-                     double baseline_value_margin) {
+                     std::span<const float> baseline, const ValueMargin& value_margin,
+                     const ValueMargin& baseline_value_margin) {
   using namespace zone_file;
   auto& a = header.attributes;
-  a[value_margin_attribute] = fmt::format("{}", value_margin);
-  a[baseline_value_margin_attribute] = fmt::format("{}", baseline_value_margin);
+  a[value_margin_attribute] = fmt::format("{}", value_margin.uniform);
+  a[baseline_value_margin_attribute] = fmt::format("{}", baseline_value_margin.uniform);
+  // The growth attributes only where a part is local: a uniform file stays as it was.
+  for (const auto& [name, value] :
+       {std::pair{value_margin_per_clearance_attribute, value_margin.per_clearance},
+        std::pair{baseline_value_margin_per_clearance_attribute,
+                  baseline_value_margin.per_clearance}}) {
+    if (value != 0)
+      a[name] = fmt::format("{}", value);
+    else
+      a.erase(name);
+  }
   if (const auto text = a.find(scenario_attribute); text != a.end()) {
     const std::string source = fmt::format("{} (attribute '{}')", path, scenario_attribute);
     const Scenario stored = parse_scenario(text->second, source);
-    if (stored.value_margin != value_margin || stored.baseline_margin() != baseline_value_margin)
+    if (stored.zone_margin() != value_margin || stored.baseline_margin() != baseline_value_margin)
       text->second = with_value_margins(text->second, source, value_margin, baseline_value_margin);
   }
   header.datasets.clear();
@@ -90,7 +100,7 @@ void write_zone_file(const std::string& path, const Scenario& sc, const std::str
                        {program_version_attribute, program_version()}});
   write_zone_file(path, std::move(h), z.zone,
                   o.baseline ? std::span<const float>(z.baseline) : std::span<const float>(),
-                  sc.value_margin, sc.baseline_margin());
+                  sc.zone_margin(), sc.baseline_margin());
 }
 
 void write_zone_file(const std::string& path, const ZoneFile& z) {
@@ -100,35 +110,44 @@ void write_zone_file(const std::string& path, const ZoneFile& z) {
 namespace {
 
 // The margin attribute `name`, `absent` where there is none; `fail` is called for one that is not
-// a number in [0, max_value_margin].
+// a number in [0, largest].
 template <class Fail>
-double margin_of(const ValueFileContents& header, const char* name, double absent,
-                 const Fail& fail) {
+double margin_of(const ValueFileContents& header, const char* name, double absent, double largest,
+                 const char* unit, const Fail& fail) {
   const auto it = header.attributes.find(name);
   if (it == header.attributes.end()) {
     const auto& other = header.non_string_attributes;
     if (std::find(other.begin(), other.end(), name) != other.end())
       fail(fmt::format(
           "attribute '{}' is not a string; hjzones writes it as the text of a number in [0, {}] "
-          "(m)",
-          name, max_value_margin));
+          "({})",
+          name, largest, unit));
     return absent;
   }
   double m = 0;
   const char *first = it->second.data(), *last = first + it->second.size();
   const auto [end, ec] = std::from_chars(first, last, m);
-  if (ec != std::errc() || end != last || !(m >= 0 && m <= max_value_margin))
-    fail(fmt::format("attribute '{}' must be a number in [0, {}] (m), got \"{}\"", name,
-                     max_value_margin, it->second));
+  if (ec != std::errc() || end != last || !(m >= 0 && m <= largest))
+    fail(fmt::format("attribute '{}' must be a number in [0, {}] ({}), got \"{}\"", name, largest,
+                     unit, it->second));
   return m;
 }
 
 // {zone, baseline} margins; the baseline's is the zone's in a file written before it had its own.
 template <class Fail>
-std::pair<double, double> margins_of(const ValueFileContents& header, const Fail& fail) {
+std::pair<ValueMargin, ValueMargin> margins_of(const ValueFileContents& header, const Fail& fail) {
   using namespace zone_file;
-  const double zone = margin_of(header, value_margin_attribute, 0.0, fail);
-  return {zone, margin_of(header, baseline_value_margin_attribute, zone, fail)};
+  auto margin = [&](const char* uniform, const char* per_clearance, const ValueMargin& absent) {
+    return ValueMargin{margin_of(header, uniform, absent.uniform, max_value_margin, "m", fail),
+                       margin_of(header, per_clearance, absent.per_clearance,
+                                 max_margin_per_clearance, "m per m", fail)};
+  };
+  const ValueMargin zone = margin(value_margin_attribute, value_margin_per_clearance_attribute, {});
+  const bool own = header.attributes.contains(baseline_value_margin_attribute) ||
+                   header.attributes.contains(baseline_value_margin_per_clearance_attribute);
+  return {zone,
+          margin(baseline_value_margin_attribute, baseline_value_margin_per_clearance_attribute,
+                 own ? ValueMargin{zone.uniform, 0} : zone)};
 }
 
 }  // namespace
@@ -178,9 +197,27 @@ ZoneFileVolume read_zone_volume(const std::string& path) {
   std::tie(out.value_margin, out.baseline_value_margin) = margins_of(
       h,
       [&](const std::string& why) { throw std::runtime_error(fmt::format("{}: {}", path, why)); });
-  // {grid, start slice} fractions, as stored and without the margin (V + m <= 0)
+  // A local margin's clearance needs the file's scenario (its maneuver and collision radius).
+  std::optional<Scenario> scenario;
+  auto raise = [&](std::span<float> v, const ValueMargin& margin) {
+    if (margin.per_clearance == 0) {
+      for (float& x : v) x = float(double(x) + margin.uniform);
+      return;
+    }
+    if (!scenario) {
+      const auto text = h.attributes.find(scenario_attribute);
+      if (text == h.attributes.end())
+        throw std::runtime_error(fmt::format(
+            "{}: a local value margin ({}) but no attribute '{}' to measure the clearance with",
+            path, margin.describe(), scenario_attribute));
+      scenario = parse_scenario(text->second,
+                                fmt::format("{} (attribute '{}')", path, scenario_attribute));
+    }
+    raise_by_margin(*scenario, v, margin);
+  };
+  // {grid, start slice} fractions, as stored and without the margin (V + m(z) <= 0)
   using Fractions = std::array<std::pair<double, double>, 2>;
-  auto fractions = [&](const char* dataset, double margin, std::int64_t& bad) {
+  auto fractions = [&](const char* dataset, const ValueMargin& margin, std::int64_t& bad) {
     std::vector<float> v = read_value_dataset(path, dataset);
     bad = count_non_finite(std::span<const float>(v));
     if (bad) return Fractions{std::pair{nan, nan}, std::pair{nan, nan}};
@@ -189,8 +226,9 @@ ZoneFileVolume read_zone_volume(const std::string& path) {
                        maneuver ? start_slice_fraction(h.axes, v, start_axes(*maneuver)) : nan};
     };
     const std::pair stored = of();
-    for (float& x : v) x = float(double(x) + margin);
-    return Fractions{stored, margin > 0 ? of() : stored};
+    if (margin == ValueMargin{}) return Fractions{stored, stored};
+    raise(v, margin);
+    return Fractions{stored, of()};
   };
   const Fractions zone = fractions(value_dataset, out.value_margin, out.zone_non_finite);
   std::tie(out.zone, out.zone_start) = zone[0];

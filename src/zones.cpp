@@ -2,8 +2,12 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
+#include <type_traits>
+#include <variant>
 
 #include <fmt/format.h>
 
@@ -81,7 +85,7 @@ ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options) {
     check_zone_plan(engine.plan(), scenario, options);
     ZoneValues z = engine.run();
     if (z.summary.reason == StopReason::ReachedHorizon)
-      lower_values(z, scenario.value_margin, scenario.baseline_margin());
+      lower_values(scenario, z, scenario.zone_margin(), scenario.baseline_margin());
     return z;
   });
 }
@@ -117,11 +121,107 @@ std::string ZoneSummary::report() const {
                          double(peak_resident_bytes()) / mib);
 }
 
-void lower_values(ZoneValues& values, double zone_margin, double baseline_margin) {
-  for (const auto& [d, margin] :
-       {std::pair{&values.zone, zone_margin}, std::pair{&values.baseline, baseline_margin}})
-    if (margin != 0)
-      for (float& v : *d) v = float(double(v) - margin);
+namespace {
+
+// Calls f(model) with the maneuver's model colliding at the scenario's collision radius (no
+// buffer, no cell margin): the radius the clearance is measured from.
+template <class F>
+decltype(auto) with_clearance_model(const Scenario& s, F&& f) {
+  return std::visit(
+      [&](const auto& maneuver) {
+        return f(maneuver.model(s.ego, s.contender, s.collision_radius),
+                 std::integral_constant<int, int(std::decay_t<decltype(maneuver)>::axes.size())>{});
+      },
+      s.maneuver);
+}
+
+// values[i] += sign * m(z_i) over the grid, the clearance from per-axis sin/cos tables (the
+// models take a point with both) so that no node costs a trigonometric call.
+void shift_by_margin(const Scenario& s, std::span<float> values, const ValueMargin& m, int sign) {
+  const std::vector<Axis>& axes = s.axes;
+  const std::int64_t points = point_count(axes);
+  if (std::int64_t(values.size()) != points)
+    throw std::invalid_argument(
+        fmt::format("a value margin for {} grid points applied to a dataset of {} values", points,
+                    values.size()));
+  if (m.per_clearance == 0) {
+    if (m.uniform != 0)
+      for (float& v : values) v = float(double(v) + sign * m.uniform);
+    return;
+  }
+  with_clearance_model(s, [&](const auto& model, auto rank) {
+    constexpr int N = decltype(rank)::value;
+    std::array<std::vector<double>, N> x, sn, cs;
+    for (int k = 0; k < N; ++k)
+      for (int i = 0; i < axes[std::size_t(k)].points; ++i) {
+        const double c = axes[std::size_t(k)].coordinate(i);
+        x[std::size_t(k)].push_back(c), sn[std::size_t(k)].push_back(std::sin(c)),
+            cs[std::size_t(k)].push_back(std::cos(c));
+      }
+    const std::int64_t outer = axes[0].points, inner = points / outer;
+#pragma omp parallel for schedule(static)
+    for (std::int64_t o = 0; o < outer; ++o) {
+      std::array<int, N> node{};
+      node[0] = int(o);
+      Point<double, N> p;
+      for (std::int64_t j = 0; j < inner; ++j) {
+        for (int k = 0; k < N; ++k) {
+          const auto i = std::size_t(node[std::size_t(k)]);
+          p.x[std::size_t(k)] = x[std::size_t(k)][i], p.sin[std::size_t(k)] = sn[std::size_t(k)][i],
+          p.cos[std::size_t(k)] = cs[std::size_t(k)][i];
+        }
+        const double c = std::max(0.0, double(model.collision(p)));
+        float& v = values[std::size_t(o * inner + j)];
+        v = float(double(v) + sign * m.at(c));
+        for (int k = N - 1; k > 0 && ++node[std::size_t(k)] == axes[std::size_t(k)].points; --k)
+          node[std::size_t(k)] = 0;
+      }
+    }
+  });
+}
+
+}  // namespace
+
+double clearance(const Scenario& s, std::span<const double> state) {
+  return with_clearance_model(s, [&](const auto& model, auto rank) {
+    constexpr int N = decltype(rank)::value;
+    if (state.size() != std::size_t(N))
+      throw std::invalid_argument(
+          fmt::format("clearance: a state of the {} zone has {} "
+                      "coordinates, got {}",
+                      maneuver_name(s.maneuver), N, state.size()));
+    std::array<double, N> z;
+    std::copy(state.begin(), state.end(), z.begin());
+    return std::max(0.0, double(model.collision(trig_point<N>(z))));
+  });
+}
+
+double largest_clearance(const Scenario& s) {
+  const std::size_t n = s.axes.size();
+  double largest = 0;
+  std::vector<double> corner(n);
+  for (std::uint32_t bits = 0; bits < (1u << n); ++bits) {
+    for (std::size_t k = 0; k < n; ++k) {
+      const Axis& a = s.axes[k];
+      corner[k] = (bits >> k) & 1u ? a.coordinate(a.points - 1) : a.lower;
+    }
+    largest = std::max(largest, clearance(s, corner));
+  }
+  return largest;
+}
+
+void lower_by_margin(const Scenario& s, std::span<float> values, const ValueMargin& m) {
+  shift_by_margin(s, values, m, -1);
+}
+
+void raise_by_margin(const Scenario& s, std::span<float> values, const ValueMargin& m) {
+  shift_by_margin(s, values, m, +1);
+}
+
+void lower_values(const Scenario& s, ZoneValues& values, const ValueMargin& zone,
+                  const ValueMargin& baseline) {
+  lower_by_margin(s, values.zone, zone);
+  if (!values.baseline.empty()) lower_by_margin(s, values.baseline, baseline);
 }
 
 double zone_fraction(std::span<const float> v) {

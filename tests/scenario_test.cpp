@@ -102,14 +102,14 @@ TEST(ScenarioParse, MinimalTurnGivesTheDocumentedDefaults) {
   ASSERT_EQ(s.axes.size(), 6u);
   expect_axis(s.axes[0], "x_R", "m", -48, 72, 31, false);
   expect_axis(s.axes[1], "y_R", "m", -48, 76, 32, false);
-  expect_axis(s.axes[2], "psi_E", "rad", -0.4, 2.4, 8, false);
+  expect_axis(s.axes[2], "psi_E", "rad", -0.8, 2.4, 9, false);
   expect_axis(s.axes[3], "psi_C", "rad", -pi, pi, 12, true);
   expect_axis(s.axes[4], "v_E", "m/s", 0, 10, 4, false);
   expect_axis(s.axes[5], "v_C", "m/s", 0, 10, 4, false);
   EXPECT_EQ(s.axes[3].lower, -pi);  // exactly [-pi, pi)
   EXPECT_EQ(s.axes[3].upper, pi);
   expect_default_solver(s);
-  EXPECT_EQ(hjzones::point_count(s.axes), 31 * 32 * 8 * 12 * 4 * 4);
+  EXPECT_EQ(hjzones::point_count(s.axes), 31 * 32 * 9 * 12 * 4 * 4);
 }
 
 TEST(ScenarioParse, MinimalLaneChangeGivesTheDocumentedDefaults) {
@@ -164,7 +164,7 @@ TEST(ScenarioParse, RightManeuversMirrorTheLateralDefaults) {
       "[scenario]\nmaneuver = \"turn\"\n[turn]\ntarget_heading = -1.5707963267948966\n", "r.toml");
   expect_axis(t.axes[0], "x_R", "m", -48, 72, 31, false);
   expect_axis(t.axes[1], "y_R", "m", -76, 48, 32, false);
-  expect_axis(t.axes[2], "psi_E", "rad", -2.4, 0.4, 8, false);
+  expect_axis(t.axes[2], "psi_E", "rad", -2.4, 0.8, 9, false);
   const Scenario l = hjzones::parse_scenario(
       "[scenario]\nmaneuver = \"lane_change\"\n[lane_change]\ntarget_lane = -3.6\n", "r.toml");
   expect_axis(l.axes[1], "y_E", "m", -6.0, 1.2, 7, false);
@@ -630,7 +630,7 @@ TEST(ScenarioFiles, ShippedScenariosLoadAndValidate) {
       {"turn90_fine.toml", "turn", 4.0, {61, 63, 15, 24, 9, 9}, 112061880},
       {"lane_change_demo.toml", "lane_change", 3.0, {30, 7, 9, 5, 8, 5, 5}, 1890000},
       {"lane_change_highway.toml", "lane_change", 3.0, {51, 7, 9, 5, 8, 6, 6}, 4626720},
-      {"turn90_demo.toml", "turn", 4.0, {31, 32, 8, 12, 4, 4}, 1523712},
+      {"turn90_demo.toml", "turn", 4.0, {31, 32, 9, 12, 4, 4}, 1714176, SpatialScheme::WENO5, 3},
       {"emergency_stop.toml", "emergency_stop", 3.0, {43, 7, 19, 7, 16, 7, 7}, 31385872},
       {"emergency_stop_demo.toml", "emergency_stop", 3.0, {26, 5, 7, 5, 8, 5, 5}, 910000},
   };
@@ -678,24 +678,57 @@ TEST(ScenarioParse, WithValueMarginsEditsTheTextInPlace) {
                                 "[collision]\nradius = 2.5\nvalue_margin = 3.25  # calibrated\n"
                                 "baseline_value_margin = 1\n[grid.x_R]\npoints = 9\n";
   const std::string edited =
-      hjzones::with_value_margins(with_keys, "t.toml", 1.7000000000000002, 0.05);
+      hjzones::with_value_margins(with_keys, "t.toml", {1.7000000000000002}, {0.05});
   EXPECT_EQ(edited, head +
                         "[collision]\nradius = 2.5\nvalue_margin = 1.7000000000000002  # "
                         "calibrated\nbaseline_value_margin = 0.05\n[grid.x_R]\npoints = 9\n");
   const std::string header_only = head + "[collision]  # the collision\nradius = 3.0\n";
-  EXPECT_EQ(hjzones::with_value_margins(header_only, "t.toml", 2, 0),
+  EXPECT_EQ(hjzones::with_value_margins(header_only, "t.toml", {2}, {0}),
             head +
                 "[collision]  # the collision\nvalue_margin = 2.0\nbaseline_value_margin = "
                 "0.0\nradius = 3.0\n");
-  EXPECT_EQ(hjzones::with_value_margins(head, "t.toml", 0.5, 0.25),
+  EXPECT_EQ(hjzones::with_value_margins(head, "t.toml", {0.5}, {0.25}),
             head + "\n[collision]\nvalue_margin = 0.5\nbaseline_value_margin = 0.25\n");
   const std::string inline_table = "collision = { radius = 3.0, value_margin = 1.0 }\n" + head;
-  const std::string rewritten = hjzones::with_value_margins(inline_table, "t.toml", 0.75, 0.5);
+  const std::string rewritten = hjzones::with_value_margins(inline_table, "t.toml", {0.75}, {0.5});
   EXPECT_EQ(rewritten.rfind("# written out again by hjzones", 0), 0u) << rewritten;
   EXPECT_TRUE(hjzones::same_nodes(hjzones::parse_scenario(edited, "t.toml").axes,
                                   hjzones::parse_scenario(with_keys, "t.toml").axes));
   const Scenario r = hjzones::parse_scenario(rewritten, "t.toml");
   EXPECT_DOUBLE_EQ(r.value_margin, 0.75);
-  EXPECT_DOUBLE_EQ(r.baseline_margin(), 0.5);
+  EXPECT_DOUBLE_EQ(r.baseline_margin().uniform, 0.5);
   EXPECT_DOUBLE_EQ(r.collision_radius, 3.0);
+}
+
+// A local margin's growth per metre of clearance: read with its range, the baseline's margin the
+// zone's unless one of its keys is set, and written into a text only where it is not 0.
+TEST(ScenarioParse, LocalMarginKeys) {
+  const std::string head = "[scenario]\nmaneuver = \"turn\"\n[collision]\nvalue_margin = 2\n";
+  const Scenario s = hjzones::parse_scenario(head + "value_margin_per_clearance = 0.05\n", "t");
+  EXPECT_EQ(s.zone_margin(), (hjzones::ValueMargin{2, 0.05}));
+  EXPECT_EQ(s.baseline_margin(), (hjzones::ValueMargin{2, 0.05}));
+  // The baseline's own uniform part alone: its growth is 0, not the zone's.
+  const Scenario own = hjzones::parse_scenario(
+      head + "value_margin_per_clearance = 0.05\nbaseline_value_margin = 0.5\n", "t");
+  EXPECT_EQ(own.baseline_margin(), (hjzones::ValueMargin{0.5, 0}));
+  const Scenario grows =
+      hjzones::parse_scenario(head + "baseline_value_margin_per_clearance = 0.1\n", "t");
+  EXPECT_EQ(grows.baseline_margin(), (hjzones::ValueMargin{2, 0.1}));
+  expect_contains(parse_error(head + "value_margin_per_clearance = 1.5\n"),
+                  {"'collision.value_margin_per_clearance'", "in [0, 1] (m per m)"});
+  expect_contains(parse_error(head + "baseline_value_margin_per_clearance = -0.1\n"),
+                  {"'collision.baseline_value_margin_per_clearance'"});
+
+  const std::string uniform = hjzones::with_value_margins(head, "t", {3}, {1});
+  EXPECT_EQ(uniform.find("per_clearance"), std::string::npos) << uniform;
+  const std::string local = hjzones::with_value_margins(head, "t", {1.5, 0.05}, {0.5, 0});
+  EXPECT_EQ(hjzones::parse_scenario(local, "t").zone_margin(), (hjzones::ValueMargin{1.5, 0.05}));
+  EXPECT_EQ(hjzones::parse_scenario(local, "t").baseline_margin(), (hjzones::ValueMargin{0.5, 0}));
+  expect_contains(local, {"\nvalue_margin_per_clearance = 0.05\n"});
+  EXPECT_EQ(local.find("baseline_value_margin_per_clearance"), std::string::npos) << local;
+  // Back to uniform: the written key is set to 0 rather than left behind.
+  const Scenario back =
+      hjzones::parse_scenario(hjzones::with_value_margins(local, "t", {2}, {0.5}), "t");
+  EXPECT_EQ(back.zone_margin(), (hjzones::ValueMargin{2, 0}));
+  EXPECT_EQ(back.baseline_margin(), (hjzones::ValueMargin{0.5, 0}));
 }

@@ -479,29 +479,29 @@ TEST(Calibration, FindsTheMarginOfAUniformlyRaisedZoneAndWritesIt) {
   ZoneFile in = f;
   in.header.attributes = {{zone_file::scenario_attribute, "[scenario]\nmaneuver = \"turn\"\n"},
                           {zone_file::maneuver_attribute, "turn"}};
-  write_calibrated_zone_file(path, in, ZoneDataset::Zone, s.margin, s.report());
+  write_calibrated_zone_file(path, in, ZoneDataset::Zone, {s.margin}, s.report());
   const ZoneFile back = read_zone_file(path);
-  EXPECT_DOUBLE_EQ(back.value_margin, s.margin);
-  EXPECT_DOUBLE_EQ(back.baseline_value_margin, 0.0);
+  EXPECT_DOUBLE_EQ(back.value_margin.uniform, s.margin);
+  EXPECT_DOUBLE_EQ(back.baseline_value_margin.uniform, 0.0);
   // One margin: the file's stored scenario, given a [collision] table, computes this zone.
   EXPECT_DOUBLE_EQ(back.scenario.value_margin, s.margin);
-  EXPECT_DOUBLE_EQ(back.scenario.baseline_margin(), 0.0);
+  EXPECT_DOUBLE_EQ(back.scenario.baseline_margin().uniform, 0.0);
   for (float v : back.zone) ASSERT_EQ(v, float(0.5 - s.margin));
   for (float v : back.baseline) ASSERT_EQ(v, 0.5f);  // it has a margin of its own
   EXPECT_EQ(back.header.attributes.at(zone_file::calibration_attribute),
             "zone dataset: " + s.report());
   // The volumes as stored (the zone the whole grid) and without the margins (empty, the solve's).
   const ZoneFileVolume volume = read_zone_volume(path);
-  EXPECT_DOUBLE_EQ(volume.value_margin, s.margin);
+  EXPECT_DOUBLE_EQ(volume.value_margin.uniform, s.margin);
   EXPECT_DOUBLE_EQ(volume.zone, 1.0);
   EXPECT_DOUBLE_EQ(volume.baseline, 0.0);
   EXPECT_DOUBLE_EQ(volume.zone_raw, 0.0);
   EXPECT_DOUBLE_EQ(volume.baseline_raw, 0.0);
   // Calibrated further: the margins add up, the reports are both kept.
   const std::string again = ::testing::TempDir() + "/hjzones_calibrated_again.h5";
-  write_calibrated_zone_file(again, back, ZoneDataset::Zone, 0.5, "second");
+  write_calibrated_zone_file(again, back, ZoneDataset::Zone, {0.5}, "second");
   const ZoneFile twice = read_zone_file(again);
-  EXPECT_DOUBLE_EQ(twice.value_margin, s.margin + 0.5);
+  EXPECT_DOUBLE_EQ(twice.value_margin.uniform, s.margin + 0.5);
   EXPECT_DOUBLE_EQ(twice.scenario.value_margin, s.margin + 0.5);
   for (float v : twice.zone) ASSERT_EQ(v, float(double(float(0.5 - s.margin)) - 0.5));
   EXPECT_EQ(twice.header.attributes.at(zone_file::calibration_attribute),
@@ -518,12 +518,12 @@ TEST(Calibration, FindsTheMarginOfAUniformlyRaisedZoneAndWritesIt) {
   EXPECT_LE(sb.margin, 0.75);
   EXPECT_DOUBLE_EQ(sb.rounds[0].zone_fraction, 0.0);
   const std::string both = ::testing::TempDir() + "/hjzones_calibrated_both.h5";
-  write_calibrated_zone_file(both, back, ZoneDataset::Baseline, sb.margin, sb.report());
+  write_calibrated_zone_file(both, back, ZoneDataset::Baseline, {sb.margin}, sb.report());
   const ZoneFile b = read_zone_file(both);
-  EXPECT_DOUBLE_EQ(b.value_margin, s.margin);
-  EXPECT_DOUBLE_EQ(b.baseline_value_margin, sb.margin);
+  EXPECT_DOUBLE_EQ(b.value_margin.uniform, s.margin);
+  EXPECT_DOUBLE_EQ(b.baseline_value_margin.uniform, sb.margin);
   EXPECT_DOUBLE_EQ(b.scenario.value_margin, s.margin);
-  EXPECT_DOUBLE_EQ(b.scenario.baseline_margin(), sb.margin);
+  EXPECT_DOUBLE_EQ(b.scenario.baseline_margin().uniform, sb.margin);
   EXPECT_EQ(b.zone, back.zone);
   for (float v : b.baseline) ASSERT_EQ(v, float(0.5 - sb.margin));
   const ZoneFileVolume vb = read_zone_volume(both);
@@ -547,6 +547,46 @@ TEST(Calibration, FindsTheMarginOfAUniformlyRaisedZoneAndWritesIt) {
         }
       },
       std::invalid_argument);
+}
+
+// A local margin's growth held fixed: the rounds find its uniform part, which the growth only
+// lowers (every miss of the uniform calibration lies some metres out); the file holds
+// V - (a + b c(z)) at each node and both parts as attributes.
+TEST(Calibration, FindsTheUniformPartOfALocalMargin) {
+  const ZoneFile f = raised_zone(Turn{}, 0.5f);
+  CalibrationOptions o = small_calibration();
+  const CalibrationSummary uniform = calibrate_zone(f, o);
+  o.per_clearance = 0.01;
+  const CalibrationSummary s = calibrate_zone(f, o);
+  ASSERT_TRUE(s.confirmed()) << s.report();
+  EXPECT_LE(s.margin, uniform.margin);
+  const std::string path = ::testing::TempDir() + "/hjzones_calibrated_local.h5";
+  ZoneFile in = f;
+  in.header.attributes = {{zone_file::scenario_attribute, "[scenario]\nmaneuver = \"turn\"\n"},
+                          {zone_file::maneuver_attribute, "turn"}};
+  write_calibrated_zone_file(path, in, ZoneDataset::Zone, {s.margin, o.per_clearance}, s.report());
+  const ZoneFile back = read_zone_file(path);
+  EXPECT_EQ(back.value_margin, (ValueMargin{s.margin, 0.01}));
+  EXPECT_EQ(back.scenario.zone_margin(), (ValueMargin{s.margin, 0.01}));
+  EXPECT_EQ(back.baseline_value_margin, ValueMargin{});
+  const std::vector<Axis>& axes = f.scenario.axes;
+  const std::vector<std::int64_t> stride = row_major_strides(axes);
+  for (std::size_t n = 0; n < back.zone.size(); n += 997) {  // a sample of the 1.7 M nodes
+    std::vector<double> z;
+    for (std::size_t k = 0; k < axes.size(); ++k)
+      z.push_back(axes[k].coordinate(int(std::int64_t(n) / stride[k] % axes[k].points)));
+    const double c = std::max(0.0, std::hypot(z[0], z[1]) - f.scenario.collision_radius);
+    ASSERT_EQ(back.zone[n], float(0.5 - (s.margin + 0.01 * c))) << n;
+  }
+  std::remove(path.c_str());
+  o.per_clearance = 2;
+  try {
+    calibrate_zone(f, o);
+    ADD_FAILURE() << "per_clearance = 2 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("CalibrationOptions.per_clearance"), std::string::npos)
+        << e.what();
+  }
 }
 
 // An interrupted calibration keeps its finished rounds (in the rounds file) and, resumed from

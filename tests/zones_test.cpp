@@ -2,6 +2,7 @@
 // suite solves grids of about 10^5 nodes several times per test, 20-40 times slower under the
 // sanitizers: the sanitizer job skips it (.ci/run), the Zones suite runs the same code there.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -139,6 +140,72 @@ TEST(ZoneSolves, CellMarginAndBufferOnlyGrowTheZone) {
   const ZoneValues lowered = compute(v, ConvolutionMethod::Fused, false);
   for (std::size_t i = 0; i < plain.zone.size(); ++i)
     ASSERT_EQ(lowered.zone[i], float(double(plain.zone[i]) - 0.75)) << i;
+}
+
+// A local margin lowers each node by m(z) = a + b max(0, |(x_R, y_R)| - r_col), measured from the
+// collision radius alone (the cell margin widens the target, not the clearance); the baseline by
+// its own; the file keeps both, and its raw volumes undo them.
+TEST(Zones, LocalMarginLowersEachNodeByItsClearance) {
+  const std::string grid = R"([scenario]
+maneuver = "turn"
+horizon = 0.5
+[grid.x_R]
+points = 9
+[grid.y_R]
+points = 9
+[grid.psi_C]
+points = 6
+[grid.v_E]
+points = 3
+[grid.v_C]
+points = 3
+[solver]
+accuracy = "low"
+ego_snapshots = 10
+)";
+  const Scenario raw = parse_scenario(grid, "raw.toml");
+  const Scenario local = parse_scenario(grid + R"([collision]
+value_margin = 1.0
+value_margin_per_clearance = 0.1
+baseline_value_margin = 0.5
+baseline_value_margin_per_clearance = 0.2
+)",
+                                        "local.toml");
+  EXPECT_EQ(local.baseline_margin(), (ValueMargin{0.5, 0.2}));
+  ZoneOptions o;
+  o.baseline = true;
+  const ZoneValues r = compute_zone(raw, o), l = compute_zone(local, o);
+  const std::vector<Axis>& a = raw.axes;
+  const std::int64_t inner = point_count(a) / (a[0].points * a[1].points);
+  for (int i = 0; i < a[0].points; ++i)
+    for (int j = 0; j < a[1].points; ++j) {
+      const double c =
+          std::max(0.0, std::hypot(a[0].coordinate(i), a[1].coordinate(j)) - raw.collision_radius);
+      for (std::int64_t k = 0; k < inner; ++k) {
+        const std::size_t n = std::size_t((i * a[1].points + j) * inner + k);
+        ASSERT_EQ(l.zone[n], float(double(r.zone[n]) - (1.0 + 0.1 * c))) << n;
+        ASSERT_EQ(l.baseline[n], float(double(r.baseline[n]) - (0.5 + 0.2 * c))) << n;
+      }
+    }
+  const std::array<double, 6> far{3, 4, 0, 0, 5, 5}, touching{1, 1, 0, 0, 5, 5};
+  EXPECT_DOUBLE_EQ(clearance(raw, far), 2.5);
+  EXPECT_DOUBLE_EQ(clearance(raw, touching), 0.0);
+  std::vector<float> back = l.zone;
+  raise_by_margin(local, back, local.zone_margin());
+  for (std::size_t n = 0; n < back.size(); ++n) ASSERT_NEAR(back[n], r.zone[n], 1e-5) << n;
+
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "hjzones_local_margin_test.h5").string();
+  write_zone_file(path, local, "local.toml", o, l);
+  const ZoneFile f = read_zone_file(path);
+  EXPECT_EQ(f.value_margin, (ValueMargin{1.0, 0.1}));
+  EXPECT_EQ(f.baseline_value_margin, (ValueMargin{0.5, 0.2}));
+  EXPECT_EQ(f.value_margin.describe(), "1.00 m + 0.1 c");
+  const ZoneFileVolume v = read_zone_volume(path);
+  EXPECT_DOUBLE_EQ(v.zone, zone_fraction(l.zone));
+  EXPECT_DOUBLE_EQ(v.zone_raw, zone_fraction(back));
+  EXPECT_GT(v.zone, v.zone_raw);
+  std::filesystem::remove(path);
 }
 
 // The start slice of a linear V, interpolated between nodes around 0 on two fixed axes: exact.

@@ -35,6 +35,10 @@ struct CalibrationOptions {
   // has a margin of its own, so that the zone/baseline ratio compares two complete sets. The
   // instruments' own `dataset` fields are replaced by this one.
   ZoneDataset dataset = ZoneDataset::Zone;
+  // m per m, in [0, max_margin_per_clearance]: the margin's growth with the clearance
+  // (value_margin.hpp), held fixed; the rounds find its uniform part, round r lowering the values
+  // by m_r + per_clearance c(z). 0: a uniform margin.
+  double per_clearance = 0;
   std::uint64_t fit_seed = 1;
   std::uint64_t confirm_seed = 2;  // != fit_seed
   double step = 0.05;              // m, > 0: margin increments are whole multiples of it
@@ -110,11 +114,10 @@ std::vector<CalibrationRound> read_calibration_rounds(const std::string& path,
 // must share with the interrupted one.
 std::string calibration_identity(const std::string& zone_path, const CalibrationOptions& options);
 
-// Writes `zone` to `path` (atomically) with the values of `dataset` lowered by `margin`, that
-// dataset's margin attribute (value_margin or baseline_value_margin) raised by it, and
-// `calibration` (the summary's report) stored after the reports of earlier calibrations of the
-// file.
+// Writes `zone` to `path` (atomically) with the values of `dataset` lowered by `margin` (m(z) at
+// each node), that dataset's margin attributes raised by its parts, and `calibration` (the
+// summary's report) stored after the reports of earlier calibrations of the file.
 void write_calibrated_zone_file(const std::string& path, const ZoneFile& zone, ZoneDataset dataset,
-                                double margin, const std::string& calibration);
+                                const ValueMargin& margin, const std::string& calibration);
 
 }  // namespace hjzones

@@ -10,6 +10,7 @@
 #include "hjzones/maneuvers.hpp"
 #include "hjzones/solver_options.hpp"
 #include "hjzones/systems/vehicle.hpp"
+#include "hjzones/value_margin.hpp"
 
 namespace hjzones {
 
@@ -21,10 +22,6 @@ enum class Completion { ByHorizon, AtHorizon };
 inline constexpr int max_sweep_collision_times = 10000;
 inline constexpr int max_ego_snapshots = 100000;
 inline constexpr int max_ego_refinement = 64;
-
-// The largest value margin (m) a scenario, a zone file or a calibration may hold: 10 km, far
-// beyond any box's size (a larger one puts every state of the box inside).
-inline constexpr double max_value_margin = 1e4;
 
 struct Scenario {
   std::string source;  // file name (for messages)
@@ -44,10 +41,21 @@ struct Scenario {
   // (zone = {V <= margin}): where a calibration (hjzones calibrate) found one, it makes compute
   // apply it.
   double value_margin = 0.0;
-  // m, in [0, max_value_margin]: the same for the baseline, from its own calibration (hjzones
-  // calibrate --dataset baseline); unset: value_margin, both sets lowered alike.
+  // m per m of clearance, in [0, max_margin_per_clearance]: the margin's growth with the distance
+  // between the vehicles (value_margin.hpp), lowering the zone by m(z) = value_margin +
+  // value_margin_per_clearance * c(z); 0: a uniform margin.
+  double value_margin_per_clearance = 0.0;
+  // The same two for the baseline, from its own calibration (hjzones calibrate --dataset
+  // baseline). Both unset: the zone's margin, both sets lowered alike; one set: the other is the
+  // zone's value_margin, or 0 m per m.
   std::optional<double> baseline_value_margin;
-  double baseline_margin() const { return baseline_value_margin.value_or(value_margin); }
+  std::optional<double> baseline_value_margin_per_clearance;
+  ValueMargin zone_margin() const { return {value_margin, value_margin_per_clearance}; }
+  ValueMargin baseline_margin() const {
+    if (!baseline_value_margin && !baseline_value_margin_per_clearance) return zone_margin();
+    return {baseline_value_margin.value_or(value_margin),
+            baseline_value_margin_per_clearance.value_or(0)};
+  }
   Completion completion = Completion::ByHorizon;
 
   systems::VehicleLimits ego, contender;
@@ -88,13 +96,15 @@ std::vector<std::string> speed_axis_names(const Scenario& s);
 Scenario parse_scenario(const std::string& text, const std::string& source);
 Scenario load_scenario(const std::string& path);
 
-// The scenario text `text` (parsed as from `source`) with its [collision] value_margin and
-// baseline_value_margin set to these (m): the value on a key's line replaced, comments and
-// layout kept; a key it lacks added under the [collision] header (a table it lacks, at the end).
+// The scenario text `text` (parsed as from `source`) with its [collision] margins set to these:
+// value_margin, baseline_value_margin and, where not 0 or already written,
+// value_margin_per_clearance and baseline_value_margin_per_clearance. The value on a key's line
+// replaced, comments and layout kept; a key it lacks added under the [collision] header (a table
+// it lacks, at the end).
 // A text where that cannot be done line by line (an inline or dotted [collision] table) is
 // written out again by toml++, without its comments. Either way the result is checked to parse
 // with these margins and the same maneuver, horizon and grid (std::logic_error otherwise).
 std::string with_value_margins(const std::string& text, const std::string& source,
-                               double value_margin, double baseline_value_margin);
+                               const ValueMargin& zone, const ValueMargin& baseline);
 
 }  // namespace hjzones

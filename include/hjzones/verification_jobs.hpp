@@ -80,7 +80,7 @@ struct CalibrationJobResult {
   CalibrationSummary summary;  // interrupted: the finished rounds are in rounds_path
   std::string rounds_path;     // OUT.rounds.csv (removed once `out` is written)
   bool written = false;        // `out` holds the calibrated zone (a margin was found)
-  double margin = 0;           // the calibrated dataset's whole margin in `out` (m)
+  ValueMargin margin;          // the calibrated dataset's whole margin in `out`
 };
 // Writes `out` whenever a margin was found, confirmed or not (the summary says which).
 CalibrationJobResult run_calibration_job(const CalibrationJob& job,

@@ -53,8 +53,9 @@ class Zone {
   std::vector<std::string> axis_names() const;  // in the axes' order
   const Scenario& scenario() const { return file_.scenario; }
   bool has_baseline() const { return !file_.baseline.empty(); }
-  double value_margin() const { return file_.value_margin; }  // m, already in the values
-  double baseline_value_margin() const { return file_.baseline_value_margin; }  // m, likewise
+  // The margins already in the values (value_margin.hpp): a state is inside if V <= 0.
+  const ValueMargin& value_margin() const { return file_.value_margin; }
+  const ValueMargin& baseline_value_margin() const { return file_.baseline_value_margin; }
   // The grid's values, row-major (zone_file.hpp); throws std::invalid_argument for a baseline
   // the file does not hold.
   std::span<const float> values(ZoneDataset dataset = ZoneDataset::Zone) const;

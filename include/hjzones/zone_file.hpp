@@ -12,6 +12,7 @@
 
 #include "hjzones/scenario.hpp"
 #include "hjzones/value_file.hpp"
+#include "hjzones/value_margin.hpp"
 #include "hjzones/zones.hpp"
 
 namespace hjzones::zone_file {
@@ -29,13 +30,17 @@ inline constexpr const char* sweep_collision_times_attribute = "sweep_collision_
 inline constexpr const char* solver_attribute = "solver";  // "eno2 RK2 CFL 0.75"
 inline constexpr const char* wall_seconds_attribute = "wall_seconds";
 inline constexpr const char* program_version_attribute = "program_version";
-// The value margin m (metres, shortest round-trip decimal) the zone's stored values are lowered
-// by: `value` holds V - m (the scenario's [collision] value_margin, plus what calibration added;
-// calibration.hpp), and `calibration` says how a calibrated margin was found. A file without the
-// attribute has m = 0. `baseline_value_margin` is the baseline's (its own calibration, or the
-// scenario's baseline_value_margin); a file without it has the baseline lowered by m too.
+// The value margin m(z) = value_margin + value_margin_per_clearance * c(z) (value_margin.hpp;
+// shortest round-trip decimals, metres and metres per metre) the zone's stored values are lowered
+// by: `value` holds V - m(z) at each node (the scenario's [collision] margins, plus what
+// calibration added; calibration.hpp), and `calibration` says how a calibrated margin was found.
+// A file without an attribute has that part 0. The baseline_ pair is the baseline's (its own
+// calibration, or the scenario's); a file without either has the baseline lowered by the zone's.
 inline constexpr const char* value_margin_attribute = "value_margin";
+inline constexpr const char* value_margin_per_clearance_attribute = "value_margin_per_clearance";
 inline constexpr const char* baseline_value_margin_attribute = "baseline_value_margin";
+inline constexpr const char* baseline_value_margin_per_clearance_attribute =
+    "baseline_value_margin_per_clearance";
 inline constexpr const char* calibration_attribute = "calibration";
 
 // "hjzones 0.1.0".
@@ -55,13 +60,13 @@ std::map<std::string, std::string> identity(const Scenario& scenario, const Zone
 namespace hjzones {
 
 // The one writer of zone files: `header`'s axes, time and attributes, the margin attributes set
-// to the two margins (m), and the stored scenario's [collision] margins set to the same where
-// they differ (with_value_margins), so that a file's own scenario computes its zone; the
-// datasets `zone` and, unless empty, `baseline` (the header's dataset list is not used); written
+// to the two margins, and the stored scenario's [collision] margins set to the same where they
+// differ (with_value_margins), so that a file's own scenario computes its zone; the datasets
+// `zone` and, unless empty, `baseline` (the header's dataset list is not used); written
 // atomically (write_value_file).
 void write_zone_file(const std::string& path, ValueFileContents header, std::span<const float> zone,
-                     std::span<const float> baseline, double value_margin,
-                     double baseline_value_margin);
+                     std::span<const float> baseline, const ValueMargin& value_margin,
+                     const ValueMargin& baseline_value_margin);
 // Writes the zone (and the baseline, if computed) of `scenario` to `path`; `scenario_file` is the
 // path it was read from.
 void write_zone_file(const std::string& path, const Scenario& scenario,
@@ -81,9 +86,9 @@ struct ZoneFile {
   ValueFileContents header;
   Scenario scenario;
   std::vector<float> zone, baseline;
-  double value_margin = 0;  // m: the zone dataset holds V - value_margin (value_margin_attribute)
-  double baseline_value_margin = 0;  // m: the baseline's (baseline_value_margin_attribute)
-  double margin(ZoneDataset d) const {
+  ValueMargin value_margin;           // the zone dataset holds V - m(z) (value_margin_attribute)
+  ValueMargin baseline_value_margin;  // the baseline's (baseline_value_margin_attribute)
+  const ValueMargin& margin(ZoneDataset d) const {
     return d == ZoneDataset::Zone ? value_margin : baseline_value_margin;
   }
 };
@@ -102,10 +107,10 @@ struct ZoneFileVolume {
   // The same on the maneuver's start slice (start_axes at 0; zones.hpp, start_slice_fraction);
   // NaN without a known maneuver attribute, or where a dataset holds non-finite values.
   double zone_start = 0, baseline_start = 0;
-  // The same four without the file's value margins (V + margin <= 0): the sets the solves gave,
-  // before the margins that a calibration or [collision] value_margin took away.
+  // The same four without the file's value margins (V + m(z) <= 0): the sets the solves gave,
+  // before the margins that a calibration or the [collision] margins took away.
   double zone_raw = 0, baseline_raw = 0, zone_start_raw = 0, baseline_start_raw = 0;
-  double value_margin = 0, baseline_value_margin = 0;  // m
+  ValueMargin value_margin, baseline_value_margin;
   bool has_baseline = false;
   std::int64_t zone_non_finite = 0, baseline_non_finite = 0;
   std::int64_t points = 0;

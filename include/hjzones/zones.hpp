@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <functional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -87,14 +88,25 @@ ZonePlan plan_zone(const Scenario& scenario, const ZoneOptions& options);
 void check_zone_plan(const ZonePlan& plan, const Scenario& scenario, const ZoneOptions& options);
 
 // Computes the zone of a scenario on its grid (scenario.axes, joint order), its values lowered by
-// scenario.value_margin (the baseline's by scenario.baseline_margin()). Refuses, before
+// scenario.zone_margin() (the baseline's by scenario.baseline_margin()). Refuses, before
 // allocating, a plan that check_zone_plan refuses.
 ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options = {});
 
-// Lowers the zone's values by `zone_margin` and the baseline's by `baseline_margin` (m): the value
-// margins of a calibrated zone and baseline (calibration.hpp), which compute applies for
-// [collision] value_margin and baseline_value_margin.
-void lower_values(ZoneValues& values, double zone_margin, double baseline_margin);
+// The clearance c(z) = max(0, d(z) - collision_radius) of a joint state of the scenario's
+// maneuver (value_margin.hpp), d its centre distance.
+double clearance(const Scenario& scenario, std::span<const double> state);
+// The largest clearance on the scenario's box (at one of its corners: the centre distance is
+// convex in the joint state), where a local margin is largest.
+double largest_clearance(const Scenario& scenario);
+// Lowers each value of a dataset on the scenario's grid (row-major, scenario.axes) by the margin
+// at its node, m(z) = uniform + per_clearance c(z); raise_by_margin undoes it (the raw values).
+// Throws std::invalid_argument for a dataset of another size.
+void lower_by_margin(const Scenario& scenario, std::span<float> values, const ValueMargin& margin);
+void raise_by_margin(const Scenario& scenario, std::span<float> values, const ValueMargin& margin);
+// Both datasets (an empty baseline is left alone): the value margins of a calibrated zone and
+// baseline (calibration.hpp), which compute applies for the [collision] margins.
+void lower_values(const Scenario& scenario, ZoneValues& values, const ValueMargin& zone,
+                  const ValueMargin& baseline);
 
 // Fraction of grid nodes with value <= 0.
 double zone_fraction(std::span<const float> values);

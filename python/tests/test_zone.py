@@ -174,7 +174,7 @@ def test_verify_falsify_calibrate_are_the_command_lines_jobs(tmp_path):
     """verify, falsify and calibrate on a coarse 4 s turn (the tiny one's 1 s are too short for
     the turn to complete), against `hjzones verify` and `hjzones falsify` on the same file, seed
     and options: the same counts; verify resumed from its CSV gives them again; the calibrated
-    file holds the margin it reports; bad input is refused before any trial."""
+    file holds the margin it reports, uniform or local; bad input is refused before any trial."""
     coarse = (TINY.replace("horizon = 1.0", "horizon = 4.0").replace("points = 9", "points = 5")
               .replace("points = 6", "points = 4"))
     (tmp_path / "c.toml").write_text(coarse)
@@ -205,7 +205,12 @@ def test_verify_falsify_calibrate_are_the_command_lines_jobs(tmp_path):
     c = hjzones.calibrate(zone_path, out, trials=96, states=6, threads=1)
     assert c["written"] and c["rounds"] >= 1
     assert hjzones.Zone(out).value_margin == pytest.approx(c["margin"], abs=1e-12)
+    assert hjzones.Zone(out).value_margin_per_clearance == c["margin_per_clearance"] == 0
     assert not os.path.exists(out + ".rounds.csv")
+    local = str(tmp_path / "local.h5")  # a local margin: its growth held, its uniform part found
+    c = hjzones.calibrate(zone_path, local, trials=96, states=6, threads=1, per_clearance=0.02)
+    assert c["written"] and c["margin_per_clearance"] == 0.02
+    assert hjzones.Zone(local).value_margin_per_clearance == 0.02
     with pytest.raises(ValueError, match="needs csv FILE"):
         hjzones.verify(zone_path, resume=True)
 

@@ -72,7 +72,7 @@ struct Turn {
   static constexpr std::array<AxisDefault, 6> axes{{
       {"x_R", "m", -48.0, 72.0, 31},
       {"y_R", "m", -48.0, 76.0, 32, AxisRole::Free, true},
-      {"psi_E", "rad", -0.4, 2.4, 8, AxisRole::Free, true},
+      {"psi_E", "rad", -0.8, 2.4, 9, AxisRole::Free, true},
       {"psi_C", "rad", -pi, pi, 12, AxisRole::Periodic},
       {"v_E", "m/s", 0.0, 10.0, 4, AxisRole::EgoSpeed},
       {"v_C", "m/s", 0.0, 10.0, 4, AxisRole::ContenderSpeed},
