@@ -123,7 +123,7 @@ std::string ZoneSummary::report() const {
 
 namespace {
 
-// Calls f(model) with the maneuver's model colliding at the scenario's collision radius (no
+// Calls f(model, rank) with the maneuver's model colliding at the scenario's collision radius (no
 // buffer, no cell margin): the radius the clearance is measured from.
 template <class F>
 decltype(auto) with_clearance_model(const Scenario& s, F&& f) {
