@@ -143,17 +143,21 @@ ZoneFile lowered(const ZoneFile& zone, double uniform, const CalibrationOptions&
 }  // namespace
 
 std::string CalibrationSummary::report() const {
+  auto with_growth = [&](double a) { return ValueMargin{a, per_clearance}.describe(); };
   std::string s;
   for (std::size_t r = 0; r < rounds.size(); ++r)
-    s += fmt::format("round {}: margin {:.2f} m, zone {:.2f} % of the grid, {:.0f} s; {}\n", r + 1,
-                     rounds[r].margin, 100 * rounds[r].zone_fraction, rounds[r].seconds,
-                     rounds[r].fit.report());
+    s += fmt::format("round {}: margin {}, zone {:.2f} % of the grid, {:.0f} s; {}\n", r + 1,
+                     with_growth(rounds[r].margin), 100 * rounds[r].zone_fraction,
+                     rounds[r].seconds, rounds[r].fit.report());
   if (interrupted)
-    return s + (found ? fmt::format("interrupted while confirming the margin {:.2f} m", margin)
-                      : std::string("interrupted before a margin removed the misses"));
+    return s + (found
+                    ? fmt::format("interrupted while confirming the margin {}", with_growth(margin))
+                    : std::string("interrupted before a margin removed the misses"));
   if (!found)
-    return s + fmt::format("no margin up to {:.2f} m removed the misses ({})", margin, limit);
-  s += fmt::format("calibrated margin {:.2f} m; confirmation: {}\n", margin, confirm.report());
+    return s +
+           fmt::format("no margin up to {} removed the misses ({})", with_growth(margin), limit);
+  s += fmt::format("calibrated margin {}; confirmation: {}\n", with_growth(margin),
+                   confirm.report());
   return s + (confirmed() ? "confirmed: no miss on the disjoint set"
                           : "NOT confirmed: the disjoint set still has misses");
 }
@@ -169,6 +173,7 @@ CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions
         "it with --baseline)");
   check_finished(hooks.finished, zone, options);
   CalibrationSummary out;
+  out.per_clearance = options.per_clearance;
   out.rounds = hooks.finished;
   auto finish = [&](bool interrupted) {
     out.interrupted = interrupted;

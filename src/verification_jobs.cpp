@@ -155,10 +155,10 @@ CalibrationJobResult run_calibration_job(const CalibrationJob& job,
     rounds.push_back(r);
     write_calibration_rounds(out.rounds_path, identity, rounds);
     emit(events.message,
-         fmt::format("  round {}: margin {:.2f} m, {:.0f} s: {} false negatives, {} "
+         fmt::format("  round {}: margin {}, {:.0f} s: {} false negatives, {} "
                      "counterexamples",
-                     rounds.size(), r.margin, r.seconds, r.fit.false_negatives,
-                     r.fit.counterexamples));
+                     rounds.size(), ValueMargin{r.margin, job.options.per_clearance}.describe(),
+                     r.seconds, r.fit.false_negatives, r.fit.counterexamples));
   };
   const ZoneDataset d = job.options.dataset;
   emit(events.message,

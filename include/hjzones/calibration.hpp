@@ -77,6 +77,7 @@ struct CalibrationSummary {
   std::vector<CalibrationRound> rounds;  // the resumed ones first
   bool found = false;                    // a round was clean on the fit set
   double margin = 0;                     // its margin (the last round's if none)
+  double per_clearance = 0;              // the growth held (CalibrationOptions), m per m
   std::string limit;         // when none was found and not interrupted: the limit that stopped it
   CalibrationCheck confirm;  // with the confirm seed, if found
   bool interrupted = false;  // keep_going stopped it: `rounds` are the finished ones, no verdict
