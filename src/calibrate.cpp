@@ -133,7 +133,7 @@ ZoneFile lowered(const ZoneFile& zone, const ValueMargin& margin, ZoneDataset d)
   const bool base = d == ZoneDataset::Baseline;
   lower_by_margin(z.scenario, base ? z.baseline : z.zone, margin);
   ValueMargin& held = base ? z.baseline_value_margin : z.value_margin;
-  held.uniform += margin.uniform, held.per_clearance += margin.per_clearance;
+  held = held + margin;
   return z;
 }
 ZoneFile lowered(const ZoneFile& zone, double uniform, const CalibrationOptions& o) {

@@ -34,6 +34,14 @@ namespace {
 
 constexpr double pi = std::numbers::pi;
 
+// The ranges of a value margin's two parts (value_margin.hpp), for the parser and validate().
+bool in_margin_range(double v) {
+  return v >= 0 && v <= max_value_margin;
+}
+bool in_growth_range(double v) {
+  return v >= 0 && v <= max_margin_per_clearance;
+}
+
 // toml++ 3.3.0 (Debian 12) reaches __builtin_unreachable() (undefined behaviour) when it asks
 // whether one of these code points is whitespace, which it does for characters outside strings and
 // comments and after a line-ending backslash in a multi-line string (marzer/tomlplusplus#190,
@@ -456,8 +464,7 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
     r.number(*t, "collision", "radius", "> 0 (m)", positive, s.collision_radius);
     r.number(*t, "collision", "safety_buffer", ">= 0 (m)", non_negative, s.safety_buffer);
     r.boolean(*t, "collision", "cell_margin", s.cell_margin);
-    const auto margin = [](double v) { return v >= 0 && v <= max_value_margin; };
-    const auto slope = [](double v) { return v >= 0 && v <= max_margin_per_clearance; };
+    const auto margin = in_margin_range, slope = in_growth_range;
     r.number(*t, "collision", "value_margin", "in [0, 10000] (m)", margin, s.value_margin);
     r.number(*t, "collision", "value_margin_per_clearance", "in [0, 1] (m per m)", slope,
              s.value_margin_per_clearance);
@@ -562,8 +569,7 @@ void Scenario::validate() const {
     fail("collision_radius", fmt::format("must be finite and > 0 m, got {}", collision_radius));
   if (!non_negative(safety_buffer))
     fail("safety_buffer", fmt::format("must be finite and >= 0 m, got {}", safety_buffer));
-  const auto margin = [](double v) { return v >= 0 && v <= max_value_margin; };
-  const auto slope = [](double v) { return v >= 0 && v <= max_margin_per_clearance; };
+  const auto margin = in_margin_range, slope = in_growth_range;
   if (!margin(value_margin))
     fail("value_margin",
          fmt::format("must be in [0, {}] m, got {}", max_value_margin, value_margin));

@@ -171,8 +171,7 @@ CalibrationJobResult run_calibration_job(const CalibrationJob& job,
   write_calibrated_zone_file(job.out, zone, d, added, out.summary.report());
   std::filesystem::remove(out.rounds_path);
   out.written = true;
-  out.margin = {zone.margin(d).uniform + added.uniform,
-                zone.margin(d).per_clearance + added.per_clearance};
+  out.margin = zone.margin(d) + added;
   const std::string key = d == ZoneDataset::Zone ? "value_margin" : "baseline_value_margin";
   std::string keys = fmt::format("{} = {:.6g}", key, out.margin.uniform);
   if (out.margin.per_clearance != 0)

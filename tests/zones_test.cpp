@@ -48,6 +48,25 @@ Scenario small_turn(double horizon = 1.5, double r_col = 2.5) {
   return s;
 }
 
+// A smaller turn as a scenario file's text, its lowest accuracy: a zone file in a second.
+constexpr const char* small_turn_file = R"([scenario]
+maneuver = "turn"
+horizon = 0.5
+[grid.x_R]
+points = 9
+[grid.y_R]
+points = 9
+[grid.psi_C]
+points = 6
+[grid.v_E]
+points = 3
+[grid.v_C]
+points = 3
+[solver]
+accuracy = "low"
+ego_snapshots = 10
+)";
+
 // Orderings that hold exactly for a monotone scheme (upwind + RK1, no inflow through the faces:
 // every ghost is a grid value), up to float rounding.
 double order_tolerance(const Scenario&, std::size_t, double v) {
@@ -146,23 +165,7 @@ TEST(ZoneSolves, CellMarginAndBufferOnlyGrowTheZone) {
 // collision radius alone (the cell margin widens the target, not the clearance); the baseline by
 // its own; the file keeps both, and its raw volumes undo them.
 TEST(Zones, LocalMarginLowersEachNodeByItsClearance) {
-  const std::string grid = R"([scenario]
-maneuver = "turn"
-horizon = 0.5
-[grid.x_R]
-points = 9
-[grid.y_R]
-points = 9
-[grid.psi_C]
-points = 6
-[grid.v_E]
-points = 3
-[grid.v_C]
-points = 3
-[solver]
-accuracy = "low"
-ego_snapshots = 10
-)";
+  const std::string grid = small_turn_file;
   const Scenario raw = parse_scenario(grid, "raw.toml");
   const Scenario local = parse_scenario(grid + R"([collision]
 value_margin = 1.0
@@ -408,24 +411,7 @@ TEST(ZoneSolves, TurnRailEndHoldsOnTheWholePath) {
 // A zone file reads back as written: the values bit for bit, the scenario from its stored text;
 // a file whose attributes or axes contradict its scenario is refused, naming what differs.
 TEST(ZoneFile, ReadsBackWhatWasWrittenAndRefusesALyingFile) {
-  const Scenario s = parse_scenario(R"([scenario]
-maneuver = "turn"
-horizon = 0.5
-[grid.x_R]
-points = 9
-[grid.y_R]
-points = 9
-[grid.psi_C]
-points = 6
-[grid.v_E]
-points = 3
-[grid.v_C]
-points = 3
-[solver]
-accuracy = "low"
-ego_snapshots = 10
-)",
-                                    "small.toml");
+  const Scenario s = parse_scenario(small_turn_file, "small.toml");
   ZoneOptions o;
   o.baseline = true;
   const ZoneValues z = compute_zone(s, o);

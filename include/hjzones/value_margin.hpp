@@ -25,12 +25,13 @@ struct ValueMargin {
   double per_clearance = 0;  // m per m of clearance, in [0, max_margin_per_clearance]
 
   double at(double clearance) const { return uniform + per_clearance * clearance; }
+  // Margins applied one after the other add part by part (a file calibrated further).
+  ValueMargin operator+(const ValueMargin& o) const {
+    return {uniform + o.uniform, per_clearance + o.per_clearance};
+  }
   bool operator==(const ValueMargin&) const = default;
   // "4.05 m" for a uniform margin, "2.00 m + 0.05 c" for a local one.
   std::string describe() const;
 };
-
-// Whether each part lies in its range (finite included).
-bool valid_value_margin(const ValueMargin& m);
 
 }  // namespace hjzones
