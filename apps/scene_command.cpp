@@ -75,11 +75,7 @@ int run_scene(const SceneRequest& req) {
 }
 
 int run_frames(const FramesRequest& req) {
-  req.detector.validate();
-  check_output_file(req.out, "--out", {req.scenario});
-  const Scene scene = read_commonroad(req.scenario);
-  const FramesFile frames = simulate_frames(scene, scene_ego(scene, req.ego), req.detector);
-  write_frames(req.out, frames);
+  const FramesFile frames = write_simulated_frames(req.scenario, req.ego, req.detector, req.out);
   std::size_t objects = 0, detections = 0;
   for (const PerceptionFrame& f : frames.frames)
     objects += f.objects.size(), detections += f.detections.size();

@@ -11,11 +11,16 @@ pybind11_add_module(hjzones_python NO_EXTRAS hjzones_module.cpp scene_bindings.c
                      verification_bindings.cpp)
 set_target_properties(hjzones_python PROPERTIES OUTPUT_NAME hjzones)
 target_link_libraries(hjzones_python PRIVATE hjzones)
-# `cmake --install build --component python --prefix VENV` puts the module into the virtual
-# environment VENV (its lib/pythonX.Y/site-packages; scripts/install-python.sh does that).
-install(TARGETS hjzones_python
-  LIBRARY DESTINATION lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages
-  COMPONENT python)
+# The install component `python`: under scikit-build-core (`pip install .`, pyproject.toml) the
+# wheel's root, which becomes site-packages; else `cmake --install build --component python
+# --prefix VENV` puts the module into VENV/lib/pythonX.Y/site-packages.
+if(SKBUILD)
+  set(HJZONES_PYTHON_DESTINATION .)
+else()
+  set(HJZONES_PYTHON_DESTINATION
+      lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages)
+endif()
+install(TARGETS hjzones_python LIBRARY DESTINATION ${HJZONES_PYTHON_DESTINATION} COMPONENT python)
 
 if(HJZONES_BUILD_TESTS)
   add_test(NAME python_api COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider

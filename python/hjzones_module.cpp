@@ -8,6 +8,7 @@
 #include <pybind11/stl.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -118,9 +119,28 @@ Zone compute(const std::string& scenario, const std::string& out, bool baseline,
   return Zone(out);
 }
 
+// pybind11 reads numpy's array and dtype structs by its own copies of their layout, which numpy 2
+// changed and pybind11 follows from 2.12 on: a module built with an older pybind11 (Debian 12 has
+// 2.10) returns wrong values under numpy 2 (a grid view's values, a state's coordinates). Refused
+// at import, naming both versions, rather than answered wrongly.
+void require_a_numpy_this_build_reads() {
+#if PYBIND11_VERSION_HEX < 0x020C0000
+  const std::string numpy = py::module_::import("numpy").attr("__version__").cast<std::string>();
+  if (std::atoi(numpy.c_str()) < 2) return;
+  const std::string pybind11 =
+      std::to_string(PYBIND11_VERSION_MAJOR) + "." + std::to_string(PYBIND11_VERSION_MINOR);
+  throw py::import_error("hjzones: this module was built with pybind11 " + pybind11 +
+                         ", which cannot read numpy " + numpy +
+                         "'s arrays (numpy 2 needs pybind11 2.12 or later): install hjzones with "
+                         "`python -m pip install .` (pyproject.toml asks for a newer pybind11), "
+                         "or use numpy < 2 here");
+#endif
+}
+
 }  // namespace
 
 PYBIND11_MODULE(hjzones, m) {
+  require_a_numpy_this_build_reads();
   m.doc() = "hjzones: Hamilton-Jacobi perception safety zones (docs/queries.md)";
   py::enum_<ZoneVerdict>(m, "Verdict", "a query's answer; verdict arrays hold these as uint8")
       .value("INSIDE", ZoneVerdict::Inside)

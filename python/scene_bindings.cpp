@@ -1,10 +1,12 @@
 // The module's traffic-scene and perception functions (scene.hpp, perception.hpp): a zone's
-// verdicts on a CommonRoad scenario as numpy columns, and detection metrics of a frames file.
+// verdicts on a CommonRoad scenario as numpy columns, perception frames simulated from one, and
+// detection metrics of a frames file.
 #include "scene_bindings.hpp"
 
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -91,6 +93,27 @@ py::dict filter(const Zone& zone, const std::string& frames, double match_radius
                   "radius"_a = counts(m.radius), "source"_a = f.source, "detector"_a = f.detector);
 }
 
+// `hjzones frames`: perception frames of a CommonRoad scenario from the simulated detector,
+// written to `out`; what it wrote, counted.
+py::dict frames(const std::string& scenario, const std::string& out, long ego, double miss_rate,
+                double range, double detector_noise, double heading_noise, double speed_noise,
+                double false_alarms, std::uint64_t seed) {
+  DetectorOptions d;
+  d.miss_rate = miss_rate, d.range = range, d.position_noise = detector_noise;
+  d.heading_noise = heading_noise, d.speed_noise = speed_noise, d.false_alarms = false_alarms;
+  d.seed = seed;
+  FramesFile f;
+  {
+    py::gil_scoped_release release;
+    f = write_simulated_frames(scenario, ego, d, out, "out");
+  }
+  std::size_t objects = 0, detections = 0;
+  for (const PerceptionFrame& p : f.frames)
+    objects += p.objects.size(), detections += p.detections.size();
+  return py::dict("frames"_a = f.frames.size(), "objects"_a = objects, "detections"_a = detections,
+                  "source"_a = f.source, "detector"_a = f.detector);
+}
+
 }  // namespace
 
 void bind_scene(py::module_& m) {
@@ -98,6 +121,13 @@ void bind_scene(py::module_& m) {
         "a zone's verdict for every object at every step of a CommonRoad scenario (ego: an "
         "obstacle id, 0: the planning problem's vehicle): a dict of columns, those of `hjzones "
         "scene`'s table");
+  const DetectorOptions d;
+  m.def("frames", &frames, "scenario"_a, "out"_a, "ego"_a = 0, "miss_rate"_a = d.miss_rate,
+        "range"_a = d.range, "detector_noise"_a = d.position_noise,
+        "heading_noise"_a = d.heading_noise, "speed_noise"_a = d.speed_noise,
+        "false_alarms"_a = d.false_alarms, "seed"_a = d.seed,
+        "perception frames (JSON Lines) of a CommonRoad scenario from the simulated detector, "
+        "written to `out` as `hjzones frames` writes them; their counts as a dict");
   m.def("filter", &filter, "zone"_a, "frames"_a, "match_radius"_a = 2.0, "radius"_a = 50.0,
         "margin"_a = 0.0, "threads"_a = 0,
         "detection recall and precision of a frames file (JSON Lines) over all objects, the "

@@ -1,21 +1,28 @@
 #!/usr/bin/env bash
-# Installs the built Python module `hjzones` into a virtual environment, creating it if needed
-# with Debian's interpreter and its packages (numpy, h5py, pytest: --system-site-packages), and
-# checks that the environment imports it.
+# Installs the Python package `hjzones` the way a user does, `python -m pip install ".[test]"`,
+# into a fresh virtual environment: pip builds it with scikit-build-core (pyproject.toml) and
+# installs what it declares from PyPI (numpy; pytest and h5py for its tests). The C++ libraries
+# come from Debian (scripts/install-deps.sh). Then checks that the environment imports its own
+# copy.
 #
-# Usage: scripts/install-python.sh [VENV_DIR] [BUILD_DIR]   (defaults: build/venv, build)
-# Then: VENV_DIR/bin/python -c 'import hjzones'. Rerun after a rebuild: it copies the module anew.
+# Usage: scripts/install-python.sh [VENV_DIR] [BUILD_DIR]   (defaults: build/venv, build/python-package)
+# BUILD_DIR is scikit-build-core's build folder, kept between runs so that a rerun rebuilds only
+# what changed. HJZONES_CMAKE_FLAGS (as for scripts/test.sh) is passed to its CMake too.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 venv="$(realpath -m "${1:-$root/build/venv}")"
-build="$(realpath -m "${2:-$root/build}")"
-ls "$build"/python/hjzones*.so >/dev/null 2>&1 ||
-  { echo "install-python: no built module in $build/python (build first)" >&2; exit 1; }
-if [ ! -x "$venv/bin/python" ]; then
-  /usr/bin/python3 -m venv --system-site-packages "$venv"
-  echo "install-python: created $venv"
+build="$(realpath -m "${2:-$root/build/python-package}")"
+# A fresh environment each time: nothing of an earlier one (or of the system's site-packages)
+# can stand in for what the package declares.
+rm -rf "$venv"
+/usr/bin/python3 -m venv "$venv"
+echo "install-python: created $venv; building hjzones in $build"
+settings=(--config-settings=build-dir="$build")
+if [ -n "${HJZONES_CMAKE_FLAGS:-}" ]; then
+  settings+=(--config-settings=cmake.args="${HJZONES_CMAKE_FLAGS// /;}")
 fi
-cmake --install "$build" --component python --prefix "$venv" >/dev/null
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check "${settings[@]}" \
+  "$root[test]"
 module="$(cd /tmp && "$venv/bin/python" -c 'import hjzones; print(hjzones.__file__)')"
 case "$module" in
   "$venv"/*) echo "install-python: $module" ;;

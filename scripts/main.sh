@@ -8,5 +8,5 @@ bash scripts/install-deps.sh
 # shellcheck disable=SC2086  # the flags are words
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release ${HJZONES_CMAKE_FLAGS:-}
 cmake --build build
-bash scripts/install-python.sh build/venv build  # build/venv/bin/python: import hjzones
+bash scripts/install-python.sh build/venv  # pip install ".[test]": build/venv/bin/python -c "import hjzones"
 ./build/apps/hjzones demo --out-dir out

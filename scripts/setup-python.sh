@@ -26,23 +26,22 @@ have_pins() {
   done
 }
 
-# The hjzones module too, when it is built (scripts/install-python.sh), so that scripts can use both.
-link_module() {
-  if ls "$root"/build/python/hjzones*.so >/dev/null 2>&1; then
-    bash "$root/scripts/install-python.sh" "$venv"
-  else
-    echo "setup-python: no built hjzones module in $root/build/python (build first: scripts/test.sh)"
-  fi
+# The hjzones package too, built and installed by pip as scripts/install-python.sh does (with the
+# pybind11 that pyproject.toml asks for, which reads numpy 2's arrays), so that scripts can use both.
+install_hjzones() {
+  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
+    --config-settings=build-dir="$root/build/python-package" "$root"
+  echo "setup-python: hjzones installed into $venv"
 }
 
 if have_pins; then
   echo "setup-python: ${pins[*]} already in $venv"
-  link_module
+  install_hjzones
   exit 0
 fi
 "$venv/bin/python" -m pip install --upgrade --quiet pip
 "$venv/bin/python" -m pip install --quiet "${pins[@]}"
 have_pins || { echo "setup-python: pinned versions missing after install" >&2; exit 1; }
 echo "setup-python: installed ${pins[*]} into $venv"
-link_module
+install_hjzones
 echo "run: $venv/bin/python scripts/compare_crime.py SCENARIO.xml TABLE.csv --out JOINED.csv"

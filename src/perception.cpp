@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "hjzones/maneuvers.hpp"
+#include "hjzones/output_file.hpp"
 #include "hjzones/road.hpp"
 
 namespace hjzones {
@@ -116,6 +117,17 @@ FramesFile simulate_frames(const Scene& scene, const SceneEgo& ego, const Detect
     file.frames.push_back(std::move(f));
   }
   return file;
+}
+
+FramesFile write_simulated_frames(const std::string& scenario, long ego,
+                                  const DetectorOptions& options, const std::string& out,
+                                  std::string_view out_name) {
+  options.validate();
+  check_output_file(out, out_name, {scenario});
+  const Scene scene = read_commonroad(scenario);
+  FramesFile frames = simulate_frames(scene, scene_ego(scene, ego), options);
+  write_frames(out, frames);
+  return frames;
 }
 
 double DetectionCounts::recall() const {

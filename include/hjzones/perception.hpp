@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "hjzones/commonroad.hpp"
@@ -75,6 +76,13 @@ struct DetectorOptions {
   std::string describe() const;  // one line, for the frames file's header
 };
 FramesFile simulate_frames(const Scene& scene, const SceneEgo& ego, const DetectorOptions& options);
+// `hjzones frames` as one call (the command line and Python run it): checks the options and the
+// output file (`out_name` names it in the message) before anything is read, reads the CommonRoad
+// scenario, simulates the frames seen from obstacle `ego` (0: the planning problem's vehicle) and
+// writes them to `out`; returns what it wrote.
+FramesFile write_simulated_frames(const std::string& scenario, long ego,
+                                  const DetectorOptions& options, const std::string& out,
+                                  std::string_view out_name = "--out");
 
 // Recall and precision over each subset.
 struct DetectionCounts {

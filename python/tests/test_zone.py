@@ -1,9 +1,10 @@
 """The Python API against the C++ one: a tiny turn zone computed from Python, its values at
 random states against `hjzones query` (the C++ Zone behind the command line), the grid as a
 numpy view equal to the values at the nodes, the off-grid answer, world poses to joint
-coordinates, bad input refused with a message, and the scene and filter functions against
-`hjzones scene` and `hjzones filter`."""
+coordinates, bad input refused with a message, and the scene, frames and filter functions
+against `hjzones scene`, `hjzones frames` and `hjzones filter`."""
 import csv
+import json
 import math
 import os
 import subprocess
@@ -253,11 +254,28 @@ def test_scene_columns_equal_the_command_lines_table(tiny):
         hjzones.scene(zone, ROAD, ego=999)
 
 
+def test_frames_writes_the_command_lines_file(tmp_path):
+    cli, py = str(tmp_path / "cli.jsonl"), str(tmp_path / "py.jsonl")
+    subprocess.run([os.environ["HJZONES_CLI"], "frames", "--from", ROAD, "--out", cli,
+                    "--seed", "3", "--miss-rate", "0.2"], check=True, capture_output=True)
+    f = hjzones.frames(ROAD, py, seed=3, miss_rate=0.2)
+    with open(cli, "rb") as a, open(py, "rb") as b:
+        assert a.read() == b.read()
+    with open(py) as lines:
+        body = [json.loads(line) for line in lines][1:]
+    assert f["frames"] == len(body) == 4
+    assert f["objects"] == sum(len(x["objects"]) for x in body)
+    assert f["detections"] == sum(len(x["detections"]) for x in body) > 0
+    with pytest.raises(ValueError, match="miss_rate"):
+        hjzones.frames(ROAD, py, miss_rate=2)
+    with pytest.raises(ValueError, match="out '.*': is the input file"):
+        hjzones.frames(ROAD, ROAD)
+
+
 def test_filter_reports_what_the_command_line_reports(tiny):
     zone, d, _ = tiny
     frames = str(d / "frames.jsonl")
-    subprocess.run([os.environ["HJZONES_CLI"], "frames", "--from", ROAD, "--out", frames,
-                    "--seed", "3"], check=True, capture_output=True)
+    hjzones.frames(ROAD, frames, seed=3)
     m = hjzones.filter(zone, frames, radius=30.0, margin=17.0)
     out = subprocess.run([os.environ["HJZONES_CLI"], "filter", str(d / "tiny.h5"), frames,
                           "--radius", "30", "--margin", "17"], check=True, capture_output=True,
