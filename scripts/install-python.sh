@@ -14,6 +14,10 @@ venv="$(realpath -m "${1:-$root/build/venv}")"
 build="$(realpath -m "${2:-$root/build/python-package}")"
 # A fresh environment each time: nothing of an earlier one (or of the system's site-packages)
 # can stand in for what the package declares.
+if [ -e "$venv" ] && [ ! -f "$venv/pyvenv.cfg" ]; then
+  echo "install-python: $venv exists and is not a virtual environment (no pyvenv.cfg); not replaced" >&2
+  exit 1
+fi
 rm -rf "$venv"
 /usr/bin/python3 -m venv "$venv"
 echo "install-python: created $venv; building hjzones in $build"
