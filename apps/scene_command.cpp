@@ -76,11 +76,8 @@ int run_scene(const SceneRequest& req) {
 
 int run_frames(const FramesRequest& req) {
   const FramesFile frames = write_simulated_frames(req.scenario, req.ego, req.detector, req.out);
-  std::size_t objects = 0, detections = 0;
-  for (const PerceptionFrame& f : frames.frames)
-    objects += f.objects.size(), detections += f.detections.size();
   fmt::print("wrote {}: {} frames, {} ground-truth objects, {} detections\n", req.out,
-             frames.frames.size(), objects, detections);
+             frames.frames.size(), frames.objects(), frames.detections());
   fmt::print("ground truth: {}\ndetections: {}\n", frames.source, frames.detector);
   return 0;
 }

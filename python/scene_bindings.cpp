@@ -107,11 +107,9 @@ py::dict frames(const std::string& scenario, const std::string& out, long ego, d
     py::gil_scoped_release release;
     f = write_simulated_frames(scenario, ego, d, out, "out");
   }
-  std::size_t objects = 0, detections = 0;
-  for (const PerceptionFrame& p : f.frames)
-    objects += p.objects.size(), detections += p.detections.size();
-  return py::dict("frames"_a = f.frames.size(), "objects"_a = objects, "detections"_a = detections,
-                  "source"_a = f.source, "detector"_a = f.detector);
+  return py::dict("frames"_a = f.frames.size(), "objects"_a = f.objects(),
+                  "detections"_a = f.detections(), "source"_a = f.source,
+                  "detector"_a = f.detector);
 }
 
 }  // namespace

@@ -119,6 +119,18 @@ FramesFile simulate_frames(const Scene& scene, const SceneEgo& ego, const Detect
   return file;
 }
 
+std::size_t FramesFile::objects() const {
+  std::size_t n = 0;
+  for (const PerceptionFrame& f : frames) n += f.objects.size();
+  return n;
+}
+
+std::size_t FramesFile::detections() const {
+  std::size_t n = 0;
+  for (const PerceptionFrame& f : frames) n += f.detections.size();
+  return n;
+}
+
 FramesFile write_simulated_frames(const std::string& scenario, long ego,
                                   const DetectorOptions& options, const std::string& out,
                                   std::string_view out_name) {

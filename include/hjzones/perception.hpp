@@ -12,6 +12,7 @@
 // the detection as it judges an object.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -51,6 +52,9 @@ struct FramesFile {
   std::string source;    // where the ground truth comes from
   std::string detector;  // what made the detections (e.g. "simulated: ...")
   std::vector<PerceptionFrame> frames;
+
+  std::size_t objects() const;     // ground-truth objects over all frames
+  std::size_t detections() const;  // detections over all frames
 };
 // Writes the file (OUT.tmp renamed). Reading throws std::runtime_error naming the file, the line
 // and the field of anything missing, mistyped or not finite.
