@@ -15,6 +15,7 @@ option(HJZONES_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(HJZONES_BUILD_PYTHON "Build the Python module (pybind11) and its tests; not in sanitizer or fuzz builds" ON)
 option(HJZONES_WERROR "Treat compiler warnings as errors (developer and CI builds)" OFF)
 option(HJZONES_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; ASan + UBSan)" OFF)
+option(HJZONES_MPI "Build the distributed solver (hjzones_mpi) and its tests when MPI is found" ON)
 # The CPU the binaries are built for, as GCC's -march value: `native` (this machine, fastest),
 # `x86-64-v3` (AVX2 + FMA: a portable binary for a package or a cluster), `x86-64` (any x86-64
 # CPU), or any other -march value the compiler accepts; empty: the compiler's default.
@@ -37,6 +38,18 @@ find_package(nlohmann_json REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo cairo-svg)
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt_cxx)
+# MPI is optional: without it (or with HJZONES_MPI=OFF) everything but the distributed solver
+# builds and runs as one process. Not in fuzz builds (libFuzzer targets are single-process).
+set(HJZONES_MPI_BUILT OFF)
+if(HJZONES_MPI AND NOT HJZONES_FUZZ)
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(HJZONES_MPI_BUILT ON)
+  else()
+    message(STATUS "hjzones: MPI not found, building without the distributed solver "
+                   "(scripts/install-deps.sh installs Open MPI)")
+  endif()
+endif()
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
 if(HJZONES_WERROR)
@@ -61,7 +74,8 @@ if(HJZONES_ARCH)
   endif()
   add_compile_options(-march=${HJZONES_ARCH})
 endif()
-message(STATUS "hjzones: -march=${HJZONES_ARCH}, warnings as errors: ${HJZONES_WERROR}")
+message(STATUS "hjzones: -march=${HJZONES_ARCH}, warnings as errors: ${HJZONES_WERROR}, "
+               "MPI: ${HJZONES_MPI_BUILT}")
 if(HJZONES_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)

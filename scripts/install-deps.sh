@@ -7,7 +7,7 @@ packages=(
   clang libclang-rt-14-dev libomp-dev
   libhdf5-dev hdf5-tools zlib1g-dev libcli11-dev libtomlplusplus-dev libfmt-dev libcairo2-dev
   libgtest-dev libgmock-dev libbenchmark-dev libnlopt-cxx-dev libpugixml-dev
-  nlohmann-json3-dev
+  nlohmann-json3-dev libopenmpi-dev openmpi-bin
   python3 python3-dev python3-venv python3-numpy python3-h5py python3-pytest pybind11-dev
 )
 missing=()

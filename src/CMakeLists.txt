@@ -3,6 +3,7 @@
 add_library(hjzones_io
   arguments.cpp
   grid.cpp
+  slab.cpp
   scenario.cpp
   value_margin.cpp
   solver_options.cpp
@@ -51,3 +52,9 @@ target_include_directories(hjzones PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(hjzones PUBLIC hjzones_io)
 target_link_libraries(hjzones PRIVATE PkgConfig::CAIRO ZLIB::ZLIB PkgConfig::NLOPT pugixml::pugixml
   nlohmann_json::nlohmann_json)
+
+# The distributed solver's communicator over MPI (include/hjzones/mpi_comm.hpp).
+if(HJZONES_MPI_BUILT)
+  add_library(hjzones_mpi mpi_comm.cpp)
+  target_link_libraries(hjzones_mpi PUBLIC hjzones_io PRIVATE MPI::MPI_CXX)
+endif()

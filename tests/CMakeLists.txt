@@ -37,3 +37,18 @@ add_test(NAME cli_bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_test.s
   $<TARGET_FILE:hjzones_cli> $<BOOL:${HJZONES_SANITIZE}>)
 add_test(NAME cli_bad_input_commands COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_input_commands_test.sh
   $<TARGET_FILE:hjzones_cli> $<BOOL:${HJZONES_SANITIZE}>)
+
+# The distributed solve under mpirun on 1 to 4 ranks (oversubscribed: this machine may have
+# fewer cores; a rank that fails out of step with the others hangs them: the timeout ends it).
+# Open MPI refuses to run as root unless told; its library's allocations at exit
+# are not this project's leaks.
+if(HJZONES_MPI_BUILT)
+  add_executable(hjzones_mpi_tests mpi_solve_test.cpp)
+  target_link_libraries(hjzones_mpi_tests PRIVATE hjzones hjzones_mpi GTest::gtest)
+  foreach(np 1 2 3 4)
+    add_test(NAME mpi_solve_np${np} COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np}
+      --oversubscribe ${MPIEXEC_PREFLAGS} $<TARGET_FILE:hjzones_mpi_tests> ${MPIEXEC_POSTFLAGS})
+    set_tests_properties(mpi_solve_np${np} PROPERTIES PROCESSORS ${np} TIMEOUT 300 ENVIRONMENT
+      "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_btl_vader_single_copy_mechanism=none;ASAN_OPTIONS=detect_leaks=0")
+  endforeach()
+endif()

@@ -6,6 +6,7 @@
 
 #include "hjzones/cell_minimum.hpp"
 #include "hjzones/grid.hpp"
+#include "hjzones/slab.hpp"
 
 namespace hjzones {
 namespace {
@@ -77,6 +78,40 @@ TEST(Grid, CellMinimumIsTheMinimumOverEachCoarseCellByCoordinates) {
       EXPECT_EQ(out[c], m) << "r " << r << " node " << c;
     }
   }
+}
+
+// The slabs of a distributed solve: every plane owned by exactly one rank, in rank order, the
+// sizes within one plane of each other, the stored planes the owned ones and the g beyond them.
+TEST(Slab, RanksOwnEveryPlaneOnceAndStoreTheirGhostPlanes) {
+  for (int planes : {1, 4, 7, 13})
+    for (int ranks = 1; ranks <= planes && ranks <= 5; ++ranks)
+      for (int ghost : {0, 2, 3}) {
+        int next = 0;
+        for (int r = 0; r < ranks; ++r) {
+          const Slab s = slab_of(planes, 10, ranks, r, ghost);
+          EXPECT_EQ(s.begin, next);
+          EXPECT_TRUE(s.owned_planes() == planes / ranks || s.owned_planes() == planes / ranks + 1);
+          EXPECT_EQ(s.stored_begin, std::max(0, s.begin - ghost));
+          EXPECT_EQ(s.stored_end, std::min(planes, s.end + ghost));
+          EXPECT_EQ(s.origin() + s.owned_offset(), s.begin * 10);
+          EXPECT_EQ(s.stored_size(), (s.stored_end - s.stored_begin) * 10);
+          next = s.end;
+        }
+        EXPECT_EQ(next, planes);
+      }
+}
+
+TEST(Slab, MoreRanksThanPlanesIsRefusedWithTheLargestCount) {
+  try {
+    slab_of(7, 10, 8, 0, 2);
+    FAIL() << "8 ranks on 7 planes accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("has 7 nodes, fewer than the 8 ranks"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("at most 7 ranks"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(slab_of(7, 10, 2, 2, 2), std::invalid_argument);
+  EXPECT_THROW(slab_of(7, 0, 2, 0, 2), std::invalid_argument);
 }
 
 }  // namespace

@@ -23,6 +23,7 @@
 #include "hjzones/grid.hpp"
 #include "hjzones/line_function.hpp"
 #include "hjzones/schemes.hpp"
+#include "hjzones/slab.hpp"
 #include "hjzones/solve_summary.hpp"
 #include "hjzones/solver_options.hpp"
 #include "hjzones/system.hpp"
@@ -55,15 +56,30 @@ struct SolveHooks {
   double checkpoint_every_seconds = 0;
 };
 
+// The grid lines whose planes `slab` owns, in its stored array (a grid of rank 1 is one line: its
+// first axis is its contiguous one, which a slab cannot split).
+template <int N>
+detail::LineBlock slab_lines(const Grid<N>& grid, const Slab& slab) {
+  if constexpr (N == 1) {
+    return {0, 1, 0};
+  } else {
+    const std::int64_t lines_per_plane = grid.stride(0) / grid.points(N - 1);
+    return {slab.begin * lines_per_plane, slab.end * lines_per_plane, slab.origin()};
+  }
+}
+
 // Largest sum_k alpha_k(x) / h_k over the grid (local LF, Godunov) or sum_k max_x alpha_k(x) / h_k
 // (global LF), and the per-axis maxima max_x alpha_k(x): the CFL rate of each numerical
-// Hamiltonian. One pass over the coordinates only.
+// Hamiltonian. One pass over the coordinates only. With `comm`, each rank passes over the lines of
+// its own slab and the maxima are taken over the ranks (exact: the same result as one process).
 template <class Sys, class T, int N>
 std::pair<double, std::array<T, N>> dissipation_bounds(const Grid<N>& grid, const Sys& sys,
                                                        const AxisTables<T, N>& tab, Dissipation d,
-                                                       int threads) {
+                                                       int threads, const Slab* slab = nullptr,
+                                                       SlabComm* comm = nullptr) {
   const int n = grid.points(N - 1);
-  const std::int64_t lines = grid.size() / n;
+  const detail::LineBlock block = slab ? slab_lines(grid, *slab) : detail::LineBlock{};
+  const std::int64_t first = block.first, last = slab ? block.last : grid.size() / n;
   std::array<T, N> amax{};
   double local_max = 0;
 #pragma omp parallel num_threads(threads)
@@ -71,7 +87,7 @@ std::pair<double, std::array<T, N>> dissipation_bounds(const Grid<N>& grid, cons
     std::array<T, N> mine{};
     double local = 0;
 #pragma omp for schedule(static) nowait
-    for (std::int64_t line = 0; line < lines; ++line) {
+    for (std::int64_t line = first; line < last; ++line) {
       Point<T, N> pt{};
       detail::for_line_indices(grid, line, [&](const std::array<int, N>& idx) {
         for (int k = 0; k + 1 < N; ++k) tab.fill(pt, k, idx[k]);
@@ -92,6 +108,14 @@ std::pair<double, std::array<T, N>> dissipation_bounds(const Grid<N>& grid, cons
       for (int k = 0; k < N; ++k) amax[k] = std::max(amax[k], mine[k]);
       local_max = std::max(local_max, local);
     }
+  }
+  if (comm) {
+    std::array<double, N + 1> m{};
+    for (int k = 0; k < N; ++k) m[k] = double(amax[k]);
+    m[N] = local_max;
+    comm->max_all(m);
+    for (int k = 0; k < N; ++k) amax[k] = T(m[k]);
+    local_max = m[N];
   }
   double global_sum = 0;
   for (int k = 0; k < N; ++k) global_sum += double(amax[k]) / grid.spacing(k);
@@ -154,29 +178,49 @@ std::int64_t count_non_finite(std::span<const T> v, int threads = 0) {
 
 namespace detail {
 
+// With `comm` (a distributed solve), `values` is this rank's stored slab (slab.hpp): its owned
+// planes are updated, its ghost planes refreshed from the neighbours after every stage, and every
+// decision (the step, stopping, a checkpoint, the change) is taken alike on all ranks.
 template <class Scheme, Dissipation D, ReachMode M, class Sys, class T, int N>
 SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SchemeOptions& scheme,
                         const SolveProblem& problem, std::span<T> values,
-                        const SolveHooks<T>& hooks) {
+                        const SolveHooks<T>& hooks, SlabComm* comm) {
+  constexpr int g = Scheme::ghost_width;
   const auto start = std::chrono::steady_clock::now();
   const int threads = team_size(scheme.threads, "solve");
+  const Slab slab = comm ? slab_of(grid.points(0), grid.stride(0), comm->ranks(), comm->rank(), g)
+                         : slab_of(grid.points(0), grid.stride(0), 1, 0, g);
   const AxisTables<T, N> tab(grid);
-  const auto [rate, alpha] = dissipation_bounds(grid, sys, tab, D, threads);
+  const auto [rate, alpha] = dissipation_bounds(grid, sys, tab, D, threads, &slab, comm);
   const double cfl_dt = rate > 0 ? scheme.cfl / rate : problem.horizon;
   check_step_limit(scheme, problem, cfl_dt, "solve");
-  if (const std::int64_t bad = count_non_finite(std::span<const T>(values), threads))
+  std::int64_t bad = count_non_finite(
+      std::span<const T>(values.data() + slab.owned_offset(), slab.owned_size()), threads);
+  if (comm) comm->sum_all(std::span<std::int64_t>(&bad, 1));
+  if (bad)
     throw std::invalid_argument(fmt::format(
         "solve: the initial values hold {} non-finite entries (NaN or infinity) of {}; the "
         "target overflows on this grid (check the axis bounds)",
-        bad, values.size()));
+        bad, grid.size()));
   const StageKernel<Scheme, D, M, Sys, T, N> kernel(grid, sys, tab, alpha, scheme.boundary,
-                                                    scheme.bounded);
+                                                    scheme.bounded, slab_lines(grid, slab));
+  // The ghost planes of `a`, from the ranks that own them.
+  auto exchange = [&](T* a) {
+    if (comm) comm->exchange_ghosts(a, sizeof(T), grid.points(0), grid.stride(0), g);
+  };
+  // Whether any rank's flag is set.
+  auto any = [&](bool flag) {
+    double f = flag;
+    if (comm) comm->max_all(std::span<double>(&f, 1));
+    return f > 0;
+  };
 
   const std::size_t size = values.size();
   AlignedArray<T> work1(size), work2(scheme.rk_order == 3 ? size : 0);
   T* u = values.data();
   T* b = work1.data();
   T* cbuf = work2.data();
+  exchange(u);
 
   SolveSummary sum;
   sum.dt = cfl_dt;
@@ -190,7 +234,7 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SchemeOptions
       sum.reason = StopReason::MaxSteps;
       break;
     }
-    if (hooks.stop_requested && hooks.stop_requested->load()) {
+    if (any(hooks.stop_requested && hooks.stop_requested->load())) {
       sum.reason = StopReason::Interrupted;
       if (hooks.on_checkpoint) hooks.on_checkpoint(s, std::span<const T>(u, size));
       break;
@@ -210,22 +254,38 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SchemeOptions
     switch (scheme.rk_order) {
       case 1:  // u_new = u + dt F(u); ping-pong between u and b
         change = kernel.run(u, u, b, u, {0, 1, dt}, threads, target, constraint);
+        exchange(b);
         std::swap(u, b);
         break;
       case 2:  // b = u + dt F(u); u = (u + b + dt F(b)) / 2
         kernel.run(u, u, b, nullptr, {0, 1, dt}, threads);
+        exchange(b);
         change = kernel.run(b, u, u, u, {T(0.5), T(0.5), dt}, threads, target, constraint);
+        exchange(u);
         break;
       default:  // b = u + dt F(u); c = (3u + b + dt F(b)) / 4; u = (u + 2 (c + dt F(c))) / 3
         kernel.run(u, u, b, nullptr, {0, 1, dt}, threads);
+        exchange(b);
         kernel.run(b, u, cbuf, nullptr, {T(0.75), T(0.25), dt}, threads);
+        exchange(cbuf);
         change =
             kernel.run(cbuf, u, u, u, {T(1.0 / 3), T(2.0 / 3), dt}, threads, target, constraint);
+        exchange(u);
     }
     sum.stages += scheme.rk_order;
     s = s_next;
     ++sum.steps;
-    sum.last_max_change = double(change);
+    // A checkpoint is due once checkpoint_every_seconds have passed on any rank's clock.
+    const auto now = std::chrono::steady_clock::now();
+    std::array<double, 2> step_state{
+        double(change), hooks.on_checkpoint && hooks.checkpoint_every_seconds > 0 &&
+                                s < problem.horizon &&
+                                std::chrono::duration<double>(now - last_checkpoint).count() >=
+                                    hooks.checkpoint_every_seconds
+                            ? 1.0
+                            : 0.0};
+    if (comm) comm->max_all(step_state);
+    sum.last_max_change = step_state[0];
     // The kernel reports an infinite change when a new value is not finite.
     if (!std::isfinite(sum.last_max_change))
       throw std::runtime_error(fmt::format(
@@ -239,13 +299,9 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SchemeOptions
       ++next_snap;
     }
     if (hooks.on_step) hooks.on_step({sum.steps, s, problem.horizon, step});
-    if (hooks.on_checkpoint && hooks.checkpoint_every_seconds > 0 && s < problem.horizon) {
-      const auto now = std::chrono::steady_clock::now();
-      if (std::chrono::duration<double>(now - last_checkpoint).count() >=
-          hooks.checkpoint_every_seconds) {
-        hooks.on_checkpoint(s, current);
-        last_checkpoint = now;
-      }
+    if (step_state[1] > 0) {
+      hooks.on_checkpoint(s, current);
+      last_checkpoint = now;
     }
   }
   if (u != values.data()) std::copy_n(u, size, values.data());
@@ -255,26 +311,17 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SchemeOptions
   return sum;
 }
 
-}  // namespace detail
-
-// Solves `problem` in place with `scheme`: `values` holds the target l on entry and
-// V(., s_final) on return. The schemes and numerical Hamiltonians are dispatched here, once, to a
-// compile-time kernel; a value outside their lists, or the Godunov flux for a system that is not
-// separable, throws std::invalid_argument.
+// The schemes and numerical Hamiltonians dispatched, once, to a compile-time kernel; a value
+// outside their lists, or the Godunov flux for a system that is not separable, throws
+// std::invalid_argument.
 template <class Sys, class T, int N>
-requires System<Sys, T> &&(Sys::dimension == N) SolveSummary
-    solve(const Grid<N>& grid, const Sys& sys, const SchemeOptions& scheme,
-          const SolveProblem& problem, std::span<T> values, const SolveHooks<T>& hooks = {}) {
-  scheme.validate();
-  problem.validate();
-  if (values.size() != static_cast<std::size_t>(grid.size()))
-    throw std::invalid_argument("solve: values has " + std::to_string(values.size()) +
-                                " entries, the grid has " + std::to_string(grid.size()));
+SolveSummary dispatch_solve(const Grid<N>& grid, const Sys& sys, const SchemeOptions& scheme,
+                            const SolveProblem& problem, std::span<T> values,
+                            const SolveHooks<T>& hooks, SlabComm* comm) {
   auto by_mode = [&]<class S, Dissipation D>() {
     return problem.mode == ReachMode::Set
-               ? detail::solve_with<S, D, ReachMode::Set>(grid, sys, scheme, problem, values, hooks)
-               : detail::solve_with<S, D, ReachMode::Tube>(grid, sys, scheme, problem, values,
-                                                           hooks);
+               ? solve_with<S, D, ReachMode::Set>(grid, sys, scheme, problem, values, hooks, comm)
+               : solve_with<S, D, ReachMode::Tube>(grid, sys, scheme, problem, values, hooks, comm);
   };
   return with_scheme(scheme.scheme, [&]<class S>() {
     switch (scheme.dissipation) {
@@ -293,6 +340,63 @@ requires System<Sys, T> &&(Sys::dimension == N) SolveSummary
     throw std::invalid_argument("dissipation = " + std::to_string(int(scheme.dissipation)) +
                                 " is not one of " + std::string(dissipation_names));
   });
+}
+
+}  // namespace detail
+
+// Solves `problem` in place with `scheme`: `values` holds the target l on entry and
+// V(., s_final) on return.
+template <class Sys, class T, int N>
+requires System<Sys, T> &&(Sys::dimension == N) SolveSummary
+    solve(const Grid<N>& grid, const Sys& sys, const SchemeOptions& scheme,
+          const SolveProblem& problem, std::span<T> values, const SolveHooks<T>& hooks = {}) {
+  scheme.validate();
+  problem.validate();
+  if (values.size() != static_cast<std::size_t>(grid.size()))
+    throw std::invalid_argument("solve: values has " + std::to_string(values.size()) +
+                                " entries, the grid has " + std::to_string(grid.size()));
+  return detail::dispatch_solve(grid, sys, scheme, problem, values, hooks, nullptr);
+}
+
+// The slab of `grid` (slab.hpp) that rank `rank` of `ranks` stores in a distributed solve with
+// `scheme`: its ghost planes are the scheme's ghost width.
+template <int N>
+Slab solve_slab(const Grid<N>& grid, const SchemeOptions& scheme, int ranks, int rank) {
+  return slab_of(grid.points(0), grid.stride(0), ranks, rank, ghost_width(scheme.scheme));
+}
+
+// solve() with the grid split among the ranks of `comm` along its first axis: every rank calls
+// it with the same arguments but `values`, its stored slab (solve_slab(grid, scheme,
+// comm.ranks(), comm.rank()): the target on its owned and ghost planes on entry, V on return).
+// The owned planes come out bit for bit as one process computes them (the same per-node
+// arithmetic; every reduction a maximum or an integer sum). The hooks run on every rank, with
+// global grid indices (target_line, constraint_line) and the rank's stored slab (on_snapshot,
+// on_checkpoint, both on every rank at once); a stop requested on any rank stops them all. The
+// first axis may not be periodic, nor the grid of rank 1, when there are several ranks.
+template <class Sys, class T, int N>
+requires System<Sys, T> &&(Sys::dimension == N) SolveSummary
+    solve_distributed(const Grid<N>& grid, const Sys& sys, const SchemeOptions& scheme,
+                      const SolveProblem& problem, std::span<T> values, SlabComm& comm,
+                      const SolveHooks<T>& hooks = {}) {
+  scheme.validate();
+  problem.validate();
+  if (comm.ranks() > 1 && N == 1)
+    throw std::invalid_argument(
+        "solve: a distributed solve splits the grid's first axis into slabs of grid lines; a "
+        "grid of rank 1 is a single line");
+  if (comm.ranks() > 1 && grid.axis(0).periodic)
+    throw std::invalid_argument(fmt::format(
+        "solve: the grid's first axis {} is periodic; a distributed solve splits the first axis "
+        "into slabs, which needs a non-periodic one",
+        grid.axis(0).name));
+  const Slab slab = solve_slab(grid, scheme, comm.ranks(), comm.rank());
+  if (values.size() != static_cast<std::size_t>(slab.stored_size()))
+    throw std::invalid_argument(fmt::format(
+        "solve: values has {} entries, rank {}'s slab of the grid (planes {} to {} of axis {} "
+        "with its ghost planes) has {}",
+        values.size(), comm.rank(), slab.stored_begin, slab.stored_end - 1, grid.axis(0).name,
+        slab.stored_size()));
+  return detail::dispatch_solve(grid, sys, scheme, problem, values, hooks, &comm);
 }
 
 }  // namespace hjzones

@@ -62,6 +62,12 @@ void for_each_line(const Grid<N>& grid, int threads, F&& f) {
     for_line_indices(grid, line, [&](const std::array<int, N>& idx) { f(line, idx); });
 }
 
+// Grid lines [first, last) of arrays whose entry 0 is the grid's flat index `origin` (a slab's
+// stored planes, slab.hpp); last = 0: every line, arrays that hold the whole grid.
+struct LineBlock {
+  std::int64_t first = 0, last = 0, origin = 0;
+};
+
 template <class T>
 struct StageCoefficients {
   T c0 = 0, c1 = 1, dt = 0;
@@ -93,14 +99,17 @@ class StageKernel {
   static constexpr int w = 2 * g + 1;
 
  public:
+  // `lines`: the grid lines this kernel updates, and where its arrays start (a slab's, slab.hpp;
+  // by default every line of arrays that hold the whole grid).
   StageKernel(const Grid<N>& grid, const Sys& sys, const AxisTables<T, N>& tables,
-              const std::array<T, N>& alpha, Boundary boundary, bool bounded)
+              const std::array<T, N>& alpha, Boundary boundary, bool bounded, LineBlock lines = {})
       : grid_(grid),
         sys_(sys),
         tab_(tables),
         alpha_(alpha),
         n_(grid.points(N - 1)),
-        bounded_(bounded) {
+        bounded_(bounded),
+        block_(lines.last > 0 ? lines : LineBlock{0, grid.size() / n_, 0}) {
     for (int k = 0; k < N; ++k) inv_h_[k] = T(1.0 / grid.spacing(k));
     for (int k = 0; k + 1 < N; ++k) sources_[k] = stencil_sources(grid.axis(k), g, boundary);
     for (int m = 1; m <= g; ++m) {
@@ -109,14 +118,13 @@ class StageKernel {
     }
   }
 
-  // Returns max |out - old| over the grid if `old` is given (the step's change; infinite if a
-  // value of `out` is not finite), else 0.
-  // With `target`, out = min(out, g); with `constraint`, then out = max(out, c) (the change
-  // includes both).
+  // Returns max |out - old| over the kernel's lines if `old` is given (the step's change; infinite
+  // if a value of `out` is not finite), else 0. With `target`, out = min(out, g); with
+  // `constraint`, then out = max(out, c) (the change includes both).
   T run(const T* in, const T* base, T* out, const T* old, StageCoefficients<T> c, int threads,
         const LineFunction<T>* target = nullptr,
         const LineFunction<T>* constraint = nullptr) const {
-    const std::int64_t lines = grid_.size() / n_;
+    const std::int64_t lines = block_.last - block_.first;
     T change = 0;
 #pragma omp parallel num_threads(threads) reduction(max : change)
     {
@@ -124,7 +132,8 @@ class StageKernel {
       // OpenMP's static schedule by hand: one contiguous block of lines per thread, whose line
       // indices advance like an odometer (no division per line).
       const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-      const std::int64_t first = lines * t / nt, last = lines * (t + 1) / nt;
+      const std::int64_t first = block_.first + lines * t / nt,
+                         last = block_.first + lines * (t + 1) / nt;
       std::array<int, N> idx{};
       if (first < last) for_line_indices(grid_, first, [&](const auto& i) { idx = i; });
       for (std::int64_t line = first; line < last; ++line) {
@@ -147,7 +156,7 @@ class StageKernel {
     T* ext = ghosts + 2 * g * n;      // the contiguous line with g ghosts at each end
     T* lo = ext + 3 * n + 2 * g;      // after r and the target's line
     T* hi = lo + n;
-    const std::int64_t off = line * n;
+    const std::int64_t off = line * n - block_.origin;
     const T* u = in + off;
     if (bounded_) std::copy_n(u, n, lo), std::copy_n(u, n, hi);
     Point<T, N> pt{};
@@ -281,6 +290,7 @@ class StageKernel {
   std::array<T, N> inv_h_{};
   int n_;
   bool bounded_;
+  LineBlock block_;
   std::array<std::vector<StencilSource>, N> sources_;  // axes 0..N-2
   // The contiguous axis' ghosts m = 1..g: [2 (m - 1)] below node 0, [2 (m - 1) + 1] above n - 1.
   std::array<BoundarySource, 2 * g> ghost_sources_;

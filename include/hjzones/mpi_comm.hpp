@@ -1,0 +1,25 @@
+// The SlabComm of a distributed solve over MPI (built when CMake finds MPI: HJZONES_MPI, the
+// target hjzones_mpi). MPI's own types stay in src/mpi_comm.cpp.
+#pragma once
+
+#include <memory>
+
+#include "hjzones/slab.hpp"
+
+namespace hjzones {
+
+// MPI initialised for the program's lifetime (MPI_THREAD_FUNNELED: only the thread that made it
+// calls MPI; OpenMP threads work between the calls) and finalised on destruction. Throws
+// std::runtime_error if the library cannot give that thread level.
+class MpiSession {
+ public:
+  MpiSession(int& argc, char**& argv);
+  ~MpiSession();
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+};
+
+// The ranks of MPI_COMM_WORLD (an MpiSession must be alive).
+std::unique_ptr<SlabComm> mpi_world_comm();
+
+}  // namespace hjzones

@@ -1,0 +1,61 @@
+// A grid split into slabs of its first (slowest) axis, one per rank of a distributed solve, and
+// what such a solve needs from its communicator (without naming MPI; src/mpi_comm.cpp implements
+// it over MPI).
+//
+// Plane p of a row-major grid (grid.hpp) is the block of flat indices
+//   [p * stride_0, (p + 1) * stride_0),
+// so a slab of planes is one contiguous block. Rank r owns planes [begin, end); it stores them
+// and the g planes on each side that the scheme's stencil reads (its ghost planes, owned by the
+// neighbours; fewer at the grid's faces):
+//   stored planes [stored_begin, stored_end) = [max(0, begin - g), min(n_0, end + g)),
+//   local index of global flat index f = f - stored_begin * stride_0.
+// A slab may be thinner than g planes: its ghost planes then come from several ranks.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+namespace hjzones {
+
+struct Slab {
+  int rank = 0, ranks = 1;
+  int begin = 0, end = 0;                // owned planes
+  int stored_begin = 0, stored_end = 0;  // owned and ghost planes
+  std::int64_t plane_size = 0;           // stride_0: points per plane
+
+  int owned_planes() const { return end - begin; }
+  std::int64_t owned_size() const { return owned_planes() * plane_size; }
+  std::int64_t stored_size() const { return (stored_end - stored_begin) * plane_size; }
+  // Global flat index of the stored array's first entry.
+  std::int64_t origin() const { return stored_begin * plane_size; }
+  // Local index of the first owned entry.
+  std::int64_t owned_offset() const { return (begin - stored_begin) * plane_size; }
+};
+
+// Rank `rank`'s slab of `planes` planes of `plane_size` points split among `ranks` ranks with
+// `ghost` ghost planes: the first planes % ranks ranks own one plane more than the others.
+// Throws std::invalid_argument when a rank would own no plane (more ranks than planes) or an
+// argument is out of range.
+Slab slab_of(int planes, std::int64_t plane_size, int ranks, int rank, int ghost);
+
+// The collective operations of a distributed solve. Every rank calls each one in the same order.
+class SlabComm {
+ public:
+  virtual ~SlabComm() = default;
+  virtual int rank() const = 0;
+  virtual int ranks() const = 0;
+  // Fills the ghost planes of every rank's stored array `values` (entries of `element_bytes`
+  // bytes, 4 or 8: float or double) from the ranks that own them; `ghost` as in slab_of.
+  virtual void exchange_ghosts(void* values, std::size_t element_bytes, int planes,
+                               std::int64_t plane_size, int ghost) = 0;
+  // Element-wise maximum (sum) over the ranks, in place, the same result on every rank.
+  virtual void max_all(std::span<double> values) = 0;
+  virtual void sum_all(std::span<std::int64_t> values) = 0;
+  // Rank 0 receives every rank's owned planes, in plane order, into `global` (the whole grid's
+  // planes * plane_size entries); the other ranks pass nullptr.
+  virtual void gather_owned(const void* values, std::size_t element_bytes, int planes,
+                            std::int64_t plane_size, int ghost, void* global) = 0;
+};
+
+}  // namespace hjzones

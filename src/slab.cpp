@@ -1,0 +1,33 @@
+#include "hjzones/slab.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace hjzones {
+
+Slab slab_of(int planes, std::int64_t plane_size, int ranks, int rank, int ghost) {
+  if (ranks < 1 || rank < 0 || rank >= ranks)
+    throw std::invalid_argument(fmt::format("slab_of: rank {} of {} ranks", rank, ranks));
+  if (planes < ranks)
+    throw std::invalid_argument(fmt::format(
+        "the grid's first axis has {} nodes, fewer than the {} ranks: each rank needs at least "
+        "one plane (run with at most {} ranks)",
+        planes, ranks, planes));
+  if (plane_size < 1 || ghost < 0)
+    throw std::invalid_argument(
+        fmt::format("slab_of: plane_size {} and ghost {} must be positive", plane_size, ghost));
+  const int base = planes / ranks, extra = planes % ranks;
+  Slab s;
+  s.rank = rank;
+  s.ranks = ranks;
+  s.begin = rank * base + std::min(rank, extra);
+  s.end = s.begin + base + (rank < extra ? 1 : 0);
+  s.stored_begin = std::max(0, s.begin - ghost);
+  s.stored_end = std::min(planes, s.end + ghost);
+  s.plane_size = plane_size;
+  return s;
+}
+
+}  // namespace hjzones

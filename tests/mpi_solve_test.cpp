@@ -1,0 +1,246 @@
+// The distributed solve against the one-process solve, run under mpirun with 1 to 4 ranks: the
+// gathered values bit for bit, the ghost exchange, a stop on one rank, and the refusals. Every
+// test is collective (all ranks run it); rank 0 compares. A check between collectives is an
+// EXPECT, never an ASSERT: a rank returning early would leave the others waiting.
+#include <atomic>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <numbers>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "hjzones/mpi_comm.hpp"
+#include "hjzones/permuted_system.hpp"
+#include "hjzones/solve.hpp"
+#include "hjzones/systems/air3d.hpp"
+#include "hjzones/systems/rail.hpp"
+
+namespace hjzones {
+namespace {
+
+constexpr double pi = std::numbers::pi;
+std::unique_ptr<SlabComm> comm;
+
+template <class T, int N, class F>
+std::vector<T> sample(const Grid<N>& grid, F&& f) {
+  std::vector<T> v(grid.size());
+  for (std::int64_t i = 0; i < grid.size(); ++i) {
+    const auto idx = grid.multi_index(i);
+    std::array<double, N> x;
+    for (int k = 0; k < N; ++k) x[k] = grid.coordinate(k, idx[k]);
+    v[i] = T(f(x));
+  }
+  return v;
+}
+
+// The stored slab of this rank, cut from the whole grid's values.
+template <class T>
+std::vector<T> stored_part(const std::vector<T>& all, const Slab& slab) {
+  return {all.begin() + slab.origin(), all.begin() + slab.origin() + slab.stored_size()};
+}
+
+template <class T, int N>
+std::vector<T> gathered(const Grid<N>& grid, const SchemeOptions& opt, const std::vector<T>& mine) {
+  std::vector<T> all(comm->rank() == 0 ? grid.size() : 0);
+  comm->gather_owned(mine.data(), sizeof(T), grid.points(0), grid.stride(0),
+                     ghost_width(opt.scheme), comm->rank() == 0 ? all.data() : nullptr);
+  return all;
+}
+
+// A zone's joint system, stored permuted, with the first axis y_R split into slabs of 1 or 2
+// planes on 4 ranks (thinner than every scheme's ghost width but upwind1's).
+const Grid<6> rail_grid(std::array<Axis, 6>{
+    Axis{"y_R", "m", -8, 8, 7, false}, Axis{"psi_E", "rad", -0.4, 2.0, 4, false},
+    Axis{"psi_C", "rad", -pi, pi, 6, true}, Axis{"v_E", "m/s", 0, 10, 3, false},
+    Axis{"v_C", "m/s", 0, 10, 4, false}, Axis{"x_R", "m", -10, 10, 9, false}});
+const systems::VehicleLimits limits{.speed_max = 10};
+const PermutedSystem<systems::RailJoint, systems::RailJoint::storage_order> rail{
+    systems::RailJoint(limits, limits, 20.0, 1)};
+
+double rail_target(const std::array<double, 6>& x) {
+  return std::hypot(x[5], x[0]) - 2.5 + 0.3 * std::sin(x[2] + x[1]) + 0.1 * x[3] * std::cos(x[4]);
+}
+
+// A time-varying target and a constraint that read the global indices they are given.
+SolveHooks<float> rail_hooks(double& now) {
+  SolveHooks<float> hooks;
+  hooks.target_at = [&now](double s) { now = s; };
+  hooks.target_line = [&now](std::span<const int> idx, std::span<float> g) {
+    for (std::size_t i = 0; i < g.size(); ++i)
+      g[i] = float(0.4 * idx[0] + 0.2 * idx[1] - 0.1 * idx[4] + 0.05 * double(i) - 2.0 + now);
+  };
+  hooks.constraint_line = [](std::span<const int> idx, std::span<float> c) {
+    for (std::size_t i = 0; i < c.size(); ++i) c[i] = idx[0] == 3 && i < 3 ? 0.5f : -1e9f;
+  };
+  return hooks;
+}
+
+TEST(DistributedSolve, RailMatchesOneProcessBitForBitForEverySchemeAndFlux) {
+  const auto l = sample<float>(rail_grid, rail_target);
+  for (const SpatialScheme scheme : Schemes::ids)
+    for (const Dissipation d : {Dissipation::LocalLF, Dissipation::Godunov})
+      for (const ReachMode mode : {ReachMode::Set, ReachMode::Tube}) {
+        SchemeOptions opt;
+        opt.scheme = scheme;
+        opt.dissipation = d;
+        opt.rk_order = scheme == SpatialScheme::Upwind1 ? 1 : scheme == SpatialScheme::ENO2 ? 2 : 3;
+        opt.boundary = Boundary::Constant;
+        opt.bounded = true;
+        opt.threads = 1;
+        SolveProblem problem;
+        problem.mode = mode;
+        problem.horizon = 0.6;
+        double now = 0;
+        auto one = l;
+        const SolveSummary single =
+            solve(rail_grid, rail, opt, problem, std::span<float>(one), rail_hooks(now));
+        const Slab slab = solve_slab(rail_grid, opt, comm->ranks(), comm->rank());
+        auto mine = stored_part(l, slab);
+        double mine_now = 0;
+        const SolveSummary split = solve_distributed(
+            rail_grid, rail, opt, problem, std::span<float>(mine), *comm, rail_hooks(mine_now));
+        EXPECT_EQ(split.steps, single.steps);
+        EXPECT_EQ(split.dt, single.dt);
+        EXPECT_EQ(split.last_max_change, single.last_max_change);
+        const auto all = gathered(rail_grid, opt, mine);
+        if (comm->rank() == 0) {
+          EXPECT_EQ(0, std::memcmp(all.data(), one.data(), one.size() * sizeof(float)))
+              << to_string(scheme) << " " << to_string(d) << " " << to_string(mode);
+        }
+      }
+}
+
+TEST(DistributedSolve, Air3DTubeWithExtrapolatedFacesMatchesOneProcess) {
+  const Grid<3> grid(std::array<Axis, 3>{Axis{"x", "m", -6, 20, 13, false},
+                                         Axis{"y", "m", -10, 10, 15, false},
+                                         Axis{"psi", "rad", 0, 2 * pi, 16, true}});
+  const systems::Air3D sys;
+  const auto l = sample<double>(grid, [&](auto x) { return sys.target(x[0], x[1]); });
+  for (const Dissipation d : {Dissipation::GlobalLF, Dissipation::LocalLF}) {
+    SchemeOptions opt;
+    opt.dissipation = d;
+    opt.boundary = Boundary::Extrapolate;
+    opt.threads = 2;
+    SolveProblem problem;
+    problem.mode = ReachMode::Tube;
+    problem.horizon = 1.0;
+    auto one = l;
+    solve(grid, sys, opt, problem, std::span<double>(one));
+    auto mine = stored_part(l, solve_slab(grid, opt, comm->ranks(), comm->rank()));
+    solve_distributed(grid, sys, opt, problem, std::span<double>(mine), *comm);
+    const auto all = gathered(grid, opt, mine);
+    if (comm->rank() == 0) {
+      EXPECT_EQ(0, std::memcmp(all.data(), one.data(), one.size() * sizeof(double)));
+    }
+  }
+}
+
+// Every stored entry holds its global flat index after the exchange, ghosts included, for slabs
+// thinner than the ghost width.
+TEST(DistributedSolve, GhostExchangeFillsEveryStoredPlaneFromItsOwner) {
+  for (const int ghost : {1, 2, 3}) {
+    const int planes = std::max(comm->ranks(), 5);
+    const std::int64_t plane_size = 6;
+    const Slab slab = slab_of(planes, plane_size, comm->ranks(), comm->rank(), ghost);
+    std::vector<double> v(slab.stored_size(), std::numeric_limits<double>::quiet_NaN());
+    for (std::int64_t i = 0; i < slab.owned_size(); ++i)
+      v[slab.owned_offset() + i] = double(slab.begin * plane_size + i);
+    comm->exchange_ghosts(v.data(), sizeof(double), planes, plane_size, ghost);
+    std::int64_t wrong = 0;
+    for (std::int64_t i = 0; i < slab.stored_size(); ++i)
+      wrong += v[i] != double(slab.origin() + i);
+    EXPECT_EQ(wrong, 0) << "ghost " << ghost;
+  }
+}
+
+// A stop requested on the last rank only stops every rank after the same step, each with its
+// checkpoint; resumed from those, the solve ends where the uninterrupted one does, bit for bit.
+TEST(DistributedSolve, StopOnOneRankStopsAllAndTheirCheckpointsResumeBitForBit) {
+  const auto l = sample<float>(rail_grid, rail_target);
+  SchemeOptions opt;
+  opt.scheme = SpatialScheme::ENO2;
+  opt.dissipation = Dissipation::Godunov;
+  opt.threads = 1;
+  SolveProblem problem;
+  problem.horizon = 0.6;
+  const Slab slab = solve_slab(rail_grid, opt, comm->ranks(), comm->rank());
+  auto whole = stored_part(l, slab);
+  const SolveSummary full =
+      solve_distributed(rail_grid, rail, opt, problem, std::span<float>(whole), *comm);
+
+  std::atomic<bool> stop{false};
+  std::vector<float> checkpoint;
+  double checkpoint_time = -1;
+  SolveHooks<float> hooks;
+  hooks.stop_requested = &stop;
+  hooks.on_step = [&](const StepInfo& s) {
+    if (comm->rank() == comm->ranks() - 1 && s.steps == 3) stop = true;
+  };
+  hooks.on_checkpoint = [&](double s, std::span<const float> v) {
+    checkpoint.assign(v.begin(), v.end());
+    checkpoint_time = s;
+  };
+  auto part = stored_part(l, slab);
+  const SolveSummary first =
+      solve_distributed(rail_grid, rail, opt, problem, std::span<float>(part), *comm, hooks);
+  EXPECT_EQ(first.reason, StopReason::Interrupted);
+  EXPECT_EQ(first.steps, 3);
+  EXPECT_EQ(checkpoint.size(), std::size_t(slab.stored_size()));
+  EXPECT_EQ(checkpoint_time, first.final_time);
+  checkpoint.resize(slab.stored_size());
+  problem.start_time = checkpoint_time;
+  const SolveSummary rest =
+      solve_distributed(rail_grid, rail, opt, problem, std::span<float>(checkpoint), *comm);
+  EXPECT_EQ(first.steps + rest.steps, full.steps);
+  EXPECT_EQ(0, std::memcmp(checkpoint.data() + slab.owned_offset(),
+                           whole.data() + slab.owned_offset(), slab.owned_size() * sizeof(float)));
+}
+
+TEST(DistributedSolve, RefusesAPeriodicFirstAxisAndAValuesArrayOfTheWrongSize) {
+  SchemeOptions opt;
+  SolveProblem problem;
+  problem.horizon = 0.1;
+  std::vector<float> v(10);
+  try {
+    solve_distributed(rail_grid, rail, opt, problem, std::span<float>(v), *comm);
+    FAIL() << "a slab of the wrong size was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("slab of the grid"), std::string::npos) << e.what();
+  }
+  if (comm->ranks() == 1) return;
+  const Grid<3> periodic_first(std::array<Axis, 3>{Axis{"psi", "rad", 0, 2 * pi, 16, true},
+                                                   Axis{"x", "m", -6, 20, 5, false},
+                                                   Axis{"y", "m", -10, 10, 5, false}});
+  std::vector<float> w(periodic_first.size());
+  EXPECT_THROW(
+      {
+        try {
+          solve_distributed(periodic_first, systems::Air3D{}, opt, problem, std::span<float>(w),
+                            *comm);
+        } catch (const std::invalid_argument& e) {
+          EXPECT_NE(std::string(e.what()).find("first axis psi is periodic"), std::string::npos)
+              << e.what();
+          throw;
+        }
+      },
+      std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hjzones
+
+int main(int argc, char** argv) {
+  hjzones::MpiSession mpi(argc, argv);
+  hjzones::comm = hjzones::mpi_world_comm();
+  ::testing::InitGoogleTest(&argc, argv);
+  // Only rank 0 prints; every rank's failures still fail its exit code.
+  if (hjzones::comm->rank() != 0) {
+    auto& listeners = ::testing::UnitTest::GetInstance()->listeners();
+    delete listeners.Release(listeners.default_result_printer());
+  }
+  const int result = RUN_ALL_TESTS();
+  hjzones::comm.reset();
+  return result;
+}
