@@ -1,3 +1,7 @@
 add_executable(hjzones_cli main.cpp flags.cpp bench_command.cpp plot_command.cpp solve_command.cpp verify_command.cpp zone_commands.cpp scene_command.cpp)
 target_link_libraries(hjzones_cli PRIVATE hjzones CLI11::CLI11)
 set_target_properties(hjzones_cli PROPERTIES OUTPUT_NAME hjzones)
+if(HJZONES_MPI_BUILT)
+  target_link_libraries(hjzones_cli PRIVATE hjzones_mpi)
+  target_compile_definitions(hjzones_cli PRIVATE HJZONES_WITH_MPI)
+endif()

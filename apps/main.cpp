@@ -12,6 +12,11 @@
 #include <fmt/format.h>
 #include <CLI/CLI.hpp>
 
+#ifdef HJZONES_WITH_MPI
+#include "hjzones/mpi_comm.hpp"
+#endif
+#include "hjzones/slab.hpp"
+
 #include "bench_command.hpp"
 #include "flags.hpp"
 #include "plot_command.hpp"
@@ -59,12 +64,23 @@ int main(int argc, char** argv) {
                "discard what hjzones prints)\n");
     return 2;
   }
+  // Under an MPI launcher, the ranks of a distributed `compute`; otherwise MPI is never started.
+  std::unique_ptr<SlabComm> ranks;
+#ifdef HJZONES_WITH_MPI
+  std::unique_ptr<MpiSession> mpi;
+  if (launched_by_mpi()) {
+    mpi = std::make_unique<MpiSession>(argc, argv);
+    ranks = mpi_world_comm();
+  }
+#endif
+  const int rank = ranks ? ranks->rank() : 0;
+  const bool several = ranks && ranks->ranks() > 1;
   CLI::App app{"hjzones: Hamilton-Jacobi reachability for perception safety zones"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "hjzones " HJZONES_VERSION);
   // In the order `hjzones --help` lists them.
   const std::vector<cli::Command> commands = {
-      cli::add_solve_command(app),  cli::add_compute_command(app),
+      cli::add_solve_command(app),  cli::add_compute_command(app, ranks.get()),
       cli::add_volume_command(app), cli::add_query_command(app),
       cli::add_export_command(app), cli::add_scene_command(app),
       cli::add_frames_command(app), cli::add_filter_command(app),
@@ -86,15 +102,35 @@ int main(int argc, char** argv) {
       return app.exit(e);
     }
     for (const cli::Command& c : commands)
-      if (c.app->parsed()) return c.run();
+      if (c.app->parsed()) {
+        if (several && c.app->get_name() != "compute")
+          throw std::invalid_argument(fmt::format(
+              "hjzones {} runs as one process; of the commands only compute runs on several "
+              "ranks (mpirun -np K hjzones compute ...)",
+              c.app->get_name()));
+        return c.run();
+      }
     throw std::logic_error("no command was parsed");
   };
   int rc = 0;
   try {
     rc = run();
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "hjzones: error: {}\n", e.what());
+  } catch (const RanksRefused& e) {  // on every rank at once: each that refused says why
+    if (e.here() || rank == 0)
+      fmt::print(stderr, "hjzones: error{}: {}\n", several ? fmt::format(" (rank {})", rank) : "",
+                 e.what());
     rc = 2;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "hjzones: error{}: {}\n", several ? fmt::format(" (rank {})", rank) : "",
+               e.what());
+    rc = 2;
+#ifdef HJZONES_WITH_MPI
+    // The other ranks may be waiting for this one: end them all.
+    if (several) {
+      std::fflush(stderr);
+      mpi_abort(rc);
+    }
+#endif
   }
   // What was printed must have reached standard output (a full disk, a closed pipe): a command
   // whose output was lost does not succeed.

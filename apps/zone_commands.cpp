@@ -63,12 +63,14 @@ int run_compute(const ComputeRequest& req) {
   const ComputeJobSummary s = run_compute_job(req.job, events);
   bar.reset();
   if (s.written) return 0;
+  const int sig = interrupt_signal();
+  const int rc = s.zone.reason == StopReason::Interrupted ? 128 + (sig ? sig : SIGINT) : 1;
+  if (req.job.comm && req.job.comm->rank() != 0) return rc;  // rank 0 says it for all
   fmt::print(stderr, "hjzones: stopped early ({}); {} not written{}\n", to_string(s.zone.reason),
              req.job.out,
              s.checkpoint_written ? "; continue with --resume"
                                   : ", and the checkpoint could not be written either");
-  const int sig = interrupt_signal();
-  return s.zone.reason == StopReason::Interrupted ? 128 + (sig ? sig : SIGINT) : 1;
+  return rc;
 }
 
 int run_query(const QueryRequest& req) {
@@ -217,8 +219,9 @@ int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, i
 
 namespace hjzones::cli {
 
-Command add_compute_command(CLI::App& app) {
+Command add_compute_command(CLI::App& app, SlabComm* ranks) {
   auto req = std::make_shared<ComputeRequest>();
+  req->job.comm = ranks;
   auto method = std::make_shared<std::string>("fused");
   ComputeJob& job = req->job;
   job.out_argument = "--out";

@@ -41,7 +41,8 @@ int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, i
                   bool quiet);
 
 // `hjzones compute`, `volume`, `query`, `export` and `demo`.
-Command add_compute_command(CLI::App& app);
+// `ranks`: the ranks of a distributed computation under an MPI launcher, else null.
+Command add_compute_command(CLI::App& app, SlabComm* ranks);
 Command add_volume_command(CLI::App& app);
 Command add_query_command(CLI::App& app);
 Command add_export_command(CLI::App& app);

@@ -1,5 +1,6 @@
 #include "hjzones/compute_job.hpp"
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
@@ -59,35 +60,65 @@ void ComputeJob::validate() const {
          fmt::format("must be a finite number of seconds >= 0, got {}", checkpoint_every));
 }
 
-ComputeJobSummary run_compute_job(const ComputeJob& job, const ComputeJobEvents& events) {
-  job.validate();
-  Scenario sc = load_scenario(job.scenario);
-  if (!job.accuracy.empty()) sc.solver.apply(parse_accuracy(job.accuracy));
-  if (job.step_limit) sc.solver.step_limit = *job.step_limit;
-  if (job.threads) sc.solver.threads = *job.threads;
-  if (job.collision_times) sc.sweep_collision_times = *job.collision_times;
+ComputeJobSummary run_compute_job(const ComputeJob& job, const ComputeJobEvents& all_events) {
+  SlabComm* comm = job.comm;
+  const int rank = comm ? comm->rank() : 0, ranks = comm ? comm->ranks() : 1;
+  // Rank 0 speaks for all; every rank stops when asked.
+  ComputeJobEvents events;
+  if (rank == 0) events = all_events;
+  events.stop_requested = all_events.stop_requested;
+
+  Scenario sc;
   ZoneOptions opt;
-  opt.method = job.method;
-  opt.baseline = job.baseline;
-  opt.on_step = events.on_step;
-  opt.stop_requested = events.stop_requested;
-  opt.checkpoint_every_seconds = job.checkpoint_every;
-
   ComputeJobSummary out;
-  // The checkpoint lies next to the output; the identity ties it to this scenario and options.
-  out.checkpoint_path = job.out + ".checkpoint";
-  for (const std::string& p : {job.out, out.checkpoint_path})
-    if (remove_stale_temporary(p))
-      emit(events.warning, fmt::format("removed {}.tmp, left by an interrupted write", p));
-  // Everything that could fail at the end is checked before the first step.
-  check_output_file(job.out, job.out_argument, {job.scenario});
-  check_output_file(out.checkpoint_path, "checkpoint", {job.scenario});
-
-  const std::map<std::string, std::string> identity = zone_file::identity(sc, opt);
+  // The checkpoint lies next to the output (one per rank); the identity ties it to this
+  // scenario, these options and, with several ranks, this rank of that many.
+  out.checkpoint_path =
+      job.out + ".checkpoint" + (ranks > 1 ? fmt::format(".rank{}of{}", rank, ranks) : "");
+  std::map<std::string, std::string> identity;
   ZoneCheckpoint resume_from;
+  check_on_all_ranks(comm, [&] {
+    job.validate();
+    sc = load_scenario(job.scenario);
+    if (!job.accuracy.empty()) sc.solver.apply(parse_accuracy(job.accuracy));
+    if (job.step_limit) sc.solver.step_limit = *job.step_limit;
+    if (job.threads) sc.solver.threads = *job.threads;
+    if (job.collision_times) sc.sweep_collision_times = *job.collision_times;
+    opt.method = job.method;
+    opt.baseline = job.baseline;
+    opt.on_step = events.on_step;
+    opt.stop_requested = events.stop_requested;
+    opt.checkpoint_every_seconds = job.checkpoint_every;
+    opt.comm = comm;
+
+    for (const std::string& p : {job.out, out.checkpoint_path})
+      if ((rank == 0 || p != job.out) && remove_stale_temporary(p))
+        emit(events.warning, fmt::format("removed {}.tmp, left by an interrupted write", p));
+    // Everything that could fail at the end is checked before the first step.
+    if (rank == 0) check_output_file(job.out, job.out_argument, {job.scenario});
+    check_output_file(out.checkpoint_path, "checkpoint", {job.scenario});
+
+    identity = zone_file::identity(sc, opt);
+    if (ranks > 1)
+      identity["mpi_ranks"] = std::to_string(ranks), identity["mpi_rank"] = std::to_string(rank);
+    if (job.resume) {
+      resume_from = read_zone_checkpoint(out.checkpoint_path, identity);
+      opt.resume = &resume_from;
+    }
+  });
   if (job.resume) {
-    resume_from = read_zone_checkpoint(out.checkpoint_path, identity);
-    opt.resume = &resume_from;
+    // Every rank's checkpoint from the same step (each was written atomically, at the step all
+    // ranks agreed on; a rank killed while writing leaves its previous one).
+    std::array<double, 4> when{resume_from.time, -resume_from.time, double(resume_from.sweep_index),
+                               -double(resume_from.sweep_index)};
+    if (comm) comm->max_all(when);
+    check_on_all_ranks(comm, [&] {
+      if (when[0] != -when[1] || when[2] != -when[3])
+        throw std::invalid_argument(fmt::format(
+            "{}: the ranks' checkpoints are from different steps (s = {:.6g} to {:.6g}); delete "
+            "them (OUT.checkpoint.rank*) or run without --resume",
+            out.checkpoint_path, -when[1], when[0]));
+    });
     emit(events.message, fmt::format("resuming from {} (phase {}, s = {:.4g})", out.checkpoint_path,
                                      resume_from.phase, resume_from.time));
   }
@@ -112,8 +143,11 @@ ComputeJobSummary run_compute_job(const ComputeJob& job, const ComputeJobEvents&
                        ? fmt::format(" (K = {})", sc.sweep_collision_times)
                        : ""));
   // Planned with the hooks set: the checkpoints' copies and a resumed state count.
-  const ZonePlan plan = plan_zone(sc, opt);
-  check_zone_plan(plan, sc, opt);
+  ZonePlan plan;
+  check_on_all_ranks(comm, [&] {
+    plan = plan_zone(sc, opt);
+    check_zone_plan(plan, sc, opt);
+  });
   emit(events.message, indented(plan.report()));
   if (plan.exceeds_available_memory())
     emit(events.warning,
@@ -123,13 +157,17 @@ ComputeJobSummary run_compute_job(const ComputeJob& job, const ComputeJobEvents&
   out.zone = z.summary;
   if (z.summary.reason != StopReason::ReachedHorizon) return out;
   emit(events.message, indented(z.summary.report()));
-  if (job.warn_boundary) {
-    if (auto w = boundary_warning(sc, z.zone, "zone", closed_faces(sc))) emit(events.warning, *w);
-    if (job.baseline)
-      if (auto w = boundary_warning(sc, z.baseline, "baseline zone", baseline_closed_faces(sc)))
-        emit(events.warning, *w);
-  }
-  write_zone_file(job.out, sc, job.scenario, opt, z);
+  // Rank 0 holds the results and writes them; every rank learns whether it could.
+  check_on_all_ranks(comm, [&] {
+    if (rank != 0) return;
+    if (job.warn_boundary) {
+      if (auto w = boundary_warning(sc, z.zone, "zone", closed_faces(sc))) emit(events.warning, *w);
+      if (job.baseline)
+        if (auto w = boundary_warning(sc, z.baseline, "baseline zone", baseline_closed_faces(sc)))
+          emit(events.warning, *w);
+    }
+    write_zone_file(job.out, sc, job.scenario, opt, z);
+  });
   out.written = true;
   std::filesystem::remove(out.checkpoint_path);
   emit(events.message, fmt::format("  wrote {}", job.out));

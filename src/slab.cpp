@@ -30,4 +30,23 @@ Slab slab_of(int planes, std::int64_t plane_size, int ranks, int rank, int ghost
   return s;
 }
 
+void check_on_all_ranks(SlabComm* comm, const std::function<void()>& check) {
+  if (!comm || comm->ranks() == 1) return check();
+  std::string failure;
+  bool failed_here = false;
+  try {
+    check();
+  } catch (const std::exception& e) {
+    failure = e.what(), failed_here = true;
+  }
+  std::int64_t failed = failed_here ? 1 : 0;
+  comm->sum_all(std::span<std::int64_t>(&failed, 1));
+  if (failed_here) throw RanksRefused(failure, true);
+  if (failed)
+    throw RanksRefused(fmt::format("{} of the {} ranks refused the computation (their messages "
+                                   "say why)",
+                                   failed, comm->ranks()),
+                       false);
+}
+
 }  // namespace hjzones

@@ -30,12 +30,23 @@
 
 namespace hjzones::detail {
 
-// Fills values[f] = level(point f) over a grid, line by line, in parallel.
+// Calls f(line of the stored array, global indices of axes 0..N-2) for every grid line of the
+// planes a slab stores (owned and ghost), lines shared among `threads` OpenMP threads.
 template <int N, class F>
-void fill_grid(const Grid<N>& grid, const AxisTables<float, N>& tab, int threads, F&& level,
-               std::span<float> values) {
+void for_each_stored_line(const Grid<N>& grid, const Slab& slab, int threads, F&& f) {
+  const std::int64_t per_plane = grid.stride(0) / grid.points(N - 1);
+  const std::int64_t first = slab.stored_begin * per_plane, last = slab.stored_end * per_plane;
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (std::int64_t line = first; line < last; ++line)
+    for_line_indices(grid, line, [&](const std::array<int, N>& idx) { f(line - first, idx); });
+}
+
+// Fills values[f] = level(point f) over the planes a slab stores, line by line, in parallel.
+template <int N, class F>
+void fill_grid(const Grid<N>& grid, const Slab& slab, const AxisTables<float, N>& tab, int threads,
+               F&& level, std::span<float> values) {
   const int n = grid.points(N - 1);
-  for_each_line(grid, threads, [&](std::int64_t line, const std::array<int, N>& idx) {
+  for_each_stored_line(grid, slab, threads, [&](std::int64_t line, const std::array<int, N>& idx) {
     Point<float, N> pt{};
     for (int k = 0; k + 1 < N; ++k) tab.fill(pt, k, idx[k]);
     for (int i = 0; i < n; ++i) {
@@ -103,7 +114,10 @@ class ZoneEngine {
         ego_grid_(ego_grid_axes(scenario.axes, scenario.ego_refinement)),
         tab_(grid_),
         base_tab_(base_grid_),
-        ego_tab_(ego_grid_) {
+        ego_tab_(ego_grid_),
+        slab_(slab_of_grid(grid_)),
+        base_slab_(slab_of_grid(base_grid_)),
+        ego_slab_(slab_of(ego_grid_.points(0), ego_grid_.stride(0), 1, 0, 0)) {
     threads_ = team_size(sc_.solver.threads, "zone computation");
     if constexpr (path_capable) path_ = model.path_constrained();
     for (int j = 0; j < NE; ++j)
@@ -115,6 +129,7 @@ class ZoneEngine {
   ZonePlan plan() const {
     ZonePlan p;
     p.joint_points = grid_.size();
+    p.ranks = opt_.comm ? opt_.comm->ranks() : 1;
     p.ego_points = ego_grid_.size();
     const StepEstimate ego = estimate_steps(ego_grid_, model_.ego, sc_.solver, ego_problem());
     p.ego_steps = ego.steps;
@@ -136,8 +151,9 @@ class ZoneEngine {
     // Arrays held at once, in joint-grid units J and ego-grid units E (4 bytes a point): the
     // solver's work arrays, the checkpoint's copies of the arrays it saves (when checkpoints are
     // on), and the reordering of the results at the end.
-    const double J = 4.0 * double(p.joint_points), E = 4.0 * double(p.ego_points);
-    const double B = 4.0 * double(base_grid_.size());  // the baseline's own grid
+    // J and B: this rank's stored part (the whole grid for one process).
+    const double J = 4.0 * double(slab_.stored_size()), E = 4.0 * double(p.ego_points);
+    const double B = 4.0 * double(base_slab_.stored_size());  // the baseline's own grid
     const double work = sc_.solver.rk_order == 3 ? 2 : 1, copies = opt_.on_checkpoint ? 1 : 0;
     const double ego_phase = E * (2 + work);
     const double zone_phase = opt_.method == ConvolutionMethod::Fused
@@ -147,7 +163,11 @@ class ZoneEngine {
     // with a grid of its own the baseline resampled onto the zone's nodes.
     const double baseline_phase =
         opt_.baseline ? B * (1 + work + copies) + J * (1 + copies + (Base::free ? 1 : 0)) : 0;
-    const double reorder = J * (opt_.baseline ? 3 : 2);
+    // Several ranks: rank 0 gathers the whole grid's results beside its own parts.
+    const double datasets = opt_.baseline ? 2 : 1, whole = 4.0 * double(p.joint_points);
+    const double reorder = !opt_.comm               ? J * (datasets + 1)
+                           : opt_.comm->rank() == 0 ? whole * (datasets + 1) + J * datasets
+                                                    : 0;
     // A resumed computation holds the checkpoint it continues from throughout.
     const double resumed =
         opt_.resume ? 4.0 * double(opt_.resume->current.size() + opt_.resume->zone.size()) : 0;
@@ -169,6 +189,12 @@ class ZoneEngine {
         sweep(out);
     }
     if (opt_.baseline && out.summary.reason == StopReason::ReachedHorizon) baseline(out);
+    if (out.summary.reason == StopReason::ReachedHorizon) {
+      out.zone = gathered(std::move(out.zone));
+      out.baseline = gathered(std::move(out.baseline));
+    } else if (opt_.comm) {  // slabs: only the checkpoints hold what was done
+      out.zone.clear(), out.baseline.clear();
+    }
     to_system_order(out.zone);
     to_system_order(out.baseline);
     out.summary.wall_seconds =
@@ -187,6 +213,32 @@ class ZoneEngine {
       psi.lower = -std::numbers::pi, psi.upper = std::numbers::pi, psi.periodic = true;
     }
     return joint;
+  }
+
+  // The part of a joint grid this rank stores: all of it for one process, else its slab.
+  Slab slab_of_grid(const Grid<NJ>& g) const {
+    return opt_.comm ? solve_slab(g, sc_.solver, opt_.comm->ranks(), opt_.comm->rank())
+                     : slab_of(g.points(0), g.stride(0), 1, 0, 0);
+  }
+
+  // Several ranks: the whole grid's values on rank 0 (nothing on the others) from each rank's
+  // stored slab of the zone's grid.
+  std::vector<float> gathered(std::vector<float> mine) const {
+    if (!opt_.comm || mine.empty()) return mine;
+    std::vector<float> all(opt_.comm->rank() == 0 ? grid_.size() : 0);
+    opt_.comm->gather_owned(mine.data(), sizeof(float), grid_.points(0), grid_.stride(0),
+                            ghost_width(sc_.solver.scheme),
+                            opt_.comm->rank() == 0 ? all.data() : nullptr);
+    return all;
+  }
+
+  // solve() on this rank's slab.
+  template <class Sys>
+  SolveSummary solve_joint(const Grid<NJ>& g, const Sys& sys, const SolveProblem& problem,
+                           std::vector<float>& v, const SolveHooks<float>& h) const {
+    return opt_.comm
+               ? solve_distributed(g, sys, sc_.solver, problem, std::span<float>(v), *opt_.comm, h)
+               : solve(g, sys, sc_.solver, problem, std::span<float>(v), h);
   }
 
   static std::vector<Axis> stored_axes(const std::vector<Axis>& joint) {
@@ -251,9 +303,21 @@ class ZoneEngine {
     return phase == "baseline" ? base_grid_ : grid_;
   }
 
+  // The nodes of the arrays a phase's checkpoint holds: the phase's grid, its first axis cut to
+  // the planes this rank stores.
+  std::vector<Axis> checkpoint_axes(const std::string& phase) const {
+    std::vector<Axis> axes = phase_grid(phase).axis_list();
+    const Slab& s = phase == "baseline" ? base_slab_ : slab_;
+    Axis& first = axes[0];
+    const double lower = first.coordinate(s.stored_begin), upper = first.coordinate(s.stored_end - 1);
+    if (s.stored_end - s.stored_begin < first.points)
+      first.lower = lower, first.upper = upper, first.points = s.stored_end - s.stored_begin;
+    return axes;
+  }
+
   void checkpoint(const std::string& phase, int k, double s, std::span<const float> v,
                   const std::vector<float>* zone) const {
-    ZoneCheckpoint c{phase, k, s, phase_grid(phase).axis_list(), {v.begin(), v.end()}, {}};
+    ZoneCheckpoint c{phase, k, s, checkpoint_axes(phase), {v.begin(), v.end()}, {}};
     if (zone) c.zone = *zone;
     opt_.on_checkpoint(c);
   }
@@ -265,11 +329,12 @@ class ZoneEngine {
       throw std::invalid_argument("resume: the checkpoint's phase '" + c.phase +
                                   "' does not belong to this computation (method " +
                                   std::string(to_string(opt_.method)) + ")");
-    const Grid<NJ>& g = phase_grid(c.phase);
-    const bool same = same_nodes(c.axes, g.axis_list());
-    const std::size_t n = grid_.size();
+    const bool same = same_nodes(c.axes, checkpoint_axes(c.phase));
+    const std::size_t n = slab_.stored_size();
+    const Slab& current = c.phase == "baseline" ? base_slab_ : slab_;
     const bool zone_needed = c.phase != "zone";
-    if (!same || c.current.size() != std::size_t(g.size()) || (zone_needed && c.zone.size() != n))
+    if (!same || c.current.size() != std::size_t(current.stored_size()) ||
+        (zone_needed && c.zone.size() != n))
       throw std::invalid_argument("resume: the checkpoint's grid differs from the scenario's");
   }
 
@@ -306,7 +371,7 @@ class ZoneEngine {
     ego_ = std::make_unique<EgoSnapshots>(ego_grid_.size(), sc_.ego_snapshots, sc_.horizon);
     std::span<float> v0 = ego_->at_index(0);
     fill_grid(
-        ego_grid_, ego_tab_, threads_,
+        ego_grid_, ego_slab_, ego_tab_, threads_,
         [&](const Point<float, NE>& p) {
           return std::max(model_.completion(p), ego_constraint(p));
         },
@@ -335,7 +400,7 @@ class ZoneEngine {
       if (path_) {
         std::vector<float> fine(ego_grid_.size());
         fill_grid(
-            ego_grid_, ego_tab_, threads_,
+            ego_grid_, ego_slab_, ego_tab_, threads_,
             [&](const Point<float, NE>& p) { return model_.path_constraint(p); }, fine);
         path_lifted_.resize(lifted_grid_.size());
         cell_minimum(lifted_grid_, ego_grid_, sc_.ego_refinement, fine, path_lifted_);
@@ -393,10 +458,10 @@ class ZoneEngine {
       fill([&](int i) { return ego[i * last]; });
   }
 
-  // v = max(V_E lifted, G_col) over the grid.
+  // v = max(V_E lifted, G_col) over the planes this rank stores.
   void assign_target(std::span<const float> ve, std::span<float> v) const {
     const int n = grid_.points(NJ - 1);
-    for_each_line(grid_, threads_, [&](std::int64_t line, const std::array<int, NJ>& idx) {
+    for_each_stored_line(grid_, slab_, threads_, [&](std::int64_t line, const auto& idx) {
       target_line(std::span<const int>(idx.data(), NJ - 1), ve, v.subspan(line * n, n));
     });
   }
@@ -421,7 +486,7 @@ class ZoneEngine {
     if (r) {
       out.zone = r->current;
     } else {
-      out.zone.resize(grid_.size());
+      out.zone.resize(slab_.stored_size());
       lifted_ego_value(0, fine, ve);
       assign_target(ve, out.zone);
     }
@@ -430,8 +495,8 @@ class ZoneEngine {
     add_target(h, ve);
     add_path_constraint(h);
     record(out.summary, out.summary.zone,
-           solve(grid_, joint_, sc_.solver, resumed(joint_problem(sc_.horizon, fused_mode()), r),
-                 std::span<float>(out.zone), h));
+           solve_joint(grid_, joint_, resumed(joint_problem(sc_.horizon, fused_mode()), r),
+                       out.zone, h));
   }
 
   // Collision at t_k = k T / K: V^{t_k} solved over [0, t_k] from max(V_E(T - t_k), G_col).
@@ -443,8 +508,8 @@ class ZoneEngine {
       return;
     }
     const ZoneCheckpoint* r = resuming("sweep");
-    std::vector<float> fine(ego_grid_.size()), ve(lifted_grid_.size()), v(grid_.size());
-    out.zone.assign(grid_.size(), std::numeric_limits<float>::infinity());
+    std::vector<float> fine(ego_grid_.size()), ve(lifted_grid_.size()), v(slab_.stored_size());
+    out.zone.assign(v.size(), std::numeric_limits<float>::infinity());
     int k0 = 0;
     if (r) k0 = r->sweep_index, out.zone = r->zone, v = r->current;
     for (int k = k0; k <= K && out.summary.reason == StopReason::ReachedHorizon; ++k) {
@@ -458,10 +523,10 @@ class ZoneEngine {
         const std::string label = "zone " + std::to_string(k) + "/" + std::to_string(K);
         SolveHooks<float> h = hooks(label, "sweep", k, &out.zone);
         add_path_constraint(h);
-        record(out.summary, out.summary.zone,
-               solve(grid_, joint_, sc_.solver,
-                     resumed(joint_problem(t, ReachMode::Set), resume_k ? r : nullptr),
-                     std::span<float>(v), h));
+        record(
+            out.summary, out.summary.zone,
+            solve_joint(grid_, joint_,
+                        resumed(joint_problem(t, ReachMode::Set), resume_k ? r : nullptr), v, h));
         ++out.summary.zone_solves;
       }
       if (out.summary.reason != StopReason::ReachedHorizon) break;
@@ -478,9 +543,9 @@ class ZoneEngine {
     if (r) {
       v = r->current;
     } else {
-      v.resize(base_grid_.size());
+      v.resize(base_slab_.stored_size());
       fill_grid(
-          base_grid_, base_tab_, threads_,
+          base_grid_, base_slab_, base_tab_, threads_,
           [&](const auto& p) { return model_.collision(StoredJoint::to_system(p)); },
           std::span<float>(v));
       // The zone is finished: keep it, whatever happens to the baseline solve.
@@ -490,8 +555,8 @@ class ZoneEngine {
     if (opt_.on_checkpoint)
       h.on_checkpoint = [&](double t, std::span<const float> now) { keep_zone(now, out.zone, t); };
     record(out.summary, out.summary.baseline,
-           solve(base_grid_, base_joint_, sc_.solver,
-                 resumed(joint_problem(sc_.horizon, ReachMode::Tube), r), std::span<float>(v), h));
+           solve_joint(base_grid_, base_joint_,
+                       resumed(joint_problem(sc_.horizon, ReachMode::Tube), r), v, h));
     if constexpr (Base::free)
       out.baseline = resample_heading(v);
     else
@@ -511,7 +576,9 @@ class ZoneEngine {
   }
 
   // The free baseline `v` (base_grid_) at the zone's nodes: linear in the periodic ego heading
-  // between its two nearest nodes of the baseline's grid (the other axes are the zone's).
+  // between its two nearest nodes of the baseline's grid (the other axes are the zone's). On the
+  // planes this rank stores: the heading is not the first axis, so both grids' slabs hold the
+  // same planes.
   std::vector<float> resample_heading(std::span<const float> v) const {
     const int k = position[Base::type::ego_heading_axis];
     const Axis& zone_psi = grid_.axis(k);
@@ -525,13 +592,14 @@ class ZoneEngine {
       below[j] = int(((std::int64_t(fl) % m) + m) % m);
       weight[j] = float(t - fl);
     }
-    std::vector<float> out(grid_.size());
+    std::vector<float> out(slab_.stored_size());
     const std::int64_t base_stride = base_grid_.stride(k);
     const int n = grid_.points(NJ - 1);
     static_assert(position[Base::type::ego_heading_axis] != NJ - 1, "the heading is a line axis");
-    for_each_line(grid_, threads_, [&](std::int64_t line, const std::array<int, NJ>& idx) {
+    static_assert(position[Base::type::ego_heading_axis] != 0, "the heading is not split");
+    for_each_stored_line(grid_, slab_, threads_, [&](std::int64_t line, const auto& idx) {
       const int j = idx[k];
-      std::int64_t b = 0;
+      std::int64_t b = -base_slab_.origin();
       for (int a = 0; a + 1 < NJ; ++a) b += (a == k ? 0 : idx[a]) * base_grid_.stride(a);
       const float* lo = v.data() + b + below[j] * base_stride;
       const float* hi = v.data() + b + ((below[j] + 1) % m) * base_stride;
@@ -555,6 +623,8 @@ class ZoneEngine {
   AxisTables<float, NJ> tab_;
   AxisTables<float, NJ> base_tab_;
   AxisTables<float, NE> ego_tab_;
+  Slab slab_, base_slab_;  // what this rank stores of grid_ and base_grid_ (slab.hpp)
+  Slab ego_slab_;          // all of ego_grid_: every rank solves the ego
   std::array<std::int64_t, NJ> ego_stride_in_joint_{};
   bool path_ = false;
   std::vector<float> path_lifted_;  // the path constraint's cell minimum on lifted_grid_

@@ -62,8 +62,11 @@ auto with_engine(const Scenario& scenario, const ZoneOptions& options, F&& f) {
   // Before the engine's per-axis tables: a zone holds at least two joint-grid arrays.
   double points = 1;
   for (const Axis& a : scenario.axes) points *= a.points;
-  check_fits_in_memory(8 * points,
-                       fmt::format("the zone computation on {:.4g} grid points", points));
+  // A distributed computation holds about its share on each rank (the plan checks it exactly).
+  check_on_all_ranks(options.comm, [&] {
+    check_fits_in_memory(8 * points / (options.comm ? options.comm->ranks() : 1),
+                         fmt::format("the zone computation on {:.4g} grid points", points));
+  });
   return std::visit(
       [&](const auto& maneuver) {
         const auto model =
@@ -82,9 +85,9 @@ ZonePlan plan_zone(const Scenario& scenario, const ZoneOptions& options) {
 
 ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options) {
   return with_engine(scenario, options, [&](auto& engine) {
-    check_zone_plan(engine.plan(), scenario, options);
+    check_on_all_ranks(options.comm, [&] { check_zone_plan(engine.plan(), scenario, options); });
     ZoneValues z = engine.run();
-    if (z.summary.reason == StopReason::ReachedHorizon)
+    if (z.summary.reason == StopReason::ReachedHorizon && !z.zone.empty())
       lower_values(scenario, z, scenario.zone_margin(), scenario.baseline_margin());
     return z;
   });
@@ -102,9 +105,11 @@ std::string ZonePlan::report() const {
   std::string steps = fmt::format("ego {:.0f}, zone {:.0f}", ego_steps, zone_steps);
   if (baseline_steps > 0) steps += fmt::format(", baseline {:.0f}", baseline_steps);
   return fmt::format(
-      "plan: {} steps (joint dt {:.4g} s); peak memory at most {:.1f} MiB of {:.0f} MiB "
+      "plan: {} steps (joint dt {:.4g} s); peak memory at most {:.1f} MiB{} of {:.0f} MiB "
       "available",
-      steps, joint_dt, planned_peak(*this) / mib, double(available_memory_bytes()) / mib);
+      steps, joint_dt, planned_peak(*this) / mib,
+      ranks > 1 ? fmt::format(" per rank of {} (rank 0, which gathers the results)", ranks) : "",
+      double(available_memory_bytes()) / mib);
 }
 
 bool ZonePlan::exceeds_available_memory() const {

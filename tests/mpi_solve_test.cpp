@@ -22,6 +22,11 @@ namespace {
 
 constexpr double pi = std::numbers::pi;
 std::unique_ptr<SlabComm> comm;
+}  // namespace
+
+SlabComm* test_comm = nullptr;  // the other test files' view of `comm`
+
+namespace {
 
 template <class T, int N, class F>
 std::vector<T> sample(const Grid<N>& grid, F&& f) {
@@ -234,6 +239,7 @@ TEST(DistributedSolve, RefusesAPeriodicFirstAxisAndAValuesArrayOfTheWrongSize) {
 int main(int argc, char** argv) {
   hjzones::MpiSession mpi(argc, argv);
   hjzones::comm = hjzones::mpi_world_comm();
+  hjzones::test_comm = hjzones::comm.get();
   ::testing::InitGoogleTest(&argc, argv);
   // Only rank 0 prints; every rank's failures still fail its exit code.
   if (hjzones::comm->rank() != 0) {

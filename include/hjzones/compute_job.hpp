@@ -28,6 +28,10 @@ struct ComputeJob {
   double checkpoint_every = 300;     // s of wall time between checkpoints; 0: only when stopped
   bool resume = false;               // continue from OUT.checkpoint
   std::string out_argument = "out";  // how errors name `out` (the command line: "--out")
+  // The ranks of a distributed computation (slab.hpp, mpi_comm.hpp): every rank runs the job;
+  // rank 0 reports, writes OUT and its own checkpoint OUT.checkpoint.rank0of4 (each rank its
+  // own). Every check is made on all ranks at once (RanksRefused). Null: one process.
+  SlabComm* comm = nullptr;
 
   // Throws std::invalid_argument naming the field ("ComputeJob.FIELD") and its constraint.
   void validate() const;
@@ -50,12 +54,13 @@ struct ComputeJobSummary {
   ZoneSummary zone;                // zone.reason: ReachedHorizon when the file was written
   bool written = false;            // OUT holds the new zone file
   bool checkpoint_written = true;  // the last checkpoint due was written (none due: true)
-  std::string checkpoint_path;     // OUT.checkpoint
+  std::string checkpoint_path;     // OUT.checkpoint (with several ranks: this rank's)
 };
 
-// Runs the job. Throws std::invalid_argument, before any step, for a bad job, scenario, output
-// path or plan; a stopped run (reason Interrupted, or the step limit of a phase) returns with
-// `written` false and, if `checkpoint_written`, a checkpoint to resume from.
+// Runs the job. Throws std::invalid_argument (RanksRefused with several ranks), before any step,
+// for a bad job, scenario, output path or plan; a stopped run (reason Interrupted, or the step
+// limit of a phase) returns with `written` false and, if `checkpoint_written`, a checkpoint to
+// resume from.
 ComputeJobSummary run_compute_job(const ComputeJob& job, const ComputeJobEvents& events = {});
 
 }  // namespace hjzones

@@ -22,4 +22,13 @@ class MpiSession {
 // The ranks of MPI_COMM_WORLD (an MpiSession must be alive).
 std::unique_ptr<SlabComm> mpi_world_comm();
 
+// Whether an MPI launcher (mpirun, mpiexec, srun) started this process: the environment
+// variables each sets for its ranks. `hjzones` starts MPI only then; without a launcher it is one
+// process and never calls MPI.
+bool launched_by_mpi();
+
+// Ends every rank of the job with exit status `code` (an error on one rank that the others
+// cannot know of, which would leave them waiting).
+[[noreturn]] void mpi_abort(int code);
+
 }  // namespace hjzones

@@ -14,7 +14,10 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <span>
+#include <stdexcept>
+#include <string>
 
 namespace hjzones {
 
@@ -57,5 +60,22 @@ class SlabComm {
   virtual void gather_owned(const void* values, std::size_t element_bytes, int planes,
                             std::int64_t plane_size, int ghost, void* global) = 0;
 };
+
+// What every rank of a distributed computation throws when a check failed on one or more of them
+// (check_on_all_ranks): `here` on the ranks where it failed (what() is their own message), else
+// what() counts the ranks that refused.
+class RanksRefused : public std::runtime_error {
+ public:
+  RanksRefused(const std::string& what, bool here) : std::runtime_error(what), here_(here) {}
+  bool here() const { return here_; }
+
+ private:
+  bool here_;
+};
+
+// Runs `check` on every rank of `comm` and, if it threw on any, throws RanksRefused on all of them,
+// so that no rank goes on into a collective operation that the others have left. Without
+// `comm`, or with one rank, it just runs `check` (its exceptions unchanged).
+void check_on_all_ranks(SlabComm* comm, const std::function<void()>& check);
 
 }  // namespace hjzones

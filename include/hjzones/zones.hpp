@@ -12,6 +12,7 @@
 
 #include "hjzones/aligned_array.hpp"
 #include "hjzones/scenario.hpp"
+#include "hjzones/slab.hpp"
 #include "hjzones/solve_summary.hpp"
 
 namespace hjzones {
@@ -46,6 +47,12 @@ struct ZoneOptions {
   const ZoneCheckpoint* resume = nullptr;
   // > 0: every joint solve stops after this many steps (StopReason::MaxSteps), for benchmarks.
   int joint_max_steps = 0;
+  // A distributed computation (slab.hpp; mpi_comm.hpp over MPI): every rank of `comm` calls
+  // compute_zone with the same scenario and options, solves its slab of the joint grid (the ego
+  // on every rank), and rank 0 receives the results (ZoneValues' zone and baseline hold the whole
+  // grid there, nothing on the other ranks). Checkpoints then hold each rank's slab. Null: one
+  // process.
+  SlabComm* comm = nullptr;
 
   void validate() const;  // names the field
 };
@@ -73,7 +80,8 @@ struct ZonePlan {
   double ego_steps = 0;
   double zone_steps = 0;      // fused: one solve; sweep: summed over its K solves
   double baseline_steps = 0;  // 0 without a baseline
-  double peak_bytes = 0;      // upper bound of the arrays held at once
+  double peak_bytes = 0;      // upper bound of the arrays held at once (this rank's)
+  int ranks = 1;              // of a distributed computation (ZoneOptions::comm)
 
   // One line: the steps of each phase, the joint step, and the peak memory (the arrays plus what
   // the process holds already) against the memory available now.

@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# hjzones compute under mpirun: each demo scenario (a shortened horizon, its grid as shipped) on
+# 3 ranks writes the zone and baseline of one process bit for bit; SIGTERM to the job leaves one
+# checkpoint per rank, from which the same number of ranks resumes to the same file; a resume on
+# another number of ranks, a command that runs as one process, and more ranks than the first
+# axis has nodes are refused with a message.
+set -euo pipefail
+cli="$1"
+mpiexec="$2"
+scenarios="$3"
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+# Open MPI refuses to run as root unless told (CI containers); ranks may outnumber the cores.
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+export OMPI_MCA_btl_vader_single_copy_mechanism=none
+run() { "$mpiexec" --oversubscribe -np "$@"; }
+
+for demo in lane_change_demo turn90_demo emergency_stop_demo; do
+  sed 's/^horizon = .*/horizon = 0.15/' "$scenarios/$demo.toml" >"$dir/$demo.toml"
+  "$cli" compute "$dir/$demo.toml" --baseline --threads 1 --quiet --out "$dir/one.h5" >/dev/null 2>&1
+  run 3 "$cli" compute "$dir/$demo.toml" --baseline --threads 1 --quiet --out "$dir/three.h5" \
+    >"$dir/log" 2>&1 || { cat "$dir/log"; exit 1; }
+  grep -q "per rank of 3" "$dir/log"
+  h5diff "$dir/one.h5" "$dir/three.h5" /value /value
+  h5diff "$dir/one.h5" "$dir/three.h5" /baseline /baseline
+  echo "$demo: 3 ranks = 1 process"
+done
+
+# SIGTERM (a scheduler's pre-kill) to the job: every rank stops after the same step and leaves
+# its checkpoint; the same 2 ranks resume to the uninterrupted file.
+wait_for_start() {
+  for _ in $(seq 300); do grep -q "plan:" "$1" 2>/dev/null && return 0; sleep 0.1; done
+  echo "the solve did not start"; cat "$1"; exit 1
+}
+sed 's/^horizon = .*/horizon = 4.0/' "$scenarios/lane_change_demo.toml" >"$dir/long.toml"
+"$cli" compute "$dir/long.toml" --threads 1 --quiet --out "$dir/long_one.h5" >/dev/null 2>&1
+# mpiexec itself in the background (not the function: $! would be a subshell's).
+"$mpiexec" --oversubscribe -np 2 "$cli" compute "$dir/long.toml" --threads 1 --quiet \
+  --checkpoint-every 0 --out "$dir/long.h5" >"$dir/int" 2>&1 &
+pid=$!
+wait_for_start "$dir/int"
+sleep 1
+kill -TERM "$pid"
+rc=0
+wait "$pid" || rc=$?
+if [ "$rc" -ne 0 ] && [ ! -e "$dir/long.h5" ]; then
+  test -s "$dir/long.h5.checkpoint.rank0of2"
+  test -s "$dir/long.h5.checkpoint.rank1of2"
+  # another number of ranks finds no checkpoint of its own
+  if run 3 "$cli" compute "$dir/long.toml" --threads 1 --quiet --resume --out "$dir/long.h5" \
+    >"$dir/err" 2>&1; then
+    echo "expected a resume on 3 ranks of a 2-rank checkpoint to be refused"; exit 1
+  fi
+  grep -q "long.h5.checkpoint.rank0of3" "$dir/err"
+  run 2 "$cli" compute "$dir/long.toml" --threads 1 --quiet --resume --out "$dir/long.h5" \
+    >"$dir/res" 2>&1 || { cat "$dir/res"; exit 1; }
+  grep -q "resuming from" "$dir/res"
+  test ! -e "$dir/long.h5.checkpoint.rank0of2"
+  test ! -e "$dir/long.h5.checkpoint.rank1of2"
+else
+  echo "note: the job finished before SIGTERM (rc $rc); resume not exercised"; cat "$dir/int"
+fi
+h5diff "$dir/long_one.h5" "$dir/long.h5" /value /value
+
+# Refusals, each on every rank at once (the job ends, none waits for another).
+if run 2 "$cli" volume "$dir/one.h5" >/dev/null 2>"$dir/err"; then
+  echo "expected volume on 2 ranks to be refused"; exit 1
+fi
+grep -q "runs as one process" "$dir/err"
+sed 's/^horizon = .*/horizon = 0.3/' "$scenarios/emergency_stop_demo.toml" >"$dir/stop.toml"
+if run 6 "$cli" compute "$dir/stop.toml" --quiet --out "$dir/six.h5" >"$dir/out" 2>"$dir/err"; then
+  echo "expected 6 ranks on a 5-node first axis to be refused"; exit 1
+fi
+grep -q "fewer than the 6 ranks" "$dir/err"
+test ! -e "$dir/six.h5"
+echo "cli_mpi_test: ok"
