@@ -309,7 +309,8 @@ class ZoneEngine {
     std::vector<Axis> axes = phase_grid(phase).axis_list();
     const Slab& s = phase == "baseline" ? base_slab_ : slab_;
     Axis& first = axes[0];
-    const double lower = first.coordinate(s.stored_begin), upper = first.coordinate(s.stored_end - 1);
+    const double lower = first.coordinate(s.stored_begin),
+                 upper = first.coordinate(s.stored_end - 1);
     if (s.stored_end - s.stored_begin < first.points)
       first.lower = lower, first.upper = upper, first.points = s.stored_end - s.stored_begin;
     return axes;
