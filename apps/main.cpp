@@ -103,11 +103,13 @@ int main(int argc, char** argv) {
     }
     for (const cli::Command& c : commands)
       if (c.app->parsed()) {
+        // Every rank knows this alike: rank 0 says it, and they all end without MPI_Abort.
         if (several && c.app->get_name() != "compute")
-          throw std::invalid_argument(fmt::format(
-              "hjzones {} runs as one process; of the commands only compute runs on several "
-              "ranks (mpirun -np K hjzones compute ...)",
-              c.app->get_name()));
+          throw RanksRefused(fmt::format("hjzones {} runs as one process; of the commands only "
+                                         "compute runs on several ranks (mpirun -np K hjzones "
+                                         "compute ...)",
+                                         c.app->get_name()),
+                             rank == 0);
         return c.run();
       }
     throw std::logic_error("no command was parsed");

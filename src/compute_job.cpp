@@ -116,8 +116,8 @@ ComputeJobSummary run_compute_job(const ComputeJob& job, const ComputeJobEvents&
       if (when[0] != -when[1] || when[2] != -when[3])
         throw std::invalid_argument(fmt::format(
             "{}: the ranks' checkpoints are from different steps (s = {:.6g} to {:.6g}); delete "
-            "them (OUT.checkpoint.rank*) or run without --resume",
-            out.checkpoint_path, -when[1], when[0]));
+            "them ({}.checkpoint.rank*) or run without --resume",
+            out.checkpoint_path, -when[1], when[0], job.out));
     });
     emit(events.message, fmt::format("resuming from {} (phase {}, s = {:.4g})", out.checkpoint_path,
                                      resume_from.phase, resume_from.time));

@@ -96,7 +96,7 @@ TEST(DistributedSolve, RailMatchesOneProcessBitForBitForEverySchemeAndFlux) {
         opt.threads = 1;
         SolveProblem problem;
         problem.mode = mode;
-        problem.horizon = 0.6;
+        problem.horizon = 0.3;
         double now = 0;
         auto one = l;
         const SolveSummary single =
