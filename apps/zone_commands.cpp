@@ -250,6 +250,11 @@ Command add_compute_command(CLI::App& app, SlabComm* ranks) {
                    "Ctrl-C)")
       ->check(number_check("--checkpoint-every", 0, false));
   compute->add_flag("--resume", job.resume, "continue from OUT.checkpoint");
+  compute
+      ->add_option("--memory-per-rank", job.memory_per_rank_mib,
+                   "refuse, before the first step, a plan needing more MiB than this on a rank "
+                   "(or the one process); default: the machine's memory only")
+      ->check(number_check("--memory-per-rank", 0, false));
   compute->add_option("--out", job.out, "zone file to write (HDF5)")->required();
   return {compute, [req, method] {
             req->job.method = parse_method(*method);

@@ -91,7 +91,7 @@ py::array grid(py::object self, const std::string& dataset) {
 Zone compute(const std::string& scenario, const std::string& out, bool baseline, int threads,
              const std::function<void(const std::string&, double, double)>& progress,
              const std::function<void(const std::string&)>& log, bool resume,
-             double checkpoint_every, const std::string& accuracy) {
+             double checkpoint_every, const std::string& accuracy, double memory_per_rank_mib) {
   ComputeJob job;
   job.scenario = scenario;
   job.out = out;
@@ -100,6 +100,7 @@ Zone compute(const std::string& scenario, const std::string& out, bool baseline,
   job.resume = resume;
   job.checkpoint_every = checkpoint_every;
   job.accuracy = accuracy;
+  job.memory_per_rank_mib = memory_per_rank_mib;
   PythonJob py_job;
   ComputeJobEvents events;
   events.stop_requested = py_job.stop_flag();
@@ -198,10 +199,11 @@ PYBIND11_MODULE(hjzones, m) {
           "the zone's coordinates of an object seen from the ego (world poses)");
   m.def("compute", &compute, "scenario"_a, "out"_a, "baseline"_a = true, "threads"_a = 0,
         "progress"_a = nullptr, "log"_a = nullptr, "resume"_a = false, "checkpoint_every"_a = 300.0,
-        "accuracy"_a = "",
+        "accuracy"_a = "", "memory_per_rank_mib"_a = 0.0,
         "computes a scenario's zone into the file `out` (as `hjzones compute`) and opens it; "
         "progress(phase, time, horizon) after each step, log(line) for each line of its report; "
-        "stopped (Ctrl-C), it leaves OUT.checkpoint for resume=True");
+        "stopped (Ctrl-C), it leaves OUT.checkpoint for resume=True; memory_per_rank_mib > 0 "
+        "refuses a plan needing more (as --memory-per-rank)");
   bind_scene(m);
   bind_verification(m);
 }

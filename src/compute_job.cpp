@@ -58,6 +58,9 @@ void ComputeJob::validate() const {
   if (!(checkpoint_every >= 0 && std::isfinite(checkpoint_every)))
     fail("checkpoint_every",
          fmt::format("must be a finite number of seconds >= 0, got {}", checkpoint_every));
+  if (!(memory_per_rank_mib >= 0 && std::isfinite(memory_per_rank_mib)))
+    fail("memory_per_rank_mib",
+         fmt::format("must be a finite number of MiB >= 0, got {}", memory_per_rank_mib));
 }
 
 ComputeJobSummary run_compute_job(const ComputeJob& job, const ComputeJobEvents& all_events) {
@@ -89,6 +92,7 @@ ComputeJobSummary run_compute_job(const ComputeJob& job, const ComputeJobEvents&
     opt.on_step = events.on_step;
     opt.stop_requested = events.stop_requested;
     opt.checkpoint_every_seconds = job.checkpoint_every;
+    opt.memory_per_rank_bytes = job.memory_per_rank_mib * 1048576.0;
     opt.comm = comm;
 
     for (const std::string& p : {job.out, out.checkpoint_path})

@@ -27,17 +27,36 @@ ConvolutionMethod parse_method(std::string_view s) {
   throw std::invalid_argument(fmt::format("method '{}' is not one of fused|sweep", s));
 }
 
+namespace {
+constexpr double mib = 1048576.0;
+// The arrays on top of what the process holds already (libraries, the scenario).
+double planned_peak(const ZonePlan& p) {
+  return p.peak_bytes + double(peak_resident_bytes());
+}
+}  // namespace
+
 void ZoneOptions::validate() const {
   auto fail = [](const std::string& m) { throw std::invalid_argument("zone options: " + m); };
   if (joint_max_steps < 0) fail(fmt::format("joint_max_steps = {} must be >= 0", joint_max_steps));
   if (!(checkpoint_every_seconds >= 0))
     fail(fmt::format("checkpoint_every_seconds = {} must be >= 0", checkpoint_every_seconds));
+  if (!(memory_per_rank_bytes >= 0 && std::isfinite(memory_per_rank_bytes)))
+    fail(fmt::format("memory_per_rank_bytes = {} must be a finite number >= 0",
+                     memory_per_rank_bytes));
 }
 
 void check_zone_plan(const ZonePlan& p, const Scenario& s, const ZoneOptions& o) {
   check_fits_in_memory(p.peak_bytes, fmt::format("the zone computation on {} joint and {} ego "
                                                  "grid points",
                                                  p.joint_points, p.ego_points));
+  if (o.memory_per_rank_bytes > 0 && planned_peak(p) > o.memory_per_rank_bytes)
+    throw std::invalid_argument(fmt::format(
+        "the zone computation on {} joint grid points needs {:.1f} MiB {}, more than the limit of "
+        "{:.1f} MiB per rank (--memory-per-rank); run it on more ranks (mpirun -np K) or raise "
+        "the limit",
+        p.joint_points, planned_peak(p) / mib,
+        p.ranks > 1 ? fmt::format("on this rank of {}", p.ranks) : std::string("in one process"),
+        o.memory_per_rank_bytes / mib));
   const double limit = s.solver.step_limit;
   auto check = [&](double steps, double dt, const char* what) {
     if (!(steps <= limit))
@@ -92,14 +111,6 @@ ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options) {
     return z;
   });
 }
-
-namespace {
-constexpr double mib = 1048576.0;
-// The arrays on top of what the process holds already (libraries, the scenario).
-double planned_peak(const ZonePlan& p) {
-  return p.peak_bytes + double(peak_resident_bytes());
-}
-}  // namespace
 
 std::string ZonePlan::report() const {
   std::string steps = fmt::format("ego {:.0f}, zone {:.0f}", ego_steps, zone_steps);

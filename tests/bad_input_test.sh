@@ -186,6 +186,11 @@ expect_error "10 unknown subcommand" "unknown subcommand 'frobnicate'" "$cli" fr
 expect_error "10 range message" "'-1' must be a finite number >= 0" \
   "$cli" compute "$dir/tiny.toml" --checkpoint-every -1 --out "$dir/t.h5"
 grep -q "1797693" "$dir/stderr" && fail "10: DBL_MAX printed in full"
+expect_error "10 memory limit range" "--memory-per-rank" \
+  "$cli" compute "$dir/tiny.toml" --memory-per-rank -5 --out "$dir/t.h5"
+expect_error "10 memory limit below the plan" "more than the limit of 1.0 MiB per rank" \
+  "$cli" compute "$dir/tiny.toml" --memory-per-rank 1 --out "$dir/mem.h5"
+test ! -e "$dir/mem.h5" || fail "10: a refused plan wrote its output"
 
 # 11. Duplicate axis names in a file are an error.
 cp "$dir/tiny.h5" "$dir/dup.h5"

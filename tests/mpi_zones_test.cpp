@@ -1,12 +1,14 @@
 // The distributed zone computation against the one-process one on the three demo scenarios
 // (shortened horizons, their grids and models as shipped), under mpirun with 1 to 4 ranks: the
 // zone and the baseline bit for bit, for the fused and the swept convolution.
+#include <array>
 #include <cstring>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "hjzones/resources.hpp"
 #include "hjzones/slab.hpp"
 #include "hjzones/zones.hpp"
 
@@ -68,6 +70,30 @@ TEST(DistributedZones, AFieldRefusedOnOneRankIsRefusedOnAll) {
   ZoneOptions opt;
   opt.comm = test_comm;
   EXPECT_ANY_THROW(compute_zone(sc, opt));
+}
+
+// The per-rank memory limit: a plan over it in one process is refused before anything is
+// allocated, and the same grid on several ranks, each planning less, runs under it.
+TEST(DistributedZones, APlanOverThePerRankLimitInOneProcessRunsOnSeveralRanks) {
+  if (test_comm->ranks() == 1) return;
+  Scenario sc = demo("turn90_demo", 0.1);
+  sc.axes[0].points *= 3;  // x_R: the arrays, not the process, set the figures
+  ZoneOptions one;
+  const ZonePlan single = plan_zone(sc, one);
+  ZoneOptions split;
+  split.comm = test_comm;
+  std::array<double, 1> largest{plan_zone(sc, split).peak_bytes};
+  test_comm->max_all(largest);
+  EXPECT_LT(largest[0], 0.9 * single.peak_bytes);
+  const double limit = double(peak_resident_bytes()) + (single.peak_bytes + largest[0]) / 2;
+  one.memory_per_rank_bytes = split.memory_per_rank_bytes = limit;
+  try {
+    check_zone_plan(single, sc, one);
+    ADD_FAILURE() << "a plan over the limit was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("more than the limit"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(compute_zone(sc, split).summary.reason, StopReason::ReachedHorizon);
 }
 
 }  // namespace

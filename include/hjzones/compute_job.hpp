@@ -26,6 +26,7 @@ struct ComputeJob {
   std::string accuracy;  // a preset replacing the scenario's scheme, RK order and CFL; "": none
   bool warn_boundary = true;         // warn where the zone or baseline touches a face of the box
   double checkpoint_every = 300;     // s of wall time between checkpoints; 0: only when stopped
+  double memory_per_rank_mib = 0;    // > 0: refuse a plan needing more on a rank (MiB)
   bool resume = false;               // continue from OUT.checkpoint
   std::string out_argument = "out";  // how errors name `out` (the command line: "--out")
   // The ranks of a distributed computation (slab.hpp, mpi_comm.hpp): every rank runs the job;

@@ -47,6 +47,9 @@ struct ZoneOptions {
   const ZoneCheckpoint* resume = nullptr;
   // > 0: every joint solve stops after this many steps (StopReason::MaxSteps), for benchmarks.
   int joint_max_steps = 0;
+  // > 0: the most memory (bytes) the computation may plan for on one rank (or one process), on
+  // top of the machine's: a scheduler's limit, or a node's memory shared by several ranks.
+  double memory_per_rank_bytes = 0;
   // A distributed computation (slab.hpp; mpi_comm.hpp over MPI): every rank of `comm` calls
   // compute_zone with the same scenario and options, solves its slab of the joint grid (the ego
   // on every rank), and rank 0 receives the results (ZoneValues' zone and baseline hold the whole
@@ -92,7 +95,8 @@ struct ZonePlan {
 // Throws std::invalid_argument naming the field for invalid scenario or options.
 ZonePlan plan_zone(const Scenario& scenario, const ZoneOptions& options);
 // Throws std::invalid_argument with the figures when the plan needs more memory than the machine
-// has, or more steps in a phase than the scenario's solver.step_limit.
+// has or than options.memory_per_rank_bytes, or more steps in a phase than the scenario's
+// solver.step_limit.
 void check_zone_plan(const ZonePlan& plan, const Scenario& scenario, const ZoneOptions& options);
 
 // Computes the zone of a scenario on its grid (scenario.axes, joint order), its values lowered by

@@ -169,6 +169,10 @@ def test_compute_is_the_command_lines_job(tiny, tmp_path):
                         accuracy="high")
     with pytest.raises(ValueError, match="ComputeJob.checkpoint_every"):
         hjzones.compute(str(tmp_path / "tiny.toml"), out, checkpoint_every=-1.0)
+    with pytest.raises(ValueError, match="ComputeJob.memory_per_rank_mib"):
+        hjzones.compute(str(tmp_path / "tiny.toml"), out, memory_per_rank_mib=-1.0)
+    with pytest.raises(ValueError, match="more than the limit of 1.0 MiB"):
+        hjzones.compute(str(tmp_path / "tiny.toml"), out, memory_per_rank_mib=1.0)
 
 
 def test_verify_falsify_calibrate_are_the_command_lines_jobs(tmp_path):
