@@ -46,9 +46,9 @@ class PlaneType {
     if (plane_size > INT_MAX)
       throw std::invalid_argument(fmt::format(
           "MPI: a plane of {} points exceeds a message's {} entries", plane_size, INT_MAX));
-    const MPI_Datatype element = element_bytes == 8 ? MPI_DOUBLE : MPI_FLOAT;
     if (element_bytes != 4 && element_bytes != 8)
       throw std::invalid_argument(fmt::format("MPI: entries of {} bytes", element_bytes));
+    const MPI_Datatype element = element_bytes == 8 ? MPI_DOUBLE : MPI_FLOAT;
     MPI_Type_contiguous(int(plane_size), element, &type_);
     MPI_Type_commit(&type_);
   }

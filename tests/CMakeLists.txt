@@ -49,8 +49,10 @@ if(HJZONES_MPI_BUILT)
   target_compile_definitions(hjzones_mpi_tests PRIVATE
     HJZONES_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
   set(mpi_rank_counts 1 2 3 4)
-  if(HJZONES_SANITIZE)
+  set(mpi_solve_filter "DistributedSolve.*")
+  if(HJZONES_SANITIZE)  # the exchange, the slab kernel's offsets, stop and resume; not the matrix
     set(mpi_rank_counts 2)
+    set(mpi_solve_filter "DistributedSolve.Air3D*:DistributedSolve.Ghost*:DistributedSolve.Stop*:DistributedSolve.Refuses*")
   else()
     add_test(NAME cli_mpi COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_mpi_test.sh
       $<TARGET_FILE:hjzones_cli> ${MPIEXEC_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scenarios)
@@ -65,7 +67,7 @@ if(HJZONES_MPI_BUILT)
   foreach(np ${mpi_rank_counts})
     add_test(NAME mpi_solve_np${np} COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np}
       --oversubscribe ${MPIEXEC_PREFLAGS} $<TARGET_FILE:hjzones_mpi_tests>
-      --gtest_filter=DistributedSolve.* ${MPIEXEC_POSTFLAGS})
+      --gtest_filter=${mpi_solve_filter} ${MPIEXEC_POSTFLAGS})
     list(APPEND mpi_tests mpi_solve_np${np})
   endforeach()
   foreach(np ${mpi_zone_rank_counts})

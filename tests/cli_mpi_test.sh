@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# hjzones compute under mpirun: each demo scenario (a shortened horizon, its grid as shipped) on
-# 3 ranks writes the zone and baseline of one process bit for bit; SIGTERM to the job leaves one
+# hjzones compute under mpirun: the lane change and emergency stop demos (a shortened horizon,
+# their grids as shipped; the turn's zone is compared on 2 and 4 ranks in mpi_zones_test.cpp) on
+# 3 ranks write the zone and baseline of one process bit for bit; SIGTERM to the job leaves one
 # checkpoint per rank, from which the same number of ranks resumes to the same file; a resume on
 # another number of ranks, a command that runs as one process, and more ranks than the first
 # axis has nodes are refused with a message.
@@ -15,7 +16,7 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 export OMPI_MCA_btl_vader_single_copy_mechanism=none
 run() { "$mpiexec" --oversubscribe -np "$@"; }
 
-for demo in lane_change_demo turn90_demo emergency_stop_demo; do
+for demo in lane_change_demo emergency_stop_demo; do
   sed 's/^horizon = .*/horizon = 0.15/' "$scenarios/$demo.toml" >"$dir/$demo.toml"
   "$cli" compute "$dir/$demo.toml" --baseline --threads 1 --quiet --out "$dir/one.h5" >/dev/null 2>&1
   run 3 "$cli" compute "$dir/$demo.toml" --baseline --threads 1 --quiet --out "$dir/three.h5" \

@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include "grid_samples.hpp"
+
 #include "hjzones/mpi_comm.hpp"
 #include "hjzones/permuted_system.hpp"
 #include "hjzones/solve.hpp"
@@ -28,17 +30,7 @@ SlabComm* test_comm = nullptr;  // the other test files' view of `comm`
 
 namespace {
 
-template <class T, int N, class F>
-std::vector<T> sample(const Grid<N>& grid, F&& f) {
-  std::vector<T> v(grid.size());
-  for (std::int64_t i = 0; i < grid.size(); ++i) {
-    const auto idx = grid.multi_index(i);
-    std::array<double, N> x;
-    for (int k = 0; k < N; ++k) x[k] = grid.coordinate(k, idx[k]);
-    v[i] = T(f(x));
-  }
-  return v;
-}
+using test_fixtures::sample;
 
 // The stored slab of this rank, cut from the whole grid's values.
 template <class T>

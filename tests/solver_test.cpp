@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "grid_samples.hpp"
+
 #include "hjzones/permuted_system.hpp"
 #include "hjzones/reference_solver.hpp"
 #include "hjzones/solve.hpp"
@@ -21,17 +23,7 @@ namespace {
 
 constexpr double pi = std::numbers::pi;
 
-template <class T, int N, class F>
-std::vector<T> sample(const Grid<N>& grid, F&& f) {
-  std::vector<T> v(grid.size());
-  for (std::int64_t i = 0; i < grid.size(); ++i) {
-    const auto idx = grid.multi_index(i);
-    std::array<double, N> x;
-    for (int k = 0; k < N; ++k) x[k] = grid.coordinate(k, idx[k]);
-    v[i] = T(f(x));
-  }
-  return v;
-}
+using test_fixtures::sample;
 
 Grid<2> square(int n, double half) {
   return Grid<2>(std::array<Axis, 2>{Axis{"x", "m", -half, half, n, false},

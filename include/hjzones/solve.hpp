@@ -2,8 +2,9 @@
 // time-to-go s from V(., 0) = target, over [0, horizon], with TVD Runge-Kutta time stepping
 // (docs/numerics.md: the sign convention, the schemes, the boundaries).
 //
-// Memory: the caller's value array plus 1 work array (RK1, RK2) or 2 (RK3), each grid-sized;
-// per thread (2 N + 2 g + 3) lines of the contiguous axis. Nothing else is grid-sized.
+// Memory: the caller's value array plus 1 work array (RK1, RK2) or 2 (RK3) of its size (the grid,
+// or in a distributed solve the rank's slab, slab.hpp); per thread (2 N + 2 g + 3) lines of the
+// contiguous axis. Nothing else is grid-sized.
 #pragma once
 
 #include <atomic>
