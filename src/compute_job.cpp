@@ -26,12 +26,26 @@ std::string grid_text(const std::vector<Axis>& axes) {
   return fmt::format("{} = {} points", s, point_count(axes));
 }
 
-// "the zone touches the grid boundary at x_R lower (12 nodes), ...: ..." or nothing. `closed`:
-// faces that cut nothing off (closed_faces, baseline_closed_faces).
+// "the zone touches the grid boundary at x_R lower (12 nodes), ...: ..." or nothing, from the
+// values of `block` (summed over the ranks of `comm`). `closed`: faces that cut nothing off
+// (closed_faces, baseline_closed_faces).
 std::optional<std::string> boundary_warning(const Scenario& sc, std::span<const float> v,
+                                            const GridBlock& block, SlabComm* comm,
                                             const char* what, const std::vector<GridFace>& closed) {
+  std::vector<BoundaryContact> contacts =
+      boundary_contacts(sc.axes, v, speed_axis_names(sc), closed, block);
+  if (comm && comm->ranks() > 1) {  // every face's count, lower and upper, summed
+    std::vector<std::int64_t> nodes(2 * sc.axes.size(), 0);
+    for (const BoundaryContact& c : contacts)
+      for (std::size_t k = 0; k < sc.axes.size(); ++k)
+        if (sc.axes[k].name == c.axis) nodes[2 * k + (c.upper ? 1 : 0)] = c.nodes;
+    comm->sum_all(nodes);
+    contacts.clear();
+    for (std::size_t f = 0; f < nodes.size(); ++f)
+      if (nodes[f] > 0) contacts.push_back({sc.axes[f / 2].name, f % 2 == 1, nodes[f]});
+  }
   std::string faces;
-  for (const BoundaryContact& c : boundary_contacts(sc.axes, v, speed_axis_names(sc), closed))
+  for (const BoundaryContact& c : contacts)
     faces += fmt::format("{}{} {} ({} nodes)", faces.empty() ? "" : ", ", c.axis,
                          c.upper ? "upper" : "lower", c.nodes);
   if (faces.empty()) return std::nullopt;
@@ -161,17 +175,17 @@ ComputeJobSummary run_compute_job(const ComputeJob& job, const ComputeJobEvents&
   out.zone = z.summary;
   if (z.summary.reason != StopReason::ReachedHorizon) return out;
   emit(events.message, indented(z.summary.report()));
-  // Rank 0 holds the results and writes them; every rank learns whether it could.
-  check_on_all_ranks(comm, [&] {
-    if (rank != 0) return;
-    if (job.warn_boundary) {
-      if (auto w = boundary_warning(sc, z.zone, "zone", closed_faces(sc))) emit(events.warning, *w);
-      if (job.baseline)
-        if (auto w = boundary_warning(sc, z.baseline, "baseline zone", baseline_closed_faces(sc)))
-          emit(events.warning, *w);
-    }
-    write_zone_file(job.out, sc, job.scenario, opt, z);
-  });
+  // Each rank holds its planes of the results (z.block); they count the faces together, and
+  // write the file together, one after the other.
+  if (job.warn_boundary) {
+    if (auto w = boundary_warning(sc, z.zone, z.block, comm, "zone", closed_faces(sc)))
+      emit(events.warning, *w);
+    if (job.baseline)
+      if (auto w = boundary_warning(sc, z.baseline, z.block, comm, "baseline zone",
+                                    baseline_closed_faces(sc)))
+        emit(events.warning, *w);
+  }
+  write_zone_file(job.out, sc, job.scenario, opt, z);
   out.written = true;
   std::filesystem::remove(out.checkpoint_path);
   emit(events.message, fmt::format("  wrote {}", job.out));

@@ -84,6 +84,38 @@ std::vector<std::int64_t> row_major_strides(const std::vector<Axis>& axes) {
   return s;
 }
 
+GridBlock GridBlock::whole(const std::vector<Axis>& axes) {
+  return {0, 0, axes.empty() ? 0 : axes[0].points};
+}
+
+bool GridBlock::is_whole(const std::vector<Axis>& axes) const {
+  return begin == 0 && end == axes[std::size_t(axis)].points;
+}
+
+std::int64_t GridBlock::points(const std::vector<Axis>& axes) const {
+  return point_count(axes) / axes[std::size_t(axis)].points * (end - begin);
+}
+
+std::vector<Axis> GridBlock::axes_of(const std::vector<Axis>& axes) const {
+  std::vector<Axis> out = axes;
+  Axis& a = out[std::size_t(axis)];
+  const Axis& whole_axis = axes[std::size_t(axis)];
+  a.lower = whole_axis.coordinate(begin), a.upper = whole_axis.coordinate(end - 1);
+  a.points = end - begin;
+  return out;
+}
+
+void GridBlock::validate(const std::vector<Axis>& axes, const std::string& context) const {
+  if (axis < 0 || axis >= int(axes.size()))
+    throw std::invalid_argument(
+        fmt::format("{}: block axis {} is outside 0..{}", context, axis, int(axes.size()) - 1));
+  const int n = axes[std::size_t(axis)].points;
+  if (!(begin >= 0 && begin < end && end <= n))
+    throw std::invalid_argument(
+        fmt::format("{}: block planes [{}, {}) of axis '{}' are not within [0, {}) or empty",
+                    context, begin, end, axes[std::size_t(axis)].name, n));
+}
+
 void validate_axes(const std::vector<Axis>& axes, const std::string& context) {
   if (axes.empty() || axes.size() > 7)
     throw std::invalid_argument(fmt::format("{}: rank {} is outside 1..7", context, axes.size()));

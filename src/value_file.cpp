@@ -39,7 +39,7 @@ struct ArrayRef {
 };
 
 void validate_for_write(const std::string& path, const ValueFileContents& header,
-                        const std::vector<ArrayRef>& arrays) {
+                        const std::vector<ArrayRef>& arrays, const GridBlock& block) {
   validate_axes(header.axes, path);
   if (!std::isfinite(header.time))
     throw std::invalid_argument(fmt::format("{}: time ({}) must be finite", path, header.time));
@@ -53,7 +53,8 @@ void validate_for_write(const std::string& path, const ValueFileContents& header
           fmt::format("{}: attribute '{}' contains a NUL character", path, name));
   }
   if (arrays.empty()) throw std::invalid_argument(path + ": at least one array is required");
-  const std::int64_t expected = point_count(header.axes);
+  block.validate(header.axes, path);
+  const std::int64_t expected = block.points(header.axes);
   std::set<std::string> seen;
   for (const ArrayRef& a : arrays) {
     if (a.name.empty()) throw std::invalid_argument(path + ": dataset names must not be empty");
@@ -64,8 +65,8 @@ void validate_for_write(const std::string& path, const ValueFileContents& header
       throw std::invalid_argument(fmt::format("{}: dataset '{}' given twice", path, a.name));
     if (static_cast<std::int64_t>(a.size) != expected)
       throw std::invalid_argument(
-          fmt::format("{}: dataset '{}' has {} values, expected {} (= point count of the axes)",
-                      path, a.name, a.size, expected));
+          fmt::format("{}: dataset '{}' has {} values, expected {} (= point count of the {})", path,
+                      a.name, a.size, expected, block.is_whole(header.axes) ? "axes" : "block"));
   }
 }
 
@@ -117,12 +118,16 @@ bool deflate_available() {
 }
 
 // Chunks of at most ~kChunkBytes: the fast axes are kept whole as long as they fit, the first
-// axis that does not fit is cut, and the slower ones get chunk length 1.
-std::vector<hsize_t> chunk_dims(const std::vector<hsize_t>& dims, hsize_t element_bytes) {
+// axis that does not fit is cut, and the slower ones get chunk length 1. Axis `one_plane` (-1:
+// none) gets chunk length 1 too: a file written in blocks of its planes, so that no chunk is
+// written twice (a compressed chunk rewritten takes new space in the file).
+std::vector<hsize_t> chunk_dims(const std::vector<hsize_t>& dims, hsize_t element_bytes,
+                                int one_plane) {
   const hsize_t budget = std::max<hsize_t>(1, kChunkBytes / element_bytes);
   std::vector<hsize_t> chunk(dims.size(), 1);
   hsize_t product = 1;
   for (std::size_t k = dims.size(); k-- > 0;) {
+    if (int(k) == one_plane) continue;
     chunk[k] = std::min(dims[k], std::max<hsize_t>(1, budget / product));
     product *= chunk[k];
     if (chunk[k] < dims[k]) break;
@@ -140,14 +145,39 @@ void check_io(herr_t status, const std::string& what, const WriteErrors& errors)
   check_status(status, what);
 }
 
+// Writes `array`, the block's values, into its part of dataset `dset` of shape `dims`.
+void write_block(hid_t dset, const std::vector<hsize_t>& dims, const ArrayRef& array,
+                 const GridBlock& block, const std::string& what, const WriteErrors& errors) {
+  if (block.begin == 0 && hsize_t(block.end) == dims[std::size_t(block.axis)]) {
+    check_io(H5Dwrite(dset, array.mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, array.data),
+             what + ": cannot write data", errors);
+    return;
+  }
+  std::vector<hsize_t> start(dims.size(), 0), count = dims;
+  start[std::size_t(block.axis)] = hsize_t(block.begin);
+  count[std::size_t(block.axis)] = hsize_t(block.end - block.begin);
+  Handle file_space(check(H5Dget_space(dset), what + ": H5Dget_space failed"), H5Sclose);
+  check_status(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr,
+                                   count.data(), nullptr),
+               what + ": cannot select the block");
+  Handle memory_space(check(H5Screate_simple(int(count.size()), count.data(), nullptr),
+                            what + ": cannot create the block's dataspace"),
+                      H5Sclose);
+  check_io(
+      H5Dwrite(dset, array.mem_type, memory_space.get(), file_space.get(), H5P_DEFAULT, array.data),
+      what + ": cannot write data", errors);
+}
+
 void write_dataset(hid_t file, const std::vector<hsize_t>& dims, const ArrayRef& array,
-                   const std::string& path, const WriteErrors& errors) {
+                   const GridBlock& block, bool in_blocks, const std::string& path,
+                   const WriteErrors& errors) {
   const std::string what = fmt::format("{}: dataset '{}'", path, array.name);
   Handle space(check(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
                      what + ": cannot create dataspace"),
                H5Sclose);
   Handle dcpl(check(H5Pcreate(H5P_DATASET_CREATE), what + ": H5Pcreate failed"), H5Pclose);
-  const std::vector<hsize_t> chunk = chunk_dims(dims, array.element_bytes);
+  const std::vector<hsize_t> chunk =
+      chunk_dims(dims, array.element_bytes, in_blocks ? block.axis : -1);
   check_status(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()),
                what + ": cannot set chunking");
   // Byte shuffle before deflate: on a 50 M-point zone, 143 MB instead of 178 MB, and faster.
@@ -163,8 +193,7 @@ void write_dataset(hid_t file, const std::vector<hsize_t>& dims, const ArrayRef&
                                dcpl.get(), H5P_DEFAULT),
                     what + ": cannot create dataset"),
               H5Dclose);
-  check_io(H5Dwrite(dset.get(), array.mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, array.data),
-           what + ": cannot write data", errors);
+  write_block(dset.get(), dims, array, block, what, errors);
   if (const QuantisedDataset* q = array.quantised) {
     write_numbers(dset.get(), quantisation_offset_attribute, std::vector<double>{q->offset}, true,
                   H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, what);
@@ -176,11 +205,18 @@ void write_dataset(hid_t file, const std::vector<hsize_t>& dims, const ArrayRef&
   check_io(dset.close(), what + ": cannot close dataset", errors);
 }
 
-// Writes the complete file at `file_path` and closes it. The file goes through the error-latching
-// driver (see hdf5_write_driver.hpp): on any error, the file handle's destructor closes it
-// without crashing, and the caller deletes it.
+std::vector<hsize_t> dims_of(const std::vector<Axis>& axes) {
+  std::vector<hsize_t> dims;
+  for (const Axis& a : axes) dims.push_back(static_cast<hsize_t>(a.points));
+  return dims;
+}
+
+// Creates the file at `file_path` with every dataset, writes the arrays' block of them (the whole
+// grid, or the first of the blocks `in_blocks`) and closes it. The file goes through the
+// error-latching driver (see hdf5_write_driver.hpp): on any error, the file handle's destructor
+// closes it without crashing, and the caller deletes it.
 void write_hdf5(const std::string& file_path, const ValueFileContents& header,
-                const std::vector<ArrayRef>& arrays) {
+                const std::vector<ArrayRef>& arrays, const GridBlock& block, bool in_blocks) {
   const std::string& p = file_path;
   WriteErrors errors;
   Handle fapl = error_latching_fapl(errors, p);
@@ -193,7 +229,7 @@ void write_hdf5(const std::string& file_path, const ValueFileContents& header,
   std::vector<double> lower, upper;
   std::vector<std::int64_t> points;
   std::vector<std::uint8_t> periodic;
-  std::vector<hsize_t> dims;
+  const std::vector<hsize_t> dims = dims_of(header.axes);
   for (const Axis& a : header.axes) {
     names.push_back(a.name);
     units.push_back(a.unit);
@@ -201,7 +237,6 @@ void write_hdf5(const std::string& file_path, const ValueFileContents& header,
     upper.push_back(a.upper);
     points.push_back(a.points);
     periodic.push_back(a.periodic ? 1 : 0);
-    dims.push_back(static_cast<hsize_t>(a.points));
   }
   write_strings(f, "format", {kFormat}, true, p);
   write_numbers(f, "format_version", std::vector<std::int64_t>{kFormatVersion}, true, H5T_STD_I64LE,
@@ -217,7 +252,26 @@ void write_hdf5(const std::string& file_path, const ValueFileContents& header,
   write_numbers(f, "time", std::vector<double>{header.time}, true, H5T_IEEE_F64LE,
                 H5T_NATIVE_DOUBLE, p);
   for (const auto& [name, value] : header.attributes) write_strings(f, name, {value}, true, p);
-  for (const ArrayRef& a : arrays) write_dataset(f, dims, a, p, errors);
+  for (const ArrayRef& a : arrays) write_dataset(f, dims, a, block, in_blocks, p, errors);
+  check_io(file.close(), p + ": cannot close file", errors);
+}
+
+// Writes the arrays' block into the datasets of the file write_hdf5 created, and closes it.
+void write_hdf5_block(const std::string& file_path, const ValueFileContents& header,
+                      const std::vector<ArrayRef>& arrays, const GridBlock& block) {
+  const std::string& p = file_path;
+  WriteErrors errors;
+  Handle fapl = error_latching_fapl(errors, p);
+  const hid_t opened = H5Fopen(p.c_str(), H5F_ACC_RDWR, fapl.get());
+  if (opened < 0) check_io(-1, p + ": cannot open the file to write a block", errors);
+  Handle file(opened, H5Fclose);
+  for (const ArrayRef& a : arrays) {
+    const std::string what = fmt::format("{}: dataset '{}'", p, a.name);
+    Handle dset(check(H5Dopen2(file.get(), a.name.c_str(), H5P_DEFAULT), what + ": cannot open"),
+                H5Dclose);
+    write_block(dset.get(), dims_of(header.axes), a, block, what, errors);
+    check_io(dset.close(), what + ": cannot close dataset", errors);
+  }
   check_io(file.close(), p + ": cannot close file", errors);
 }
 
@@ -246,24 +300,90 @@ void remove_temporary(const std::string& tmp) {
     std::filesystem::remove(tmp, ec);
 }
 
+void rename_into_place(const std::string& tmp, const std::string& path) {
+  sync_file(tmp);
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec)
+    throw std::runtime_error(
+        fmt::format("{}: cannot rename '{}' onto it: {}", path, tmp, ec.message()));
+}
+
 void write_value_file_impl(const std::string& path, const ValueFileContents& header,
                            const std::vector<ArrayRef>& refs) {
-  validate_for_write(path, header, refs);
+  validate_for_write(path, header, refs, GridBlock::whole(header.axes));
   check_output_file(path, "value file");  // never renamed onto a directory or a device
 
   Hdf5Session session;
   const std::string tmp = path + ".tmp";
   remove_temporary(tmp);
   try {
-    write_hdf5(tmp, header, refs);
-    sync_file(tmp);
-    std::error_code ec;
-    std::filesystem::rename(tmp, path, ec);
-    if (ec)
-      throw std::runtime_error(
-          fmt::format("{}: cannot rename '{}' onto it: {}", path, tmp, ec.message()));
+    write_hdf5(tmp, header, refs, GridBlock::whole(header.axes), false);
+    rename_into_place(tmp, path);
   } catch (...) {
     remove_temporary(tmp);
+    throw;
+  }
+}
+
+// The ranks' blocks, in rank order, must tile the planes of one axis.
+void check_blocks(const std::string& path, const ValueFileContents& header, const GridBlock& block,
+                  SlabComm& comm) {
+  const int ranks = comm.ranks(), rank = comm.rank();
+  std::vector<std::int64_t> all(std::size_t(3 * ranks), 0);
+  const std::size_t mine = std::size_t(3 * rank);
+  all[mine] = block.axis;
+  all[mine + 1] = block.begin;
+  all[mine + 2] = block.end;
+  comm.sum_all(all);
+  check_on_all_ranks(&comm, [&] {
+    int next = 0;
+    for (int r = 0; r < ranks; ++r) {
+      const std::int64_t axis = all[std::size_t(3 * r)], begin = all[std::size_t(3 * r + 1)],
+                         end = all[std::size_t(3 * r + 2)];
+      if (axis != block.axis || begin != next)
+        throw std::invalid_argument(fmt::format(
+            "{}: rank {}'s block (planes [{}, {}) of axis {}) does not follow rank {}'s", path, r,
+            begin, end, axis, r - 1));
+      next = int(end);
+    }
+    if (next != header.axes[std::size_t(block.axis)].points)
+      throw std::invalid_argument(fmt::format("{}: the ranks' blocks end at plane {} of {}", path,
+                                              next, header.axes[std::size_t(block.axis)].points));
+  });
+}
+
+void write_value_file_blocks(const std::string& path, const ValueFileContents& header,
+                             const std::vector<ArrayRef>& refs, const GridBlock& block,
+                             SlabComm& comm) {
+  const int rank = comm.rank(), ranks = comm.ranks();
+  check_on_all_ranks(&comm, [&] {
+    validate_for_write(path, header, refs, block);
+    if (rank == 0) check_output_file(path, "value file");
+  });
+  check_blocks(path, header, block, comm);
+  const std::string tmp = path + ".tmp";
+  try {
+    // One rank after the other: the file is one HDF5 file, written by one process at a time.
+    for (int turn = 0; turn < ranks; ++turn)
+      check_on_all_ranks(&comm, [&] {
+        if (rank != turn) return;
+        Hdf5Session session;
+        if (turn == 0) {
+          remove_temporary(tmp);
+          write_hdf5(tmp, header, refs, block, true);
+        } else {
+          write_hdf5_block(tmp, header, refs, block);
+        }
+        // Each turn on the disk before the next opens the file (a cluster's file system need
+        // not show one node's writes to another before they are synced).
+        if (turn == ranks - 1)
+          rename_into_place(tmp, path);
+        else
+          sync_file(tmp);
+      });
+  } catch (...) {
+    if (rank == 0) remove_temporary(tmp);
     throw;
   }
 }
@@ -283,6 +403,16 @@ void write_value_file(const std::string& path, const ValueFileContents& header,
   for (const auto& [name, values] : arrays)
     refs.push_back({name, values.data(), values.size(), H5T_NATIVE_FLOAT, H5T_IEEE_F32LE, 4});
   write_value_file_impl(path, header, refs);
+}
+
+void write_value_file(const std::string& path, const ValueFileContents& header,
+                      const std::vector<std::pair<std::string, std::span<const float>>>& arrays,
+                      const GridBlock& block, SlabComm* comm) {
+  if (!comm || comm->ranks() == 1) return write_value_file(path, header, arrays);
+  std::vector<ArrayRef> refs;
+  for (const auto& [name, values] : arrays)
+    refs.push_back({name, values.data(), values.size(), H5T_NATIVE_FLOAT, H5T_IEEE_F32LE, 4});
+  write_value_file_blocks(path, header, refs, block, *comm);
 }
 
 void write_value_file(const std::string& path, const ValueFileContents& header,

@@ -163,11 +163,9 @@ class ZoneEngine {
     // with a grid of its own the baseline resampled onto the zone's nodes.
     const double baseline_phase =
         opt_.baseline ? B * (1 + work + copies) + J * (1 + copies + (Base::free ? 1 : 0)) : 0;
-    // Several ranks: rank 0 gathers the whole grid's results beside its own parts.
-    const double datasets = opt_.baseline ? 2 : 1, whole = 4.0 * double(p.joint_points);
-    const double reorder = !opt_.comm               ? J * (datasets + 1)
-                           : opt_.comm->rank() == 0 ? whole * (datasets + 1) + J * datasets
-                                                    : 0;
+    // Every rank reorders its own planes of the results (the whole grid for one process).
+    const double datasets = opt_.baseline ? 2 : 1;
+    const double reorder = J * (datasets + 1);
     // A resumed computation holds the checkpoint it continues from throughout.
     const double resumed =
         opt_.resume ? 4.0 * double(opt_.resume->current.size() + opt_.resume->zone.size()) : 0;
@@ -190,13 +188,16 @@ class ZoneEngine {
     }
     if (opt_.baseline && out.summary.reason == StopReason::ReachedHorizon) baseline(out);
     if (out.summary.reason == StopReason::ReachedHorizon) {
-      out.zone = gathered(std::move(out.zone));
-      out.baseline = gathered(std::move(out.baseline));
+      to_system_order(out.zone);
+      to_system_order(out.baseline);
     } else if (opt_.comm) {  // slabs: only the checkpoints hold what was done
       out.zone.clear(), out.baseline.clear();
+    } else {
+      to_system_order(out.zone);
+      to_system_order(out.baseline);
     }
-    to_system_order(out.zone);
-    to_system_order(out.baseline);
+    out.block = GridBlock{opt_.comm ? order[0] : 0, opt_.comm ? slab_.begin : 0,
+                          opt_.comm ? slab_.end : system_grid_.points(0)};
     out.summary.wall_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return out;
@@ -221,17 +222,6 @@ class ZoneEngine {
                      : slab_of(g.points(0), g.stride(0), 1, 0, 0);
   }
 
-  // Several ranks: the whole grid's values on rank 0 (nothing on the others) from each rank's
-  // stored slab of the zone's grid.
-  std::vector<float> gathered(std::vector<float> mine) const {
-    if (!opt_.comm || mine.empty()) return mine;
-    std::vector<float> all(opt_.comm->rank() == 0 ? grid_.size() : 0);
-    opt_.comm->gather_owned(mine.data(), sizeof(float), grid_.points(0), grid_.stride(0),
-                            ghost_width(sc_.solver.scheme),
-                            opt_.comm->rank() == 0 ? all.data() : nullptr);
-    return all;
-  }
-
   // solve() on this rank's slab.
   template <class Sys>
   SolveSummary solve_joint(const Grid<NJ>& g, const Sys& sys, const SolveProblem& problem,
@@ -247,17 +237,32 @@ class ZoneEngine {
     return a;
   }
 
-  // Stored (storage_order) array -> the joint model's axis order.
+  // This rank's stored slab (storage_order, ghost planes included) -> its owned planes in the
+  // joint model's axis order (ZoneValues::block: the planes of system axis order[0]; the whole
+  // grid for one process): index sum_k idx_k * s_{order[k]}, s the row-major strides of the
+  // system grid's points with axis order[0] cut to the owned planes.
   void to_system_order(std::vector<float>& v) const {
     if (v.empty()) return;
-    std::vector<float> out(v.size());
-    const int n = grid_.points(NJ - 1);
-    const std::int64_t last = system_grid_.stride(order[NJ - 1]);
-    for_each_line(grid_, threads_, [&](std::int64_t line, const std::array<int, NJ>& idx) {
-      std::int64_t f = 0;
-      for (int k = 0; k + 1 < NJ; ++k) f += idx[k] * system_grid_.stride(order[k]);
-      for (int i = 0; i < n; ++i) out[f + i * last] = v[line * n + i];
-    });
+    const int planes = slab_.owned_planes(), n = grid_.points(NJ - 1);
+    std::array<std::int64_t, NJ> cut{}, s{};
+    for (int k = 0; k < NJ; ++k) cut[k] = system_grid_.points(k);
+    cut[order[0]] = planes;
+    s[NJ - 1] = 1;
+    for (int k = NJ - 2; k >= 0; --k) s[k] = s[k + 1] * cut[k + 1];
+    std::vector<float> out(std::size_t(slab_.owned_size()));
+    const float* owned = v.data() + slab_.owned_offset();
+    const std::int64_t lines = slab_.owned_size() / n;
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (std::int64_t line = 0; line < lines; ++line) {
+      std::int64_t f = 0, rest = line;  // line = sum_k idx_k (prod_{j > k, j < NJ - 1} n_j)
+      for (int k = NJ - 2; k >= 0; --k) {
+        const int nk = k == 0 ? planes : grid_.points(k);
+        f += (rest % nk) * s[order[k]];
+        rest /= nk;
+      }
+      const std::int64_t last = s[order[NJ - 1]];
+      for (int i = 0; i < n; ++i) out[f + i * last] = owned[line * n + i];
+    }
     v.swap(out);
   }
 
@@ -343,7 +348,9 @@ class ZoneEngine {
   const ZoneCheckpoint* resuming(const std::string& phase) const {
     return opt_.resume && opt_.resume->phase == phase ? opt_.resume : nullptr;
   }
-  bool resuming_later_phase() const { return opt_.resume && opt_.resume->phase == "baseline"; }
+  bool resuming_later_phase() const {
+    return opt_.resume && opt_.resume->phase == "baseline";
+  }
 
   SolveProblem resumed(SolveProblem o, const ZoneCheckpoint* r) const {
     if (r) o.start_time = r->time;

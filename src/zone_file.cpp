@@ -55,9 +55,14 @@ std::map<std::string, std::string> identity(const Scenario& sc, const ZoneOption
 
 }  // namespace zone_file
 
-void write_zone_file(const std::string& path, ValueFileContents header, std::span<const float> zone,
-                     std::span<const float> baseline, const ValueMargin& value_margin,
-                     const ValueMargin& baseline_value_margin) {
+namespace {
+
+// The header's margins and the datasets, as write_zone_file writes them; `block` and `comm` as
+// write_value_file takes them.
+void write_zone_datasets(const std::string& path, ValueFileContents header,
+                         std::span<const float> zone, std::span<const float> baseline,
+                         const ValueMargin& value_margin, const ValueMargin& baseline_value_margin,
+                         const GridBlock& block, SlabComm* comm) {
   using namespace zone_file;
   auto& a = header.attributes;
   a[value_margin_attribute] = fmt::format("{}", value_margin.uniform);
@@ -81,7 +86,17 @@ void write_zone_file(const std::string& path, ValueFileContents header, std::spa
   header.datasets.clear();
   std::vector<std::pair<std::string, std::span<const float>>> arrays = {{value_dataset, zone}};
   if (!baseline.empty()) arrays.emplace_back(baseline_dataset, baseline);
-  write_value_file(path, header, arrays);
+  write_value_file(path, header, arrays, block, comm);
+}
+
+}  // namespace
+
+void write_zone_file(const std::string& path, ValueFileContents header, std::span<const float> zone,
+                     std::span<const float> baseline, const ValueMargin& value_margin,
+                     const ValueMargin& baseline_value_margin) {
+  const GridBlock whole = GridBlock::whole(header.axes);
+  write_zone_datasets(path, std::move(header), zone, baseline, value_margin, baseline_value_margin,
+                      whole, nullptr);
 }
 
 void write_zone_file(const std::string& path, const Scenario& sc, const std::string& scenario_file,
@@ -98,9 +113,9 @@ void write_zone_file(const std::string& path, const Scenario& sc, const std::str
                        {sweep_collision_times_attribute, std::to_string(sc.sweep_collision_times)},
                        {wall_seconds_attribute, fmt::format("{:.3f}", z.summary.wall_seconds)},
                        {program_version_attribute, program_version()}});
-  write_zone_file(path, std::move(h), z.zone,
-                  o.baseline ? std::span<const float>(z.baseline) : std::span<const float>(),
-                  sc.zone_margin(), sc.baseline_margin());
+  write_zone_datasets(path, std::move(h), z.zone,
+                      o.baseline ? std::span<const float>(z.baseline) : std::span<const float>(),
+                      sc.zone_margin(), sc.baseline_margin(), z.block, o.comm);
 }
 
 void write_zone_file(const std::string& path, const ZoneFile& z) {

@@ -119,7 +119,7 @@ std::string ZonePlan::report() const {
       "plan: {} steps (joint dt {:.4g} s); peak memory at most {:.1f} MiB{} of {:.0f} MiB "
       "available",
       steps, joint_dt, planned_peak(*this) / mib,
-      ranks > 1 ? fmt::format(" per rank of {} (rank 0, which gathers the results)", ranks) : "",
+      ranks > 1 ? fmt::format(" per rank of {}", ranks) : "",
       double(available_memory_bytes()) / mib);
 }
 
@@ -151,11 +151,14 @@ decltype(auto) with_clearance_model(const Scenario& s, F&& f) {
       s.maneuver);
 }
 
-// values[i] += sign * m(z_i) over the grid, the clearance from per-axis sin/cos tables (the
-// models take a point with both) so that no node costs a trigonometric call.
-void shift_by_margin(const Scenario& s, std::span<float> values, const ValueMargin& m, int sign) {
+// values[i] += sign * m(z_i) over the block's nodes, the clearance from per-axis sin/cos tables
+// (the models take a point with both) so that no node costs a trigonometric call.
+void shift_by_margin(const Scenario& s, std::span<float> values, const ValueMargin& m, int sign,
+                     const std::optional<GridBlock>& block) {
   const std::vector<Axis>& axes = s.axes;
-  const std::int64_t points = point_count(axes);
+  const GridBlock b = block ? *block : GridBlock::whole(axes);
+  b.validate(axes, "a value margin's block");
+  const std::int64_t points = b.points(axes);
   if (std::int64_t(values.size()) != points)
     throw std::invalid_argument(
         fmt::format("a value margin for {} grid points applied to a dataset of {} values", points,
@@ -174,7 +177,11 @@ void shift_by_margin(const Scenario& s, std::span<float> values, const ValueMarg
         x[std::size_t(k)].push_back(c), sn[std::size_t(k)].push_back(std::sin(c)),
             cs[std::size_t(k)].push_back(std::cos(c));
       }
-    const std::int64_t outer = axes[0].points, inner = points / outer;
+    // The block's nodes: first[k] + node[k], node[k] in [0, count[k]).
+    std::array<int, N> first{}, count{};
+    for (int k = 0; k < N; ++k) count[std::size_t(k)] = axes[std::size_t(k)].points;
+    first[std::size_t(b.axis)] = b.begin, count[std::size_t(b.axis)] = b.end - b.begin;
+    const std::int64_t outer = count[0], inner = points / outer;
 #pragma omp parallel for schedule(static)
     for (std::int64_t o = 0; o < outer; ++o) {
       std::array<int, N> node{};
@@ -182,14 +189,14 @@ void shift_by_margin(const Scenario& s, std::span<float> values, const ValueMarg
       Point<double, N> p;
       for (std::int64_t j = 0; j < inner; ++j) {
         for (int k = 0; k < N; ++k) {
-          const auto i = std::size_t(node[std::size_t(k)]);
+          const auto i = std::size_t(first[std::size_t(k)] + node[std::size_t(k)]);
           p.x[std::size_t(k)] = x[std::size_t(k)][i], p.sin[std::size_t(k)] = sn[std::size_t(k)][i],
           p.cos[std::size_t(k)] = cs[std::size_t(k)][i];
         }
         const double c = std::max(0.0, double(model.collision(p)));
         float& v = values[std::size_t(o * inner + j)];
         v = float(double(v) + sign * m.at(c));
-        for (int k = N - 1; k > 0 && ++node[std::size_t(k)] == axes[std::size_t(k)].points; --k)
+        for (int k = N - 1; k > 0 && ++node[std::size_t(k)] == count[std::size_t(k)]; --k)
           node[std::size_t(k)] = 0;
       }
     }
@@ -226,18 +233,20 @@ double largest_clearance(const Scenario& s) {
   return largest;
 }
 
-void lower_by_margin(const Scenario& s, std::span<float> values, const ValueMargin& m) {
-  shift_by_margin(s, values, m, -1);
+void lower_by_margin(const Scenario& s, std::span<float> values, const ValueMargin& m,
+                     const std::optional<GridBlock>& block) {
+  shift_by_margin(s, values, m, -1, block);
 }
 
-void raise_by_margin(const Scenario& s, std::span<float> values, const ValueMargin& m) {
-  shift_by_margin(s, values, m, +1);
+void raise_by_margin(const Scenario& s, std::span<float> values, const ValueMargin& m,
+                     const std::optional<GridBlock>& block) {
+  shift_by_margin(s, values, m, +1, block);
 }
 
 void lower_values(const Scenario& s, ZoneValues& values, const ValueMargin& zone,
                   const ValueMargin& baseline) {
-  lower_by_margin(s, values.zone, zone);
-  if (!values.baseline.empty()) lower_by_margin(s, values.baseline, baseline);
+  lower_by_margin(s, values.zone, zone, values.block);
+  if (!values.baseline.empty()) lower_by_margin(s, values.baseline, baseline, values.block);
 }
 
 double zone_fraction(std::span<const float> v) {
@@ -284,16 +293,24 @@ double start_slice_fraction(const std::vector<Axis>& axes, std::span<const float
 std::vector<BoundaryContact> boundary_contacts(const std::vector<Axis>& axes,
                                                std::span<const float> values,
                                                const std::vector<std::string>& physical,
-                                               const std::vector<GridFace>& closed) {
-  const std::vector<std::int64_t> stride = row_major_strides(axes);
+                                               const std::vector<GridFace>& closed,
+                                               const std::optional<GridBlock>& block) {
+  const GridBlock b = block ? *block : GridBlock::whole(axes);
+  b.validate(axes, "boundary contacts");
+  if (std::int64_t(values.size()) != b.points(axes))
+    throw std::invalid_argument(fmt::format("boundary contacts: {} values on a block of {} nodes",
+                                            values.size(), b.points(axes)));
+  const std::vector<Axis> block_axes = b.axes_of(axes);
+  const std::vector<std::int64_t> stride = row_major_strides(block_axes);
   std::vector<BoundaryContact> out;
   for (std::size_t k = 0; k < axes.size(); ++k) {
     if (axes[k].periodic ||
         std::find(physical.begin(), physical.end(), axes[k].name) != physical.end())
       continue;
     std::int64_t lo = 0, hi = 0;
+    const int first = int(k) == b.axis ? b.begin : 0;
     for (std::size_t f = 0; f < values.size(); ++f) {
-      const std::int64_t i = std::int64_t(f) / stride[k] % axes[k].points;
+      const std::int64_t i = first + std::int64_t(f) / stride[k] % block_axes[k].points;
       if (values[f] > 0) continue;
       lo += i == 0;
       hi += i == axes[k].points - 1;

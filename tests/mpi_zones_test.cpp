@@ -1,15 +1,19 @@
 // The distributed zone computation against the one-process one on the three demo scenarios
-// (shortened horizons, their grids and models as shipped), under mpirun with 1 to 4 ranks: the
-// zone and the baseline bit for bit, for the fused and the swept convolution.
+// (shortened horizons, their grids and models as shipped), under mpirun with 1 to 4 ranks: each
+// rank's planes of the zone and the baseline bit for bit, for the fused and the swept
+// convolution, and the zone file the ranks write together equal to the one process's.
 #include <array>
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "hjzones/resources.hpp"
 #include "hjzones/slab.hpp"
+#include "hjzones/zone_file.hpp"
 #include "hjzones/zones.hpp"
 
 namespace hjzones {
@@ -25,41 +29,71 @@ Scenario demo(const std::string& name, double horizon) {
   return sc;
 }
 
-void expect_same_zone_on_every_rank_count(const Scenario& sc, ConvolutionMethod method) {
+// The block's planes of a whole grid's dataset (row-major, `axes`).
+std::vector<float> planes_of(const std::vector<float>& all, const std::vector<Axis>& axes,
+                             const GridBlock& b) {
+  std::int64_t outer = 1, inner = 1;
+  for (int k = 0; k < int(axes.size()); ++k)
+    (k < b.axis ? outer : inner) *= k == b.axis ? 1 : axes[std::size_t(k)].points;
+  const std::int64_t n = axes[std::size_t(b.axis)].points;
+  std::vector<float> out;
+  for (std::int64_t o = 0; o < outer; ++o)
+    out.insert(out.end(), all.begin() + (o * n + b.begin) * inner,
+               all.begin() + (o * n + b.end) * inner);
+  return out;
+}
+
+void expect_same_zone_on_every_rank_count(const Scenario& sc, ConvolutionMethod method,
+                                          const std::string& name) {
   ZoneOptions one;
   one.method = method;
   one.baseline = true;
-  ZoneValues single;
-  if (test_comm->rank() == 0) single = compute_zone(sc, one);
+  const ZoneValues single = compute_zone(sc, one);  // on every rank: each compares its planes
   ZoneOptions split = one;
   split.comm = test_comm;
   const ZoneValues parts = compute_zone(sc, split);
   EXPECT_EQ(parts.summary.reason, StopReason::ReachedHorizon);
-  if (test_comm->rank() != 0) {
-    EXPECT_TRUE(parts.zone.empty() && parts.baseline.empty());
-    return;
-  }
   EXPECT_EQ(parts.summary.zone.steps, single.summary.zone.steps);
   EXPECT_EQ(parts.summary.baseline.steps, single.summary.baseline.steps);
-  ASSERT_EQ(parts.zone.size(), single.zone.size());
-  ASSERT_EQ(parts.baseline.size(), single.baseline.size());
-  EXPECT_EQ(0, std::memcmp(parts.zone.data(), single.zone.data(), 4 * single.zone.size()));
-  EXPECT_EQ(0, std::memcmp(parts.baseline.data(), single.baseline.data(), 4 * single.zone.size()));
+  // The ranks' blocks tile the grid, each holding only its own planes.
+  std::array<std::int64_t, 2> held{std::int64_t(parts.zone.size()),
+                                   parts.block.end - parts.block.begin};
+  test_comm->sum_all(held);
+  EXPECT_EQ(held[0], std::int64_t(single.zone.size()));
+  EXPECT_EQ(held[1], sc.axes[std::size_t(parts.block.axis)].points);
+  const std::vector<float> zone = planes_of(single.zone, sc.axes, parts.block);
+  const std::vector<float> baseline = planes_of(single.baseline, sc.axes, parts.block);
+  ASSERT_EQ(parts.zone.size(), zone.size());
+  ASSERT_EQ(parts.baseline.size(), baseline.size());
+  EXPECT_EQ(0, std::memcmp(parts.zone.data(), zone.data(), 4 * zone.size()));
+  EXPECT_EQ(0, std::memcmp(parts.baseline.data(), baseline.data(), 4 * zone.size()));
   EXPECT_GT(zone_fraction(single.zone), 0.0);  // not a trivial comparison
+
+  // The file the ranks write together, read back: the one process's values.
+  const std::string path =
+      fmt::format("{}/hjzones_mpi_{}_np{}.h5", ::testing::TempDir(), name, test_comm->ranks());
+  write_zone_file(path, sc, name, split, parts);
+  if (test_comm->rank() == 0) {
+    const ZoneFile f = read_zone_file(path);
+    EXPECT_TRUE(f.zone == single.zone);
+    EXPECT_TRUE(f.baseline == single.baseline);
+    std::remove(path.c_str());
+  }
 }
 
 TEST(DistributedZones, LaneChangeDemoMatchesOneProcessBitForBit) {
-  expect_same_zone_on_every_rank_count(demo("lane_change_demo", 0.15), ConvolutionMethod::Fused);
+  expect_same_zone_on_every_rank_count(demo("lane_change_demo", 0.15), ConvolutionMethod::Fused,
+                                       "lane_change");
 }
 
 TEST(DistributedZones, TurnDemoWithItsFreeBaselineMatchesOneProcessBitForBit) {
-  expect_same_zone_on_every_rank_count(demo("turn90_demo", 0.15), ConvolutionMethod::Fused);
+  expect_same_zone_on_every_rank_count(demo("turn90_demo", 0.15), ConvolutionMethod::Fused, "turn");
 }
 
 TEST(DistributedZones, EmergencyStopDemoSweptMatchesOneProcessBitForBit) {
   Scenario sc = demo("emergency_stop_demo", 0.2);
   sc.sweep_collision_times = 3;
-  expect_same_zone_on_every_rank_count(sc, ConvolutionMethod::Sweep);
+  expect_same_zone_on_every_rank_count(sc, ConvolutionMethod::Sweep, "stop");
 }
 
 // A plan one rank refuses is refused on every rank, before any of them starts (none waits for

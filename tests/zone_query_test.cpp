@@ -220,7 +220,7 @@ TEST(ZoneQuery, BadFilesAreRefusedWithAMessage) {
   const Scenario s = small_turn();
   const std::string dir = ::testing::TempDir();
   const std::string good = dir + "/hjzones_query_good.h5";
-  ZoneValues v{zone_of(s, multilinear).zone, {}, {}};
+  ZoneValues v{zone_of(s, multilinear).zone, {}, GridBlock::whole(s.axes), {}};
   write_zone_file(good, s, "small.toml", ZoneOptions{}, v);
   const Zone z(good);
   EXPECT_FALSE(z.has_baseline());

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <string>
 #include <string_view>
@@ -446,6 +447,46 @@ TEST(ZoneFile, ReadsBackWhatWasWrittenAndRefusesALyingFile) {
   EXPECT_NE(m.find("attribute 'scenario' is missing"), std::string::npos) << m;
   EXPECT_NE(m.find(path), std::string::npos) << m;
   std::filesystem::remove(path);
+}
+
+// A distributed computation's ranks each hold a block of planes (GridBlock): the local margin
+// and the face counts on blocks of axis 1 (the axis the turn's ranks split), put together, are
+// those of the whole grid, node by node and face by face.
+TEST(Zones, MarginsAndFaceCountsOnBlocksAddUpToTheWholeGrids) {
+  const Scenario s = parse_scenario(std::string(small_turn_file) + R"([collision]
+value_margin = 1.0
+value_margin_per_clearance = 0.1
+)",
+                                    "local.toml");
+  const std::vector<Axis>& a = s.axes;
+  std::vector<float> whole(std::size_t(point_count(a)));
+  for (std::size_t f = 0; f < whole.size(); ++f) whole[f] = float(3 * std::sin(0.37 * double(f)));
+  std::vector<float> lowered = whole;
+  lower_by_margin(s, lowered, s.zone_margin());
+  const auto faces = boundary_contacts(a, whole, speed_axis_names(s));
+  ASSERT_FALSE(faces.empty());
+  const int n = a[1].points, cuts[] = {0, 1, n / 2, n};  // one block of a single plane
+  std::int64_t outer = a[0].points, inner = point_count(a) / (outer * n);
+  std::map<std::pair<std::string, bool>, std::int64_t> summed;
+  for (int b = 0; b + 1 < 4; ++b) {
+    const GridBlock block{1, cuts[b], cuts[b + 1]};
+    std::vector<float> mine;
+    for (std::int64_t o = 0; o < outer; ++o)
+      mine.insert(mine.end(), whole.begin() + (o * n + block.begin) * inner,
+                  whole.begin() + (o * n + block.end) * inner);
+    ASSERT_EQ(std::int64_t(mine.size()), block.points(a));
+    for (const BoundaryContact& c : boundary_contacts(a, mine, speed_axis_names(s), {}, block))
+      summed[{c.axis, c.upper}] += c.nodes;
+    lower_by_margin(s, mine, s.zone_margin(), block);
+    for (std::int64_t o = 0, m = 0; o < outer; ++o)
+      for (std::int64_t f = (o * n + block.begin) * inner; f < (o * n + block.end) * inner; ++f)
+        ASSERT_EQ(mine[std::size_t(m++)], lowered[std::size_t(f)]) << f;
+  }
+  ASSERT_EQ(summed.size(), faces.size());
+  for (const BoundaryContact& c : faces) EXPECT_EQ((summed[{c.axis, c.upper}]), c.nodes) << c.axis;
+  EXPECT_THROW(lower_by_margin(s, lowered, s.zone_margin(), GridBlock{1, 0, 1}),
+               std::invalid_argument);  // a dataset of another size
+  EXPECT_THROW(boundary_contacts(a, whole, {}, {}, GridBlock{1, 2, 2}), std::invalid_argument);
 }
 
 TEST(Zones, BoundaryContactsNameTheAxis) {

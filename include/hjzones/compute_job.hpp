@@ -30,8 +30,9 @@ struct ComputeJob {
   bool resume = false;               // continue from OUT.checkpoint
   std::string out_argument = "out";  // how errors name `out` (the command line: "--out")
   // The ranks of a distributed computation (slab.hpp, mpi_comm.hpp): every rank runs the job;
-  // rank 0 reports, writes OUT and its own checkpoint OUT.checkpoint.rank0of4 (each rank its
-  // own). Every check is made on all ranks at once (RanksRefused). Null: one process.
+  // rank 0 reports; the ranks write OUT together, each its own planes (write_zone_file), and
+  // each its own checkpoint, OUT.checkpoint.rank0of4 and so on. Every check is made on all
+  // ranks at once (RanksRefused). Null: one process.
   SlabComm* comm = nullptr;
 
   // Throws std::invalid_argument naming the field ("ComputeJob.FIELD") and its constraint.

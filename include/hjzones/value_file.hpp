@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "hjzones/grid.hpp"
+#include "hjzones/slab.hpp"
 
 namespace hjzones {
 
@@ -68,6 +69,16 @@ const std::vector<std::string>& reserved_value_file_attributes();
 // after removing the temporary file. Calls are serialised by a mutex inside this module.
 void write_value_file(const std::string& path, const ValueFileContents& header,
                       const std::vector<std::pair<std::string, std::span<const float>>>& arrays);
+// The same, written by every rank of `comm` (slab.hpp) together, each passing its block of every
+// dataset (grid.hpp; the ranks' blocks, in rank order, tile the planes of one axis): the ranks
+// write `path + ".tmp"` one after the other (rank 0 creates it), and the last renames it onto
+// `path`, so that no rank holds more than its block. The datasets' chunks then span one plane of
+// the block axis (no chunk is written by two ranks); the values are those one process writes.
+// A failure on any rank throws RanksRefused on all of them, and the temporary is removed. Without
+// `comm`, or with one rank, the function above (`block` then the whole grid).
+void write_value_file(const std::string& path, const ValueFileContents& header,
+                      const std::vector<std::pair<std::string, std::span<const float>>>& arrays,
+                      const GridBlock& block, SlabComm* comm);
 void write_value_file(const std::string& path, const ValueFileContents& header,
                       const std::vector<std::pair<std::string, std::span<const double>>>& arrays);
 // The same with quantised datasets; also throws std::invalid_argument for bits other than 8 or

@@ -68,7 +68,8 @@ void write_zone_file(const std::string& path, ValueFileContents header, std::spa
                      std::span<const float> baseline, const ValueMargin& value_margin,
                      const ValueMargin& baseline_value_margin);
 // Writes the zone (and the baseline, if computed) of `scenario` to `path`; `scenario_file` is the
-// path it was read from.
+// path it was read from. A distributed computation's ranks (options.comm) call it together, each
+// with its block of the datasets (values.block), and write the file in turn (write_value_file).
 void write_zone_file(const std::string& path, const Scenario& scenario,
                      const std::string& scenario_file, const ZoneOptions& options,
                      const ZoneValues& values);

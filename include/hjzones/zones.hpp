@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -52,9 +53,9 @@ struct ZoneOptions {
   double memory_per_rank_bytes = 0;
   // A distributed computation (slab.hpp; mpi_comm.hpp over MPI): every rank of `comm` calls
   // compute_zone with the same scenario and options, solves its slab of the joint grid (the ego
-  // on every rank), and rank 0 receives the results (ZoneValues' zone and baseline hold the whole
-  // grid there, nothing on the other ranks). Checkpoints then hold each rank's slab. Null: one
-  // process.
+  // on every rank) and returns its own planes of the results (ZoneValues::block), which
+  // write_zone_file writes rank by rank: no rank holds the whole grid. Checkpoints then hold each
+  // rank's slab. Null: one process.
   SlabComm* comm = nullptr;
 
   void validate() const;  // names the field
@@ -73,6 +74,10 @@ struct ZoneSummary {
 struct ZoneValues {
   std::vector<float> zone;      // V: zone = {V <= 0}
   std::vector<float> baseline;  // empty unless requested
+  // The nodes zone and baseline hold (grid.hpp), in the joint model's axis order: the whole grid
+  // for one process; this rank's planes of the axis the solve is split along for a distributed
+  // computation (the joint system's first stored axis).
+  GridBlock block;
   ZoneSummary summary;
 };
 
@@ -110,13 +115,16 @@ double clearance(const Scenario& scenario, std::span<const double> state);
 // The largest clearance on the scenario's box (at one of its corners: the centre distance is
 // convex in the joint state), where a local margin is largest.
 double largest_clearance(const Scenario& scenario);
-// Lowers each value of a dataset on the scenario's grid (row-major, scenario.axes) by the margin
-// at its node, m(z) = uniform + per_clearance c(z); raise_by_margin undoes it (the raw values).
-// Throws std::invalid_argument for a dataset of another size.
-void lower_by_margin(const Scenario& scenario, std::span<float> values, const ValueMargin& margin);
-void raise_by_margin(const Scenario& scenario, std::span<float> values, const ValueMargin& margin);
-// Both datasets (an empty baseline is left alone): the value margins of a calibrated zone and
-// baseline (calibration.hpp), which compute applies for the [collision] margins.
+// Lowers each value of a dataset on the scenario's grid (row-major, scenario.axes; or a block of
+// it) by the margin at its node, m(z) = uniform + per_clearance c(z); raise_by_margin undoes it
+// (the raw values). Throws std::invalid_argument for a dataset of another size.
+void lower_by_margin(const Scenario& scenario, std::span<float> values, const ValueMargin& margin,
+                     const std::optional<GridBlock>& block = std::nullopt);
+void raise_by_margin(const Scenario& scenario, std::span<float> values, const ValueMargin& margin,
+                     const std::optional<GridBlock>& block = std::nullopt);
+// Both datasets of values.block (an empty baseline is left alone): the value margins of a
+// calibrated zone and baseline (calibration.hpp), which compute applies for the [collision]
+// margins.
 void lower_values(const Scenario& scenario, ZoneValues& values, const ValueMargin& zone,
                   const ValueMargin& baseline);
 
@@ -130,7 +138,8 @@ double start_slice_fraction(const std::vector<Axis>& axes, std::span<const float
 
 // Non-periodic axes on whose lower or upper face the zone (value <= 0) touches the grid's
 // boundary, skipping `physical` axes whose bounds are model limits (speeds) and the `closed`
-// faces (closed_faces).
+// faces (closed_faces). `values` on a block of the grid count the block's nodes of each face
+// (a distributed computation sums them over its ranks).
 struct GridFace {
   std::string axis;
   bool upper;
@@ -144,7 +153,8 @@ struct BoundaryContact {
 std::vector<BoundaryContact> boundary_contacts(const std::vector<Axis>& axes,
                                                std::span<const float> values,
                                                const std::vector<std::string>& physical,
-                                               const std::vector<GridFace>& closed = {});
+                                               const std::vector<GridFace>& closed = {},
+                                               const std::optional<GridBlock>& block = {});
 
 // The faces of the joint grid beyond which the zone's maneuver forbids the ego to go (its path
 // constraint holds there whatever the other coordinates: a heading limit or a rail end at the
