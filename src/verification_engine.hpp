@@ -45,10 +45,15 @@ struct Checker {
   using Maneuver = M;
   using Model = typename M::Model;
   using Joint = Sim;  // the joint model simulated
-  // The ego off its maneuver's path (the turn's baseline): it steers freely, and its heading axis
-  // is periodic in the model's solve, not a face of the modelling box.
+  // The ego off its maneuver (the turn's baseline, off its rail; the lane change's, its heading
+  // unlimited): its heading axis is periodic in the model's solve, not a face of the modelling
+  // box.
   static constexpr bool free_ego = !std::is_same_v<Sim, typename M::Joint>;
   static_assert(!free_ego || std::is_same_v<Sim, typename BaselineModel<Model>::type>);
+  // The free ego's runs in the protocol hold each of its Model's free_steerings (the turn: the
+  // rail's trajectories are not the free ego's); without them it drives the maneuver's reference
+  // trajectories (the lane change's: free paths of its ego already).
+  static constexpr bool steered_ego = free_ego && requires(const Model& m) { m.free_steerings(); };
   static constexpr int NJ = Joint::dimension;
   static constexpr int NE = int(Joint::ego_axes.size());
   using State = std::array<double, std::size_t(NJ)>;

@@ -119,7 +119,7 @@ struct Run {
 // none where the ego drives its maneuver's reference trajectory.
 template <class Ck>
 std::vector<double> ego_steerings(const Ck& c) {
-  if constexpr (Ck::free_ego) {
+  if constexpr (Ck::steered_ego) {
     const auto s = c.model.free_steerings();
     return {s.begin(), s.end()};
   } else {
@@ -135,7 +135,7 @@ EgoTrajectory<Ck::NE> ego_trajectory(const Ck& c, const typename Ck::State& z0, 
                                      int steering) {
   const Scenario& sc = c.scenario;
   const auto start = ego_part<typename Ck::Joint>(z0);
-  if constexpr (Ck::free_ego) {
+  if constexpr (Ck::steered_ego) {
     static_assert(Ck::Maneuver::profile_name == std::string_view("a_E"));
     const systems::FreeEgo ego(c.joint().ego);
     const double steer = c.model.free_steerings()[std::size_t(steering)];

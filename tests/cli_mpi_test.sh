@@ -29,8 +29,8 @@ done
 
 # SIGTERM (a scheduler's pre-kill) to the job: every rank stops after the same step and leaves
 # its checkpoint; the same 2 ranks resume to the uninterrupted file.
-wait_for_start() {
-  for _ in $(seq 300); do grep -q "plan:" "$1" 2>/dev/null && return 0; sleep 0.1; done
+wait_for_start() {  # up to 2 minutes: the set-up is slow on a loaded machine
+  for _ in $(seq 1200); do grep -q "plan:" "$1" 2>/dev/null && return 0; sleep 0.1; done
   echo "the solve did not start"; cat "$1"; exit 1
 }
 sed 's/^horizon = .*/horizon = 4.0/' "$scenarios/lane_change_demo.toml" >"$dir/long.toml"

@@ -55,13 +55,16 @@
 //                                              completion, whichever is later (reach-avoid on
 //                                              V_E and on the joint solve)
 //   Free free_joint;                           the baseline's model where the maneuver also
-//                                              constrains the joint model (the turn's rail):
+//                                              constrains the joint model or its box (the
+//                                              turn's rail, the lane change's heading range):
 //                                              the same axes, the ego free, its heading axis
 //                                              Free::ego_heading_axis periodic on its own grid;
-//                                              with it std::array<double, K> free_steerings()
-//                                              const: the ego's steering angles (rad) in the
-//                                              protocol on the baseline, each at every profile
-//                                              (then the ego's acceleration)
+//                                              with it, where the maneuver's reference
+//                                              trajectories are not the free ego's (the rail),
+//                                              std::array<double, K> free_steerings() const:
+//                                              the ego's steering angles (rad) in the protocol
+//                                              on the baseline, each at every profile (then the
+//                                              ego's acceleration)
 // and, besides check(), optionally
 //   std::optional<ParameterProblem> check_grid(const std::vector<Axis>& joint_axes) const;
 #pragma once

@@ -35,9 +35,9 @@ using VerificationProgress = std::function<bool(std::int64_t, std::int64_t)>;
 // `contender_speeds` speeds (cell midpoints). From each state the ego drives each of its
 // maneuver's reference trajectories (one per profile) against a fresh MPC contender; the
 // simulation observes a collision if one of these runs has J <= 0 (J_baseline for the
-// baseline). On the baseline of a maneuver whose baseline frees the ego (the turn's, off its
-// rail) the ego drives each profile's acceleration at each of its Model's free_steerings (the
-// rail's turn, straight on, the mirrored turn): three runs per profile.
+// baseline). On the baseline of a maneuver whose baseline frees the ego off its path (the turn's,
+// off its rail) the ego drives each profile's acceleration at each of its Model's free_steerings
+// (the rail's turn, straight on, the mirrored turn): three runs per profile.
 struct VerifyOptions {
   int trials = 22944;  // initial states, rounded up to a whole number of lattice planes
   int headings = 8, ego_speeds = 4, contender_speeds = 3;  // values per swept slice axis (>= 1)

@@ -87,6 +87,10 @@ struct LaneChange : LaneFrameManeuver {
 
   struct Model : LaneFrameZoneModel {
     double y_des, dy;
+    // The maneuver-free baseline's model: the ego's heading free of the box's psi_E bounds (the
+    // baseline drops the heading limit with the maneuver); the protocol's ego on it drives the
+    // lane change's reference trajectories, as on the zone.
+    systems::LaneFrameFreeHeadingJoint free_joint;
     template <class T>
     T completion(const Point<T, 3>& z) const {
       return lane_change_completion(z.x[0], T(y_des), T(dy));
@@ -94,7 +98,8 @@ struct LaneChange : LaneFrameManeuver {
   };
   Model model(const systems::VehicleLimits& ego, const systems::VehicleLimits& contender,
               double r_col) const {
-    return {zone_model(ego, contender, r_col), target_lane, lane_tolerance};
+    return {zone_model(ego, contender, r_col), target_lane, lane_tolerance,
+            systems::LaneFrameFreeHeadingJoint(ego, contender)};
   }
 };
 

@@ -202,6 +202,15 @@ struct LaneFrameJoint {
   }
 };
 
+// The lane frame's joint model with the ego's heading unconstrained: the lane change's
+// maneuver-free baseline (the paper's "union of all dynamically feasible maneuvers"), solved on a
+// grid whose psi_E axis is periodic over the whole circle. The dynamics are LaneFrameJoint's; the
+// type of its own tells the zone engine and the verification that psi_E is not a face there.
+struct LaneFrameFreeHeadingJoint : LaneFrameJoint {
+  static constexpr int ego_heading_axis = 3;  // psi_E: periodic on this model's grid
+  using LaneFrameJoint::LaneFrameJoint;
+};
+
 // The joint state (x_R, y_E, y_C, psi_E, psi_C, v_E, v_C) of two world poses in the lane frame
 // of `lane`: positions along and to the left of the lane's centre line, headings relative to
 // the lane's direction in [-pi, pi).
