@@ -8,7 +8,6 @@
 #include <string>
 #include <vector>
 
-#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "hjzones/resources.hpp"
@@ -48,13 +47,25 @@ void expect_same_zone_on_every_rank_count(const Scenario& sc, ConvolutionMethod 
   ZoneOptions one;
   one.method = method;
   one.baseline = true;
-  const ZoneValues single = compute_zone(sc, one);  // on every rank: each compares its planes
+  // The one process's zone, computed once (on rank 0) and read back by every rank from its file.
+  const std::string dir = ::testing::TempDir(), ranks = std::to_string(test_comm->ranks());
+  const std::string one_path = dir + "/hjzones_mpi_" + name + "_one_np" + ranks + ".h5";
+  ZoneSummary single_summary;
+  if (test_comm->rank() == 0) {
+    const ZoneValues single = compute_zone(sc, one);
+    single_summary = single.summary;
+    write_zone_file(one_path, sc, name, one, single);
+  }
+  check_on_all_ranks(test_comm, [] {});  // the file is written before any rank reads it
+  const ZoneFile single = read_zone_file(one_path);
   ZoneOptions split = one;
   split.comm = test_comm;
   const ZoneValues parts = compute_zone(sc, split);
   EXPECT_EQ(parts.summary.reason, StopReason::ReachedHorizon);
-  EXPECT_EQ(parts.summary.zone.steps, single.summary.zone.steps);
-  EXPECT_EQ(parts.summary.baseline.steps, single.summary.baseline.steps);
+  if (test_comm->rank() == 0) {
+    EXPECT_EQ(parts.summary.zone.steps, single_summary.zone.steps);
+    EXPECT_EQ(parts.summary.baseline.steps, single_summary.baseline.steps);
+  }
   // The ranks' blocks tile the grid, each holding only its own planes.
   std::array<std::int64_t, 2> held{std::int64_t(parts.zone.size()),
                                    parts.block.end - parts.block.begin};
@@ -70,15 +81,15 @@ void expect_same_zone_on_every_rank_count(const Scenario& sc, ConvolutionMethod 
   EXPECT_GT(zone_fraction(single.zone), 0.0);  // not a trivial comparison
 
   // The file the ranks write together, read back: the one process's values.
-  const std::string path =
-      fmt::format("{}/hjzones_mpi_{}_np{}.h5", ::testing::TempDir(), name, test_comm->ranks());
+  const std::string path = dir + "/hjzones_mpi_" + name + "_np" + ranks + ".h5";
   write_zone_file(path, sc, name, split, parts);
   if (test_comm->rank() == 0) {
     const ZoneFile f = read_zone_file(path);
     EXPECT_TRUE(f.zone == single.zone);
     EXPECT_TRUE(f.baseline == single.baseline);
-    std::remove(path.c_str());
   }
+  check_on_all_ranks(test_comm, [] {});  // every rank has read the one process's file
+  if (test_comm->rank() == 0) std::remove(path.c_str()), std::remove(one_path.c_str());
 }
 
 TEST(DistributedZones, LaneChangeDemoMatchesOneProcessBitForBit) {
