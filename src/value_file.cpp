@@ -388,6 +388,14 @@ void write_value_file_blocks(const std::string& path, const ValueFileContents& h
   }
 }
 
+std::vector<ArrayRef> float_refs(
+    const std::vector<std::pair<std::string, std::span<const float>>>& arrays) {
+  std::vector<ArrayRef> refs;
+  for (const auto& [name, values] : arrays)
+    refs.push_back({name, values.data(), values.size(), H5T_NATIVE_FLOAT, H5T_IEEE_F32LE, 4});
+  return refs;
+}
+
 }  // namespace
 
 const std::vector<std::string>& reserved_value_file_attributes() {
@@ -399,20 +407,14 @@ const std::vector<std::string>& reserved_value_file_attributes() {
 
 void write_value_file(const std::string& path, const ValueFileContents& header,
                       const std::vector<std::pair<std::string, std::span<const float>>>& arrays) {
-  std::vector<ArrayRef> refs;
-  for (const auto& [name, values] : arrays)
-    refs.push_back({name, values.data(), values.size(), H5T_NATIVE_FLOAT, H5T_IEEE_F32LE, 4});
-  write_value_file_impl(path, header, refs);
+  write_value_file_impl(path, header, float_refs(arrays));
 }
 
 void write_value_file(const std::string& path, const ValueFileContents& header,
                       const std::vector<std::pair<std::string, std::span<const float>>>& arrays,
                       const GridBlock& block, SlabComm* comm) {
   if (!comm || comm->ranks() == 1) return write_value_file(path, header, arrays);
-  std::vector<ArrayRef> refs;
-  for (const auto& [name, values] : arrays)
-    refs.push_back({name, values.data(), values.size(), H5T_NATIVE_FLOAT, H5T_IEEE_F32LE, 4});
-  write_value_file_blocks(path, header, refs, block, *comm);
+  write_value_file_blocks(path, header, float_refs(arrays), block, *comm);
 }
 
 void write_value_file(const std::string& path, const ValueFileContents& header,

@@ -187,11 +187,8 @@ class ZoneEngine {
         sweep(out);
     }
     if (opt_.baseline && out.summary.reason == StopReason::ReachedHorizon) baseline(out);
-    if (out.summary.reason == StopReason::ReachedHorizon) {
-      to_system_order(out.zone);
-      to_system_order(out.baseline);
-    } else if (opt_.comm) {  // slabs: only the checkpoints hold what was done
-      out.zone.clear(), out.baseline.clear();
+    if (opt_.comm && out.summary.reason != StopReason::ReachedHorizon) {
+      out.zone.clear(), out.baseline.clear();  // slabs: only the checkpoints hold what was done
     } else {
       to_system_order(out.zone);
       to_system_order(out.baseline);

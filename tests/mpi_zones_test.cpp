@@ -80,6 +80,10 @@ void expect_same_zone_on_every_rank_count(const Scenario& sc, ConvolutionMethod 
   EXPECT_EQ(0, std::memcmp(parts.baseline.data(), baseline.data(), 4 * zone.size()));
   EXPECT_GT(zone_fraction(single.zone), 0.0);  // not a trivial comparison
 
+  // A path refused on one rank (rank 0 checks the output) is refused on all, none left waiting.
+  if (test_comm->ranks() > 1) {
+    EXPECT_THROW(write_zone_file(dir + "/no/such/dir/z.h5", sc, name, split, parts), RanksRefused);
+  }
   // The file the ranks write together, read back: the one process's values.
   const std::string path = dir + "/hjzones_mpi_" + name + "_np" + ranks + ".h5";
   write_zone_file(path, sc, name, split, parts);
