@@ -549,9 +549,10 @@ TEST(ZoneSolves, TurnBaselineLetsTheEgoLeaveItsRail) {
 // psi_E range is a free one, so the free value is nowhere above that of the same tube solved on
 // the zone's grid (LaneFrameJoint, the psi_E faces extrapolated) but for the two solves'
 // discretisation (the free one's lateral rates and CFL step differ: up to 0.41 m within 2 m of
-// the zero level here, under half the y_E spacing of 1.2 m), and where the ego must turn further to reach
-// the contender it is well below; the zone, its heading limited, stays inside the free baseline
-// (compared where the baseline is below 3 m: far out the two solves differ by 5 cm at 30 m).
+// the zero level here, under half the y_E spacing of 1.2 m), and where the ego must turn further to
+// reach the contender it is well below; the zone, its heading limited, stays inside the free
+// baseline (compared where the baseline is below 3 m: far out the two solves differ by 5 cm at 30
+// m).
 TEST(ZoneSolves, LaneChangeBaselineLetsTheEgoTurnBeyondTheBox) {
   Scenario s = default_scenario(maneuvers::LaneChange{});
   for (Axis& a : s.axes)
