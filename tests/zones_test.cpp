@@ -551,8 +551,7 @@ TEST(ZoneSolves, TurnBaselineLetsTheEgoLeaveItsRail) {
 // discretisation (the free one's lateral rates and CFL step differ: up to 0.41 m within 2 m of
 // the zero level here, under half the y_E spacing of 1.2 m), and where the ego must turn further to
 // reach the contender it is well below; the zone, its heading limited, stays inside the free
-// baseline (compared where the baseline is below 3 m: far out the two solves differ by 5 cm at 30
-// m).
+// baseline (compared where the baseline is below 3 m: far out the solves differ by 5 cm).
 TEST(ZoneSolves, LaneChangeBaselineLetsTheEgoTurnBeyondTheBox) {
   Scenario s = default_scenario(maneuvers::LaneChange{});
   for (Axis& a : s.axes)
