@@ -96,15 +96,6 @@ std::int64_t GridBlock::points(const std::vector<Axis>& axes) const {
   return point_count(axes) / axes[std::size_t(axis)].points * (end - begin);
 }
 
-std::vector<Axis> GridBlock::axes_of(const std::vector<Axis>& axes) const {
-  std::vector<Axis> out = axes;
-  Axis& a = out[std::size_t(axis)];
-  const Axis& whole_axis = axes[std::size_t(axis)];
-  a.lower = whole_axis.coordinate(begin), a.upper = whole_axis.coordinate(end - 1);
-  a.points = end - begin;
-  return out;
-}
-
 void GridBlock::validate(const std::vector<Axis>& axes, const std::string& context) const {
   if (axis < 0 || axis >= int(axes.size()))
     throw std::invalid_argument(

@@ -300,7 +300,8 @@ std::vector<BoundaryContact> boundary_contacts(const std::vector<Axis>& axes,
   if (std::int64_t(values.size()) != b.points(axes))
     throw std::invalid_argument(fmt::format("boundary contacts: {} values on a block of {} nodes",
                                             values.size(), b.points(axes)));
-  const std::vector<Axis> block_axes = b.axes_of(axes);
+  std::vector<Axis> block_axes = axes;  // for the block's points and strides
+  block_axes[std::size_t(b.axis)].points = b.end - b.begin;
   const std::vector<std::int64_t> stride = row_major_strides(block_axes);
   std::vector<BoundaryContact> out;
   for (std::size_t k = 0; k < axes.size(); ++k) {

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "grid_samples.hpp"
 #include "hjzones/resources.hpp"
 #include "hjzones/slab.hpp"
 #include "hjzones/zone_file.hpp"
@@ -26,20 +27,6 @@ Scenario demo(const std::string& name, double horizon) {
   sc.horizon = horizon;
   sc.solver.threads = 1;
   return sc;
-}
-
-// The block's planes of a whole grid's dataset (row-major, `axes`).
-std::vector<float> planes_of(const std::vector<float>& all, const std::vector<Axis>& axes,
-                             const GridBlock& b) {
-  std::int64_t outer = 1, inner = 1;
-  for (int k = 0; k < int(axes.size()); ++k)
-    (k < b.axis ? outer : inner) *= k == b.axis ? 1 : axes[std::size_t(k)].points;
-  const std::int64_t n = axes[std::size_t(b.axis)].points;
-  std::vector<float> out;
-  for (std::int64_t o = 0; o < outer; ++o)
-    out.insert(out.end(), all.begin() + (o * n + b.begin) * inner,
-               all.begin() + (o * n + b.end) * inner);
-  return out;
 }
 
 void expect_same_zone_on_every_rank_count(const Scenario& sc, ConvolutionMethod method,
@@ -72,8 +59,9 @@ void expect_same_zone_on_every_rank_count(const Scenario& sc, ConvolutionMethod 
   test_comm->sum_all(held);
   EXPECT_EQ(held[0], std::int64_t(single.zone.size()));
   EXPECT_EQ(held[1], sc.axes[std::size_t(parts.block.axis)].points);
-  const std::vector<float> zone = planes_of(single.zone, sc.axes, parts.block);
-  const std::vector<float> baseline = planes_of(single.baseline, sc.axes, parts.block);
+  const std::vector<float> zone = test_fixtures::planes_of(single.zone, sc.axes, parts.block);
+  const std::vector<float> baseline =
+      test_fixtures::planes_of(single.baseline, sc.axes, parts.block);
   ASSERT_EQ(parts.zone.size(), zone.size());
   ASSERT_EQ(parts.baseline.size(), baseline.size());
   EXPECT_EQ(0, std::memcmp(parts.zone.data(), zone.data(), 4 * zone.size()));

@@ -16,6 +16,7 @@
 
 #include <gtest/gtest.h>
 
+#include "grid_samples.hpp"
 #include "hjzones/compute_job.hpp"
 #include "hjzones/interpolate.hpp"
 #include "hjzones/maneuvers.hpp"
@@ -470,10 +471,7 @@ value_margin_per_clearance = 0.1
   std::map<std::pair<std::string, bool>, std::int64_t> summed;
   for (int b = 0; b + 1 < 4; ++b) {
     const GridBlock block{1, cuts[b], cuts[b + 1]};
-    std::vector<float> mine;
-    for (std::int64_t o = 0; o < outer; ++o)
-      mine.insert(mine.end(), whole.begin() + (o * n + block.begin) * inner,
-                  whole.begin() + (o * n + block.end) * inner);
+    std::vector<float> mine = test_fixtures::planes_of(whole, a, block);
     ASSERT_EQ(std::int64_t(mine.size()), block.points(a));
     for (const BoundaryContact& c : boundary_contacts(a, mine, speed_axis_names(s), {}, block))
       summed[{c.axis, c.upper}] += c.nodes;

@@ -102,8 +102,6 @@ struct GridBlock {
   static GridBlock whole(const std::vector<Axis>& axes);
   bool is_whole(const std::vector<Axis>& axes) const;
   std::int64_t points(const std::vector<Axis>& axes) const;  // nodes in the block
-  // The axes with axis `axis` cut to the block's planes (their points; bounds as the block's).
-  std::vector<Axis> axes_of(const std::vector<Axis>& axes) const;
   // Throws std::invalid_argument naming `context` unless 0 <= axis < rank and
   // 0 <= begin < end <= points of that axis.
   void validate(const std::vector<Axis>& axes, const std::string& context) const;
