@@ -6,9 +6,8 @@
 namespace hjzones::detail {
 
 // The baseline's joint model: the maneuver's `free_joint` where it has one (the turn: the ego off
-// its rail; the lane change: its heading beyond the box's psi_E range; each on a grid whose ego
-// heading axis is periodic), else its joint model, on which the emergency stop's ego is already
-// free (its maneuver enters only through V_E and p).
+// its rail; the lane change and the emergency stop: its heading beyond the box's psi_E range;
+// each on a grid whose ego heading axis is periodic), else its joint model.
 template <class Model>
 struct BaselineModel {
   using type = decltype(Model::joint);

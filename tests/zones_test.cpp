@@ -541,58 +541,65 @@ TEST(ZoneSolves, TurnBaselineLetsTheEgoLeaveItsRail) {
   for (std::size_t i = 0; i < z.zone.size(); ++i) ASSERT_GE(z.zone[i], z.baseline[i] - 0.05f) << i;
 }
 
-// The lane change's baseline is the paper's maneuver-free one too: the ego's heading free of the
-// box's psi_E range (which the zone's heading limit fills), on a grid whose psi_E axis covers the
-// whole circle (here with the zone's psi_E nodes among its own). Every path of the ego within the
-// psi_E range is a free one, so the free value is nowhere above that of the same tube solved on
-// the zone's grid (LaneFrameJoint, the psi_E faces extrapolated) but for the two solves'
-// discretisation (the free one's lateral rates and CFL step differ: up to 0.41 m within 2 m of
-// the zero level here, under half the y_E spacing of 1.2 m), and where the ego must turn further to
-// reach the contender it is well below; the zone, its heading limited, stays inside the free
-// baseline (compared where the baseline is below 3 m: far out the solves differ by 5 cm).
-TEST(ZoneSolves, LaneChangeBaselineLetsTheEgoTurnBeyondTheBox) {
-  Scenario s = default_scenario(maneuvers::LaneChange{});
-  for (Axis& a : s.axes)
-    if (!a.periodic && a.name != "y_E" && a.name != "y_C") a.points = std::max(3, a.points / 2);
-  const double h = 2 * pi / 12;
-  s.axes[3] = {"psi_E", "rad", -h, h, 3, false};
-  std::get<maneuvers::LaneChange>(s.maneuver).heading_limit = h;
-  s.horizon = 2.0;
-  s.ego_snapshots = 50;
-  s.validate();
-  const ZoneValues z = compute(s, ConvolutionMethod::Fused, true);
+// The lane frame's baselines (the lane change's, the emergency stop's) are the paper's
+// maneuver-free one too: the ego's heading free of the box's psi_E range (which the zone's
+// heading limit fills), on a grid whose psi_E axis covers the whole circle (here with the zone's
+// psi_E nodes among its own). Every path of the ego within the psi_E range is a free one, so the
+// free value is nowhere above that of the same tube solved on the zone's grid (LaneFrameJoint,
+// the psi_E faces extrapolated) but for the two solves' discretisation (the free one's lateral
+// rates and CFL step differ: up to 0.41 m within 2 m of the zero level on the lane change, under
+// half its y_E spacing of 1.2 m), and where the ego must turn further to reach the contender it
+// is well below; the zone, its heading limited, stays inside the free baseline (compared where
+// the baseline is below 3 m: far out the solves differ by 5 cm).
+TEST(ZoneSolves, LaneFrameBaselinesLetTheEgoTurnBeyondTheBox) {
+  auto check = [&]<class M>(M maneuver) {
+    SCOPED_TRACE(std::string(M::name));
+    Scenario s = default_scenario(maneuver);
+    for (Axis& a : s.axes)
+      if (!a.periodic && a.name != "y_E" && a.name != "y_C") a.points = std::max(3, a.points / 2);
+    const double h = 2 * pi / 12;
+    s.axes[3] = {"psi_E", "rad", -h, h, 3, false};
+    std::get<M>(s.maneuver).heading_limit = h;
+    s.horizon = 2.0;
+    s.ego_snapshots = 50;
+    s.validate();
+    const ZoneValues z = compute(s, ConvolutionMethod::Fused, true);
 
-  const Grid<7> grid(s.axes);
-  std::vector<float> boxed(grid.size());
-  for (std::int64_t f = 0; f < grid.size(); ++f) {
-    const auto idx = grid.multi_index(f);
-    boxed[f] = float(std::hypot(grid.coordinate(0, idx[0]),
-                                grid.coordinate(2, idx[2]) - grid.coordinate(1, idx[1])) -
-                     s.zone_collision_radius());
-  }
-  SolveProblem tube;
-  tube.horizon = s.horizon;
-  tube.mode = ReachMode::Tube;
-  solve(grid, systems::LaneFrameJoint(s.ego, s.contender), s.solver, tube, std::span<float>(boxed));
-  const float half_spacing = float(s.axes[1].spacing() / 2);
-  std::size_t lower = 0, inside_only_free = 0;
-  for (std::int64_t f = 0; f < grid.size(); ++f) {
-    if (std::abs(boxed[f]) < 2) {
-      ASSERT_LE(z.baseline[f], boxed[f] + half_spacing) << f;
+    const Grid<7> grid(s.axes);
+    std::vector<float> boxed(grid.size());
+    for (std::int64_t f = 0; f < grid.size(); ++f) {
+      const auto idx = grid.multi_index(f);
+      boxed[f] = float(std::hypot(grid.coordinate(0, idx[0]),
+                                  grid.coordinate(2, idx[2]) - grid.coordinate(1, idx[1])) -
+                       s.zone_collision_radius());
     }
-    if (boxed[f] <= -half_spacing) {
-      ASSERT_LE(z.baseline[f], 0) << f;  // the sets nest
+    SolveProblem tube;
+    tube.horizon = s.horizon;
+    tube.mode = ReachMode::Tube;
+    solve(grid, systems::LaneFrameJoint(s.ego, s.contender), s.solver, tube,
+          std::span<float>(boxed));
+    const float half_spacing = float(s.axes[1].spacing() / 2);
+    std::size_t lower = 0, inside_only_free = 0;
+    for (std::int64_t f = 0; f < grid.size(); ++f) {
+      if (std::abs(boxed[f]) < 2) {
+        ASSERT_LE(z.baseline[f], boxed[f] + half_spacing) << f;
+      }
+      if (boxed[f] <= -half_spacing) {
+        ASSERT_LE(z.baseline[f], 0) << f;  // the sets nest
+      }
+      lower += z.baseline[f] < boxed[f] - 1;
+      inside_only_free += z.baseline[f] <= 0 && boxed[f] > 0;
     }
-    lower += z.baseline[f] < boxed[f] - 1;
-    inside_only_free += z.baseline[f] <= 0 && boxed[f] > 0;
-  }
-  EXPECT_GT(lower, std::size_t(grid.size()) / 20);
-  EXPECT_GT(inside_only_free, std::size_t(grid.size()) / 50);
-  for (std::size_t i = 0; i < z.zone.size(); ++i) {
-    if (z.baseline[i] < 3) {
-      ASSERT_GE(z.zone[i], z.baseline[i] - 0.05f) << i;
+    EXPECT_GT(lower, std::size_t(grid.size()) / 20);
+    EXPECT_GT(inside_only_free, std::size_t(grid.size()) / 50);
+    for (std::size_t i = 0; i < z.zone.size(); ++i) {
+      if (z.baseline[i] < 3) {
+        ASSERT_GE(z.zone[i], z.baseline[i] - 0.05f) << i;
+      }
     }
-  }
+  };
+  check(maneuvers::LaneChange{});
+  check(maneuvers::EmergencyStop{});
 }
 
 // A maximum principle, on every maneuver with its shipped scheme (ENO2 + RK2, Godunov) on a coarse
@@ -655,13 +662,11 @@ TEST(Zones, ClosedFacesAreThoseThePathConstraintForbidsCrossing) {
   lc.heading_limit = 0.5;
   EXPECT_EQ(closed_faces(default_scenario(lc)),
             (std::vector<GridFace>{{"psi_E", false}, {"psi_E", true}}));
-  // The turn's and the lane change's baselines are solved over every heading: their psi_E faces
-  // cut nothing off; the emergency stop's baseline is solved on the zone's grid.
-  EXPECT_EQ(baseline_closed_faces(turn(2.4)),
-            (std::vector<GridFace>{{"psi_E", false}, {"psi_E", true}}));
-  EXPECT_EQ(baseline_closed_faces(default_scenario(lc)),
-            (std::vector<GridFace>{{"psi_E", false}, {"psi_E", true}}));
-  EXPECT_TRUE(baseline_closed_faces(default_scenario(maneuvers::EmergencyStop{})).empty());
+  // Every maneuver's baseline is solved over every heading: its psi_E faces cut nothing off.
+  const std::vector<GridFace> psi_faces{{"psi_E", false}, {"psi_E", true}};
+  EXPECT_EQ(baseline_closed_faces(turn(2.4)), psi_faces);
+  EXPECT_EQ(baseline_closed_faces(default_scenario(lc)), psi_faces);
+  EXPECT_EQ(baseline_closed_faces(default_scenario(maneuvers::EmergencyStop{})), psi_faces);
 }
 
 }  // namespace

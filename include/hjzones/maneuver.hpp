@@ -56,7 +56,7 @@
 //                                              V_E and on the joint solve)
 //   Free free_joint;                           the baseline's model where the maneuver also
 //                                              constrains the joint model or its box (the
-//                                              turn's rail, the lane change's heading range):
+//                                              turn's rail, the lane frame's heading range):
 //                                              the same axes, the ego free, its heading axis
 //                                              Free::ego_heading_axis periodic on its own grid;
 //                                              with it, where the maneuver's reference

@@ -106,6 +106,9 @@ struct EmergencyStop : LaneFrameManeuver {
 
   struct Model : LaneFrameZoneModel {
     double v_stop, dy;
+    // The maneuver-free baseline's model: the ego's heading free of the box's psi_E bounds, as
+    // the lane change's (the baseline asks neither the stop nor the lane).
+    systems::LaneFrameFreeHeadingJoint free_joint;
     template <class T>
     T completion(const Point<T, 3>& z) const {
       return z.x[2] - T(v_stop);
@@ -117,7 +120,8 @@ struct EmergencyStop : LaneFrameManeuver {
   };
   Model model(const systems::VehicleLimits& ego, const systems::VehicleLimits& contender,
               double r_col) const {
-    return {zone_model(ego, contender, r_col), stop_speed, lane_tolerance};
+    return {zone_model(ego, contender, r_col), stop_speed, lane_tolerance,
+            systems::LaneFrameFreeHeadingJoint(ego, contender)};
   }
 };
 
