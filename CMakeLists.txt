@@ -28,6 +28,18 @@ if(HJZONES_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
                       "(scripts/fuzz.sh does)")
 endif()
 
+# Compiler cache: the Python package's build (pip, in a folder of its own) then reuses the objects
+# of the project's build with the same flags instead of compiling the library again. Only where
+# ccache is installed (scripts/install-deps.sh installs it) and no launcher is set already.
+option(HJZONES_CCACHE "Compile through ccache when it is installed" ON)
+if(HJZONES_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(HJZONES_CCACHE_PROGRAM ccache)
+  if(HJZONES_CCACHE_PROGRAM)
+    set(CMAKE_C_COMPILER_LAUNCHER ${HJZONES_CCACHE_PROGRAM})
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${HJZONES_CCACHE_PROGRAM})
+  endif()
+endif()
+
 find_package(OpenMP REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(fmt REQUIRED)

@@ -3,7 +3,7 @@
 # Idempotent and non-interactive; uses sudo when not run as root.
 set -euo pipefail
 packages=(
-  build-essential cmake ninja-build pkg-config clang-format
+  build-essential cmake ninja-build pkg-config clang-format ccache
   clang libclang-rt-14-dev libomp-dev
   libhdf5-dev hdf5-tools zlib1g-dev libcli11-dev libtomlplusplus-dev libfmt-dev libcairo2-dev
   libgtest-dev libgmock-dev libbenchmark-dev libnlopt-cxx-dev libpugixml-dev
