@@ -1,5 +1,5 @@
 // The SlabComm of a distributed solve over MPI (built when CMake finds MPI: HJZONES_MPI, the
-// target hjzones_mpi). MPI's own types stay in src/mpi_comm.cpp.
+// target hjzones_mpi). MPI's own types stay in src/distributed/mpi_comm.cpp.
 #pragma once
 
 #include <memory>

@@ -13,7 +13,7 @@
 
 #include "hjzones/value_file.hpp"
 #include "hjzones/zones.hpp"
-#include "text_file.hpp"
+#include "io/text_file.hpp"
 
 namespace hjzones {
 

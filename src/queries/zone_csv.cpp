@@ -10,7 +10,7 @@
 
 #include "hjzones/resources.hpp"
 #include "hjzones/zone.hpp"
-#include "text_file.hpp"
+#include "io/text_file.hpp"
 
 namespace hjzones {
 namespace {

@@ -10,7 +10,7 @@
 
 #include <fmt/format.h>
 
-#include "cairo_output.hpp"
+#include "pictures/cairo_output.hpp"
 #include "hjzones/maneuvers.hpp"
 #include "hjzones/road.hpp"
 #include "hjzones/scene.hpp"

@@ -9,7 +9,7 @@
 
 #include "hjzones/perception.hpp"
 #include "hjzones/resources.hpp"
-#include "text_file.hpp"
+#include "io/text_file.hpp"
 
 namespace hjzones {
 namespace {

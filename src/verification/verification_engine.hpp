@@ -21,7 +21,7 @@
 
 #include <fmt/format.h>
 
-#include "baseline_model.hpp"
+#include "zones/baseline_model.hpp"
 #include "hjzones/interpolate.hpp"
 #include "hjzones/verification.hpp"
 #include "hjzones/zones.hpp"

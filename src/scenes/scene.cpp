@@ -10,7 +10,7 @@
 
 #include "hjzones/maneuvers.hpp"
 #include "hjzones/road.hpp"
-#include "text_file.hpp"
+#include "io/text_file.hpp"
 
 namespace hjzones {
 namespace {

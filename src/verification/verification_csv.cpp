@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 
 #include "hjzones/verification.hpp"
-#include "text_file.hpp"
+#include "io/text_file.hpp"
 
 namespace hjzones {
 namespace {
