@@ -1,6 +1,6 @@
 // A grid split into slabs of its first (slowest) axis, one per rank of a distributed solve, and
-// what such a solve needs from its communicator (without naming MPI; src/distributed/mpi_comm.cpp implements
-// it over MPI).
+// what such a solve needs from its communicator (without naming MPI; src/distributed/mpi_comm.cpp
+// implements it over MPI).
 //
 // Plane p of a row-major grid (grid.hpp) is the block of flat indices
 //   [p * stride_0, (p + 1) * stride_0),

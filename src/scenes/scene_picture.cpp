@@ -10,10 +10,10 @@
 
 #include <fmt/format.h>
 
-#include "pictures/cairo_output.hpp"
 #include "hjzones/maneuvers.hpp"
 #include "hjzones/road.hpp"
 #include "hjzones/scene.hpp"
+#include "pictures/cairo_output.hpp"
 
 namespace hjzones {
 namespace {

@@ -21,10 +21,10 @@
 
 #include <fmt/format.h>
 
-#include "zones/baseline_model.hpp"
 #include "hjzones/interpolate.hpp"
 #include "hjzones/verification.hpp"
 #include "hjzones/zones.hpp"
+#include "zones/baseline_model.hpp"
 
 namespace hjzones::detail {
 

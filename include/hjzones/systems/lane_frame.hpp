@@ -203,9 +203,10 @@ struct LaneFrameJoint {
 };
 
 // The lane frame's joint model with the ego's heading unconstrained: the lane change's and the
-// emergency stop's maneuver-free baseline (the paper's "union of all dynamically feasible maneuvers"), solved on a
-// grid whose psi_E axis is periodic over the whole circle. The dynamics are LaneFrameJoint's; the
-// type of its own tells the zone engine and the verification that psi_E is not a face there.
+// emergency stop's maneuver-free baseline (the paper's "union of all dynamically feasible
+// maneuvers"), solved on a grid whose psi_E axis is periodic over the whole circle. The dynamics
+// are LaneFrameJoint's; the type of its own tells the zone engine and the verification that psi_E
+// is not a face there.
 struct LaneFrameFreeHeadingJoint : LaneFrameJoint {
   static constexpr int ego_heading_axis = 3;  // psi_E: periodic on this model's grid
   using LaneFrameJoint::LaneFrameJoint;
