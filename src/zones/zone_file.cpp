@@ -57,12 +57,11 @@ std::map<std::string, std::string> identity(const Scenario& sc, const ZoneOption
 
 namespace {
 
-// The header's margins and the datasets, as write_zone_file writes them; `block` and `comm` as
-// write_value_file takes them.
-void write_zone_datasets(const std::string& path, ValueFileContents header,
-                         std::span<const float> zone, std::span<const float> baseline,
-                         const ValueMargin& value_margin, const ValueMargin& baseline_value_margin,
-                         const GridBlock& block, SlabComm* comm) {
+// `header` as every zone file is written: the margin attributes set to the two margins, the
+// stored scenario's [collision] margins to the same where they differ, no dataset list.
+ValueFileContents zone_header(const std::string& path, ValueFileContents header,
+                              const ValueMargin& value_margin,
+                              const ValueMargin& baseline_value_margin) {
   using namespace zone_file;
   auto& a = header.attributes;
   a[value_margin_attribute] = fmt::format("{}", value_margin.uniform);
@@ -84,9 +83,20 @@ void write_zone_datasets(const std::string& path, ValueFileContents header,
       text->second = with_value_margins(text->second, source, value_margin, baseline_value_margin);
   }
   header.datasets.clear();
+  return header;
+}
+
+// The header and the datasets, as write_zone_file writes them; `block` and `comm` as
+// write_value_file takes them.
+void write_zone_datasets(const std::string& path, ValueFileContents header,
+                         std::span<const float> zone, std::span<const float> baseline,
+                         const ValueMargin& value_margin, const ValueMargin& baseline_value_margin,
+                         const GridBlock& block, SlabComm* comm) {
+  using namespace zone_file;
   std::vector<std::pair<std::string, std::span<const float>>> arrays = {{value_dataset, zone}};
   if (!baseline.empty()) arrays.emplace_back(baseline_dataset, baseline);
-  write_value_file(path, header, arrays, block, comm);
+  write_value_file(path, zone_header(path, std::move(header), value_margin, baseline_value_margin),
+                   arrays, block, comm);
 }
 
 }  // namespace
@@ -120,6 +130,22 @@ void write_zone_file(const std::string& path, const Scenario& sc, const std::str
 
 void write_zone_file(const std::string& path, const ZoneFile& z) {
   write_zone_file(path, z.header, z.zone, z.baseline, z.value_margin, z.baseline_value_margin);
+}
+
+void write_quantised_zone_file(const std::string& path, ValueFileContents header,
+                               const ValueMargin& value_margin,
+                               const ValueMargin& baseline_value_margin, QuantisedDataset zone,
+                               std::optional<QuantisedDataset> baseline) {
+  using namespace zone_file;
+  std::vector<QuantisedDataset> arrays;
+  zone.name = value_dataset;
+  arrays.push_back(std::move(zone));
+  if (baseline) {
+    baseline->name = baseline_dataset;
+    arrays.push_back(std::move(*baseline));
+  }
+  write_value_file(path, zone_header(path, std::move(header), value_margin, baseline_value_margin),
+                   arrays);
 }
 
 namespace {
