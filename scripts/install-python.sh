@@ -22,6 +22,10 @@ rm -rf "$venv"
 /usr/bin/python3 -m venv "$venv"
 echo "install-python: created $venv; building hjzones in $build"
 settings=(--config-settings=build-dir="$build")
+# scikit-build-core sets CC and CXX from Python's sysconfig (x86_64-linux-gnu-gcc on Debian) unless
+# they are set; CMake's own defaults (cc, c++, as build/ has them) let ccache, which hashes the
+# compiler's name, reuse build/'s objects of the library instead of compiling it again.
+export CC="${CC:-cc}" CXX="${CXX:-c++}"
 if [ -n "${HJZONES_CMAKE_FLAGS:-}" ]; then
   settings+=(--config-settings=cmake.args="${HJZONES_CMAKE_FLAGS// /;}")
 fi
