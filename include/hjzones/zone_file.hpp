@@ -5,7 +5,6 @@
 
 #include <cstdint>
 #include <map>
-#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -101,12 +100,13 @@ ZoneFile read_zone_file(const std::string& path);
 // Writes `z` (its header, values and margins) with the one writer above.
 void write_zone_file(const std::string& path, const ZoneFile& z);
 // The same file with its datasets in codes (value_file.hpp, QuantisedDataset; the compact export,
-// quantise.hpp): `zone` as the zone's dataset and, if given, `baseline` as the baseline's (their
-// names are set here), the header and margins as write_zone_file writes them.
+// quantise.hpp): `datasets` the zone's and, if the file has one, the baseline's, named
+// zone_file::value_dataset and baseline_dataset in that order (std::invalid_argument otherwise);
+// the header and margins as write_zone_file writes them.
 void write_quantised_zone_file(const std::string& path, ValueFileContents header,
                                const ValueMargin& value_margin,
-                               const ValueMargin& baseline_value_margin, QuantisedDataset zone,
-                               std::optional<QuantisedDataset> baseline);
+                               const ValueMargin& baseline_value_margin,
+                               const std::vector<QuantisedDataset>& datasets);
 
 // The volumes a zone file holds: fractions of the grid's nodes with V <= 0, NaN where a dataset
 // holds non-finite values (such a node is neither inside nor outside; the file is damaged or

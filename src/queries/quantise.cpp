@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <optional>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -87,8 +86,7 @@ QuantiseSummary export_quantised_zone(const std::string& in, const std::string& 
   // Staged: `out` is replaced only by a file that passed the comparison below.
   const std::string staged = out + ".tmp";
   write_quantised_zone_file(staged, header, zone.value_margin, zone.baseline_value_margin,
-                            datasets[0],
-                            datasets.size() > 1 ? std::optional(datasets[1]) : std::nullopt);
+                            datasets);
   QuantiseSummary s{
       in, out, options.bits, std::filesystem::file_size(in), std::filesystem::file_size(staged),
       {}};

@@ -134,18 +134,18 @@ void write_zone_file(const std::string& path, const ZoneFile& z) {
 
 void write_quantised_zone_file(const std::string& path, ValueFileContents header,
                                const ValueMargin& value_margin,
-                               const ValueMargin& baseline_value_margin, QuantisedDataset zone,
-                               std::optional<QuantisedDataset> baseline) {
+                               const ValueMargin& baseline_value_margin,
+                               const std::vector<QuantisedDataset>& datasets) {
   using namespace zone_file;
-  std::vector<QuantisedDataset> arrays;
-  zone.name = value_dataset;
-  arrays.push_back(std::move(zone));
-  if (baseline) {
-    baseline->name = baseline_dataset;
-    arrays.push_back(std::move(*baseline));
-  }
+  const bool named = (datasets.size() == 1 || datasets.size() == 2) &&
+                     datasets[0].name == value_dataset &&
+                     (datasets.size() == 1 || datasets[1].name == baseline_dataset);
+  if (!named)
+    throw std::invalid_argument(fmt::format(
+        "write_quantised_zone_file({}): the datasets must be '{}' and optionally '{}', in order",
+        path, value_dataset, baseline_dataset));
   write_value_file(path, zone_header(path, std::move(header), value_margin, baseline_value_margin),
-                   arrays);
+                   datasets);
 }
 
 namespace {
