@@ -141,19 +141,21 @@ void set_counters(benchmark::State& state, std::int64_t points) {
 }
 
 template <class S, class Sys, int N>
-using Kernel = detail::StageKernel<S, Dissipation::GlobalLF, ReachMode::Set, Sys, T, N>;
+using Kernel = detail::StageKernel<S, Dissipation::GlobalLF, Sys, T, N>;
 
 // solve()'s RK1 stage into p.out; returns the step's change.
 template <class S, class Sys, int N>
 T fast_stage(Problem<Sys, N>& p, int threads) {
-  const Kernel<S, Sys, N> kernel(p.grid, p.sys, p.tab, p.alpha, Boundary::Extrapolate, false);
+  const Kernel<S, Sys, N> kernel(p.grid, p.sys, p.tab, p.alpha, ReachMode::Set,
+                                 Boundary::Extrapolate, false);
   return kernel.run(p.in.data(), p.in.data(), p.out.data(), p.in.data(), {0, 1, p.dt}, threads);
 }
 
 template <class S, class Sys, int N>
 void bm_stage(benchmark::State& state, Problem<Sys, N>& (*get)(), int threads) {
   Problem<Sys, N>& p = get();
-  const Kernel<S, Sys, N> kernel(p.grid, p.sys, p.tab, p.alpha, Boundary::Extrapolate, false);
+  const Kernel<S, Sys, N> kernel(p.grid, p.sys, p.tab, p.alpha, ReachMode::Set,
+                                 Boundary::Extrapolate, false);
   for (auto _ : state) {
     T change =
         kernel.run(p.in.data(), p.in.data(), p.out.data(), p.in.data(), {0, 1, p.dt}, threads);

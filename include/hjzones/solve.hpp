@@ -182,7 +182,7 @@ namespace detail {
 // With `comm` (a distributed solve), `values` is this rank's stored slab (slab.hpp): its owned
 // planes are updated, its ghost planes refreshed from the neighbours after every stage, and every
 // decision (the step, stopping, a checkpoint, the change) is taken alike on all ranks.
-template <class Scheme, Dissipation D, ReachMode M, class Sys, class T, int N>
+template <class Scheme, Dissipation D, class Sys, class T, int N>
 SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SchemeOptions& scheme,
                         const SolveProblem& problem, std::span<T> values,
                         const SolveHooks<T>& hooks, SlabComm* comm) {
@@ -203,8 +203,8 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SchemeOptions
         "solve: the initial values hold {} non-finite entries (NaN or infinity) of {}; the "
         "target overflows on this grid (check the axis bounds)",
         bad, grid.size()));
-  const StageKernel<Scheme, D, M, Sys, T, N> kernel(grid, sys, tab, alpha, scheme.boundary,
-                                                    scheme.bounded, slab_lines(grid, slab));
+  const StageKernel<Scheme, D, Sys, T, N> kernel(
+      grid, sys, tab, alpha, problem.mode, scheme.boundary, scheme.bounded, slab_lines(grid, slab));
   // The ghost planes of `a`, from the ranks that own them.
   auto exchange = [&](T* a) {
     if (comm) comm->exchange_ghosts(a, sizeof(T), grid.points(0), grid.stride(0), g);
@@ -319,20 +319,18 @@ template <class Sys, class T, int N>
 SolveSummary dispatch_solve(const Grid<N>& grid, const Sys& sys, const SchemeOptions& scheme,
                             const SolveProblem& problem, std::span<T> values,
                             const SolveHooks<T>& hooks, SlabComm* comm) {
-  auto by_mode = [&]<class S, Dissipation D>() {
-    return problem.mode == ReachMode::Set
-               ? solve_with<S, D, ReachMode::Set>(grid, sys, scheme, problem, values, hooks, comm)
-               : solve_with<S, D, ReachMode::Tube>(grid, sys, scheme, problem, values, hooks, comm);
+  auto with = [&]<class S, Dissipation D>() {
+    return solve_with<S, D>(grid, sys, scheme, problem, values, hooks, comm);
   };
   return with_scheme(scheme.scheme, [&]<class S>() {
     switch (scheme.dissipation) {
       case Dissipation::GlobalLF:
-        return by_mode.template operator()<S, Dissipation::GlobalLF>();
+        return with.template operator()<S, Dissipation::GlobalLF>();
       case Dissipation::LocalLF:
-        return by_mode.template operator()<S, Dissipation::LocalLF>();
+        return with.template operator()<S, Dissipation::LocalLF>();
       case Dissipation::Godunov:
         if constexpr (SeparableSystem<Sys, T>)
-          return by_mode.template operator()<S, Dissipation::Godunov>();
+          return with.template operator()<S, Dissipation::Godunov>();
         else
           throw std::invalid_argument(
               "dissipation = godunov needs a separable system (one that declares rate_ranges, "

@@ -92,8 +92,11 @@ inline std::vector<StencilSource> stencil_sources(const Axis& axis, int g, Bound
   return out;
 }
 
-// Scheme: a struct of the Schemes list (schemes.hpp).
-template <class Scheme, Dissipation D, ReachMode M, class Sys, class T, int N>
+// Scheme: a struct of the Schemes list (schemes.hpp). The reach mode is a value, not a template
+// parameter: the tube's min(H, 0) is min(H, cap) with cap = 0, the set's cap = +infinity leaves H
+// (NaN included) as it is, so one kernel serves both at the cost of one min per node, and each
+// (system, scheme, flux) is compiled once instead of twice.
+template <class Scheme, Dissipation D, class Sys, class T, int N>
 class StageKernel {
   static constexpr int g = Scheme::ghost_width;
   static constexpr int w = 2 * g + 1;
@@ -102,11 +105,13 @@ class StageKernel {
   // `lines`: the grid lines this kernel updates, and where its arrays start (a slab's, slab.hpp;
   // by default every line of arrays that hold the whole grid).
   StageKernel(const Grid<N>& grid, const Sys& sys, const AxisTables<T, N>& tables,
-              const std::array<T, N>& alpha, Boundary boundary, bool bounded, LineBlock lines = {})
+              const std::array<T, N>& alpha, ReachMode mode, Boundary boundary, bool bounded,
+              LineBlock lines = {})
       : grid_(grid),
         sys_(sys),
         tab_(tables),
         alpha_(alpha),
+        cap_(mode == ReachMode::Tube ? T(0) : std::numeric_limits<T>::infinity()),
         n_(grid.points(N - 1)),
         bounded_(bounded),
         block_(lines.last > 0 ? lines : LineBlock{0, grid.size() / n_, 0}) {
@@ -227,8 +232,7 @@ class StageKernel {
 #pragma GCC unroll 8
         for (int k = 0; k < N; ++k) rhs += a[k] * T(0.5) * (dp[k * n + i] - dm[k * n + i]);
       }
-      if constexpr (M == ReachMode::Tube) rhs = std::min(rhs, T(0));
-      r[i] = rhs;
+      r[i] = std::min(rhs, cap_);
     }
     // The Runge-Kutta combination, in r; `out` may be `base` or `old` (in place), never `in`,
     // so it is written last.
@@ -287,6 +291,7 @@ class StageKernel {
   const Sys& sys_;
   const AxisTables<T, N>& tab_;
   std::array<T, N> alpha_;
+  T cap_;  // the Hamiltonian's upper bound: 0 for a tube, +infinity for a set
   std::array<T, N> inv_h_{};
   int n_;
   bool bounded_;
