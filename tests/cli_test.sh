@@ -34,8 +34,9 @@ test ! -e "$dir/x.h5"
 cp "$(dirname "$0")/data/tiny_turn.toml" "$dir/tiny.toml"
 "$cli" compute "$dir/tiny.toml" --baseline --quiet --out "$dir/tiny.h5" >"$dir/log" 2>&1
 grep -q "wrote" "$dir/log"
-"$cli" compute "$dir/tiny.toml" --method sweep --quiet --out "$dir/tiny_sweep.h5" >"$dir/log" 2>&1
-grep -q "1 solve(s)" "$dir/log" && { echo "sweep ran one solve"; exit 1; }
+"$cli" compute "$dir/tiny.toml" --method sweep --collision-times 3 --quiet --out "$dir/tiny_sweep.h5" \
+  >"$dir/log" 2>&1
+grep -q "zone: 3 solve(s)" "$dir/log" || { echo "the sweep did not run its 3 solves"; exit 1; }
 "$cli" volume "$dir/tiny.h5" "$dir/tiny_sweep.h5" | tee "$dir/vol"
 grep -q "tiny.h5 .*%.*%.*%" "$dir/vol"
 "$cli" plot "$dir/tiny.h5" --axes x_R,y_R --at psi_E=0,psi_C=0,v_E=5,v_C=5 --out "$dir/tiny.svg"
