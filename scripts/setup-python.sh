@@ -27,9 +27,10 @@ have_pins() {
 }
 
 # The hjzones package too, built and installed by pip as scripts/install-python.sh does (with the
-# pybind11 that pyproject.toml asks for, which reads numpy 2's arrays), so that scripts can use both.
+# pybind11 that pyproject.toml asks for, which reads numpy 2's arrays), so that scripts can use both;
+# with CMake's compiler names, so that ccache serves the library's objects (install-python.sh).
 install_hjzones() {
-  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
+  CC="${CC:-cc}" CXX="${CXX:-c++}" "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
     --config-settings=build-dir="$root/build/python-package" "$root"
   echo "setup-python: hjzones installed into $venv"
 }
