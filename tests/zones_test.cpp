@@ -301,10 +301,11 @@ TEST(ZoneSolves, EmergencyStopAgreesWithKinematicsAndItsLaneConstraint) {
     }
     ASSERT_GE(z.zone[f], loose.zone[f] - order_tolerance(tight, f, loose.zone[f])) << f;
     removed += loose.zone[f] <= 0 && z.zone[f] > 0;
-    // The baseline is solved on a grid of its own (psi_E over the whole circle) and resampled:
-    // the zone holds it up to that solve's discretisation (as in
-    // LaneFrameBaselinesLetTheEgoTurnBeyondTheBox), compared where the baseline is below 3 m.
-    if (z.baseline[f] < 3) {
+    // The baseline is solved on a grid of its own (the reduced coordinates, psi_E over the whole
+    // circle) and lifted: the zone holds it up to the two solves' discretisation, compared near
+    // its zero level, where the baseline is below 1 m (at 1-3 m the zone's lateral faces, which
+    // the baseline's solve has not, lower the zone by up to 0.43 m).
+    if (z.baseline[f] < 1) {
       ASSERT_GE(z.zone[f], z.baseline[f] - 0.05f) << f;
     }
   }
@@ -546,16 +547,66 @@ TEST(ZoneSolves, TurnBaselineLetsTheEgoLeaveItsRail) {
   for (std::size_t i = 0; i < z.zone.size(); ++i) ASSERT_GE(z.zone[i], z.baseline[i] - 0.05f) << i;
 }
 
+// The lane frame's free ego in the reduced coordinates (x_R, y_R = y_C - y_E, psi_E, psi_C, v_E,
+// v_C), solved here as the engine should: the reach tube of the centre distance to the zone's
+// collision radius, on FreeEgoJoint, y_R over the differences of the box's lateral bounds at the
+// finer lateral spacing, psi_E on `psi_E`; returned at each zone node's reduced coordinates,
+// interpolated multilinearly.
+std::vector<float> reduced_lane_tube(const Scenario& s, const Axis& psi_E) {
+  const Axis &x = s.axes[0], &y_E = s.axes[1], &y_C = s.axes[2];
+  Axis y_R{"y_R", "m", y_C.lower - y_E.upper, y_C.upper - y_E.lower, 0, false};
+  y_R.points =
+      int(std::ceil((y_R.upper - y_R.lower) / std::min(y_E.spacing(), y_C.spacing()) - 1e-9)) + 1;
+  const std::vector<Axis> reduced{x, y_R, psi_E, s.axes[4], s.axes[5], s.axes[6]};
+  const Grid<6> small(reduced);
+  std::vector<float> w(small.size());
+  for (std::int64_t f = 0; f < small.size(); ++f) {
+    const auto idx = small.multi_index(f);
+    w[f] = float(std::hypot(small.coordinate(0, idx[0]), small.coordinate(1, idx[1])) -
+                 s.zone_collision_radius());
+  }
+  SolveProblem tube;
+  tube.horizon = s.horizon;
+  tube.mode = ReachMode::Tube;
+  solve(small, systems::FreeEgoJoint(s.ego, s.contender), s.solver, tube, std::span<float>(w));
+  const Grid<7> grid(s.axes);
+  std::vector<float> out(grid.size());
+  for (std::int64_t f = 0; f < grid.size(); ++f) {
+    const auto idx = grid.multi_index(f);
+    std::array<double, 7> c;
+    for (int k = 0; k < 7; ++k) c[k] = grid.coordinate(k, idx[k]);
+    const std::vector<double> at{c[0], c[2] - c[1], c[3], c[4], c[5], c[6]};
+    out[f] = float(interpolate(reduced, w, at));
+  }
+  return out;
+}
+
+// The lane frame's free baseline depends on y_E and y_C only through y_R = y_C - y_E (no rate
+// depends on a lateral position, the collision is the centre distance, the baseline has no
+// lane), and is solved on FreeEgoJoint's six coordinates with psi_E over the whole circle: the
+// file's baseline is that tube, solved here, at every node (to float rounding: the two solves
+// store their axes in different orders), so equal wherever y_C - y_E is.
+TEST(ZoneSolves, LaneFrameBaselineIsTheReducedTubeAtEachNode) {
+  Scenario s = small_lane_frame(maneuvers::LaneChange{}, 1.0);
+  ASSERT_EQ(s.baseline_margin().uniform, 0);
+  const ZoneValues z = compute(s, ConvolutionMethod::Fused, true);
+  const Axis circle{"psi_E", "rad", -pi, pi, int(std::ceil(2 * pi / s.axes[3].spacing() - 1e-9)),
+                    true};
+  const std::vector<float> reduced = reduced_lane_tube(s, circle);
+  for (std::size_t f = 0; f < reduced.size(); ++f)
+    ASSERT_NEAR(z.baseline[f], reduced[f], 1e-3) << f;
+}
+
 // The lane frame's baselines (the lane change's, the emergency stop's) are the paper's
 // maneuver-free one too: the ego's heading free of the box's psi_E range (which the zone's
 // heading limit fills), on a grid whose psi_E axis covers the whole circle (here with the zone's
 // psi_E nodes among its own). Every path of the ego within the psi_E range is a free one, so the
-// free value is nowhere above that of the same tube solved on the zone's grid (LaneFrameJoint,
-// the psi_E faces extrapolated) but for the two solves' discretisation (the free one's lateral
-// rates and CFL step differ: up to 0.41 m within 2 m of the zero level on the lane change, under
-// half its y_E spacing of 1.2 m), and where the ego must turn further to reach the contender it
-// is well below; the zone, its heading limited, stays inside the free baseline (compared where
-// the baseline is below 3 m: far out the solves differ by 5 cm).
+// free value is nowhere above that of the same reduced tube solved with psi_E on the box's range
+// (its faces extrapolated) but for the discretisation (the free one's CFL step differs), and
+// where the ego must turn further to reach the contender it is well below; the zone, its heading
+// limited, lies inside the free baseline (compared where the zone is deeper than half a lateral
+// spacing: the zone's solve has lateral faces, the baseline's has not, and their values differ
+// by up to 0.2 m near the zero level).
 TEST(ZoneSolves, LaneFrameBaselinesLetTheEgoTurnBeyondTheBox) {
   auto check = [&]<class M>(M maneuver) {
     SCOPED_TRACE(std::string(M::name));
@@ -569,23 +620,10 @@ TEST(ZoneSolves, LaneFrameBaselinesLetTheEgoTurnBeyondTheBox) {
     s.ego_snapshots = 50;
     s.validate();
     const ZoneValues z = compute(s, ConvolutionMethod::Fused, true);
-
-    const Grid<7> grid(s.axes);
-    std::vector<float> boxed(grid.size());
-    for (std::int64_t f = 0; f < grid.size(); ++f) {
-      const auto idx = grid.multi_index(f);
-      boxed[f] = float(std::hypot(grid.coordinate(0, idx[0]),
-                                  grid.coordinate(2, idx[2]) - grid.coordinate(1, idx[1])) -
-                       s.zone_collision_radius());
-    }
-    SolveProblem tube;
-    tube.horizon = s.horizon;
-    tube.mode = ReachMode::Tube;
-    solve(grid, systems::LaneFrameJoint(s.ego, s.contender), s.solver, tube,
-          std::span<float>(boxed));
+    const std::vector<float> boxed = reduced_lane_tube(s, s.axes[3]);
     const float half_spacing = float(s.axes[1].spacing() / 2);
     std::size_t lower = 0, inside_only_free = 0;
-    for (std::int64_t f = 0; f < grid.size(); ++f) {
+    for (std::size_t f = 0; f < boxed.size(); ++f) {
       if (std::abs(boxed[f]) < 2) {
         ASSERT_LE(z.baseline[f], boxed[f] + half_spacing) << f;
       }
@@ -595,11 +633,11 @@ TEST(ZoneSolves, LaneFrameBaselinesLetTheEgoTurnBeyondTheBox) {
       lower += z.baseline[f] < boxed[f] - 1;
       inside_only_free += z.baseline[f] <= 0 && boxed[f] > 0;
     }
-    EXPECT_GT(lower, std::size_t(grid.size()) / 20);
-    EXPECT_GT(inside_only_free, std::size_t(grid.size()) / 50);
+    EXPECT_GT(lower, boxed.size() / 20);
+    EXPECT_GT(inside_only_free, boxed.size() / 50);
     for (std::size_t i = 0; i < z.zone.size(); ++i) {
-      if (z.baseline[i] < 3) {
-        ASSERT_GE(z.zone[i], z.baseline[i] - 0.05f) << i;
+      if (z.zone[i] <= -half_spacing) {
+        ASSERT_LE(z.baseline[i], 0) << i;  // the zone inside the baseline
       }
     }
   };

@@ -59,6 +59,9 @@ class SlabComm {
   // planes * plane_size entries); the other ranks pass nullptr.
   virtual void gather_owned(const void* values, std::size_t element_bytes, int planes,
                             std::int64_t plane_size, int ghost, void* global) = 0;
+  // Every rank receives every rank's owned planes, in plane order, into `global`.
+  virtual void gather_owned_to_all(const void* values, std::size_t element_bytes, int planes,
+                                   std::int64_t plane_size, int ghost, void* global) = 0;
 };
 
 // What every rank of a distributed computation throws when a check failed on one or more of them

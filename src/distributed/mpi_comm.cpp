@@ -129,6 +129,21 @@ class MpiSlabComm final : public SlabComm {
     }
   }
 
+  void gather_owned_to_all(const void* values, std::size_t element_bytes, int planes,
+                           std::int64_t plane_size, int ghost, void* global) override {
+    const PlaneType plane(element_bytes, plane_size);
+    const Slab me = slab_of(planes, plane_size, ranks_, rank_, ghost);
+    const auto n = std::size_t(ranks_);
+    std::vector<int> counts(n), starts(n);
+    for (int q = 0; q < ranks_; ++q) {
+      const Slab other = slab_of(planes, plane_size, ranks_, q, ghost);
+      counts[std::size_t(q)] = other.owned_planes(), starts[std::size_t(q)] = other.begin;
+    }
+    MPI_Allgatherv(static_cast<const char*>(values) + me.owned_offset() * element_bytes,
+                   me.owned_planes(), plane.get(), global, counts.data(), starts.data(),
+                   plane.get(), MPI_COMM_WORLD);
+  }
+
  private:
   int rank_ = 0, ranks_ = 1;
 };

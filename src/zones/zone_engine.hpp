@@ -21,6 +21,7 @@
 #include <span>
 #include <vector>
 
+#include "baseline_grid.hpp"
 #include "baseline_model.hpp"
 #include "hjzones/cell_minimum.hpp"
 #include "hjzones/detail/stage_kernel.hpp"
@@ -97,8 +98,19 @@ class ZoneEngine {
   static constexpr std::array<int, NJ> position = inverse_order(order);
   using StoredJoint = PermutedSystem<Joint, order>;
   using Base = BaselineModel<Model>;
-  static_assert(Base::type::storage_order == order && Base::type::axis_names == Joint::axis_names);
-  using StoredBase = PermutedSystem<typename Base::type, order>;
+  using BaseReduction = Reduction<typename Base::type>;
+  using Solved = typename BaseReduction::type;  // the system the baseline's solve runs on
+  static constexpr int NB = Solved::dimension;
+  static constexpr std::array<int, NB> base_order = Solved::storage_order;
+  // A baseline of the joint's rank has the joint's axes and layout (the turn's free ego).
+  static constexpr bool joint_layout() {
+    if constexpr (NB == NJ)
+      return base_order == order && Solved::axis_names == Joint::axis_names;
+    else
+      return true;
+  }
+  static_assert(joint_layout());
+  using StoredBase = PermutedSystem<Solved, base_order>;
 
  public:
   ZoneEngine(const Model& model, const Scenario& scenario, const ZoneOptions& opt)
@@ -106,10 +118,10 @@ class ZoneEngine {
         sc_(scenario),
         opt_(opt),
         joint_{model.joint},
-        base_joint_{Base::of(model)},
+        base_joint_{BaseReduction::system(Base::of(model))},
         system_grid_(scenario.axes),
-        grid_(stored_axes(scenario.axes)),
-        base_grid_(stored_axes(baseline_axes(scenario.axes))),
+        grid_(stored_axes(scenario.axes, order)),
+        base_grid_(stored_axes(base_axes(scenario.axes), base_order)),
         lifted_grid_(ego_grid_axes(scenario.axes, 1)),
         ego_grid_(ego_grid_axes(scenario.axes, scenario.ego_refinement)),
         tab_(grid_),
@@ -117,7 +129,8 @@ class ZoneEngine {
         ego_tab_(ego_grid_),
         slab_(slab_of_grid(grid_)),
         base_slab_(slab_of_grid(base_grid_)),
-        ego_slab_(slab_of(ego_grid_.points(0), ego_grid_.stride(0), 1, 0, 0)) {
+        ego_slab_(slab_of(ego_grid_.points(0), ego_grid_.stride(0), 1, 0, 0)),
+        lift_(grid_, order, base_grid_, base_order, BaseReduction::matrix) {
     threads_ = team_size(sc_.solver.threads, "zone computation");
     if constexpr (path_capable) path_ = model.path_constrained();
     for (int j = 0; j < NE; ++j)
@@ -154,15 +167,18 @@ class ZoneEngine {
     // J and B: this rank's stored part (the whole grid for one process).
     const double J = 4.0 * double(slab_.stored_size()), E = 4.0 * double(p.ego_points);
     const double B = 4.0 * double(base_slab_.stored_size());  // the baseline's own grid
+    // Each rank gathers the whole baseline to lift it when its slab is not the zone's planes.
+    const double gathered = gathers() ? 4.0 * double(base_grid_.size()) : 0;
     const double work = sc_.solver.rk_order == 3 ? 2 : 1, copies = opt_.on_checkpoint ? 1 : 0;
     const double ego_phase = E * (2 + work);
     const double zone_phase = opt_.method == ConvolutionMethod::Fused
                                   ? J * (1 + work + copies) + E
                                   : J * (2 + work + 2 * copies) + E;
     // The baseline, its work arrays and checkpoint copy, the finished zone and its copy, and
-    // with a grid of its own the baseline resampled onto the zone's nodes.
-    const double baseline_phase =
-        opt_.baseline ? B * (1 + work + copies) + J * (1 + copies + (Base::free ? 1 : 0)) : 0;
+    // with a grid of its own the baseline lifted onto the zone's nodes (from the gathered one).
+    const double baseline_phase = opt_.baseline ? std::max(B * (1 + work + copies), B + gathered) +
+                                                      J * (1 + copies + (Base::free ? 1 : 0))
+                                                : 0;
     // Every rank reorders its own planes of the results (the whole grid for one process).
     const double datasets = opt_.baseline ? 2 : 1;
     const double reorder = J * (datasets + 1);
@@ -201,36 +217,37 @@ class ZoneEngine {
   }
 
  private:
-  // The baseline's grid, joint order: the zone's, but with a free ego its heading axis covering
-  // the whole circle, periodic, at a spacing no coarser than the zone's.
-  static std::vector<Axis> baseline_axes(std::vector<Axis> joint) {
-    if constexpr (Base::free) {
-      Axis& psi = joint[Base::type::ego_heading_axis];
-      const double two_pi = 2 * std::numbers::pi;
-      psi.points = std::max(3, int(std::ceil(two_pi / psi.spacing() - 1e-9)));
-      psi.lower = -std::numbers::pi, psi.upper = std::numbers::pi, psi.periodic = true;
-    }
-    return joint;
+  // The baseline's grid in the solved system's order (baseline_grid.hpp): the zone's, but with a
+  // free ego its heading axis over the whole circle, and a reduced system's axes.
+  static std::vector<Axis> base_axes(const std::vector<Axis>& joint) {
+    int heading = -1;
+    if constexpr (Base::free) heading = Solved::ego_heading_axis;
+    return baseline_axes(joint, BaseReduction::matrix, Solved::axis_names, heading);
   }
+  // Whether each rank gathers the whole baseline to lift it onto its zone planes.
+  bool gathers() const { return opt_.comm && opt_.comm->ranks() > 1 && !lift_.first_axis_copied(); }
 
-  // The part of a joint grid this rank stores: all of it for one process, else its slab.
-  Slab slab_of_grid(const Grid<NJ>& g) const {
+  // The part of a grid this rank stores: all of it for one process, else its slab.
+  template <int R>
+  Slab slab_of_grid(const Grid<R>& g) const {
     return opt_.comm ? solve_slab(g, sc_.solver, opt_.comm->ranks(), opt_.comm->rank())
                      : slab_of(g.points(0), g.stride(0), 1, 0, 0);
   }
 
   // solve() on this rank's slab.
-  template <class Sys>
-  SolveSummary solve_joint(const Grid<NJ>& g, const Sys& sys, const SolveProblem& problem,
+  template <class Sys, int R>
+  SolveSummary solve_joint(const Grid<R>& g, const Sys& sys, const SolveProblem& problem,
                            std::vector<float>& v, const SolveHooks<float>& h) const {
     return opt_.comm
                ? solve_distributed(g, sys, sc_.solver, problem, std::span<float>(v), *opt_.comm, h)
                : solve(g, sys, sc_.solver, problem, std::span<float>(v), h);
   }
 
-  static std::vector<Axis> stored_axes(const std::vector<Axis>& joint) {
+  template <std::size_t R>
+  static std::vector<Axis> stored_axes(const std::vector<Axis>& axes,
+                                       const std::array<int, R>& storage) {
     std::vector<Axis> a;
-    for (int k : order) a.push_back(joint[k]);
+    for (int k : storage) a.push_back(axes[std::size_t(k)]);
     return a;
   }
 
@@ -300,16 +317,14 @@ class ZoneEngine {
     return h;
   }
 
-  // The grid a phase's solve runs on.
-  const Grid<NJ>& phase_grid(const std::string& phase) const {
-    return phase == "baseline" ? base_grid_ : grid_;
-  }
-
   // The nodes of the arrays a phase's checkpoint holds: the phase's grid, its first axis cut to
   // the planes this rank stores.
   std::vector<Axis> checkpoint_axes(const std::string& phase) const {
-    std::vector<Axis> axes = phase_grid(phase).axis_list();
-    const Slab& s = phase == "baseline" ? base_slab_ : slab_;
+    return phase == "baseline" ? stored_part(base_grid_, base_slab_) : stored_part(grid_, slab_);
+  }
+  template <int R>
+  static std::vector<Axis> stored_part(const Grid<R>& g, const Slab& s) {
+    std::vector<Axis> axes = g.axis_list();
     Axis& first = axes[0];
     const double lower = first.coordinate(s.stored_begin),
                  upper = first.coordinate(s.stored_end - 1);
@@ -551,7 +566,9 @@ class ZoneEngine {
       v.resize(base_slab_.stored_size());
       fill_grid(
           base_grid_, base_slab_, base_tab_, threads_,
-          [&](const auto& p) { return model_.collision(StoredJoint::to_system(p)); },
+          [&](const auto& p) {
+            return model_.collision(BaseReduction::joint_point(StoredBase::to_system(p)));
+          },
           std::span<float>(v));
       // The zone is finished: keep it, whatever happens to the baseline solve.
       if (opt_.on_checkpoint) keep_zone(v, out.zone);
@@ -563,7 +580,7 @@ class ZoneEngine {
            solve_joint(base_grid_, base_joint_,
                        resumed(joint_problem(sc_.horizon, ReachMode::Tube), r), v, h));
     if constexpr (Base::free)
-      out.baseline = resample_heading(v);
+      out.baseline = lifted(v);
     else
       out.baseline.swap(v);
   }
@@ -580,39 +597,16 @@ class ZoneEngine {
       checkpoint("sweep", sc_.sweep_collision_times, sc_.horizon, zone, &zone);
   }
 
-  // The free baseline `v` (base_grid_) at the zone's nodes: linear in the periodic ego heading
-  // between its two nearest nodes of the baseline's grid (the other axes are the zone's). On the
-  // planes this rank stores: the heading is not the first axis, so both grids' slabs hold the
-  // same planes.
-  std::vector<float> resample_heading(std::span<const float> v) const {
-    const int k = position[Base::type::ego_heading_axis];
-    const Axis& zone_psi = grid_.axis(k);
-    const Axis& base_psi = base_grid_.axis(k);
-    const int m = base_psi.points;
-    std::vector<int> below(zone_psi.points);
-    std::vector<float> weight(zone_psi.points);
-    for (int j = 0; j < zone_psi.points; ++j) {
-      const double t = (zone_psi.coordinate(j) - base_psi.lower) / base_psi.spacing();
-      const double fl = std::floor(t);
-      below[j] = int(((std::int64_t(fl) % m) + m) % m);
-      weight[j] = float(t - fl);
-    }
-    std::vector<float> out(slab_.stored_size());
-    const std::int64_t base_stride = base_grid_.stride(k);
-    const int n = grid_.points(NJ - 1);
-    static_assert(position[Base::type::ego_heading_axis] != NJ - 1, "the heading is a line axis");
-    static_assert(position[Base::type::ego_heading_axis] != 0, "the heading is not split");
-    for_each_stored_line(grid_, slab_, threads_, [&](std::int64_t line, const auto& idx) {
-      const int j = idx[k];
-      std::int64_t b = -base_slab_.origin();
-      for (int a = 0; a + 1 < NJ; ++a) b += (a == k ? 0 : idx[a]) * base_grid_.stride(a);
-      const float* lo = v.data() + b + below[j] * base_stride;
-      const float* hi = v.data() + b + ((below[j] + 1) % m) * base_stride;
-      float* o = out.data() + line * n;
-      const float w = weight[j];
-      for (int i = 0; i < n; ++i) o[i] = (1 - w) * lo[i] + w * hi[i];
-    });
-    return out;
+  // The free baseline `v` (this rank's slab of base_grid_) at the zone's stored nodes
+  // (baseline_grid.hpp), from the whole baseline gathered on every rank where the slabs' planes
+  // differ.
+  std::vector<float> lifted(const std::vector<float>& v) const {
+    if (!gathers()) return lift_.lift(v, base_slab_.origin(), slab_, threads_);
+    std::vector<float> all(std::size_t(base_grid_.size()));
+    opt_.comm->gather_owned_to_all(v.data(), sizeof(float), base_grid_.points(0),
+                                   base_grid_.stride(0), ghost_width(sc_.solver.scheme),
+                                   all.data());
+    return lift_.lift(all, 0, slab_, threads_);
   }
 
   const Model& model_;
@@ -622,14 +616,15 @@ class ZoneEngine {
   StoredBase base_joint_;
   Grid<NJ> system_grid_;  // the joint model's axis order (results)
   Grid<NJ> grid_;         // storage order (solves)
-  Grid<NJ> base_grid_;    // storage order: the baseline's solve (grid_ but for a free ego)
+  Grid<NB> base_grid_;    // storage order: the baseline's solve (grid_ but for a free ego)
   Grid<NE> lifted_grid_;  // the joint grid's ego axes: V_E lifted to the joint nodes
   Grid<NE> ego_grid_;     // the ego solve's grid, lifted_grid_ refined by ego_refinement
   AxisTables<float, NJ> tab_;
-  AxisTables<float, NJ> base_tab_;
+  AxisTables<float, NB> base_tab_;
   AxisTables<float, NE> ego_tab_;
   Slab slab_, base_slab_;  // what this rank stores of grid_ and base_grid_ (slab.hpp)
   Slab ego_slab_;          // all of ego_grid_: every rank solves the ego
+  BaselineLift<NJ, NB> lift_;
   std::array<std::int64_t, NJ> ego_stride_in_joint_{};
   bool path_ = false;
   std::vector<float> path_lifted_;  // the path constraint's cell minimum on lifted_grid_

@@ -17,7 +17,9 @@
 // The rail's psi_E' = v_E turn_sign / radius is one of the ego's rates (the rail needs less than
 // steer_max), so every rail trajectory is one of these and V_free <= V_rail. The axes and their
 // storage are the rail's (RailJoint), so that a baseline on this model reads like the zone and
-// the verification simulates it with the same code (dynamics below).
+// the verification simulates it with the same code (dynamics below). The lane frame's free ego
+// (lane_frame.hpp) is this model too, in the lane frame with y_R = y_C - y_E: its baselines are
+// solved on it.
 //
 // FreeEgo, state (psi_E, v_E): the ego alone, psi_E' = v_E tan(delta_E) / d_E, v_E' = a_E; what
 // the protocol's ego drives off the rail (verification.hpp). It has no Hamiltonian: no grid

@@ -43,6 +43,7 @@
 
 #include "hjzones/geometry.hpp"
 #include "hjzones/system.hpp"
+#include "hjzones/systems/free_ego.hpp"
 #include "hjzones/systems/vehicle.hpp"
 
 namespace hjzones::systems {
@@ -204,12 +205,40 @@ struct LaneFrameJoint {
 
 // The lane frame's joint model with the ego's heading unconstrained: the lane change's and the
 // emergency stop's maneuver-free baseline (the paper's "union of all dynamically feasible
-// maneuvers"), solved on a grid whose psi_E axis is periodic over the whole circle. The dynamics
-// are LaneFrameJoint's; the type of its own tells the zone engine and the verification that psi_E
-// is not a face there.
+// maneuvers"). The dynamics are LaneFrameJoint's; the type of its own tells the zone engine and
+// the verification that psi_E is not a face there.
+//
+// Its value depends on y_E and y_C only through y_R = y_C - y_E: shifting both vehicles sideways
+// changes neither the dynamics (no rate depends on a lateral position) nor the collision (the
+// centre distance), and the baseline has no lane. So it is solved as `Reduced`, FreeEgoJoint on
+// (x_R, y_R, psi_E, psi_C, v_E, v_C) with psi_E periodic over the whole circle, and lifted onto
+// the zone's nodes (zone_engine.hpp): a sixth to a ninth of the points of the same solve on the
+// joint grid, and no face at the y_E and y_C bounds of the box, where a joint-grid solve would
+// cut the tube off.
 struct LaneFrameFreeHeadingJoint : LaneFrameJoint {
-  static constexpr int ego_heading_axis = 3;  // psi_E: periodic on this model's grid
+  static constexpr int ego_heading_axis = 3;  // psi_E
   using LaneFrameJoint::LaneFrameJoint;
+
+  using Reduced = FreeEgoJoint;
+  Reduced reduced() const { return Reduced(ego, contender); }
+  // Reduced coordinate j = sum_k reduction[j][k] z_k of a joint state z.
+  static constexpr std::array<std::array<int, 7>, 6> reduction{{{1, 0, 0, 0, 0, 0, 0},
+                                                                {0, -1, 1, 0, 0, 0, 0},
+                                                                {0, 0, 0, 1, 0, 0, 0},
+                                                                {0, 0, 0, 0, 1, 0, 0},
+                                                                {0, 0, 0, 0, 0, 1, 0},
+                                                                {0, 0, 0, 0, 0, 0, 1}}};
+  // A joint state with the reduced coordinates of r: y_E = 0, y_C = y_R.
+  template <class T>
+  static Point<T, 7> joint_point(const Point<T, 6>& r) {
+    Point<T, 7> z;
+    for (int j = 0; j < 6; ++j) {
+      const int k = j == 0 ? 0 : j + 1;
+      z.x[k] = r.x[j], z.sin[k] = r.sin[j], z.cos[k] = r.cos[j];
+    }
+    z.x[1] = 0, z.sin[1] = 0, z.cos[1] = 1;
+    return z;
+  }
 };
 
 // The joint state (x_R, y_E, y_C, psi_E, psi_C, v_E, v_C) of two world poses in the lane frame

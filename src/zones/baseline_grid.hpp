@@ -1,0 +1,188 @@
+// The maneuver-free baseline on a grid of its own (zone_engine.hpp): the axes of that grid, made
+// from the zone's, and the lift of its values onto the zone's nodes. A free ego's heading covers
+// the whole circle (the box's psi_E range is a window onto it); a reduced system
+// (baseline_model.hpp) has an axis for each of its coordinates, each a combination of joint
+// coordinates (the lane frame's y_R = y_C - y_E).
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "hjzones/grid.hpp"
+#include "hjzones/slab.hpp"
+
+namespace hjzones::detail {
+
+// Row j of `matrix` (reduced coordinate j = sum_k matrix[j][k] z_k): the joint axis it copies, -1
+// if it combines several.
+template <std::size_t NJ>
+int copied_axis(const std::array<int, NJ>& row) {
+  int axis = -1, nonzero = 0;
+  for (std::size_t k = 0; k < NJ; ++k)
+    if (row[k] != 0) ++nonzero, axis = row[k] == 1 ? int(k) : -1;
+  return nonzero == 1 ? axis : -1;
+}
+
+// The baseline grid's axes in the solved system's order, from the zone's joint axes `joint`: a
+// copied coordinate keeps its joint axis; a difference z_a - z_b spans [lower_a - upper_b,
+// upper_a - lower_b] at the finer of the two spacings (its nodes take every difference of the
+// zone's nodes within one spacing); with a free ego (heading >= 0: its axis in the solved
+// order) that axis covers the whole circle, periodic, at a spacing no coarser than the zone's.
+template <std::size_t NB, std::size_t NJ>
+std::vector<Axis> baseline_axes(const std::vector<Axis>& joint,
+                                const std::array<std::array<int, NJ>, NB>& matrix,
+                                const std::array<std::string_view, NB>& names, int heading) {
+  std::vector<Axis> out(NB);
+  for (std::size_t j = 0; j < NB; ++j) {
+    const int k = copied_axis(matrix[j]);
+    if (k >= 0) {
+      out[j] = joint[std::size_t(k)];
+      continue;
+    }
+    int plus = -1, minus = -1;
+    for (std::size_t i = 0; i < NJ; ++i) {
+      if (matrix[j][i] == 1 && plus < 0)
+        plus = int(i);
+      else if (matrix[j][i] == -1 && minus < 0)
+        minus = int(i);
+      else if (matrix[j][i] != 0)
+        plus = minus = -2;
+    }
+    if (plus < 0 || minus < 0)
+      throw std::logic_error(
+          "baseline_axes: a reduced coordinate is neither a joint coordinate "
+          "nor a difference of two");
+    const Axis &a = joint[std::size_t(plus)], &b = joint[std::size_t(minus)];
+    if (a.periodic || b.periodic)
+      throw std::logic_error("baseline_axes: a difference of periodic coordinates");
+    Axis& r = out[j];
+    r.name = std::string(names[j]), r.unit = a.unit, r.periodic = false;
+    r.lower = a.lower - b.upper, r.upper = a.upper - b.lower;  // non-periodic: upper is a node
+    const double h = std::min(a.spacing(), b.spacing());
+    r.points = std::max(2, int(std::ceil((r.upper - r.lower) / h - 1e-9)) + 1);
+  }
+  if (heading >= 0) {
+    Axis& psi = out[std::size_t(heading)];
+    const double two_pi = 2 * std::numbers::pi;
+    psi.points = std::max(3, int(std::ceil(two_pi / psi.spacing() - 1e-9)));
+    psi.lower = -std::numbers::pi, psi.upper = std::numbers::pi, psi.periodic = true;
+  }
+  return out;
+}
+
+// The lift of values on the baseline's grid onto the zone's nodes: along each axis of the
+// baseline's storage order, the node of the zone's axis where that axis copies it with the same
+// nodes, else the two nodes around the coordinate and the upper one's weight (periodic axes wrap).
+// At most two axes interpolate (the free heading and the lane frame's y_R); the contiguous axis
+// must be the zone's, node for node.
+template <int NJ, int NB>
+class BaselineLift {
+ public:
+  // zone, base: the grids in storage order; zone_order[k], base_order[k]: the system axis of
+  // storage axis k; matrix: the reduction, in the systems' orders.
+  BaselineLift(const Grid<NJ>& zone, const std::array<int, NJ>& zone_order, const Grid<NB>& base,
+               const std::array<int, NB>& base_order,
+               const std::array<std::array<int, NJ>, NB>& matrix)
+      : zone_(zone), base_(base) {
+    std::array<int, NJ> zone_position{};
+    for (int k = 0; k < NJ; ++k) zone_position[zone_order[k]] = k;
+    for (int b = 0; b < NB; ++b) {
+      const std::array<int, NJ>& row = matrix[base_order[b]];
+      const int k = copied_axis(row);
+      Rule& r = rules_[b];
+      if (k >= 0 && same_nodes({zone.axis(zone_position[k])}, {base.axis(b)})) {
+        r.copy_from = zone_position[k];
+      } else {
+        for (int i = 0; i < NJ; ++i) r.weights[zone_position[i]] = row[i];
+        ++interpolating_;
+      }
+    }
+    if (rules_[NB - 1].copy_from != NJ - 1 || interpolating_ > 2)
+      throw std::logic_error("BaselineLift: the baseline's grid lines are not the zone's");
+  }
+
+  // Whether the first storage axes coincide: then a rank's slab of the baseline holds the planes
+  // its zone slab needs (no gather).
+  bool first_axis_copied() const { return rules_[0].copy_from == 0; }
+
+  // The lifted values on the zone's stored lines of `zone_slab`; `base` holds the baseline grid's
+  // values from flat index `base_origin` on.
+  std::vector<float> lift(std::span<const float> base, std::int64_t base_origin,
+                          const Slab& zone_slab, int threads) const {
+    std::vector<float> out(std::size_t(zone_slab.stored_size()));
+    const int n = zone_.points(NJ - 1);
+    const std::int64_t per_plane = zone_.stride(0) / n;
+    const std::int64_t first = zone_slab.stored_begin * per_plane,
+                       last = zone_slab.stored_end * per_plane;
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (std::int64_t line = first; line < last; ++line) {
+      std::array<int, NJ> idx{};
+      std::int64_t rest = line;
+      for (int k = NJ - 2; k >= 0; --k)
+        idx[k] = int(rest % zone_.points(k)), rest /= zone_.points(k);
+      std::int64_t offset = -base_origin;
+      std::array<std::int64_t, 2> up{};
+      std::array<float, 2> w{};
+      int m = 0;
+      for (int b = 0; b + 1 < NB; ++b) {
+        const Rule& r = rules_[b];
+        if (r.copy_from >= 0) {
+          offset += idx[r.copy_from] * base_.stride(b);
+          continue;
+        }
+        const Axis& a = base_.axis(b);
+        double c = 0;
+        for (int k = 0; k + 1 < NJ; ++k)
+          if (r.weights[k] != 0) c += r.weights[k] * zone_.axis(k).coordinate(idx[k]);
+        const double t = (c - a.lower) / a.spacing();
+        int below = 0, above = 0;
+        if (a.periodic) {
+          const double fl = std::floor(t);
+          below = int(((std::int64_t(fl) % a.points) + a.points) % a.points);
+          above = (below + 1) % a.points;
+          w[m] = float(t - fl);
+        } else {
+          const double tc = std::clamp(t, 0.0, double(a.points - 1));
+          below = std::min(int(std::floor(tc)), a.points - 2), above = below + 1;
+          w[m] = float(tc - below);
+        }
+        offset += below * base_.stride(b);
+        up[m++] = (above - below) * base_.stride(b);
+      }
+      const float* v = base.data() + offset;
+      float* o = out.data() + (line - first) * n;
+      if (m == 0) {
+        for (int i = 0; i < n; ++i) o[i] = v[i];
+      } else if (m == 1) {
+        const float* hi = v + up[0];
+        for (int i = 0; i < n; ++i) o[i] = (1 - w[0]) * v[i] + w[0] * hi[i];
+      } else {
+        const float *v10 = v + up[0], *v01 = v + up[1], *v11 = v + up[0] + up[1];
+        for (int i = 0; i < n; ++i)
+          o[i] = (1 - w[1]) * ((1 - w[0]) * v[i] + w[0] * v10[i]) +
+                 w[1] * ((1 - w[0]) * v01[i] + w[0] * v11[i]);
+      }
+    }
+    return out;
+  }
+
+ private:
+  // How storage axis b of the baseline is found from a zone node: copied from zone storage axis
+  // copy_from, or interpolated at the coordinate sum_k weights[k] x_k (k zone storage axes).
+  struct Rule {
+    int copy_from = -1;
+    std::array<int, NJ> weights{};
+  };
+  const Grid<NJ>& zone_;
+  const Grid<NB>& base_;
+  std::array<Rule, NB> rules_{};
+  int interpolating_ = 0;
+};
+
+}  // namespace hjzones::detail
