@@ -576,7 +576,9 @@ std::vector<float> reduced_lane_tube(const Scenario& s, const Axis& psi_E) {
     std::array<double, 7> c;
     for (int k = 0; k < 7; ++k) c[k] = grid.coordinate(k, idx[k]);
     const std::vector<double> at{c[0], c[2] - c[1], c[3], c[4], c[5], c[6]};
-    out[f] = float(interpolate(reduced, w, at));
+    // A tube is never above its target: capped by it where the interpolation crosses its kink.
+    const double target = std::hypot(c[0], c[2] - c[1]) - s.zone_collision_radius();
+    out[f] = float(std::min(interpolate(reduced, w, at), target));
   }
   return out;
 }
@@ -585,7 +587,8 @@ std::vector<float> reduced_lane_tube(const Scenario& s, const Axis& psi_E) {
 // depends on a lateral position, the collision is the centre distance, the baseline has no
 // lane), and is solved on FreeEgoJoint's six coordinates with psi_E over the whole circle: the
 // file's baseline is that tube, solved here, at every node (to float rounding: the two solves
-// store their axes in different orders), so equal wherever y_C - y_E is.
+// store their axes in different orders), so equal wherever y_C - y_E is; and nowhere above the
+// target at its node.
 TEST(ZoneSolves, LaneFrameBaselineIsTheReducedTubeAtEachNode) {
   Scenario s = small_lane_frame(maneuvers::LaneChange{}, 1.0);
   ASSERT_EQ(s.baseline_margin().uniform, 0);
@@ -593,8 +596,18 @@ TEST(ZoneSolves, LaneFrameBaselineIsTheReducedTubeAtEachNode) {
   const Axis circle{"psi_E", "rad", -pi, pi, int(std::ceil(2 * pi / s.axes[3].spacing() - 1e-9)),
                     true};
   const std::vector<float> reduced = reduced_lane_tube(s, circle);
-  for (std::size_t f = 0; f < reduced.size(); ++f)
+  const Grid<7> grid(s.axes);
+  std::size_t capped = 0;
+  for (std::size_t f = 0; f < reduced.size(); ++f) {
     ASSERT_NEAR(z.baseline[f], reduced[f], 1e-3) << f;
+    const auto idx = grid.multi_index(std::int64_t(f));
+    const double target = std::hypot(grid.coordinate(0, idx[0]),
+                                     grid.coordinate(2, idx[2]) - grid.coordinate(1, idx[1])) -
+                          s.zone_collision_radius();
+    ASSERT_LE(z.baseline[f], target + 1e-5) << f;
+    capped += z.baseline[f] >= target - 1e-5;
+  }
+  EXPECT_GT(capped, 0u);  // the target's minimum (y_R = 0) lies between two y_R nodes
 }
 
 // The lane frame's baselines (the lane change's, the emergency stop's) are the paper's

@@ -17,7 +17,6 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <numbers>
 #include <span>
 #include <vector>
 
@@ -111,6 +110,7 @@ class ZoneEngine {
   }
   static_assert(joint_layout());
   using StoredBase = PermutedSystem<Solved, base_order>;
+  static constexpr bool reduced = !std::is_same_v<Solved, typename Base::type>;
 
  public:
   ZoneEngine(const Model& model, const Scenario& scenario, const ZoneOptions& opt)
@@ -556,7 +556,7 @@ class ZoneEngine {
   }
 
   // Without the maneuver: the reach tube of the collision set, on the baseline's model and grid,
-  // then resampled onto the zone's nodes if that grid is its own.
+  // then lifted onto the zone's nodes if that grid is its own.
   void baseline(ZoneValues& out) {
     const ZoneCheckpoint* r = resuming("baseline");
     std::vector<float> v;
@@ -583,6 +583,24 @@ class ZoneEngine {
       out.baseline = lifted(v);
     else
       out.baseline.swap(v);
+    if constexpr (reduced) capped_by_target(out.baseline);
+  }
+
+  // A tube never lies above its target; the lift of a reduced baseline would, where it
+  // interpolates a reduced coordinate across the target's minimum (the centre distance's, at
+  // y_R = 0: on the lane change demo between the y_R nodes at -0.6 and 0.6 m, -4.82 m where the
+  // target is -5.42 m). So each zone node keeps at most its target's value.
+  void capped_by_target(std::vector<float>& v) const {
+    const int n = grid_.points(NJ - 1);
+    for_each_stored_line(grid_, slab_, threads_, [&](std::int64_t line, const auto& idx) {
+      Point<float, NJ> pt{};
+      for (int k = 0; k + 1 < NJ; ++k) tab_.fill(pt, k, idx[k]);
+      for (int i = 0; i < n; ++i) {
+        tab_.fill(pt, NJ - 1, i);
+        float& x = v[std::size_t(line * n + i)];
+        x = std::min(x, model_.collision(StoredJoint::to_system(pt)));
+      }
+    });
   }
 
   // A checkpoint during the baseline's solve (values `now` at time-to-go t). A checkpoint holds
@@ -616,7 +634,7 @@ class ZoneEngine {
   StoredBase base_joint_;
   Grid<NJ> system_grid_;  // the joint model's axis order (results)
   Grid<NJ> grid_;         // storage order (solves)
-  Grid<NB> base_grid_;    // storage order: the baseline's solve (grid_ but for a free ego)
+  Grid<NB> base_grid_;    // storage order: the baseline's solve (its own for a free ego)
   Grid<NE> lifted_grid_;  // the joint grid's ego axes: V_E lifted to the joint nodes
   Grid<NE> ego_grid_;     // the ego solve's grid, lifted_grid_ refined by ego_refinement
   AxisTables<float, NJ> tab_;

@@ -212,9 +212,9 @@ struct LaneFrameJoint {
 // changes neither the dynamics (no rate depends on a lateral position) nor the collision (the
 // centre distance), and the baseline has no lane. So it is solved as `Reduced`, FreeEgoJoint on
 // (x_R, y_R, psi_E, psi_C, v_E, v_C) with psi_E periodic over the whole circle, and lifted onto
-// the zone's nodes (zone_engine.hpp): a sixth to a ninth of the points of the same solve on the
-// joint grid, and no face at the y_E and y_C bounds of the box, where a joint-grid solve would
-// cut the tube off.
+// the zone's nodes (zone_engine.hpp): 1.8 to 7.2 times fewer points than the same solve on the
+// joint grid (the shipped scenarios), and no face at the box's y_E and y_C bounds, where the
+// joint-grid solve's extrapolated ghosts let the tube leak in.
 struct LaneFrameFreeHeadingJoint : LaneFrameJoint {
   static constexpr int ego_heading_axis = 3;  // psi_E
   using LaneFrameJoint::LaneFrameJoint;
