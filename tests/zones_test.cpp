@@ -505,6 +505,23 @@ TEST(Zones, BoundaryContactsNameTheAxis) {
   EXPECT_TRUE(boundary_contacts(axes, v, {"v_C"}, {{"x_R", false}}).empty());  // a closed face
 }
 
+// The reach tube of the centre distance to the scenario's zone collision radius over its horizon,
+// on a grid whose first two axes are the vehicles' relative position, solved on `sys`.
+template <class Sys>
+std::vector<float> centre_distance_tube(const Scenario& s, const Grid<6>& grid, const Sys& sys) {
+  std::vector<float> v(grid.size());
+  for (std::int64_t f = 0; f < grid.size(); ++f) {
+    const auto idx = grid.multi_index(f);
+    v[f] = float(std::hypot(grid.coordinate(0, idx[0]), grid.coordinate(1, idx[1])) -
+                 s.zone_collision_radius());
+  }
+  SolveProblem tube;
+  tube.horizon = s.horizon;
+  tube.mode = ReachMode::Tube;
+  solve(grid, sys, s.solver, tube, std::span<float>(v));
+  return v;
+}
+
 // The turn's baseline is the paper's maneuver-free one: the ego off its rail, on a grid whose
 // psi_E axis covers the whole circle. A contender parked 5.7 m to the right of a left turn's start
 // is reachable by a free ego at 10 m/s (it steers right) and by no ego on the rail, which turns
@@ -522,18 +539,9 @@ TEST(ZoneSolves, TurnBaselineLetsTheEgoLeaveItsRail) {
   const ZoneValues z = compute(s, ConvolutionMethod::Fused, true);
 
   const Grid<6> grid(s.axes);
-  std::vector<float> rail(grid.size());
-  for (std::int64_t f = 0; f < grid.size(); ++f) {
-    const auto idx = grid.multi_index(f);
-    rail[f] = float(std::hypot(grid.coordinate(0, idx[0]), grid.coordinate(1, idx[1])) -
-                    s.zone_collision_radius());
-  }
-  SolveProblem tube;
-  tube.horizon = s.horizon;
-  tube.mode = ReachMode::Tube;
   const auto& turn = std::get<maneuvers::Turn>(s.maneuver);
-  solve(grid, systems::RailJoint(s.ego, s.contender, turn.rail_radius, turn.turn_sign()), s.solver,
-        tube, std::span<float>(rail));
+  const std::vector<float> rail = centre_distance_tube(
+      s, grid, systems::RailJoint(s.ego, s.contender, turn.rail_radius, turn.turn_sign()));
 
   const std::vector<double> parked = {4, -4, 0, 0, 10, 0};
   EXPECT_LE(interpolate(s.axes, z.baseline, parked), 0);
@@ -558,17 +566,8 @@ std::vector<float> reduced_lane_tube(const Scenario& s, const Axis& psi_E) {
   y_R.points =
       int(std::ceil((y_R.upper - y_R.lower) / std::min(y_E.spacing(), y_C.spacing()) - 1e-9)) + 1;
   const std::vector<Axis> reduced{x, y_R, psi_E, s.axes[4], s.axes[5], s.axes[6]};
-  const Grid<6> small(reduced);
-  std::vector<float> w(small.size());
-  for (std::int64_t f = 0; f < small.size(); ++f) {
-    const auto idx = small.multi_index(f);
-    w[f] = float(std::hypot(small.coordinate(0, idx[0]), small.coordinate(1, idx[1])) -
-                 s.zone_collision_radius());
-  }
-  SolveProblem tube;
-  tube.horizon = s.horizon;
-  tube.mode = ReachMode::Tube;
-  solve(small, systems::FreeEgoJoint(s.ego, s.contender), s.solver, tube, std::span<float>(w));
+  const std::vector<float> w =
+      centre_distance_tube(s, Grid<6>(reduced), systems::FreeEgoJoint(s.ego, s.contender));
   const Grid<7> grid(s.axes);
   std::vector<float> out(grid.size());
   for (std::int64_t f = 0; f < grid.size(); ++f) {
