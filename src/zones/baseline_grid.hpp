@@ -15,7 +15,6 @@
 #include <vector>
 
 #include "hjzones/grid.hpp"
-#include "hjzones/slab.hpp"
 
 namespace hjzones::detail {
 
@@ -111,65 +110,52 @@ class BaselineLift {
   // its zone slab needs (no gather).
   bool first_axis_copied() const { return rules_[0].copy_from == 0; }
 
-  // The lifted values on the zone's stored lines of `zone_slab`; `base` holds the baseline grid's
-  // values from flat index `base_origin` on.
-  std::vector<float> lift(std::span<const float> base, std::int64_t base_origin,
-                          const Slab& zone_slab, int threads) const {
-    std::vector<float> out(std::size_t(zone_slab.stored_size()));
+  // The lifted values of one zone grid line (global indices `idx` of axes 0..NJ-2) into `o`;
+  // `base` holds the baseline grid's values from flat index `base_origin` on.
+  void lift_line(std::span<const float> base, std::int64_t base_origin,
+                 const std::array<int, NJ>& idx, float* o) const {
     const int n = zone_.points(NJ - 1);
-    const std::int64_t per_plane = zone_.stride(0) / n;
-    const std::int64_t first = zone_slab.stored_begin * per_plane,
-                       last = zone_slab.stored_end * per_plane;
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (std::int64_t line = first; line < last; ++line) {
-      std::array<int, NJ> idx{};
-      std::int64_t rest = line;
-      for (int k = NJ - 2; k >= 0; --k)
-        idx[k] = int(rest % zone_.points(k)), rest /= zone_.points(k);
-      std::int64_t offset = -base_origin;
-      std::array<std::int64_t, 2> up{};
-      std::array<float, 2> w{};
-      int m = 0;
-      for (int b = 0; b + 1 < NB; ++b) {
-        const Rule& r = rules_[b];
-        if (r.copy_from >= 0) {
-          offset += idx[r.copy_from] * base_.stride(b);
-          continue;
-        }
-        const Axis& a = base_.axis(b);
-        double c = 0;
-        for (int k = 0; k + 1 < NJ; ++k)
-          if (r.weights[k] != 0) c += r.weights[k] * zone_.axis(k).coordinate(idx[k]);
-        const double t = (c - a.lower) / a.spacing();
-        int below = 0, above = 0;
-        if (a.periodic) {
-          const double fl = std::floor(t);
-          below = int(((std::int64_t(fl) % a.points) + a.points) % a.points);
-          above = (below + 1) % a.points;
-          w[m] = float(t - fl);
-        } else {
-          const double tc = std::clamp(t, 0.0, double(a.points - 1));
-          below = std::min(int(std::floor(tc)), a.points - 2), above = below + 1;
-          w[m] = float(tc - below);
-        }
-        offset += below * base_.stride(b);
-        up[m++] = (above - below) * base_.stride(b);
+    std::int64_t offset = -base_origin;
+    std::array<std::int64_t, 2> up{};
+    std::array<float, 2> w{};
+    int m = 0;
+    for (int b = 0; b + 1 < NB; ++b) {
+      const Rule& r = rules_[b];
+      if (r.copy_from >= 0) {
+        offset += idx[r.copy_from] * base_.stride(b);
+        continue;
       }
-      const float* v = base.data() + offset;
-      float* o = out.data() + (line - first) * n;
-      if (m == 0) {
-        for (int i = 0; i < n; ++i) o[i] = v[i];
-      } else if (m == 1) {
-        const float* hi = v + up[0];
-        for (int i = 0; i < n; ++i) o[i] = (1 - w[0]) * v[i] + w[0] * hi[i];
+      const Axis& a = base_.axis(b);
+      double c = 0;
+      for (int k = 0; k + 1 < NJ; ++k)
+        if (r.weights[k] != 0) c += r.weights[k] * zone_.axis(k).coordinate(idx[k]);
+      const double t = (c - a.lower) / a.spacing();
+      int below = 0, above = 0;
+      if (a.periodic) {
+        const double fl = std::floor(t);
+        below = int(((std::int64_t(fl) % a.points) + a.points) % a.points);
+        above = (below + 1) % a.points;
+        w[m] = float(t - fl);
       } else {
-        const float *v10 = v + up[0], *v01 = v + up[1], *v11 = v + up[0] + up[1];
-        for (int i = 0; i < n; ++i)
-          o[i] = (1 - w[1]) * ((1 - w[0]) * v[i] + w[0] * v10[i]) +
-                 w[1] * ((1 - w[0]) * v01[i] + w[0] * v11[i]);
+        const double tc = std::clamp(t, 0.0, double(a.points - 1));
+        below = std::min(int(std::floor(tc)), a.points - 2), above = below + 1;
+        w[m] = float(tc - below);
       }
+      offset += below * base_.stride(b);
+      up[m++] = (above - below) * base_.stride(b);
     }
-    return out;
+    const float* v = base.data() + offset;
+    if (m == 0) {
+      for (int i = 0; i < n; ++i) o[i] = v[i];
+    } else if (m == 1) {
+      const float* hi = v + up[0];
+      for (int i = 0; i < n; ++i) o[i] = (1 - w[0]) * v[i] + w[0] * hi[i];
+    } else {
+      const float *v10 = v + up[0], *v01 = v + up[1], *v11 = v + up[0] + up[1];
+      for (int i = 0; i < n; ++i)
+        o[i] = (1 - w[1]) * ((1 - w[0]) * v[i] + w[0] * v10[i]) +
+               w[1] * ((1 - w[0]) * v01[i] + w[0] * v11[i]);
+    }
   }
 
  private:

@@ -583,24 +583,6 @@ class ZoneEngine {
       out.baseline = lifted(v);
     else
       out.baseline.swap(v);
-    if constexpr (reduced) capped_by_target(out.baseline);
-  }
-
-  // A tube never lies above its target; the lift of a reduced baseline would, where it
-  // interpolates a reduced coordinate across the target's minimum (the centre distance's, at
-  // y_R = 0: on the lane change demo between the y_R nodes at -0.6 and 0.6 m, -4.82 m where the
-  // target is -5.42 m). So each zone node keeps at most its target's value.
-  void capped_by_target(std::vector<float>& v) const {
-    const int n = grid_.points(NJ - 1);
-    for_each_stored_line(grid_, slab_, threads_, [&](std::int64_t line, const auto& idx) {
-      Point<float, NJ> pt{};
-      for (int k = 0; k + 1 < NJ; ++k) tab_.fill(pt, k, idx[k]);
-      for (int i = 0; i < n; ++i) {
-        tab_.fill(pt, NJ - 1, i);
-        float& x = v[std::size_t(line * n + i)];
-        x = std::min(x, model_.collision(StoredJoint::to_system(pt)));
-      }
-    });
   }
 
   // A checkpoint during the baseline's solve (values `now` at time-to-go t). A checkpoint holds
@@ -617,14 +599,35 @@ class ZoneEngine {
 
   // The free baseline `v` (this rank's slab of base_grid_) at the zone's stored nodes
   // (baseline_grid.hpp), from the whole baseline gathered on every rank where the slabs' planes
-  // differ.
+  // differ. A tube never lies above its target; the lift of a reduced baseline would, where it
+  // interpolates a reduced coordinate across the target's minimum (the centre distance's, at
+  // y_R = 0: on the lane change demo between the y_R nodes at -0.6 and 0.6 m, -4.82 m where the
+  // target is -5.42 m), so each of its nodes keeps at most its target's value.
   std::vector<float> lifted(const std::vector<float>& v) const {
-    if (!gathers()) return lift_.lift(v, base_slab_.origin(), slab_, threads_);
-    std::vector<float> all(std::size_t(base_grid_.size()));
-    opt_.comm->gather_owned_to_all(v.data(), sizeof(float), base_grid_.points(0),
-                                   base_grid_.stride(0), ghost_width(sc_.solver.scheme),
-                                   all.data());
-    return lift_.lift(all, 0, slab_, threads_);
+    std::vector<float> all;
+    if (gathers()) {
+      all.resize(std::size_t(base_grid_.size()));
+      opt_.comm->gather_owned_to_all(v.data(), sizeof(float), base_grid_.points(0),
+                                     base_grid_.stride(0), ghost_width(sc_.solver.scheme),
+                                     all.data());
+    }
+    const std::span<const float> base = gathers() ? std::span<const float>(all) : v;
+    const std::int64_t origin = gathers() ? 0 : base_slab_.origin();
+    const int n = grid_.points(NJ - 1);
+    std::vector<float> out(std::size_t(slab_.stored_size()));
+    for_each_stored_line(grid_, slab_, threads_, [&](std::int64_t line, const auto& idx) {
+      float* o = out.data() + line * n;
+      lift_.lift_line(base, origin, idx, o);
+      if constexpr (reduced) {
+        Point<float, NJ> pt{};
+        for (int k = 0; k + 1 < NJ; ++k) tab_.fill(pt, k, idx[k]);
+        for (int i = 0; i < n; ++i) {
+          tab_.fill(pt, NJ - 1, i);
+          o[i] = std::min(o[i], model_.collision(StoredJoint::to_system(pt)));
+        }
+      }
+    });
+    return out;
   }
 
   const Model& model_;
