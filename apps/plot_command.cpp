@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "hjzones/arguments.hpp"
+#include "hjzones/grid_interpolator.hpp"
 #include "hjzones/output_file.hpp"
 #include "hjzones/plot.hpp"
 #include "hjzones/solve.hpp"
@@ -45,12 +46,12 @@ int run_plot(const PlotRequest& req) {
 
   // A NaN node is neither inside nor outside: such a file is refused, not drawn as "safe".
   auto dataset = [&](const char* name) { return read_finite_dataset(req.file, name); };
+  const GridInterpolator grid(h.axes, req.file);
   SlicePlot plot;
-  plot.zone = extract_slice(h.axes, dataset(zone_file::value_dataset), ax, ay, at);
+  plot.zone = grid.slice(dataset(zone_file::value_dataset), ax, ay, at);
   const bool has_baseline = std::find(h.datasets.begin(), h.datasets.end(),
                                       zone_file::baseline_dataset) != h.datasets.end();
-  if (has_baseline)
-    plot.baseline = extract_slice(h.axes, dataset(zone_file::baseline_dataset), ax, ay, at);
+  if (has_baseline) plot.baseline = grid.slice(dataset(zone_file::baseline_dataset), ax, ay, at);
   plot.title = where.empty() ? req.file : fmt::format("{} at {}", req.file, where);
   write_slice_plot(req.out, plot);
   fmt::print("wrote {} ({} x {} slice{})\n", req.out, h.axes[ax].name, h.axes[ay].name,

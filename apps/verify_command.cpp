@@ -15,12 +15,11 @@
 
 #include <fmt/format.h>
 
-#include "hjzones/interpolate.hpp"
 #include "hjzones/output_file.hpp"
 #include "hjzones/plot.hpp"
 #include "hjzones/progress.hpp"
 #include "hjzones/verification_jobs.hpp"
-#include "hjzones/zone_file.hpp"
+#include "hjzones/zone.hpp"
 #include "zone_commands.hpp"
 
 namespace hjzones::cli {
@@ -45,14 +44,14 @@ constexpr Rgb class_colour[] = {
 constexpr Rgb ego_colour{0.05, 0.20, 0.70}, contender_colour{0.80, 0.10, 0.10};
 
 // The zone (and baseline) slice through the plane axes at `state`.
-SlicePlot slice_at(const ZoneFile& f, ZoneDataset dataset, const std::array<int, 2>& plane,
+SlicePlot slice_at(const Zone& f, ZoneDataset dataset, const std::array<int, 2>& plane,
                    const std::vector<double>& state) {
   SlicePlot p;
   const bool base = dataset == ZoneDataset::Baseline;
-  p.zone = extract_slice(f.header.axes, base ? f.baseline : f.zone, plane[0], plane[1], state);
+  p.zone = f.slice(plane[0], plane[1], state, dataset);
   p.zone_label = base ? "baseline (V <= 0)" : "zone (V <= 0)";
-  if (!base && !f.baseline.empty())
-    p.baseline = extract_slice(f.header.axes, f.baseline, plane[0], plane[1], state);
+  if (!base && f.has_baseline())
+    p.baseline = f.slice(plane[0], plane[1], state, ZoneDataset::Baseline);
   return p;
 }
 
@@ -82,9 +81,9 @@ void write_both(const std::string& stem, const SlicePlot& p) {
 // Fig. 3 of the paper: per slice (contender heading and both speeds) with the most false
 // negatives (then true positives), the zone, the trials' initial states by class, the ego's
 // path and the contender's paths of the false negatives (or of some true positives).
-void plot_verification(const std::string& dir, const ZoneFile& f, const VerifyOptions& o,
+void plot_verification(const std::string& dir, const Zone& f, const VerifyOptions& o,
                        const VerifyResult& r) {
-  const std::array<int, 2> plane = position_axes(f.scenario.maneuver);
+  const std::array<int, 2> plane = position_axes(f.scenario().maneuver);
   std::map<std::vector<double>, std::vector<std::size_t>> slices;
   for (std::size_t i = 0; i < r.trials.size(); ++i) {
     std::vector<double> key = r.trials[i].state;
@@ -147,9 +146,9 @@ void plot_verification(const std::string& dir, const ZoneFile& f, const VerifyOp
 
 // One picture per counterexample (largest zone values first, those the box explains last):
 // the zone slice at its state, both paths, the starts and the positions at the collision.
-void plot_counterexamples(const std::string& dir, const ZoneFile& f, const FalsifyOptions& o,
+void plot_counterexamples(const std::string& dir, const Zone& f, const FalsifyOptions& o,
                           int plot_count, const FalsifyResult& r) {
-  const std::array<int, 2> plane = position_axes(f.scenario.maneuver);
+  const std::array<int, 2> plane = position_axes(f.scenario().maneuver);
   std::vector<const Counterexample*> order;
   for (const Counterexample& c : r.counterexamples) order.push_back(&c);
   // Those the box explains (leaving it) after the others.
@@ -219,7 +218,7 @@ int run_verify(const VerifyRequest& req) {
                    ? "the finished trials are lost (no --csv)"
                    : "the finished trials went to " + job.csv + "; continue with --resume");
   if (!job.pictures.empty()) {
-    plot_verification(job.pictures, r.file, job.options, r.result);
+    plot_verification(job.pictures, r.zone, job.options, r.result);
     fmt::print("wrote pictures to {}\n", job.pictures);
   }
   if (s.interrupted) return 130;
@@ -237,7 +236,7 @@ int run_falsify(const FalsifyRequest& req) {
   job.names.prefix = "--";
   const FalsifyJobResult r = run_falsify_job(job, job_events("falsify", req.quiet));
   if (!job.pictures.empty()) {
-    plot_counterexamples(job.pictures, r.file, job.options, req.plot_count, r.result);
+    plot_counterexamples(job.pictures, r.zone, job.options, req.plot_count, r.result);
     fmt::print("wrote pictures to {}\n", job.pictures);
   }
   return r.result.summary.interrupted ? 130 : 0;

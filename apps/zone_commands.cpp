@@ -175,10 +175,9 @@ int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, i
   // A demo box is smaller than the zone: collisions are possible from beyond it within the
   // horizon, and the volumes count the part inside.
   fmt::print("box faces the sets reach (cut off there: the volumes count the part inside):\n");
-  std::vector<ZoneFile> zones;
+  std::vector<Zone> zones;
   for (const std::string& file : files) {
-    zones.push_back(read_zone_file(file));
-    const ZoneFile& z = zones.back();
+    const ZoneFile& z = zones.emplace_back(file).file();
     fmt::print("  {:<36} zone: {}; baseline: {}\n", file,
                faces_summary(z.scenario, z.zone, closed_faces(z.scenario)),
                faces_summary(z.scenario, z.baseline, baseline_closed_faces(z.scenario)));
@@ -194,8 +193,8 @@ int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, i
       check.trials);
   for (std::size_t i = 0; i < files.size(); ++i) {
     const std::string& file = files[i];
-    const ZoneFile& zone = zones[i];
-    const VerifySummary v = verify_zone(zone, check).summary;
+    const VerifySummary v = verify_zone(zones[i], check).summary;
+    const ZoneFile& zone = zones[i].file();
     const std::int64_t fn = v.counts[int(TrialClass::FalseNegative)];
     fmt::print("  {:<36} {} trials, {} false negatives ({:.2f} %){}; value margin {}\n", file,
                v.trials, fn, 100.0 * double(fn) / double(v.trials),

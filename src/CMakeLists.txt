@@ -6,8 +6,9 @@
 #   distributed   the communicator over MPI (built when MPI is found)
 #   zones         the zone engine, zone files and checkpoints                      -> solver, io
 #   pictures      Cairo output: slice pictures, charts, contours                    -> io
-#   verification  the protocol, the search, their CSV files, the calibration        -> zones
-#   queries       Zone (zone files opened for queries), query CSV, compact export  -> zones
+#   queries       Zone (a zone file opened for queries: the one interpolator), query CSV,
+#                 compact export                                                    -> zones
+#   verification  the protocol, the search, their CSV files, the calibration        -> queries
 #   scenes        CommonRoad scenes, roads, perception metrics                      -> queries, pictures
 #   workflows     the compute, verify, falsify and calibration jobs                 -> verification
 #   hjzones       all of them: what the command line, the Python module and the tests link
@@ -26,6 +27,7 @@ hjzones_room(hjzones_io
   io/aligned_array.cpp
   io/arguments.cpp
   io/grid.cpp
+  io/grid_interpolator.cpp
   io/hdf5_write_driver.cpp
   io/interpolate.cpp
   io/output_file.cpp
@@ -60,6 +62,13 @@ hjzones_room(hjzones_pictures
 )
 target_link_libraries(hjzones_pictures PUBLIC hjzones_io PRIVATE PkgConfig::CAIRO)
 
+hjzones_room(hjzones_queries
+  queries/quantise.cpp
+  queries/zone.cpp
+  queries/zone_csv.cpp
+)
+target_link_libraries(hjzones_queries PUBLIC hjzones_zones)
+
 hjzones_room(hjzones_verification
   verification/adversary.cpp
   verification/calibrate.cpp
@@ -68,14 +77,7 @@ hjzones_room(hjzones_verification
   verification/verification_csv.cpp
   verification/verify.cpp
 )
-target_link_libraries(hjzones_verification PUBLIC hjzones_zones PRIVATE PkgConfig::NLOPT)
-
-hjzones_room(hjzones_queries
-  queries/quantise.cpp
-  queries/zone.cpp
-  queries/zone_csv.cpp
-)
-target_link_libraries(hjzones_queries PUBLIC hjzones_zones)
+target_link_libraries(hjzones_verification PUBLIC hjzones_queries PRIVATE PkgConfig::NLOPT)
 
 hjzones_room(hjzones_scenes
   scenes/commonroad.cpp

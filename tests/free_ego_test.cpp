@@ -133,21 +133,21 @@ TEST(FreeEgoVerify, TheProtocolsStraightRunHitsWhereTheRailsRunsCannot) {
   const std::vector<double> profiles = Turn{}.default_profiles(f.scenario.ego);
   ASSERT_EQ(profiles[1], 0.0);  // the speed kept
   for (int p = 0; p < int(profiles.size()); ++p) {
-    const WorldRun run = verify_run(f, o, z0, p, 0);
+    const WorldRun run = verify_run(Zone(f), o, z0, p, 0);
     EXPECT_GT(run.value.baseline, 0) << p;
     EXPECT_GT(run.value.closest_distance, f.scenario.collision_radius) << p;
   }
-  const WorldRun straight = verify_run(f, o, z0, 1, 1);
+  const WorldRun straight = verify_run(Zone(f), o, z0, 1, 1);
   EXPECT_LE(straight.value.baseline, 0);
   EXPECT_LE(straight.value.contact_time, (40 - f.scenario.collision_radius) / 10 + 0.01 + 1e-9);
   for (const Pose& e : straight.ego) EXPECT_EQ(e.heading, 0.0);  // straight on along x
   // The mirrored turn: the ego heads to the right of its start.
-  const WorldRun right = verify_run(f, o, z0, 1, 2);
+  const WorldRun right = verify_run(Zone(f), o, z0, 1, 2);
   EXPECT_LT(right.ego.back().heading, -0.5);
   EXPECT_LT(right.ego.back().y, -5);
-  EXPECT_THROW(verify_run(f, o, z0, 1, 3), std::invalid_argument);
+  EXPECT_THROW(verify_run(Zone(f), o, z0, 1, 3), std::invalid_argument);
   o.dataset = ZoneDataset::Zone;  // the zone's ego stays on its rail: no choices
-  EXPECT_THROW(verify_run(f, o, z0, 1, 0), std::invalid_argument);
+  EXPECT_THROW(verify_run(Zone(f), o, z0, 1, 0), std::invalid_argument);
 }
 
 // The protocol on a baseline raised to +1: three steering choices per profile; a trial that sees
@@ -159,7 +159,7 @@ TEST(FreeEgoVerify, RunsEveryProfileAtEachSteeringChoice) {
   o.trials = 48, o.headings = 2, o.ego_speeds = 2, o.contender_speeds = 1;
   o.profiles = {0.0, 3.0};
   o.dataset = ZoneDataset::Baseline;
-  const VerifyResult r = verify_zone(f, o);
+  const VerifyResult r = verify_zone(Zone(f), o);
   const double rail = std::atan(f.scenario.ego.wheelbase / Turn{}.rail_radius);
   ASSERT_EQ(r.steerings.size(), 3u);
   EXPECT_DOUBLE_EQ(r.steerings[0], rail);
@@ -174,14 +174,14 @@ TEST(FreeEgoVerify, RunsEveryProfileAtEachSteeringChoice) {
     const int runs = t.observed ? 2 * t.steering + t.profile + 1 : 6;
     EXPECT_EQ(t.completing_runs, runs) << t.index;
     observed += t.observed;
-    const WorldRun again = verify_run(f, o, t.state, t.profile, t.steering);
+    const WorldRun again = verify_run(Zone(f), o, t.state, t.profile, t.steering);
     EXPECT_EQ(again.value.baseline, t.value) << t.index;
   }
   EXPECT_GT(observed, 0);
   EXPECT_LT(observed, int(r.trials.size()));
 
   o.dataset = ZoneDataset::Zone;
-  const VerifyResult z = verify_zone(f, o);
+  const VerifyResult z = verify_zone(Zone(f), o);
   EXPECT_TRUE(z.steerings.empty());
   for (const Trial& t : z.trials) {
     EXPECT_EQ(t.steering, -1);
@@ -197,13 +197,13 @@ TEST(FreeEgoVerify, ItsTrialsFileHoldsTheSteeringAndAFileWithoutIsRefused) {
   o.trials = 16, o.headings = 1, o.ego_speeds = 1, o.contender_speeds = 1;
   o.profiles = {0.0};
   o.dataset = ZoneDataset::Baseline;
-  const VerifyResult r = verify_zone(f, o);
+  const VerifyResult r = verify_zone(Zone(f), o);
   const std::string csv = ::testing::TempDir() + "/hjzones_free_trials.csv";
   write_trials_csv(csv, r);
   const std::vector<Trial> back = read_trials_csv(csv, r.axis_names);
   ASSERT_EQ(back.size(), r.trials.size());
   for (std::size_t i = 0; i < back.size(); ++i) EXPECT_EQ(back[i].steering, r.trials[i].steering);
-  const VerifyResult resumed = verify_zone(f, o, {}, back);
+  const VerifyResult resumed = verify_zone(Zone(f), o, {}, back);
   for (std::size_t i = 0; i < back.size(); ++i)
     EXPECT_EQ(resumed.trials[i].value, r.trials[i].value);
   VerifyResult railed = r;
@@ -212,7 +212,7 @@ TEST(FreeEgoVerify, ItsTrialsFileHoldsTheSteeringAndAFileWithoutIsRefused) {
   write_trials_csv(csv, railed);
   const std::vector<Trial> no_steering = read_trials_csv(csv, r.axis_names);
   try {
-    verify_zone(f, o, {}, no_steering);
+    verify_zone(Zone(f), o, {}, no_steering);
     FAIL() << "a trials file without the steering choices was resumed";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("steering"), std::string::npos) << e.what();
@@ -259,7 +259,7 @@ TEST(FreeEgoFalsify, FindsCollisionsOffTheRailThatReallyHappenAndTheZoneKeepsIts
   const ZoneFile f = far_ahead_zone();
   const Scenario& sc = f.scenario;
   const double rail = std::atan(sc.ego.wheelbase / Turn{}.rail_radius);
-  const FalsifyResult r = falsify_zone(f, far_ahead_search(ZoneDataset::Baseline));
+  const FalsifyResult r = falsify_zone(Zone(f), far_ahead_search(ZoneDataset::Baseline));
   ASSERT_EQ(r.searched.size(), 16u);
   for (const SearchedState& s : r.searched) {  // the region drawn
     ASSERT_GT(s.state[0], 54.66);
@@ -289,7 +289,7 @@ TEST(FreeEgoFalsify, FindsCollisionsOffTheRailThatReallyHappenAndTheZoneKeepsIts
     EXPECT_LE(closest, sc.collision_radius + 0.02) << "state " << c.index;
   }
   // The zone's search, on the same states, keeps the ego on its rail and finds nothing.
-  const FalsifyResult z = falsify_zone(f, far_ahead_search(ZoneDataset::Zone));
+  const FalsifyResult z = falsify_zone(Zone(f), far_ahead_search(ZoneDataset::Zone));
   ASSERT_EQ(z.searched.size(), 16u);
   EXPECT_EQ(z.counterexamples.size(), 0u);
   for (const SearchedState& s : z.searched) EXPECT_GT(s.best_value, 0) << s.index;
@@ -304,9 +304,9 @@ TEST(FreeEgoFalsify, TheFreeEgosHeadingIsNoFaceOfTheBox) {
   FalsifyOptions o;
   o.states = 24, o.band = 1.0, o.random_share = 0, o.evaluations = 200, o.threads = 2;
   o.dataset = ZoneDataset::Baseline;
-  const FalsifyResult base = falsify_zone(f, o);
+  const FalsifyResult base = falsify_zone(Zone(f), o);
   o.dataset = ZoneDataset::Zone;
-  const FalsifyResult zone = falsify_zone(f, o);
+  const FalsifyResult zone = falsify_zone(Zone(f), o);
   ASSERT_EQ(base.searched.size(), zone.searched.size());
   auto near = [&](const SearchedState& s, int a) {
     const Axis& x = f.header.axes[std::size_t(a)];

@@ -12,6 +12,7 @@
 
 #include "hjzones/chart.hpp"
 #include "hjzones/contour.hpp"
+#include "hjzones/grid_interpolator.hpp"
 #include "hjzones/interpolate.hpp"
 #include "hjzones/plot.hpp"
 
@@ -83,11 +84,13 @@ TEST(Interpolate, PeriodicAxisWrapsAndBoundsAreChecked) {
   }
 }
 
-TEST(Interpolate, SliceMatchesPointInterpolation) {
+// The fast interpolator's slice against the reference at each node, a periodic axis fixed.
+TEST(GridInterpolator, SliceMatchesTheReferenceAtEachNode) {
   const std::vector<Axis> axes = {
       {"a", "", -1, 1, 5, false}, {"b", "", 0, 2, 4, true}, {"c", "", -2, 2, 6, false}};
   const auto v = sample(axes, multilinear);
-  const Slice2D s = extract_slice(axes, v, 2, 0, {0, 0.7, 0});  // x = c, y = a, b = 0.7
+  const GridInterpolator grid(axes);
+  const Slice2D s = grid.slice(v, 2, 0, {0, 0.7, 0});  // x = c, y = a, b = 0.7
   ASSERT_EQ(s.nx, 6);
   ASSERT_EQ(s.ny, 5);
   for (int j = 0; j < s.ny; ++j)
@@ -95,6 +98,8 @@ TEST(Interpolate, SliceMatchesPointInterpolation) {
       const std::array<double, 3> x{axes[0].coordinate(j), 0.7, axes[2].coordinate(i)};
       EXPECT_NEAR(s.values[j * s.nx + i], interpolate(axes, v, x), 1e-6);
     }
+  EXPECT_THROW(grid.slice(v, 2, 1, {3, 0, 0}), std::out_of_range);  // a = 3 is off [-1, 1]
+  EXPECT_THROW(grid.slice(v, 2, 2, {0, 0, 0}), std::invalid_argument);
 }
 
 TEST(Contour, CircleSegmentsLieOnTheCircle) {

@@ -180,11 +180,11 @@ TEST(Adversary, CollidesHeadOnAndCannotReachFromFarAway) {
   VerifyOptions o;
   o.dataset = ZoneDataset::Baseline;
   // x_R, y_E, y_C, psi_E, psi_C, v_E, v_C: oncoming in the ego's lane, 12 m ahead.
-  const WorldRun close = verify_run(f, o, {12, 0, 0, 0, pi - 0.1, 8, 6}, 1);
+  const WorldRun close = verify_run(Zone(f), o, {12, 0, 0, 0, pi - 0.1, 8, 6}, 1);
   EXPECT_LE(close.value.baseline, 0);
   EXPECT_LT(close.value.closest_distance, f.scenario.collision_radius);
   // 90 m ahead and parked: the ego covers 30 m in 3 s at 10 m/s, the contender 13.5 m.
-  const WorldRun far = verify_run(f, o, {90, 0, 0, 0, pi, 10, 0}, 1);
+  const WorldRun far = verify_run(Zone(f), o, {90, 0, 0, 0, pi, 10, 0}, 1);
   EXPECT_GT(far.value.closest_distance, 90 - 30 - 13.5 - 1e-6);
   EXPECT_GT(far.value.baseline, 0);
 }
@@ -203,9 +203,9 @@ TEST(Verify, ClassifiesAgainstTheZoneAndIsIndependentOfThreads) {
   VerifyOptions o = few_trials(24, 2, 1);
   o.dataset = ZoneDataset::Baseline;
   o.threads = 1;
-  const VerifyResult one = verify_zone(f, o);
+  const VerifyResult one = verify_zone(Zone(f), o);
   o.threads = 2;
-  const VerifyResult two = verify_zone(f, o);
+  const VerifyResult two = verify_zone(Zone(f), o);
   ASSERT_EQ(one.trials.size(), 24u);
   ASSERT_EQ(two.trials.size(), 24u);
   for (std::size_t i = 0; i < one.trials.size(); ++i) {
@@ -230,14 +230,14 @@ TEST(Verify, ClassifiesAgainstTheZoneAndIsIndependentOfThreads) {
 TEST(Verify, NamesTheAxisARunLeavesTheBoxByAndCountsTheOthers) {
   const ZoneFile f = raised_zone(LaneChange{}, 0.5f);
   const VerifyOptions o = few_trials(96, 2, 2);
-  const VerifyResult r = verify_zone(f, o);
+  const VerifyResult r = verify_zone(Zone(f), o);
   std::int64_t leaving = 0, inside = 0, inside_at_face = 0;
   for (const Trial& t : r.trials) {
     if (t.classify() != TrialClass::FalseNegative) {
       EXPECT_FALSE(t.leaves_box()) << t.index;
       continue;
     }
-    const WorldRun run = verify_run(f, o, t.state, t.profile);
+    const WorldRun run = verify_run(Zone(f), o, t.state, t.profile);
     // How far each free axis (x_R, y_E, y_C, psi_E) goes past the box up to the collision.
     std::array<double, 4> beyond;
     beyond.fill(-1e9);
@@ -271,9 +271,9 @@ TEST(Verify, AnInterruptedRunResumedFromItsCsvEqualsAnUninterruptedOne) {
   VerifyOptions o = few_trials(16, 1, 1);
   o.dataset = ZoneDataset::Baseline;
   o.threads = 1;
-  const VerifyResult full = verify_zone(f, o);
+  const VerifyResult full = verify_zone(Zone(f), o);
   const VerifyResult part =
-      verify_zone(f, o, [](std::int64_t done, std::int64_t) { return done < 5; });
+      verify_zone(Zone(f), o, [](std::int64_t done, std::int64_t) { return done < 5; });
   ASSERT_TRUE(part.summary.interrupted);
   ASSERT_GE(part.trials.size(), 5u);
   ASSERT_LT(part.trials.size(), 16u);
@@ -281,7 +281,7 @@ TEST(Verify, AnInterruptedRunResumedFromItsCsvEqualsAnUninterruptedOne) {
   write_trials_csv(csv, part);
   const std::vector<Trial> back = read_trials_csv(csv, part.axis_names);
   ASSERT_EQ(back.size(), part.trials.size());
-  const VerifyResult resumed = verify_zone(f, o, {}, back);
+  const VerifyResult resumed = verify_zone(Zone(f), o, {}, back);
   ASSERT_EQ(resumed.trials.size(), full.trials.size());
   for (std::size_t i = 0; i < full.trials.size(); ++i) {
     EXPECT_EQ(resumed.trials[i].state, full.trials[i].state);
@@ -295,14 +295,14 @@ TEST(Verify, AnInterruptedRunResumedFromItsCsvEqualsAnUninterruptedOne) {
   // resumed trials again).
   VerifyOptions other = o;
   other.seed = 2;
-  EXPECT_THROW(verify_zone(f, other, {}, back), std::invalid_argument);
+  EXPECT_THROW(verify_zone(Zone(f), other, {}, back), std::invalid_argument);
   other = o;
   other.dataset = ZoneDataset::Zone;
-  EXPECT_THROW(verify_zone(f, other, {}, back), std::invalid_argument);
-  EXPECT_THROW(verify_zone(raised_zone(Turn{}, 1.5f), o, {}, back), std::invalid_argument);
+  EXPECT_THROW(verify_zone(Zone(f), other, {}, back), std::invalid_argument);
+  EXPECT_THROW(verify_zone(Zone(raised_zone(Turn{}, 1.5f)), o, {}, back), std::invalid_argument);
   other = o;
   other.profiles = {full.profiles.back() * 0.5};
-  EXPECT_THROW(verify_zone(f, other, {}, back), std::invalid_argument);
+  EXPECT_THROW(verify_zone(Zone(f), other, {}, back), std::invalid_argument);
   std::remove(csv.c_str());
 }
 
@@ -327,7 +327,7 @@ FalsifyOptions few_states() {
 
 TEST(Falsify, FindsCounterexamplesOnARaisedZoneThatReallyCollideAndComplete) {
   const ZoneFile f = raised_zone(LaneChange{}, 0.5f);
-  const FalsifyResult r = falsify_zone(f, few_states());
+  const FalsifyResult r = falsify_zone(Zone(f), few_states());
   ASSERT_EQ(r.searched.size(), 12u);
   ASSERT_GE(r.counterexamples.size(), 1u);
   const Scenario& sc = f.scenario;
@@ -382,7 +382,7 @@ TEST(Falsify, HeadingLimitHoldsOnCounterexamplesAndItsFacesAreNotBoxFaces) {
   LaneChange lc;
   lc.heading_limit = 0.6;  // the default psi_E axis's bounds
   const ZoneFile f = raised_zone(lc, 0.5f);
-  const FalsifyResult r = falsify_zone(f, few_states());
+  const FalsifyResult r = falsify_zone(Zone(f), few_states());
   ASSERT_GE(r.counterexamples.size(), 1u);
   const Scenario& sc = f.scenario;
   for (const Counterexample& c : r.counterexamples) {
@@ -421,7 +421,7 @@ TEST(Falsify, RailEndHoldsOnCounterexamplesAndItsFaceIsNotABoxFace) {
   const ZoneFile f = raised_zone(turn, 0.5f);
   FalsifyOptions o = few_states();
   o.states = 24;
-  const FalsifyResult r = falsify_zone(f, o);
+  const FalsifyResult r = falsify_zone(Zone(f), o);
   ASSERT_GE(r.counterexamples.size(), 1u);
   const Scenario& sc = f.scenario;
   for (const Counterexample& c : r.counterexamples) {
@@ -680,7 +680,7 @@ TEST(VerificationOptions, NameTheBadField) {
   nobase.baseline.clear();
   VerifyOptions b;
   b.dataset = ZoneDataset::Baseline;
-  EXPECT_THROW(verify_zone(nobase, b), std::invalid_argument);
+  EXPECT_THROW(verify_zone(Zone(nobase), b), std::invalid_argument);
   EXPECT_THROW(parse_zone_dataset("both"), std::invalid_argument);
 }
 

@@ -1,4 +1,7 @@
-// Multilinear interpolation of a value array on a runtime-rank grid (value-file layout).
+// The reference multilinear interpolation of a value array on a runtime-rank grid (value-file
+// layout): a plain sum over the 2^N corners, with a per-axis bracket. Zone (zone.hpp) is the one
+// interpolator that readers use (queries, scenes, verification, slices for pictures); this is its
+// slow oracle in the tests, and `bracket` the cell of a picture's pixel on a 2D slice.
 #pragma once
 
 #include <cstdint>
@@ -30,10 +33,5 @@ struct Slice2D {
   int nx = 0, ny = 0;
   std::vector<double> values;
 };
-
-// The slice through the nodes of axes `ax` and `ay`, the other axes fixed at `at[k]`
-// (interpolated multilinearly; at[ax] and at[ay] are ignored).
-Slice2D extract_slice(const std::vector<Axis>& axes, std::span<const float> values, int ax, int ay,
-                      const std::vector<double>& at);
 
 }  // namespace hjzones

@@ -16,7 +16,7 @@
 
 #include "hjzones/adversary.hpp"
 #include "hjzones/simulation.hpp"
-#include "hjzones/zone_file.hpp"
+#include "hjzones/zone.hpp"
 
 namespace hjzones {
 
@@ -103,7 +103,7 @@ struct VerifyResult {
 // `finished`: trials of an earlier, interrupted run of the same zone and options (read back by
 // read_trials_csv), kept instead of simulated again; one whose state differs from the
 // lattice's is refused (std::invalid_argument: another zone, seed or lattice).
-VerifyResult verify_zone(const ZoneFile& zone, const VerifyOptions& options,
+VerifyResult verify_zone(const Zone& zone, const VerifyOptions& options,
                          const VerificationProgress& progress = {},
                          const std::vector<Trial>& finished = {});
 
@@ -116,7 +116,7 @@ struct WorldRun {
   std::vector<Pose> ego, contender;
   TrajectoryValue value;
 };
-WorldRun verify_run(const ZoneFile& zone, const VerifyOptions& options,
+WorldRun verify_run(const Zone& zone, const VerifyOptions& options,
                     const std::vector<double>& state, int profile, int steering = -1);
 
 // The two-player search. States: outside the zone (V > 0), the first (1 - random_share) of them
@@ -195,7 +195,7 @@ struct FalsifyResult {
   std::vector<Counterexample> counterexamples;  // by index
   FalsifySummary summary;
 };
-FalsifyResult falsify_zone(const ZoneFile& zone, const FalsifyOptions& options,
+FalsifyResult falsify_zone(const Zone& zone, const FalsifyOptions& options,
                            const VerificationProgress& progress = {});
 
 // The joint axes of the position plane (x_R, y_R for the turn; x_R, y_C in the lane frame):

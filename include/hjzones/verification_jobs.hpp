@@ -12,6 +12,7 @@
 
 #include "hjzones/calibration.hpp"
 #include "hjzones/verification.hpp"
+#include "hjzones/zone.hpp"
 #include "hjzones/zone_file.hpp"
 
 namespace hjzones {
@@ -47,7 +48,7 @@ struct VerifyJob {
   void validate() const;  // throws std::invalid_argument naming the field
 };
 struct VerifyJobResult {
-  ZoneFile file;
+  Zone zone;            // the zone file, read
   VerifyResult result;  // result.summary.interrupted: stopped; the finished trials in `csv`
 };
 VerifyJobResult run_verify_job(const VerifyJob& job, const VerificationJobEvents& events = {});
@@ -63,7 +64,7 @@ struct FalsifyJob {
   void validate() const;
 };
 struct FalsifyJobResult {
-  ZoneFile file;
+  Zone zone;  // the zone file, read
   FalsifyResult result;
 };
 FalsifyJobResult run_falsify_job(const FalsifyJob& job, const VerificationJobEvents& events = {});

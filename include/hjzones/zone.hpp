@@ -1,16 +1,12 @@
 // A zone opened for queries: "is this object safety-critical for the maneuver the ego is doing?"
 // asked for every object of every frame. A query is a grid look-up with multilinear
-// interpolation of the stored value V (zone = {V <= 0}): at joint coordinates z (one per axis,
-// in the axes' order and units, zone_file.hpp),
-//   V(z) = sum over the 2^N corners c of the cell holding z of  prod_k w_k(c_k) * V[c],
-//   t_k = (z_k - lower_k) / h_k,  i_k = floor(t_k),
-//   w_k(i_k + 1) = t_k - i_k,  w_k(i_k) = 1 - (t_k - i_k),
-// exact for multilinear functions of the nodes' values. A periodic axis (a heading) wraps, within
-// max_periodic_wraps periods of its range (grid.hpp; farther is off the grid). On a
-// non-periodic axis a coordinate outside [lower, upper] is outside the modelled box: the value is
-// NaN and the verdict OffGrid, never clamped to an answer. That holds for the speed axes too,
-// whose bounds are the vehicles' model limits: the zone says nothing of a vehicle faster than
-// its model allows (a caller that knows better may clamp the speed itself).
+// interpolation of the stored value V (zone = {V <= 0}) at joint coordinates z (one per axis, in
+// the axes' order and units, zone_file.hpp): GridInterpolator (grid_interpolator.hpp) gives the
+// formula. A periodic axis (a heading) wraps; on a non-periodic axis a coordinate outside [lower,
+// upper] is outside the modelled box: the value is NaN and the verdict OffGrid, never clamped to
+// an answer. That holds for the speed axes too, whose bounds are the vehicles' model limits: the
+// zone says nothing of a vehicle faster than its model allows (a caller that knows better may
+// clamp the speed itself).
 #pragma once
 
 #include <cstdint>
@@ -21,6 +17,7 @@
 
 #include "hjzones/geometry.hpp"
 #include "hjzones/grid.hpp"
+#include "hjzones/grid_interpolator.hpp"
 #include "hjzones/scenario.hpp"
 #include "hjzones/zone_file.hpp"
 
@@ -52,6 +49,8 @@ class Zone {
   int rank() const { return int(axes().size()); }
   std::vector<std::string> axis_names() const;  // in the axes' order
   const Scenario& scenario() const { return file_.scenario; }
+  // The file it was opened from: header, scenario, margins and values.
+  const ZoneFile& file() const { return file_; }
   bool has_baseline() const { return !file_.baseline.empty(); }
   // The margins already in the values (value_margin.hpp): a state is inside if V <= 0.
   const ValueMargin& value_margin() const { return file_.value_margin; }
@@ -68,6 +67,15 @@ class Zone {
   // Why a state is off the grid: the first axis whose coordinate is outside the modelled box
   // (or not finite), -1 if the state is on the grid (value's own test).
   int off_grid_axis(std::span<const double> state) const;
+  // V at a state that must lie on the grid: std::out_of_range naming the first axis off it.
+  double value_on_grid(std::span<const double> state,
+                       ZoneDataset dataset = ZoneDataset::Zone) const;
+
+  // The 2D slice through the nodes of axes `ax` and `ay`, the other axes at `at[k]` (rank()
+  // coordinates; at[ax] and at[ay] ignored), each value as value() gives it; std::out_of_range
+  // naming a fixed axis off the grid.
+  Slice2D slice(int ax, int ay, const std::vector<double>& at,
+                ZoneDataset dataset = ZoneDataset::Zone) const;
 
   // The joint coordinates of an object seen from the ego, both given by world poses, with the
   // maneuver's reference in the world (the lane frame, the turn's rail start; geometry.hpp): the
@@ -84,29 +92,8 @@ class Zone {
                ZoneDataset dataset = ZoneDataset::Zone, int threads = 0) const;
 
  private:
-  // Per axis, what a query needs: t = (z - lower) * inverse_spacing.
-  struct AxisLookup {
-    double lower = 0, inverse_spacing = 1, last = 1;  // last: points - 1
-    std::int64_t stride = 1;
-    int points = 2;
-    bool periodic = false;
-  };
-  // The cell of a state: its lower corner's flat index, per axis the offset to the upper node
-  // and that node's weight; false off the grid.
-  template <int N>
-  static bool locate(const AxisLookup* axes, const double* state, std::int64_t& base,
-                     std::int64_t* up, double* w);
-  template <int N>
-  static double lookup_rank(const AxisLookup* axes, const float* data, const double* state);
-  template <int N>
-  static void batch_rank(const AxisLookup* axes, const float* data, const double* states,
-                         double* out, std::int64_t n, int threads);
-  template <class F>
-  decltype(auto) with_rank(F&& f) const;
-  double lookup(const float* data, const double* state) const;
-
   ZoneFile file_;
-  std::vector<AxisLookup> lookup_;
+  GridInterpolator grid_;
 };
 
 // Batch queries between CSV files: `states_path` has a header naming at least the zone's axes

@@ -1,7 +1,5 @@
 #include "hjzones/zone.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -30,132 +28,10 @@ void check_margin(double margin, std::string_view what) {
     throw std::invalid_argument(fmt::format("{} = {} must be a finite number (m)", what, margin));
 }
 
-namespace {
-
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-
-// The 2^N corners, reduced one axis at a time: up[k] is the flat offset from the lower to the
-// upper node on axis k (negative where a periodic axis wraps), w[k] the upper node's weight.
-template <int N>
-double corners(const float* v, const std::int64_t* up, const double* w) {
-  if constexpr (N == 0) {
-    return double(*v);
-  } else {
-    const double a = corners<N - 1>(v, up + 1, w + 1);
-    const double b = corners<N - 1>(v + up[0], up + 1, w + 1);
-    return a + w[0] * (b - a);
-  }
-}
-
-}  // namespace
-
-// On the grid along axis a at t = (z - lower) / h: within max_periodic_wraps periods on a periodic
-// axis, within the reference interpolation's relative tolerance of [0, points - 1]
-// (interpolate.hpp) elsewhere; never a NaN (the comparisons fail for it).
-namespace {
-template <class AxisLookup>
-bool on_axis(const AxisLookup& a, double t) {
-  return a.periodic ? std::abs(t) <= max_periodic_wraps * a.points
-                    : t >= -1e-9 && t <= a.last + 1e-9;
-}
-}  // namespace
-
-template <int N>
-bool Zone::locate(const AxisLookup* axes, const double* state, std::int64_t& base, std::int64_t* up,
-                  double* w) {
-  base = 0;
-  for (int k = 0; k < N; ++k) {
-    const AxisLookup& a = axes[k];
-    double t = (state[k] - a.lower) * a.inverse_spacing;
-    if (!on_axis(a, t)) return false;
-    int i = 0;
-    if (a.periodic) {
-      // The rounding of the wrap may leave t a hair outside [0, points].
-      t = std::clamp(t - a.points * std::floor(t / a.points), 0.0, double(a.points));
-      i = std::min(int(t), a.points - 1);
-      up[k] = (i + 1 == a.points ? -i : 1) * a.stride;
-    } else {
-      t = std::clamp(t, 0.0, a.last);
-      i = std::min(int(t), a.points - 2);
-      up[k] = a.stride;
-    }
-    w[k] = t - i;
-    base += i * a.stride;
-  }
-  return true;
-}
-
-template <int N>
-double Zone::lookup_rank(const AxisLookup* axes, const float* data, const double* state) {
-  std::int64_t base, up[N];
-  double w[N];
-  return locate<N>(axes, state, base, up, w) ? corners<N>(data + base, up, w) : nan;
-}
-
-// A large batch is answered in the order of its cells: the corners' reads then sweep the grid
-// forward, neighbouring queries sharing pages and cache lines, instead of jumping over it at
-// random (docs/benchmarks.md has the speed-up). The order is a counting sort into up to 2^16
-// buckets of equal ranges of the lower corner's flat index (one pass, unlike a comparison sort; a
-// bucket of the 7D grid spans 9 KB of each of the 64 corner streams), the states off the grid in a
-// last bucket. Each thread orders its own share, in blocks of at most 2^22 states (bounded work
-// arrays: 8 bytes a state). Every value is computed alone, so the order does not change it.
-template <int N>
-void Zone::batch_rank(const AxisLookup* axes, const float* data, const double* states, double* out,
-                      std::int64_t n, int threads) {
-  constexpr std::int64_t block = std::int64_t(1) << 22, max_buckets = std::int64_t(1) << 16;
-  constexpr std::int64_t sort_from = 4096;  // smaller batches: the order buys nothing
-  // In cell order the states and answers are read and written at random: fetched `ahead`
-  // queries early, they arrive while the corners are read (1.5-1.8x faster, docs/benchmarks.md).
-  constexpr std::int64_t ahead = 8;
-  if (n < sort_from) {
-    for (std::int64_t i = 0; i < n; ++i) out[i] = lookup_rank<N>(axes, data, states + i * N);
-    return;
-  }
-  const std::uint64_t points = std::uint64_t(axes[0].stride) * std::uint64_t(axes[0].points);
-#pragma omp parallel num_threads(threads)
-  {
-    const std::int64_t t = omp_get_thread_num(), share = omp_get_num_threads();
-    const std::int64_t first = n * t / share, last = n * (t + 1) / share;
-    std::vector<std::uint32_t> bucket_of, order, start;
-    for (std::int64_t b = first; b < last; b += block) {
-      const std::int64_t count = std::min(block, last - b);
-      const std::uint64_t buckets = std::uint64_t(std::min(max_buckets, count));  // + off grid
-      bucket_of.resize(std::size_t(count));
-      order.resize(std::size_t(count));
-      start.assign(std::size_t(buckets + 2), 0);
-      for (std::int64_t i = 0; i < count; ++i) {
-        std::int64_t base, up[N];
-        double w[N];
-        const bool on = locate<N>(axes, states + (b + i) * N, base, up, w);
-        const std::uint32_t k =
-            std::uint32_t(on ? std::uint64_t(base) * buckets / points : buckets);
-        bucket_of[std::size_t(i)] = k;
-        ++start[k + 1];
-      }
-      for (std::size_t k = 1; k < start.size(); ++k) start[k] += start[k - 1];
-      for (std::int64_t i = 0; i < count; ++i)
-        order[start[bucket_of[std::size_t(i)]]++] = std::uint32_t(i);
-      for (std::int64_t j = 0; j < count; ++j) {
-        if (j + ahead < count) {  // a state's 8 N bytes may straddle two lines
-          const std::int64_t next = b + std::int64_t(order[std::size_t(j + ahead)]);
-          __builtin_prefetch(states + next * N);
-          __builtin_prefetch(states + next * N + N - 1);
-          __builtin_prefetch(out + next, 1);
-        }
-        const std::int64_t i = b + std::int64_t(order[std::size_t(j)]);
-        out[i] = lookup_rank<N>(axes, data, states + i * N);
-      }
-    }
-  }
-}
-
 Zone::Zone(const std::string& path) : Zone(read_zone_file(path)) {}
 
-Zone::Zone(ZoneFile file) : file_(std::move(file)) {
-  const std::vector<Axis>& ax = axes();
-  if (ax.empty() || ax.size() > 7)
-    throw std::invalid_argument(fmt::format("zone: rank {} (1 to 7 supported)", ax.size()));
-  const std::size_t n = std::size_t(point_count(ax));
+Zone::Zone(ZoneFile file) : file_(std::move(file)), grid_(file_.scenario.axes, "zone") {
+  const std::size_t n = std::size_t(grid_.points());
   auto check = [&](const std::vector<float>& v, const char* what, bool optional) {
     if (optional && v.empty()) return;
     if (v.size() != n)
@@ -169,12 +45,6 @@ Zone::Zone(ZoneFile file) : file_(std::move(file)) {
   // A query's 2^N corners lie on as many pages: with 4 KB pages nearly each costs a TLB miss.
   advise_huge_pages(file_.zone.data(), file_.zone.size() * sizeof(float));
   advise_huge_pages(file_.baseline.data(), file_.baseline.size() * sizeof(float));
-  const std::vector<std::int64_t> stride = row_major_strides(ax);
-  for (std::size_t k = 0; k < ax.size(); ++k) {
-    ax[k].validate("zone");
-    lookup_.push_back({ax[k].lower, 1 / ax[k].spacing(), double(ax[k].points - 1), stride[k],
-                       ax[k].points, ax[k].periodic});
-  }
 }
 
 std::vector<std::string> Zone::axis_names() const {
@@ -189,51 +59,16 @@ std::span<const float> Zone::values(ZoneDataset dataset) const {
   return dataset == ZoneDataset::Zone ? file_.zone : file_.baseline;
 }
 
-// The one dispatch from the runtime rank to the compile-time kernels: f.operator()<N>().
-template <class F>
-decltype(auto) Zone::with_rank(F&& f) const {
-  switch (lookup_.size()) {
-    case 1:
-      return f.template operator()<1>();
-    case 2:
-      return f.template operator()<2>();
-    case 3:
-      return f.template operator()<3>();
-    case 4:
-      return f.template operator()<4>();
-    case 5:
-      return f.template operator()<5>();
-    case 6:
-      return f.template operator()<6>();
-    case 7:
-      return f.template operator()<7>();
-  }
-  throw std::logic_error("zone: rank checked at construction");
+double Zone::value(std::span<const double> state, ZoneDataset dataset) const {
+  return grid_.value(values(dataset), state);
 }
-
-double Zone::lookup(const float* data, const double* state) const {
-  return with_rank([&]<int N>() { return lookup_rank<N>(lookup_.data(), data, state); });
-}
-
-namespace {
-void check_state_size(std::size_t got, int rank, const char* what) {
-  if (got != std::size_t(rank))
-    throw std::invalid_argument(
-        fmt::format("zone query: {} {} coordinates for a zone of rank {}", what, got, rank));
-}
-}  // namespace
 
 int Zone::off_grid_axis(std::span<const double> state) const {
-  check_state_size(state.size(), rank(), "state of");
-  for (std::size_t k = 0; k < lookup_.size(); ++k)
-    if (!on_axis(lookup_[k], (state[k] - lookup_[k].lower) * lookup_[k].inverse_spacing))
-      return int(k);
-  return -1;
+  return grid_.off_grid_axis(state);
 }
 
-double Zone::value(std::span<const double> state, ZoneDataset dataset) const {
-  check_state_size(state.size(), rank(), "state of");
-  return lookup(values(dataset).data(), state.data());
+double Zone::value_on_grid(std::span<const double> state, ZoneDataset dataset) const {
+  return grid_.value_on_grid(values(dataset), state);
 }
 
 ZoneVerdict Zone::verdict(std::span<const double> state, double margin, ZoneDataset dataset) const {
@@ -253,15 +88,7 @@ std::vector<double> Zone::joint_state(const Pose& ego, const Pose& object,
 
 void Zone::value(std::span<const double> states, std::span<double> out, ZoneDataset dataset,
                  int threads) const {
-  const std::size_t d = std::size_t(rank());
-  if (states.size() % d != 0 || states.size() / d != out.size())
-    throw std::invalid_argument(fmt::format(
-        "zone query: {} coordinates are not {} states of rank {}", states.size(), out.size(), d));
-  const float* data = values(dataset).data();
-  const int team = team_size(threads, "zone query");
-  with_rank([&]<int N>() {
-    batch_rank<N>(lookup_.data(), data, states.data(), out.data(), std::int64_t(out.size()), team);
-  });
+  grid_.value(values(dataset), states, out, threads);
 }
 
 void Zone::verdict(std::span<const double> states, std::span<ZoneVerdict> out, double margin,
@@ -270,6 +97,10 @@ void Zone::verdict(std::span<const double> states, std::span<ZoneVerdict> out, d
   std::vector<double> v(out.size());
   value(states, v, dataset, threads);
   for (std::size_t i = 0; i < v.size(); ++i) out[i] = verdict_of(v[i], margin);
+}
+
+Slice2D Zone::slice(int ax, int ay, const std::vector<double>& at, ZoneDataset dataset) const {
+  return grid_.slice(values(dataset), ax, ay, at);
 }
 
 }  // namespace hjzones

@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "hjzones/value_file.hpp"
+#include "hjzones/zone.hpp"
 #include "hjzones/zones.hpp"
 #include "io/text_file.hpp"
 
@@ -57,7 +58,7 @@ const std::vector<float>& values_of(const ZoneFile& zone, ZoneDataset d) {
 
 // Both instruments on `zone` (its values already lowered), with `seed`; nothing if `keep_going`
 // stopped them.
-std::optional<CalibrationCheck> check(const ZoneFile& zone, const CalibrationOptions& o,
+std::optional<CalibrationCheck> check(const Zone& zone, const CalibrationOptions& o,
                                       std::uint64_t seed, const std::function<bool()>& keep_going) {
   const VerificationProgress progress = [&](std::int64_t, std::int64_t) {
     return !keep_going || keep_going();
@@ -79,7 +80,7 @@ std::optional<CalibrationCheck> check(const ZoneFile& zone, const CalibrationOpt
   c.false_negatives = v.counts[int(TrialClass::FalseNegative)] - v.leaving_false_negatives;
   c.false_negative_max = c.false_negatives ? v.inside_false_negative_max : 0.0;
   // A set that fills its grid leaves no state outside to search from.
-  const std::vector<float>& values = values_of(zone, o.dataset);
+  const std::span<const float> values = zone.values(o.dataset);
   if (std::none_of(values.begin(), values.end(), [](float x) { return x > 0; })) return c;
   FalsifyOptions fo = o.falsify;
   fo.seed = seed;
@@ -187,7 +188,7 @@ CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions
       out.margin = last.margin;
       if (last.fit.clean()) {
         out.found = true;
-        const auto confirm = check(lowered(zone, last.margin, options), options,
+        const auto confirm = check(Zone(lowered(zone, last.margin, options)), options,
                                    options.confirm_seed, hooks.keep_going);
         if (!confirm) return finish(true);
         out.confirm = *confirm;
@@ -204,10 +205,10 @@ CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions
       return finish(false);
     }
     const auto round_start = Clock::now();
-    const ZoneFile z = lowered(zone, margin, options);
+    const Zone z(lowered(zone, margin, options));
     CalibrationRound round;
     round.margin = margin;
-    round.zone_fraction = zone_fraction(values_of(z, options.dataset));
+    round.zone_fraction = zone_fraction(z.values(options.dataset));
     const auto fit = check(z, options, options.fit_seed, hooks.keep_going);
     if (!fit) return finish(true);
     round.fit = *fit;

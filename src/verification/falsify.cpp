@@ -194,11 +194,11 @@ class Search {
 };
 
 template <class Ck>
-FalsifyResult falsify_maneuver(const Ck& c, const ZoneFile& f, const FalsifyOptions& o,
+FalsifyResult falsify_maneuver(const Ck& c, const FalsifyOptions& o,
                                const VerificationProgress& progress, Clock::time_point start) {
   using M = typename Ck::Maneuver;
   FalsifyResult r;
-  for (const Axis& a : f.header.axes) r.axis_names.push_back(a.name);
+  for (const Axis& a : c.axes) r.axis_names.push_back(a.name);
   const int n = o.states;
   const int near = int(std::lround(n * (1 - o.random_share)));
   r.searched.resize(std::size_t(n));
@@ -217,7 +217,7 @@ FalsifyResult falsify_maneuver(const Ck& c, const ZoneFile& f, const FalsifyOpti
         ce.index = i;
         ce.state = s.state;
         ce.zone_value = s.zone_value;
-        ce.piece_seconds = f.scenario.horizon / o.pieces;
+        ce.piece_seconds = c.scenario.horizon / o.pieces;
         for (int p = 0; p < o.pieces; ++p) {
           const auto in = search.inputs(plan.data(), p);
           ce.inputs.push_back({in.ego.accel, in.ego.steer, in.contender.accel, in.contender.steer});
@@ -273,12 +273,12 @@ FalsifyResult falsify_maneuver(const Ck& c, const ZoneFile& f, const FalsifyOpti
 
 }  // namespace
 
-FalsifyResult falsify_zone(const ZoneFile& zone, const FalsifyOptions& options,
+FalsifyResult falsify_zone(const Zone& zone, const FalsifyOptions& options,
                            const VerificationProgress& progress) {
   options.validate();
   const auto start = Clock::now();  // the checker's model included
   return detail::visit_checker(zone, options.dataset, options.safety_buffer, [&](const auto& c) {
-    return falsify_maneuver(c, zone, options, progress, start);
+    return falsify_maneuver(c, options, progress, start);
   });
 }
 

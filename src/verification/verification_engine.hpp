@@ -21,20 +21,18 @@
 
 #include <fmt/format.h>
 
-#include "hjzones/interpolate.hpp"
 #include "hjzones/verification.hpp"
+#include "hjzones/zone.hpp"
 #include "hjzones/zones.hpp"
 #include "zones/baseline_model.hpp"
 
 namespace hjzones::detail {
 
-// The values of `dataset` in a zone file; throws std::invalid_argument if it has no baseline.
-inline std::span<const float> dataset_values(const ZoneFile& f, ZoneDataset dataset) {
-  if (dataset == ZoneDataset::Zone) return f.zone;
-  if (f.baseline.empty())
+// Throws std::invalid_argument if `dataset` is the baseline and the zone holds none.
+inline void check_dataset(const Zone& z, ZoneDataset dataset) {
+  if (dataset == ZoneDataset::Baseline && !z.has_baseline())
     throw std::invalid_argument(
         "--dataset baseline: the zone file holds no baseline (compute it with --baseline)");
-  return f.baseline;
 }
 
 // A dataset of a zone file and Sim, the joint model it is simulated on: the one it was solved on
@@ -60,23 +58,25 @@ struct Checker {
   using EgoState = std::array<double, std::size_t(NE)>;
 
   const M& maneuver;
+  const Zone& zone_file;  // read through the one interpolator (zone.hpp)
   const Scenario& scenario;
   Model model;
+  ZoneDataset dataset;
   bool zone;  // the maneuver zone (else the baseline)
   const std::vector<Axis>& axes;
-  std::span<const float> values;
   std::vector<GridFace> closed;  // for the zone: the faces its maneuver forbids the ego to cross
 
-  Checker(const M& m, const ZoneFile& f, ZoneDataset dataset, bool safety_buffer)
+  Checker(const M& m, const Zone& f, ZoneDataset d, bool safety_buffer)
       : maneuver(m),
-        scenario(f.scenario),
-        model(
-            m.model(f.scenario.ego, f.scenario.contender,
-                    f.scenario.collision_radius + (safety_buffer ? f.scenario.safety_buffer : 0))),
-        zone(dataset == ZoneDataset::Zone),
-        axes(f.header.axes),
-        values(dataset_values(f, dataset)),
-        closed(zone ? closed_faces(f.scenario) : std::vector<GridFace>{}) {
+        zone_file(f),
+        scenario(f.scenario()),
+        model(m.model(scenario.ego, scenario.contender,
+                      scenario.collision_radius + (safety_buffer ? scenario.safety_buffer : 0))),
+        dataset(d),
+        zone(d == ZoneDataset::Zone),
+        axes(f.axes()),
+        closed(zone ? closed_faces(scenario) : std::vector<GridFace>{}) {
+    check_dataset(f, d);
     if (free_ego && zone) throw std::logic_error("the maneuver zone is checked on its own model");
   }
 
@@ -95,7 +95,7 @@ struct Checker {
   }
 
   double zone_value(const State& z) const {
-    return interpolate(axes, values, std::span<const double>(z.data(), z.size()));
+    return zone_file.value_on_grid(std::span<const double>(z.data(), z.size()), dataset);
   }
   static State to_state(const std::vector<double>& v) {
     if (v.size() != std::size_t(NJ))
@@ -203,14 +203,14 @@ bool for_each_item(std::int64_t n, int threads, std::vector<char>& finished,
 
 // f(maneuver) for the zone file's maneuver.
 template <class F>
-decltype(auto) visit_maneuver(const ZoneFile& f, F&& fn) {
-  return std::visit([&](const auto& m) -> decltype(auto) { return fn(m); }, f.scenario.maneuver);
+decltype(auto) visit_maneuver(const Zone& f, F&& fn) {
+  return std::visit([&](const auto& m) -> decltype(auto) { return fn(m); }, f.scenario().maneuver);
 }
 
 // f(checker) for the zone file's dataset, simulated on the model it was solved on: the one place
 // that picks the free ego (the baseline of a Model with a `free_joint`).
 template <class F>
-decltype(auto) visit_checker(const ZoneFile& f, ZoneDataset dataset, bool safety_buffer, F&& fn) {
+decltype(auto) visit_checker(const Zone& f, ZoneDataset dataset, bool safety_buffer, F&& fn) {
   return visit_maneuver(f, [&](const auto& m) -> decltype(auto) {
     using M = std::decay_t<decltype(m)>;
     using Base = BaselineModel<typename M::Model>;

@@ -203,14 +203,14 @@ bool same_record(const Trial& a, const Trial& b) {
 }
 
 template <class Ck>
-VerifyResult verify_maneuver(const Ck& c, const ZoneFile& f, const VerifyOptions& o,
+VerifyResult verify_maneuver(const Ck& c, const VerifyOptions& o,
                              const VerificationProgress& progress,
                              const std::vector<Trial>& finished_before, Clock::time_point start) {
   using M = typename Ck::Maneuver;
-  const auto states = initial_states<M>(f.scenario, o);
+  const auto states = initial_states<M>(c.scenario, o);
   VerifyResult r;
-  for (const Axis& a : f.header.axes) r.axis_names.push_back(a.name);
-  r.profiles = run_profiles(c.maneuver, f.scenario, o);
+  for (const Axis& a : c.axes) r.axis_names.push_back(a.name);
+  r.profiles = run_profiles(c.maneuver, c.scenario, o);
   r.profile_name = std::string(M::profile_name);
   r.steerings = ego_steerings(c);
   // The runs of a trial: every profile at the first steering choice (the maneuver's own: so a
@@ -337,20 +337,20 @@ std::array<int, 2> position_axes(const ManeuverSpec& maneuver) {
       maneuver);
 }
 
-VerifyResult verify_zone(const ZoneFile& zone, const VerifyOptions& options,
+VerifyResult verify_zone(const Zone& zone, const VerifyOptions& options,
                          const VerificationProgress& progress, const std::vector<Trial>& finished) {
   options.validate();
   const auto start = Clock::now();  // the checker's model included
   return detail::visit_checker(zone, options.dataset, options.safety_buffer, [&](const auto& c) {
-    return verify_maneuver(c, zone, options, progress, finished, start);
+    return verify_maneuver(c, options, progress, finished, start);
   });
 }
 
-WorldRun verify_run(const ZoneFile& zone, const VerifyOptions& options,
+WorldRun verify_run(const Zone& zone, const VerifyOptions& options,
                     const std::vector<double>& state, int profile, int steering) {
   options.validate();
   return detail::visit_checker(zone, options.dataset, options.safety_buffer, [&](const auto& c) {
-    const std::vector<double> profiles = run_profiles(c.maneuver, zone.scenario, options);
+    const std::vector<double> profiles = run_profiles(c.maneuver, c.scenario, options);
     if (profile < 0 || profile >= int(profiles.size()))
       throw std::invalid_argument(
           fmt::format("profile {} of {} profiles does not exist", profile, profiles.size()));

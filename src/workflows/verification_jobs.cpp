@@ -75,17 +75,17 @@ void VerifyJob::validate() const {
 
 VerifyJobResult run_verify_job(const VerifyJob& job, const VerificationJobEvents& events) {
   job.validate();
-  VerifyJobResult out{read_zone_file(job.zone), {}};
+  VerifyJobResult out{Zone(job.zone), {}};
   std::vector<Trial> finished;
   if (job.resume) {
     std::vector<std::string> names;
-    for (const Axis& a : out.file.header.axes) names.push_back(a.name);
+    for (const Axis& a : out.zone.axes()) names.push_back(a.name);
     finished = read_trials_csv(job.csv, names);
     emit(events.message,
          fmt::format("resuming: {} trials finished in {}", finished.size(), job.csv));
   }
   check_outputs({{job.names("csv"), job.csv}}, job.zone, job.pictures, job.names("plot"));
-  out.result = verify_zone(out.file, job.options, progress_of(events), finished);
+  out.result = verify_zone(out.zone, job.options, progress_of(events), finished);
   emit_lines(events.message, out.result.summary.report());
   if (!job.csv.empty()) {
     write_trials_csv(job.csv, out.result);
@@ -101,12 +101,12 @@ void FalsifyJob::validate() const {
 
 FalsifyJobResult run_falsify_job(const FalsifyJob& job, const VerificationJobEvents& events) {
   job.validate();
-  FalsifyJobResult out{read_zone_file(job.zone), {}};
+  FalsifyJobResult out{Zone(job.zone), {}};
   check_outputs({{job.names("csv"), job.csv},
                  {job.names("counterexamples"), job.counterexamples},
                  {job.names("paths"), job.paths}},
                 job.zone, job.pictures, job.names("plot"));
-  out.result = falsify_zone(out.file, job.options, progress_of(events));
+  out.result = falsify_zone(out.zone, job.options, progress_of(events));
   emit_lines(events.message, out.result.summary.report());
   if (!job.csv.empty()) write_searched_csv(job.csv, out.result);
   if (!job.counterexamples.empty()) write_counterexamples_csv(job.counterexamples, out.result);
