@@ -265,6 +265,46 @@ TEST(Verify, NamesTheAxisARunLeavesTheBoxByAndCountsTheOthers) {
   EXPECT_DOUBLE_EQ(r.summary.inside_false_negative_max, inside > 0 ? 0.5 : 0.0);
 }
 
+// The lane change's baseline is solved on y_R = y_C - y_E (it has no lane, baseline_model.hpp):
+// its box is x_R and y_R's range [lower_C - upper_E, upper_C - lower_E], and a run beyond the box's
+// y_E or y_C bounds but within that range is modelled, so a collision there is a miss, not the
+// box's.
+TEST(Verify, AReducedBaselineIsCutOffOnlyByItsReducedBox) {
+  const ZoneFile f = raised_zone(LaneChange{}, 0.5f);
+  VerifyOptions o = few_trials(96, 2, 2);
+  o.dataset = ZoneDataset::Baseline;
+  const Zone zone(f);
+  const VerifyResult r = verify_zone(zone, o);
+  const std::vector<Axis>& ax = f.header.axes;  // x_R, y_E, y_C, psi_E, psi_C, v_E, v_C
+  auto last = [&](int k) { return ax[std::size_t(k)].coordinate(ax[std::size_t(k)].points - 1); };
+  const double y_R_lower = ax[2].lower - last(1), y_R_upper = last(2) - ax[1].lower;
+  std::int64_t leaving = 0, beyond_the_lateral_bounds = 0;
+  for (const Trial& t : r.trials) {
+    if (t.classify() != TrialClass::FalseNegative) continue;
+    const WorldRun run = verify_run(zone, o, t.state, t.profile, t.steering);
+    double beyond_box = -1e9, beyond_lateral = -1e9;  // how far past each, up to the collision
+    for (std::size_t k = 0; k < run.ego.size() && double(k) * run.step <= run.value.hit_time; ++k) {
+      const Pose& e = run.ego[k];
+      const Pose& c = run.contender[k];
+      const double x_R = c.x - e.x, y_R = c.y - e.y;
+      beyond_box = std::max(
+          {beyond_box, ax[0].lower - x_R, x_R - last(0), y_R_lower - y_R, y_R - y_R_upper});
+      beyond_lateral = std::max(
+          {beyond_lateral, ax[1].lower - e.y, e.y - last(1), ax[2].lower - c.y, c.y - last(2)});
+    }
+    if (t.leaves_box()) {
+      ++leaving;
+      EXPECT_GT(beyond_box, -0.05) << t.index;
+    } else {
+      EXPECT_LT(beyond_box, 0.05) << t.index;
+      beyond_the_lateral_bounds += beyond_lateral > 0.05;
+    }
+  }
+  EXPECT_GT(leaving, 0);
+  EXPECT_GT(beyond_the_lateral_bounds, 0);  // the runs the zone's box would have cut off
+  EXPECT_EQ(r.summary.leaving_false_negatives, leaving);
+}
+
 TEST(Verify, AnInterruptedRunResumedFromItsCsvEqualsAnUninterruptedOne) {
   ZoneFile f = raised_zone(Turn{}, 1.0f);
   f.zone.assign(f.zone.size(), 1.25f);  // the datasets differ, as a zone and its baseline do

@@ -24,6 +24,7 @@
 #include "hjzones/verification.hpp"
 #include "hjzones/zone.hpp"
 #include "hjzones/zones.hpp"
+#include "zones/baseline_grid.hpp"
 #include "zones/baseline_model.hpp"
 
 namespace hjzones::detail {
@@ -66,6 +67,24 @@ struct Checker {
   const std::vector<Axis>& axes;
   std::vector<GridFace> closed;  // for the zone: the faces its maneuver forbids the ego to cross
 
+  // A pair of faces of the modelling box: the coordinate sum_k coefficient[k] z_k between lower
+  // and upper, reported as joint axis `axis`. One per free joint axis, but the free ego's heading;
+  // for a baseline solved on reduced coordinates (baseline_model.hpp) one per reduced coordinate
+  // instead: the lane frame's y_R = y_C - y_E spans [lower_C - upper_E, upper_C - lower_E] at the
+  // finer spacing (the reduced solve's own axis, baseline_grid.hpp), and the box's y_E and y_C
+  // bounds are no faces of its model (its range is reported as y_C, the difference's first term).
+  struct BoxRange {
+    std::array<int, std::size_t(NJ)> coefficient{};
+    double lower = 0, upper = 0, spacing = 1;
+    int axis = 0;
+    double coordinate(const State& z) const {
+      double r = 0;
+      for (int k = 0; k < NJ; ++k) r += coefficient[std::size_t(k)] * z[std::size_t(k)];
+      return r;
+    }
+  };
+  std::vector<BoxRange> box = box_ranges(axes);
+
   Checker(const M& m, const Zone& f, ZoneDataset d, bool safety_buffer)
       : maneuver(m),
         zone_file(f),
@@ -93,6 +112,43 @@ struct Checker {
       if (k == Joint::ego_heading_axis) return false;
     return M::axes[std::size_t(k)].role == AxisRole::Free;
   }
+  static std::vector<BoxRange> box_ranges(const std::vector<Axis>& ax) {
+    auto last = [&](int k) { return ax[std::size_t(k)].coordinate(ax[std::size_t(k)].points - 1); };
+    std::vector<BoxRange> out;
+    if constexpr (free_ego && !std::is_same_v<typename Reduction<Joint>::type, Joint>) {
+      for (const auto& row : Reduction<Joint>::matrix) {
+        if (const int k = copied_axis(row); k >= 0) {
+          if (!box_axis(k)) continue;
+          BoxRange b{{}, ax[std::size_t(k)].lower, last(k), ax[std::size_t(k)].spacing(), k};
+          b.coefficient[std::size_t(k)] = 1;
+          out.push_back(b);
+          continue;
+        }
+        int plus = -1, minus = -1;
+        for (int k = 0; k < NJ; ++k)
+          if (row[std::size_t(k)] == 1)
+            plus = k;
+          else if (row[std::size_t(k)] == -1)
+            minus = k;
+        const Axis &a = ax[std::size_t(plus)], &b = ax[std::size_t(minus)];
+        BoxRange r{{},
+                   a.lower - last(minus),
+                   last(plus) - b.lower,
+                   std::min(a.spacing(), b.spacing()),
+                   plus};
+        r.coefficient[std::size_t(plus)] = 1, r.coefficient[std::size_t(minus)] = -1;
+        out.push_back(r);
+      }
+    } else {
+      for (int k = 0; k < NJ; ++k)
+        if (box_axis(k)) {
+          BoxRange b{{}, ax[std::size_t(k)].lower, last(k), ax[std::size_t(k)].spacing(), k};
+          b.coefficient[std::size_t(k)] = 1;
+          out.push_back(b);
+        }
+    }
+    return out;
+  }
 
   double zone_value(const State& z) const {
     return zone_file.value_on_grid(std::span<const double>(z.data(), z.size()), dataset);
@@ -116,10 +172,9 @@ struct Checker {
   // including `last` (the first such state's), -1 if it stays inside.
   int leaving_axis(const std::vector<State>& states, std::size_t last) const {
     for (std::size_t i = 0; i <= last && i < states.size(); ++i)
-      for (int k = 0; k < NJ; ++k) {
-        const Axis& a = axes[std::size_t(k)];
-        const double x = states[i][std::size_t(k)];
-        if (box_axis(k) && (x < a.lower || x > a.coordinate(a.points - 1))) return k;
+      for (const BoxRange& b : box) {
+        const double x = b.coordinate(states[i]);
+        if (x < b.lower || x > b.upper) return b.axis;
       }
     return -1;
   }
@@ -127,12 +182,11 @@ struct Checker {
   // not a speed, whose bounds are model limits, not the box's), and, for the zone, not a closed
   // face (closed_faces: there the zone's model is not cut off but complete).
   bool at_box_face(const State& z) const {
-    for (int k = 0; k < NJ; ++k) {
-      const Axis& a = axes[std::size_t(k)];
-      if (!box_axis(k)) continue;
-      const double x = z[std::size_t(k)], h = a.spacing(), upper = a.coordinate(a.points - 1);
-      const double cell = h * (1 - 1e-9);  // a state on the first interior node is not at the face
-      if ((x - a.lower < cell && open(a.name, false)) || (upper - x < cell && open(a.name, true)))
+    for (const BoxRange& b : box) {
+      const std::string& name = axes[std::size_t(b.axis)].name;
+      const double x = b.coordinate(z);
+      const double cell = b.spacing * (1 - 1e-9);  // the first interior node is not at the face
+      if ((x - b.lower < cell && open(name, false)) || (b.upper - x < cell && open(name, true)))
         return true;
     }
     return false;
