@@ -25,11 +25,12 @@ namespace {
 
 // The faces of the box on which `v` has nodes inside the set, short: "x_R, y_C, psi_E lower" (an
 // axis alone: both of its faces), or "none". `closed`: faces that cut nothing off
-// (closed_faces, baseline_closed_faces).
+// (closed_faces, baseline_closed_faces); `differences`: the baseline's reduced coordinates'.
 std::string faces_summary(const Scenario& sc, std::span<const float> v,
-                          const std::vector<GridFace>& closed) {
+                          const std::vector<GridFace>& closed,
+                          const std::vector<DifferenceAxis>& differences = {}) {
   const std::vector<BoundaryContact> c =
-      boundary_contacts(sc.axes, v, speed_axis_names(sc), closed);
+      boundary_contacts(sc.axes, v, speed_axis_names(sc), closed, std::nullopt, differences);
   std::string out;
   for (std::size_t i = 0; i < c.size(); ++i) {
     const bool both = i + 1 < c.size() && c[i + 1].axis == c[i].axis;
@@ -180,7 +181,8 @@ int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, i
     const ZoneFile& z = zones.emplace_back(file).file();
     fmt::print("  {:<36} zone: {}; baseline: {}\n", file,
                faces_summary(z.scenario, z.zone, closed_faces(z.scenario)),
-               faces_summary(z.scenario, z.baseline, baseline_closed_faces(z.scenario)));
+               faces_summary(z.scenario, z.baseline, baseline_closed_faces(z.scenario),
+                             baseline_difference_axes(z.scenario)));
   }
   fmt::print("\n");
   // A short run of the paper's completeness protocol on each zone (hjzones verify runs it whole).

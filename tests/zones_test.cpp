@@ -505,6 +505,36 @@ TEST(Zones, BoundaryContactsNameTheAxis) {
   EXPECT_TRUE(boundary_contacts(axes, v, {"v_C"}, {{"x_R", false}}).empty());  // a closed face
 }
 
+// A difference of two axes (the reduced baseline's y_R = y_C - y_E) has its faces at the grid's
+// corners where the two are at opposite ends, counted on blocks as on the whole grid.
+TEST(Zones, BoundaryContactsOfADifferenceAreAtOppositeCorners) {
+  const std::vector<Axis> axes = {{"y_E", "m", 0, 2, 3, false}, {"y_C", "m", -3, 3, 4, false}};
+  const std::vector<GridFace> closed = {
+      {"y_E", false}, {"y_E", true}, {"y_C", false}, {"y_C", true}};
+  const std::vector<DifferenceAxis> y_R = {{"y_R", "y_C", "y_E"}};
+  std::vector<float> v(12, 1.0f);  // v[i_E * 4 + i_C]
+  v[0 * 4 + 3] = -1;               // y_C upper, y_E lower: y_R = 3 - 0, its upper end
+  v[1 * 4 + 3] = -1;               // y_C upper, y_E in between: inside y_R's range
+  v[2 * 4 + 3] = -2;               // y_C upper, y_E upper: inside
+  v[2 * 4 + 0] = -1;               // y_C lower, y_E upper: y_R = -3 - 2, its lower end
+  const auto c = boundary_contacts(axes, v, {}, closed, std::nullopt, y_R);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[0].axis, "y_R");
+  EXPECT_FALSE(c[0].upper);
+  EXPECT_EQ(c[0].nodes, 1);
+  EXPECT_EQ(c[1].axis, "y_R");
+  EXPECT_TRUE(c[1].upper);
+  EXPECT_EQ(c[1].nodes, 1);
+  std::int64_t upper = 0, lower = 0;
+  for (const GridBlock& b : {GridBlock{0, 0, 1}, GridBlock{0, 1, 3}})
+    for (const BoundaryContact& x :
+         boundary_contacts(axes, test_fixtures::planes_of(v, axes, b), {}, closed, b, y_R))
+      (x.upper ? upper : lower) += x.nodes;
+  EXPECT_EQ(upper, 1);
+  EXPECT_EQ(lower, 1);
+  EXPECT_EQ(boundary_contacts(axes, v, {}).size(), 4u);  // without the closed faces: each axis'
+}
+
 // The reach tube of the centre distance to the scenario's zone collision radius over its horizon,
 // on a grid whose first two axes are the vehicles' relative position, solved on `sys`.
 template <class Sys>
@@ -717,11 +747,18 @@ TEST(Zones, ClosedFacesAreThoseThePathConstraintForbidsCrossing) {
   lc.heading_limit = 0.5;
   EXPECT_EQ(closed_faces(default_scenario(lc)),
             (std::vector<GridFace>{{"psi_E", false}, {"psi_E", true}}));
-  // Every maneuver's baseline is solved over every heading: its psi_E faces cut nothing off.
+  // Every maneuver's baseline is solved over every heading: its psi_E faces cut nothing off; the
+  // lane frame's is solved on y_R = y_C - y_E: neither y_E's nor y_C's faces do.
   const std::vector<GridFace> psi_faces{{"psi_E", false}, {"psi_E", true}};
   EXPECT_EQ(baseline_closed_faces(turn(2.4)), psi_faces);
-  EXPECT_EQ(baseline_closed_faces(default_scenario(lc)), psi_faces);
-  EXPECT_EQ(baseline_closed_faces(default_scenario(maneuvers::EmergencyStop{})), psi_faces);
+  EXPECT_TRUE(baseline_difference_axes(turn(2.4)).empty());
+  const std::vector<GridFace> lane_faces{{"psi_E", false}, {"psi_E", true}, {"y_C", false},
+                                         {"y_C", true},    {"y_E", false},  {"y_E", true}};
+  const std::vector<DifferenceAxis> y_R{{"y_R", "y_C", "y_E"}};
+  for (const Scenario& s : {default_scenario(lc), default_scenario(maneuvers::EmergencyStop{})}) {
+    EXPECT_EQ(baseline_closed_faces(s), lane_faces);
+    EXPECT_EQ(baseline_difference_axes(s), y_R);
+  }
 }
 
 }  // namespace

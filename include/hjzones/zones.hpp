@@ -150,18 +150,31 @@ struct BoundaryContact {
   bool upper;
   std::int64_t nodes;  // nodes of that face inside the zone
 };
+// A coordinate `name` = plus - minus of two joint axes, which a baseline solved on reduced
+// coordinates has as its own axis (the lane frame's y_R = y_C - y_E): its lower face is the joint
+// grid's nodes with `plus` at its first node and `minus` at its last, its upper face the reverse.
+struct DifferenceAxis {
+  std::string name, plus, minus;
+  bool operator==(const DifferenceAxis&) const = default;
+};
+// `differences`: such coordinates, whose faces are counted too, after the axes'.
 std::vector<BoundaryContact> boundary_contacts(const std::vector<Axis>& axes,
                                                std::span<const float> values,
                                                const std::vector<std::string>& physical,
                                                const std::vector<GridFace>& closed = {},
-                                               const std::optional<GridBlock>& block = {});
+                                               const std::optional<GridBlock>& block = {},
+                                               const std::vector<DifferenceAxis>& differences = {});
 
 // The faces of the joint grid beyond which the zone's maneuver forbids the ego to go (its path
 // constraint holds there whatever the other coordinates: a heading limit or a rail end at the
 // psi_E bounds). The zone is not cut off there; the baseline, which drops the maneuver, is.
 std::vector<GridFace> closed_faces(const Scenario& scenario);
 // The faces of the joint grid that do not cut off the baseline: both ego heading faces where the
-// baseline is solved over the whole circle of headings (the turn's free ego), else none.
+// baseline is solved over the whole circle of headings (every maneuver's free ego), and both
+// faces of the axes its reduced coordinates combine (the lane frame's y_E and y_C), else none.
 std::vector<GridFace> baseline_closed_faces(const Scenario& scenario);
+// The baseline's reduced coordinates that combine two joint axes, whose faces cut it off instead
+// (the lane frame's y_R = y_C - y_E); none where it is solved on the joint grid's coordinates.
+std::vector<DifferenceAxis> baseline_difference_axes(const Scenario& scenario);
 
 }  // namespace hjzones

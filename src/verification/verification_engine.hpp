@@ -115,21 +115,19 @@ struct Checker {
   static std::vector<BoxRange> box_ranges(const std::vector<Axis>& ax) {
     auto last = [&](int k) { return ax[std::size_t(k)].coordinate(ax[std::size_t(k)].points - 1); };
     std::vector<BoxRange> out;
+    auto copy = [&](int k) {
+      if (!box_axis(k)) return;
+      BoxRange b{{}, ax[std::size_t(k)].lower, last(k), ax[std::size_t(k)].spacing(), k};
+      b.coefficient[std::size_t(k)] = 1;
+      out.push_back(b);
+    };
     if constexpr (free_ego && !std::is_same_v<typename Reduction<Joint>::type, Joint>) {
       for (const auto& row : Reduction<Joint>::matrix) {
         if (const int k = copied_axis(row); k >= 0) {
-          if (!box_axis(k)) continue;
-          BoxRange b{{}, ax[std::size_t(k)].lower, last(k), ax[std::size_t(k)].spacing(), k};
-          b.coefficient[std::size_t(k)] = 1;
-          out.push_back(b);
+          copy(k);
           continue;
         }
-        int plus = -1, minus = -1;
-        for (int k = 0; k < NJ; ++k)
-          if (row[std::size_t(k)] == 1)
-            plus = k;
-          else if (row[std::size_t(k)] == -1)
-            minus = k;
+        const auto [plus, minus] = difference_terms(row);
         const Axis &a = ax[std::size_t(plus)], &b = ax[std::size_t(minus)];
         BoxRange r{{},
                    a.lower - last(minus),
@@ -140,12 +138,7 @@ struct Checker {
         out.push_back(r);
       }
     } else {
-      for (int k = 0; k < NJ; ++k)
-        if (box_axis(k)) {
-          BoxRange b{{}, ax[std::size_t(k)].lower, last(k), ax[std::size_t(k)].spacing(), k};
-          b.coefficient[std::size_t(k)] = 1;
-          out.push_back(b);
-        }
+      for (int k = 0; k < NJ; ++k) copy(k);
     }
     return out;
   }

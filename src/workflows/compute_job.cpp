@@ -28,21 +28,26 @@ std::string grid_text(const std::vector<Axis>& axes) {
 
 // "the zone touches the grid boundary at x_R lower (12 nodes), ...: ..." or nothing, from the
 // values of `block` (summed over the ranks of `comm`). `closed`: faces that cut nothing off
-// (closed_faces, baseline_closed_faces).
+// (closed_faces, baseline_closed_faces); `differences`: coordinates with faces of their own
+// (baseline_difference_axes).
 std::optional<std::string> boundary_warning(const Scenario& sc, std::span<const float> v,
                                             const GridBlock& block, SlabComm* comm,
-                                            const char* what, const std::vector<GridFace>& closed) {
+                                            const char* what, const std::vector<GridFace>& closed,
+                                            const std::vector<DifferenceAxis>& differences = {}) {
   std::vector<BoundaryContact> contacts =
-      boundary_contacts(sc.axes, v, speed_axis_names(sc), closed, block);
+      boundary_contacts(sc.axes, v, speed_axis_names(sc), closed, block, differences);
   if (comm && comm->ranks() > 1) {  // every face's count, lower and upper, summed
-    std::vector<std::int64_t> nodes(2 * sc.axes.size(), 0);
+    std::vector<std::string> names;
+    for (const Axis& a : sc.axes) names.push_back(a.name);
+    for (const DifferenceAxis& d : differences) names.push_back(d.name);
+    std::vector<std::int64_t> nodes(2 * names.size(), 0);
     for (const BoundaryContact& c : contacts)
-      for (std::size_t k = 0; k < sc.axes.size(); ++k)
-        if (sc.axes[k].name == c.axis) nodes[2 * k + (c.upper ? 1 : 0)] = c.nodes;
+      for (std::size_t k = 0; k < names.size(); ++k)
+        if (names[k] == c.axis) nodes[2 * k + (c.upper ? 1 : 0)] = c.nodes;
     comm->sum_all(nodes);
     contacts.clear();
     for (std::size_t f = 0; f < nodes.size(); ++f)
-      if (nodes[f] > 0) contacts.push_back({sc.axes[f / 2].name, f % 2 == 1, nodes[f]});
+      if (nodes[f] > 0) contacts.push_back({names[f / 2], f % 2 == 1, nodes[f]});
   }
   std::string faces;
   for (const BoundaryContact& c : contacts)
@@ -182,7 +187,7 @@ ComputeJobSummary run_compute_job(const ComputeJob& job, const ComputeJobEvents&
       emit(events.warning, *w);
     if (job.baseline)
       if (auto w = boundary_warning(sc, z.baseline, z.block, comm, "baseline zone",
-                                    baseline_closed_faces(sc)))
+                                    baseline_closed_faces(sc), baseline_difference_axes(sc)))
         emit(events.warning, *w);
   }
   write_zone_file(job.out, sc, job.scenario, opt, z);

@@ -28,6 +28,28 @@ int copied_axis(const std::array<int, NJ>& row) {
   return nonzero == 1 ? axis : -1;
 }
 
+// Row `row` as a difference z_plus - z_minus of two joint axes: {plus, minus}; std::logic_error
+// for a row that is neither a copy (copied_axis) nor such a difference.
+struct DifferenceTerms {
+  int plus = -1, minus = -1;
+};
+template <std::size_t NJ>
+DifferenceTerms difference_terms(const std::array<int, NJ>& row) {
+  DifferenceTerms d;
+  for (std::size_t i = 0; i < NJ; ++i) {
+    if (row[i] == 1 && d.plus < 0)
+      d.plus = int(i);
+    else if (row[i] == -1 && d.minus < 0)
+      d.minus = int(i);
+    else if (row[i] != 0)
+      d.plus = d.minus = -2;
+  }
+  if (d.plus < 0 || d.minus < 0)
+    throw std::logic_error(
+        "a reduced coordinate is neither a joint coordinate nor a difference of two");
+  return d;
+}
+
 // The baseline grid's axes in the solved system's order, from the zone's joint axes `joint`: a
 // copied coordinate keeps its joint axis; a difference z_a - z_b spans [lower_a - upper_b,
 // upper_a - lower_b] at the finer of the two spacings (its nodes take every difference of the
@@ -44,19 +66,7 @@ std::vector<Axis> baseline_axes(const std::vector<Axis>& joint,
       out[j] = joint[std::size_t(k)];
       continue;
     }
-    int plus = -1, minus = -1;
-    for (std::size_t i = 0; i < NJ; ++i) {
-      if (matrix[j][i] == 1 && plus < 0)
-        plus = int(i);
-      else if (matrix[j][i] == -1 && minus < 0)
-        minus = int(i);
-      else if (matrix[j][i] != 0)
-        plus = minus = -2;
-    }
-    if (plus < 0 || minus < 0)
-      throw std::logic_error(
-          "baseline_axes: a reduced coordinate is neither a joint coordinate "
-          "nor a difference of two");
+    const auto [plus, minus] = difference_terms(matrix[j]);
     const Axis &a = joint[std::size_t(plus)], &b = joint[std::size_t(minus)];
     if (a.periodic || b.periodic)
       throw std::logic_error("baseline_axes: a difference of periodic coordinates");

@@ -294,7 +294,8 @@ std::vector<BoundaryContact> boundary_contacts(const std::vector<Axis>& axes,
                                                std::span<const float> values,
                                                const std::vector<std::string>& physical,
                                                const std::vector<GridFace>& closed,
-                                               const std::optional<GridBlock>& block) {
+                                               const std::optional<GridBlock>& block,
+                                               const std::vector<DifferenceAxis>& differences) {
   const GridBlock b = block ? *block : GridBlock::whole(axes);
   b.validate(axes, "boundary contacts");
   if (std::int64_t(values.size()) != b.points(axes))
@@ -321,6 +322,26 @@ std::vector<BoundaryContact> boundary_contacts(const std::vector<Axis>& axes,
     };
     if (lo && open(false)) out.push_back({axes[k].name, false, lo});
     if (hi && open(true)) out.push_back({axes[k].name, true, hi});
+  }
+  auto index_of = [&](const std::string& name) {
+    for (std::size_t k = 0; k < axes.size(); ++k)
+      if (axes[k].name == name) return k;
+    throw std::invalid_argument(fmt::format("boundary contacts: no axis named '{}'", name));
+  };
+  for (const DifferenceAxis& d : differences) {
+    const std::size_t p = index_of(d.plus), m = index_of(d.minus);
+    const int first_p = int(p) == b.axis ? b.begin : 0, first_m = int(m) == b.axis ? b.begin : 0;
+    const int last_p = axes[p].points - 1, last_m = axes[m].points - 1;
+    std::int64_t lo = 0, hi = 0;
+    for (std::size_t f = 0; f < values.size(); ++f) {
+      if (values[f] > 0) continue;
+      const std::int64_t ip = first_p + std::int64_t(f) / stride[p] % block_axes[p].points;
+      const std::int64_t im = first_m + std::int64_t(f) / stride[m] % block_axes[m].points;
+      lo += ip == 0 && im == last_m;
+      hi += ip == last_p && im == 0;
+    }
+    if (lo) out.push_back({d.name, false, lo});
+    if (hi) out.push_back({d.name, true, hi});
   }
   return out;
 }
@@ -364,12 +385,37 @@ std::vector<GridFace> baseline_closed_faces(const Scenario& scenario) {
       [&](const auto& maneuver) {
         using Model = decltype(maneuver.model(scenario.ego, scenario.contender, 1.0));
         using Base = detail::BaselineModel<Model>;
+        std::vector<GridFace> out;
         if constexpr (Base::free) {
           const std::string& psi = scenario.axes[Base::type::ego_heading_axis].name;
-          return std::vector<GridFace>{{psi, false}, {psi, true}};
-        } else {
-          return std::vector<GridFace>{};
+          out = {{psi, false}, {psi, true}};
         }
+        for (const DifferenceAxis& d : baseline_difference_axes(scenario))
+          for (const std::string* axis : {&d.plus, &d.minus})
+            for (const bool upper : {false, true})
+              if (std::find(out.begin(), out.end(), GridFace{*axis, upper}) == out.end())
+                out.push_back({*axis, upper});
+        return out;
+      },
+      scenario.maneuver);
+}
+
+std::vector<DifferenceAxis> baseline_difference_axes(const Scenario& scenario) {
+  return std::visit(
+      [&](const auto& maneuver) {
+        using Model = decltype(maneuver.model(scenario.ego, scenario.contender, 1.0));
+        using Joint = typename detail::BaselineModel<Model>::type;
+        using R = detail::Reduction<Joint>;
+        std::vector<DifferenceAxis> out;
+        for (std::size_t j = 0; j < R::matrix.size(); ++j) {
+          const auto& row = R::matrix[j];
+          if (detail::copied_axis(row) >= 0) continue;
+          const detail::DifferenceTerms t = detail::difference_terms(row);
+          out.push_back({std::string(R::type::axis_names[j]),
+                         scenario.axes[std::size_t(t.plus)].name,
+                         scenario.axes[std::size_t(t.minus)].name});
+        }
+        return out;
       },
       scenario.maneuver);
 }
