@@ -64,7 +64,8 @@ int main(int argc, char** argv) {
                "discard what hjzones prints)\n");
     return 2;
   }
-  // Under an MPI launcher, the ranks of a distributed `compute`; otherwise MPI is never started.
+  // Under an MPI launcher, the ranks of a distributed `compute`, `verify`, `falsify` or
+  // `calibrate`; otherwise MPI is never started.
   std::unique_ptr<SlabComm> ranks;
 #ifdef HJZONES_WITH_MPI
   std::unique_ptr<MpiSession> mpi;
@@ -79,15 +80,21 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "hjzones " HJZONES_VERSION);
   // In the order `hjzones --help` lists them.
-  const std::vector<cli::Command> commands = {
-      cli::add_solve_command(app),  cli::add_compute_command(app, ranks.get()),
-      cli::add_volume_command(app), cli::add_query_command(app),
-      cli::add_export_command(app), cli::add_scene_command(app),
-      cli::add_frames_command(app), cli::add_filter_command(app),
-      cli::add_demo_command(app),   cli::add_solver_demo_command(app),
-      cli::add_plot_command(app),   cli::add_bench_command(app),
-      cli::add_verify_command(app), cli::add_calibrate_command(app),
-      cli::add_falsify_command(app)};
+  const std::vector<cli::Command> commands = {cli::add_solve_command(app),
+                                              cli::add_compute_command(app, ranks.get()),
+                                              cli::add_volume_command(app),
+                                              cli::add_query_command(app),
+                                              cli::add_export_command(app),
+                                              cli::add_scene_command(app),
+                                              cli::add_frames_command(app),
+                                              cli::add_filter_command(app),
+                                              cli::add_demo_command(app),
+                                              cli::add_solver_demo_command(app),
+                                              cli::add_plot_command(app),
+                                              cli::add_bench_command(app),
+                                              cli::add_verify_command(app, ranks.get()),
+                                              cli::add_calibrate_command(app, ranks.get()),
+                                              cli::add_falsify_command(app, ranks.get())};
 
   try {
     check_subcommand(app, argc, argv);
@@ -104,11 +111,13 @@ int main(int argc, char** argv) {
     for (const cli::Command& c : commands)
       if (c.app->parsed()) {
         // Every rank knows this alike: rank 0 says it, and they all end without MPI_Abort.
-        if (several && c.app->get_name() != "compute")
+        const std::string name = c.app->get_name();
+        if (several && name != "compute" && name != "verify" && name != "falsify" &&
+            name != "calibrate")
           throw RanksRefused(fmt::format("hjzones {} runs as one process; of the commands only "
-                                         "compute runs on several ranks (mpirun -np K hjzones "
-                                         "compute ...)",
-                                         c.app->get_name()),
+                                         "compute, verify, falsify and calibrate run on several "
+                                         "ranks (mpirun -np K hjzones compute ...)",
+                                         name),
                              rank == 0);
         return c.run();
       }

@@ -194,6 +194,11 @@ void plot_counterexamples(const std::string& dir, const Zone& f, const FalsifyOp
 
 // The job's report lines on standard output, its warnings on standard error, its progress as
 // progress_printer's, and Ctrl-C or SIGTERM as its stop.
+// Whether this process prints: one process, or rank 0 of a distributed job.
+bool speaks(const SlabComm* comm) {
+  return !comm || comm->rank() == 0;
+}
+
 VerificationJobEvents job_events(const char* what, bool quiet) {
   VerificationJobEvents e;
   e.message = [](const std::string& line) {
@@ -212,6 +217,7 @@ int run_verify(const VerifyRequest& req) {
   job.names.prefix = "--";
   const VerifyJobResult r = run_verify_job(job, job_events("verify", req.quiet));
   const VerifySummary& s = r.result.summary;
+  if (!speaks(job.comm)) return s.interrupted ? 130 : (s.verified_nothing() ? 1 : 0);
   if (s.interrupted)
     fmt::print(stderr, "hjzones: interrupted; {}\n",
                job.csv.empty()
@@ -235,7 +241,7 @@ int run_falsify(const FalsifyRequest& req) {
   job.options.dataset = parse_zone_dataset(req.dataset);
   job.names.prefix = "--";
   const FalsifyJobResult r = run_falsify_job(job, job_events("falsify", req.quiet));
-  if (!job.pictures.empty()) {
+  if (speaks(job.comm) && !job.pictures.empty()) {
     plot_counterexamples(job.pictures, r.zone, job.options, req.plot_count, r.result);
     fmt::print("wrote pictures to {}\n", job.pictures);
   }
@@ -247,6 +253,10 @@ int run_calibrate(const CalibrateRequest& req) {
   job.names.prefix = "--";
   const CalibrationJobResult r = run_calibration_job(job, job_events("calibrate", req.quiet));
   const CalibrationSummary& s = r.summary;
+  if (!speaks(job.comm)) {
+    const int sig = interrupt_signal();
+    return s.interrupted ? 128 + (sig ? sig : SIGINT) : (s.found && s.confirmed() ? 0 : 1);
+  }
   if (s.interrupted) {
     if (s.rounds.empty())
       fmt::print(stderr,
@@ -290,8 +300,9 @@ void add_check_flags(CLI::App* app, std::string& zone, std::string& dataset, boo
 
 }  // namespace
 
-Command add_verify_command(CLI::App& app) {
+Command add_verify_command(CLI::App& app, SlabComm* ranks) {
   auto ver = std::make_shared<VerifyRequest>();
+  ver->job.comm = ranks;
   VerifyJob& job = ver->job;
   VerifyOptions& o = job.options;
   CLI::App* verify = app.add_subcommand(
@@ -318,8 +329,9 @@ Command add_verify_command(CLI::App& app) {
   return {verify, [ver] { return run_verify(*ver); }};
 }
 
-Command add_calibrate_command(CLI::App& app) {
+Command add_calibrate_command(CLI::App& app, SlabComm* ranks) {
   auto cal = std::make_shared<CalibrateRequest>();
+  cal->job.comm = ranks;
   auto dataset = std::make_shared<std::string>("zone");
   auto threads = std::make_shared<int>(0);
   CalibrationJob& job = cal->job;
@@ -360,8 +372,9 @@ Command add_calibrate_command(CLI::App& app) {
           }};
 }
 
-Command add_falsify_command(CLI::App& app) {
+Command add_falsify_command(CLI::App& app, SlabComm* ranks) {
   auto fal = std::make_shared<FalsifyRequest>();
+  fal->job.comm = ranks;
   FalsifyJob& job = fal->job;
   FalsifyOptions& o = job.options;
   CLI::App* falsify = app.add_subcommand(

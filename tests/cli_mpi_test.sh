@@ -2,7 +2,8 @@
 # hjzones compute under mpirun: the lane change and emergency stop demos (a shortened horizon,
 # their grids as shipped; the turn's zone is compared on 2 and 4 ranks in mpi_zones_test.cpp) on
 # 3 ranks write the zone and baseline of one process bit for bit; SIGTERM to the job leaves one
-# checkpoint per rank, from which the same number of ranks resumes to the same file; a resume on
+# checkpoint per rank, from which the same number of ranks resumes to the same file; verify,
+# falsify and calibrate on 3 ranks write the files of one process; a resume on
 # another number of ranks, a command that runs as one process, and more ranks than the first
 # axis has nodes are refused with a message.
 set -euo pipefail
@@ -26,6 +27,35 @@ for demo in lane_change_demo emergency_stop_demo; do
   h5diff "$dir/one.h5" "$dir/three.h5" /baseline /baseline
   echo "$demo: 3 ranks = 1 process"
 done
+
+# The instruments on 3 ranks (each simulates every third trial or searched state): the files of
+# one process, byte for byte; a calibration's margin and its file the one process's. The zone:
+# the emergency stop demo on a 1.5 s horizon without its margins, which misses some collisions.
+sed 's/^horizon = .*/horizon = 1.5/; s/^value_margin = .*/value_margin = 0.0/' \
+  "$scenarios/emergency_stop_demo.toml" >"$dir/raw.toml"
+"$cli" compute "$dir/raw.toml" --threads 1 --quiet --out "$dir/raw.h5" >/dev/null 2>&1
+zone="$dir/raw.h5"
+"$cli" verify "$zone" --trials 300 --threads 1 --quiet --csv "$dir/v1.csv" >"$dir/log"
+grep -q "FN .* ([1-9][0-9]* false negatives" "$dir/log" || { cat "$dir/log"; exit 1; }
+run 3 "$cli" verify "$zone" --trials 300 --threads 1 --quiet --csv "$dir/v3.csv" >"$dir/log" 2>&1 ||
+  { cat "$dir/log"; exit 1; }
+cmp "$dir/v1.csv" "$dir/v3.csv"
+falsify=(--states 9 --evaluations 200 --threads 1 --quiet)
+"$cli" falsify "$zone" "${falsify[@]}" --csv "$dir/f1.csv" --counterexamples "$dir/c1.csv" \
+  --paths "$dir/p1.csv" >/dev/null
+test "$(wc -l <"$dir/c1.csv")" -gt 1  # counterexamples to gather
+run 3 "$cli" falsify "$zone" "${falsify[@]}" --csv "$dir/f3.csv" --counterexamples "$dir/c3.csv" \
+  --paths "$dir/p3.csv" >"$dir/log" 2>&1 || { cat "$dir/log"; exit 1; }
+for f in f c p; do cmp "$dir/${f}1.csv" "$dir/${f}3.csv"; done
+calibrate=(--trials 120 --states 6 --threads 1 --quiet)
+"$cli" calibrate "$zone" "${calibrate[@]}" --out "$dir/cal1.h5" >"$dir/cal1.log" 2>&1 || true
+run 3 "$cli" calibrate "$zone" "${calibrate[@]}" --out "$dir/cal3.h5" >"$dir/cal3.log" 2>&1 || true
+grep "calibrated margin" "$dir/cal1.log" >"$dir/m1" || { cat "$dir/cal1.log"; exit 1; }
+grep -q "round 2" "$dir/cal1.log" || { cat "$dir/cal1.log"; exit 1; }  # a margin was needed
+grep "calibrated margin" "$dir/cal3.log" >"$dir/m3" || { cat "$dir/cal3.log"; exit 1; }
+cmp "$dir/m1" "$dir/m3"
+h5diff "$dir/cal1.h5" "$dir/cal3.h5" /value /value
+echo "verify, falsify, calibrate: 3 ranks = 1 process"
 
 # SIGTERM (a scheduler's pre-kill) to the job: every rank stops after the same step and leaves
 # its checkpoint; the same 2 ranks resume to the uninterrupted file.

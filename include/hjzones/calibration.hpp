@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "hjzones/slab.hpp"
 #include "hjzones/verification.hpp"
 #include "hjzones/zone_file.hpp"
 
@@ -99,9 +100,10 @@ struct CalibrationHooks {
 // Calibrates the options' dataset of `zone` (its values as stored: a file calibrated before is
 // calibrated further). Throws std::invalid_argument for bad options, a baseline calibration of a
 // file without one, or finished rounds that do not follow from this zone and these options
-// (naming the first that does not).
+// (naming the first that does not). `ranks`: the ranks of a distributed job, as verify_zone's;
+// every rank returns the same summary.
 CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions& options,
-                                  const CalibrationHooks& hooks = {});
+                                  const CalibrationHooks& hooks = {}, SlabComm* ranks = nullptr);
 
 // The finished rounds of a calibration as a CSV file (its first line `identity`, then a header,
 // then one row per round; written to PATH.tmp and renamed), so that an interrupted calibration

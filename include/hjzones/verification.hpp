@@ -16,6 +16,7 @@
 
 #include "hjzones/adversary.hpp"
 #include "hjzones/simulation.hpp"
+#include "hjzones/slab.hpp"
 #include "hjzones/zone.hpp"
 
 namespace hjzones {
@@ -103,9 +104,12 @@ struct VerifyResult {
 // `finished`: trials of an earlier, interrupted run of the same zone and options (read back by
 // read_trials_csv), kept instead of simulated again; one whose state differs from the
 // lattice's is refused (std::invalid_argument: another zone, seed or lattice).
+// `ranks`: the ranks of a distributed job (slab.hpp), every one calling with the same arguments:
+// trial i is simulated on rank i mod K, and every rank returns every trial, the one process's
+// result (progress counts the rank's own trials).
 VerifyResult verify_zone(const Zone& zone, const VerifyOptions& options,
                          const VerificationProgress& progress = {},
-                         const std::vector<Trial>& finished = {});
+                         const std::vector<Trial>& finished = {}, SlabComm* ranks = nullptr);
 
 // One run in the world (for pictures and tests): both vehicles' poses every step, the ego
 // starting at the origin with the maneuver's frame on the x axis, and the run's J. `steering`:
@@ -195,8 +199,9 @@ struct FalsifyResult {
   std::vector<Counterexample> counterexamples;  // by index
   FalsifySummary summary;
 };
+// `ranks`: as verify_zone's, searched state i on rank i mod K.
 FalsifyResult falsify_zone(const Zone& zone, const FalsifyOptions& options,
-                           const VerificationProgress& progress = {});
+                           const VerificationProgress& progress = {}, SlabComm* ranks = nullptr);
 
 // The joint axes of the position plane (x_R, y_R for the turn; x_R, y_C in the lane frame):
 // where the protocol's lattice lies and where the pictures draw.

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "hjzones/calibration.hpp"
+#include "hjzones/slab.hpp"
 #include "hjzones/verification.hpp"
 #include "hjzones/zone.hpp"
 #include "hjzones/zone_file.hpp"
@@ -44,6 +45,9 @@ struct VerifyJob {
   bool resume = false;    // keep the trials of `csv` from an interrupted run, simulate the rest
   // A folder the caller fills with pictures (`plot`): no output may lie in it; created.
   std::string pictures;
+  // The ranks of a distributed job (slab.hpp), each calling with the same job: the items are
+  // split among them, and rank 0 reports and writes the files. nullptr: one process.
+  SlabComm* comm = nullptr;
   OutputNames names;
   void validate() const;  // throws std::invalid_argument naming the field
 };
@@ -60,6 +64,9 @@ struct FalsifyJob {
   std::string counterexamples;  // the counterexamples and their inputs; "": none
   std::string paths;            // the counterexamples' world paths; "": none
   std::string pictures;         // as VerifyJob::pictures
+  // The ranks of a distributed job (slab.hpp), each calling with the same job: the items are
+  // split among them, and rank 0 reports and writes the files. nullptr: one process.
+  SlabComm* comm = nullptr;
   OutputNames names;
   void validate() const;
 };
@@ -74,6 +81,9 @@ struct CalibrationJob {
   std::string out;   // the calibrated zone file; the finished rounds go to OUT.rounds.csv
   CalibrationOptions options;
   bool resume = false;  // keep the finished rounds of OUT.rounds.csv
+  // The ranks of a distributed job (slab.hpp), each calling with the same job: the items are
+  // split among them, and rank 0 reports and writes the files. nullptr: one process.
+  SlabComm* comm = nullptr;
   OutputNames names;
   void validate() const;
 };

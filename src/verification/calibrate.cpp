@@ -59,7 +59,8 @@ const std::vector<float>& values_of(const ZoneFile& zone, ZoneDataset d) {
 // Both instruments on `zone` (its values already lowered), with `seed`; nothing if `keep_going`
 // stopped them.
 std::optional<CalibrationCheck> check(const Zone& zone, const CalibrationOptions& o,
-                                      std::uint64_t seed, const std::function<bool()>& keep_going) {
+                                      std::uint64_t seed, const std::function<bool()>& keep_going,
+                                      SlabComm* ranks) {
   const VerificationProgress progress = [&](std::int64_t, std::int64_t) {
     return !keep_going || keep_going();
   };
@@ -68,7 +69,7 @@ std::optional<CalibrationCheck> check(const Zone& zone, const CalibrationOptions
   VerifyOptions vo = o.verify;
   vo.seed = seed;
   vo.dataset = o.dataset;
-  const VerifySummary v = verify_zone(zone, vo, progress).summary;
+  const VerifySummary v = verify_zone(zone, vo, progress, {}, ranks).summary;
   if (v.interrupted) return std::nullopt;
   if (v.verified_nothing())
     throw std::runtime_error(fmt::format(
@@ -85,7 +86,7 @@ std::optional<CalibrationCheck> check(const Zone& zone, const CalibrationOptions
   FalsifyOptions fo = o.falsify;
   fo.seed = seed;
   fo.dataset = o.dataset;
-  const FalsifyResult r = falsify_zone(zone, fo, progress);
+  const FalsifyResult r = falsify_zone(zone, fo, progress, ranks);
   if (r.summary.interrupted) return std::nullopt;
   c.states = r.summary.states;
   for (const Counterexample& ce : r.counterexamples) {
@@ -164,7 +165,7 @@ std::string CalibrationSummary::report() const {
 }
 
 CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions& options,
-                                  const CalibrationHooks& hooks) {
+                                  const CalibrationHooks& hooks, SlabComm* ranks) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   options.validate();
@@ -189,7 +190,7 @@ CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions
       if (last.fit.clean()) {
         out.found = true;
         const auto confirm = check(Zone(lowered(zone, last.margin, options)), options,
-                                   options.confirm_seed, hooks.keep_going);
+                                   options.confirm_seed, hooks.keep_going, ranks);
         if (!confirm) return finish(true);
         out.confirm = *confirm;
         return finish(false);
@@ -209,7 +210,7 @@ CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions
     CalibrationRound round;
     round.margin = margin;
     round.zone_fraction = zone_fraction(z.values(options.dataset));
-    const auto fit = check(z, options, options.fit_seed, hooks.keep_going);
+    const auto fit = check(z, options, options.fit_seed, hooks.keep_going, ranks);
     if (!fit) return finish(true);
     round.fit = *fit;
     round.seconds = std::chrono::duration<double>(Clock::now() - round_start).count();

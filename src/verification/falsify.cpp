@@ -195,7 +195,8 @@ class Search {
 
 template <class Ck>
 FalsifyResult falsify_maneuver(const Ck& c, const FalsifyOptions& o,
-                               const VerificationProgress& progress, Clock::time_point start) {
+                               const VerificationProgress& progress, Clock::time_point start,
+                               SlabComm* ranks) {
   using M = typename Ck::Maneuver;
   FalsifyResult r;
   for (const Axis& a : c.axes) r.axis_names.push_back(a.name);
@@ -204,33 +205,51 @@ FalsifyResult falsify_maneuver(const Ck& c, const FalsifyOptions& o,
   r.searched.resize(std::size_t(n));
   std::vector<std::optional<Counterexample>> found(static_cast<std::size_t>(n));
   std::vector<char> finished(std::size_t(n), 0);
-  const bool stop = detail::for_each_item(n, o.threads, finished, progress, [&](std::int64_t i) {
-    Search<Ck> search(c, o);
-    SearchedState s = search.draw(int(i), i < near);
-    const std::vector<double> plan = search.search(s);
-    if (s.best_value <= 0) {
-      JointTrajectory<Ck::NJ> tr;
-      const TrajectoryValue fine = search.evaluate(plan.data(), reference_step, &tr);
-      if (fine.value <= 0) {  // J_baseline for the baseline (no completion asked)
-        s.counterexample = true;
-        Counterexample ce;
-        ce.index = i;
-        ce.state = s.state;
-        ce.zone_value = s.zone_value;
-        ce.piece_seconds = c.scenario.horizon / o.pieces;
-        for (int p = 0; p < o.pieces; ++p) {
-          const auto in = search.inputs(plan.data(), p);
-          ce.inputs.push_back({in.ego.accel, in.ego.steer, in.contender.accel, in.contender.steer});
+  const bool stop = detail::for_each_item(
+      n, o.threads, finished, progress,
+      [&](std::int64_t i) {
+        Search<Ck> search(c, o);
+        SearchedState s = search.draw(int(i), i < near);
+        const std::vector<double> plan = search.search(s);
+        if (s.best_value <= 0) {
+          JointTrajectory<Ck::NJ> tr;
+          const TrajectoryValue fine = search.evaluate(plan.data(), reference_step, &tr);
+          if (fine.value <= 0) {  // J_baseline for the baseline (no completion asked)
+            s.counterexample = true;
+            Counterexample ce;
+            ce.index = i;
+            ce.state = s.state;
+            ce.zone_value = s.zone_value;
+            ce.piece_seconds = c.scenario.horizon / o.pieces;
+            for (int p = 0; p < o.pieces; ++p) {
+              const auto in = search.inputs(plan.data(), p);
+              ce.inputs.push_back(
+                  {in.ego.accel, in.ego.steer, in.contender.accel, in.contender.steer});
+            }
+            ce.value = fine;
+            const double hit = c.zone ? fine.hit_time : fine.contact_time;
+            ce.leaving_axis = c.leaving_axis(tr.states, std::size_t(std::lround(hit / tr.step)));
+            ce.run = c.world_run(tr, fine);
+            found[std::size_t(i)] = std::move(ce);
+          }
         }
-        ce.value = fine;
-        const double hit = c.zone ? fine.hit_time : fine.contact_time;
-        ce.leaving_axis = c.leaving_axis(tr.states, std::size_t(std::lround(hit / tr.step)));
-        ce.run = c.world_run(tr, fine);
-        found[std::size_t(i)] = std::move(ce);
-      }
-    }
-    r.searched[std::size_t(i)] = std::move(s);
-  });
+        r.searched[std::size_t(i)] = std::move(s);
+      },
+      ranks);
+  detail::gather_items(
+      ranks, n, finished,
+      [&](detail::RecordWriter& w, std::int64_t i) {
+        detail::put(w, r.searched[std::size_t(i)]);
+        w.put(found[std::size_t(i)] ? 1.0 : 0.0);
+        if (found[std::size_t(i)]) detail::put(w, *found[std::size_t(i)]);
+      },
+      [&](detail::RecordReader& rd) {
+        SearchedState s = detail::take_searched(rd);
+        const std::int64_t i = s.index;
+        r.searched[std::size_t(i)] = std::move(s);
+        if (rd.take() != 0) found[std::size_t(i)] = detail::take_counterexample(rd);
+        return i;
+      });
   std::vector<SearchedState> kept;
   for (int i = 0; i < n; ++i) {
     if (!finished[std::size_t(i)]) continue;
@@ -274,11 +293,11 @@ FalsifyResult falsify_maneuver(const Ck& c, const FalsifyOptions& o,
 }  // namespace
 
 FalsifyResult falsify_zone(const Zone& zone, const FalsifyOptions& options,
-                           const VerificationProgress& progress) {
+                           const VerificationProgress& progress, SlabComm* ranks) {
   options.validate();
   const auto start = Clock::now();  // the checker's model included
   return detail::visit_checker(zone, options.dataset, options.safety_buffer, [&](const auto& c) {
-    return falsify_maneuver(c, options, progress, start);
+    return falsify_maneuver(c, options, progress, start, ranks);
   });
 }
 

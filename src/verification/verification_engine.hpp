@@ -24,6 +24,7 @@
 #include "hjzones/verification.hpp"
 #include "hjzones/zone.hpp"
 #include "hjzones/zones.hpp"
+#include "verification/verification_ranks.hpp"
 #include "zones/baseline_grid.hpp"
 #include "zones/baseline_model.hpp"
 
@@ -215,21 +216,27 @@ struct Checker {
   }
 };
 
-// body(i) for every i in [0, n) whose finished[i] is 0, on `threads` threads (0: all), then
-// finished[i] = 1; progress(finished count, n) after each item, from one thread at a time,
-// false stopping the loop. The first exception a body throws stops it too and is rethrown
-// after it. Returns whether the loop was stopped before every item was finished.
+// body(i) for every i in [0, n) of this rank (owns, verification_ranks.hpp: all of them without
+// `comm`) whose finished[i] is 0, on `threads` threads (0: all), then finished[i] = 1;
+// progress(finished count, this rank's count) after each item, from one thread at a time, false
+// stopping the loop. The first exception a body throws stops it too and is rethrown after it, on
+// every rank (RanksRefused where another rank threw). Returns whether the loop was stopped, on
+// any rank, before every item was finished; the caller gathers the ranks' items.
 template <class Body>
 bool for_each_item(std::int64_t n, int threads, std::vector<char>& finished,
-                   const VerificationProgress& progress, Body body) {
-  std::atomic<std::int64_t> done{std::int64_t(std::count(finished.begin(), finished.end(), 1))};
+                   const VerificationProgress& progress, Body body, SlabComm* comm = nullptr) {
+  std::int64_t mine = 0, finished_mine = 0;
+  for (std::int64_t i = 0; i < n; ++i)
+    if (owns(comm, i)) ++mine, finished_mine += finished[std::size_t(i)];
+  std::atomic<std::int64_t> done{finished_mine};
   std::atomic<bool> stop{false};
   std::mutex report;
   std::exception_ptr error;
   const int team = team_size(threads, "verification");
 #pragma omp parallel for schedule(dynamic, 1) num_threads(team)
   for (std::int64_t i = 0; i < n; ++i) {
-    if (stop.load(std::memory_order_relaxed) || finished[std::size_t(i)]) continue;
+    if (stop.load(std::memory_order_relaxed) || finished[std::size_t(i)] || !owns(comm, i))
+      continue;
     try {
       body(i);
       finished[std::size_t(i)] = 1;
@@ -240,12 +247,29 @@ bool for_each_item(std::int64_t n, int threads, std::vector<char>& finished,
     }
     const std::int64_t d = ++done;
     if (progress && report.try_lock()) {
-      if (!progress(d, n)) stop = true;
+      if (!progress(d, mine)) stop = true;
       report.unlock();
     }
   }
-  if (error) std::rethrow_exception(error);
-  return stop;
+  check_on_all_ranks(comm, [&] {
+    if (error) std::rethrow_exception(error);
+  });
+  return any_rank(comm, stop);
+}
+
+// Items [0, n) of every rank on every rank, after for_each_item: each rank writes its finished
+// items (put(writer, i)), and every rank reads every rank's (take(reader), which sets the item and
+// returns its index), so that `finished` and the items are the one process's.
+template <class Put, class Take>
+void gather_items(SlabComm* comm, std::int64_t n, std::vector<char>& finished, Put put, Take take) {
+  if (!distributed(comm)) return;
+  std::vector<double> mine;
+  RecordWriter w{mine};
+  for (std::int64_t i = 0; i < n; ++i)
+    if (owns(comm, i) && finished[std::size_t(i)]) put(w, i);
+  const std::vector<double> all = gather_to_all(comm, mine);
+  RecordReader r{all};
+  while (!r.done()) finished[std::size_t(take(r))] = 1;
 }
 
 // f(maneuver) for the zone file's maneuver.

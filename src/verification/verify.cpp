@@ -205,7 +205,8 @@ bool same_record(const Trial& a, const Trial& b) {
 template <class Ck>
 VerifyResult verify_maneuver(const Ck& c, const VerifyOptions& o,
                              const VerificationProgress& progress,
-                             const std::vector<Trial>& finished_before, Clock::time_point start) {
+                             const std::vector<Trial>& finished_before, Clock::time_point start,
+                             SlabComm* ranks) {
   using M = typename Ck::Maneuver;
   const auto states = initial_states<M>(c.scenario, o);
   VerifyResult r;
@@ -283,10 +284,28 @@ VerifyResult verify_maneuver(const Ck& c, const VerifyOptions& o,
     finished[i] = 1;
   }
   std::atomic<std::int64_t> simulated{0};  // runs of this call: a run is simulated if it completes
-  const bool stop = detail::for_each_item(n, o.threads, finished, progress, [&](std::int64_t i) {
-    r.trials[std::size_t(i)] = simulate_trial(i);
-    simulated += r.trials[std::size_t(i)].completing_runs;
-  });
+  const bool stop = detail::for_each_item(
+      n, o.threads, finished, progress,
+      [&](std::int64_t i) {
+        r.trials[std::size_t(i)] = simulate_trial(i);
+        simulated += r.trials[std::size_t(i)].completing_runs;
+      },
+      ranks);
+  std::int64_t simulated_runs = simulated;
+  if (detail::distributed(ranks)) {
+    detail::gather_items(
+        ranks, n, finished,
+        [&](detail::RecordWriter& w, std::int64_t i) { detail::put(w, r.trials[std::size_t(i)]); },
+        [&](detail::RecordReader& rd) {
+          Trial t = detail::take_trial(rd);
+          const std::int64_t i = t.index;
+          r.trials[std::size_t(i)] = std::move(t);
+          return i;
+        });
+    std::vector<std::int64_t> runs{simulated_runs};
+    ranks->sum_all(runs);
+    simulated_runs = runs[0];
+  }
   if (stop) {
     std::vector<Trial> kept;
     for (std::int64_t i = 0; i < n; ++i)
@@ -310,7 +329,7 @@ VerifyResult verify_maneuver(const Ck& c, const VerifyOptions& o,
         s.inside_false_negative_max = std::max(s.inside_false_negative_max, t.zone_value);
     }
   }
-  s.runs = simulated;
+  s.runs = simulated_runs;
   if (const auto fn = s.counts[std::size_t(TrialClass::FalseNegative)]) s.false_negative_mean /= fn;
   s.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return r;
@@ -338,11 +357,12 @@ std::array<int, 2> position_axes(const ManeuverSpec& maneuver) {
 }
 
 VerifyResult verify_zone(const Zone& zone, const VerifyOptions& options,
-                         const VerificationProgress& progress, const std::vector<Trial>& finished) {
+                         const VerificationProgress& progress, const std::vector<Trial>& finished,
+                         SlabComm* ranks) {
   options.validate();
   const auto start = Clock::now();  // the checker's model included
   return detail::visit_checker(zone, options.dataset, options.safety_buffer, [&](const auto& c) {
-    return verify_maneuver(c, options, progress, finished, start);
+    return verify_maneuver(c, options, progress, finished, start, ranks);
   });
 }
 

@@ -1,6 +1,8 @@
 #include "hjzones/verification_jobs.hpp"
 
 #include <filesystem>
+#include <functional>
+#include <optional>
 #include <stdexcept>
 #include <utility>
 #include <vector>
@@ -56,6 +58,24 @@ void check_outputs(const std::vector<std::pair<std::string, std::string>>& files
   if (!pictures.empty()) fs::create_directories(pictures);
 }
 
+// On the ranks of a distributed job rank 0 alone reports and writes the files; the others keep
+// only the stop request (every rank stops on it).
+bool speaks(const SlabComm* comm) {
+  return !comm || comm->rank() == 0;
+}
+VerificationJobEvents for_this_rank(const VerificationJobEvents& e, const SlabComm* comm) {
+  if (speaks(comm)) return e;
+  VerificationJobEvents quiet;
+  quiet.stop_requested = e.stop_requested;
+  return quiet;
+}
+// `write` on rank 0, its failure (a full disk) thrown on every rank, so that none goes on alone.
+void on_rank_zero(SlabComm* comm, const std::function<void()>& write) {
+  check_on_all_ranks(comm, [&] {
+    if (speaks(comm)) write();
+  });
+}
+
 void require_zone(const std::string& zone, const char* job) {
   if (zone.empty())
     throw std::invalid_argument(fmt::format("{}.zone is empty: name a zone file (HDF5)", job));
@@ -73,22 +93,27 @@ void VerifyJob::validate() const {
                     names("resume"), names("csv")));
 }
 
-VerifyJobResult run_verify_job(const VerifyJob& job, const VerificationJobEvents& events) {
+VerifyJobResult run_verify_job(const VerifyJob& job, const VerificationJobEvents& given) {
   job.validate();
-  VerifyJobResult out{Zone(job.zone), {}};
+  const VerificationJobEvents events = for_this_rank(given, job.comm);
+  std::optional<Zone> zone;
   std::vector<Trial> finished;
-  if (job.resume) {
-    std::vector<std::string> names;
-    for (const Axis& a : out.zone.axes()) names.push_back(a.name);
-    finished = read_trials_csv(job.csv, names);
-    emit(events.message,
-         fmt::format("resuming: {} trials finished in {}", finished.size(), job.csv));
-  }
-  check_outputs({{job.names("csv"), job.csv}}, job.zone, job.pictures, job.names("plot"));
-  out.result = verify_zone(out.zone, job.options, progress_of(events), finished);
+  check_on_all_ranks(job.comm, [&] {  // what fails on one rank ends them all before the trials
+    zone.emplace(job.zone);
+    if (job.resume) {
+      std::vector<std::string> names;
+      for (const Axis& a : zone->axes()) names.push_back(a.name);
+      finished = read_trials_csv(job.csv, names);
+      emit(events.message,
+           fmt::format("resuming: {} trials finished in {}", finished.size(), job.csv));
+    }
+    check_outputs({{job.names("csv"), job.csv}}, job.zone, job.pictures, job.names("plot"));
+  });
+  VerifyJobResult out{std::move(*zone), {}};
+  out.result = verify_zone(out.zone, job.options, progress_of(events), finished, job.comm);
   emit_lines(events.message, out.result.summary.report());
   if (!job.csv.empty()) {
-    write_trials_csv(job.csv, out.result);
+    on_rank_zero(job.comm, [&] { write_trials_csv(job.csv, out.result); });
     emit(events.message, fmt::format("wrote {} ({} trials)", job.csv, out.result.trials.size()));
   }
   return out;
@@ -99,18 +124,25 @@ void FalsifyJob::validate() const {
   options.validate();
 }
 
-FalsifyJobResult run_falsify_job(const FalsifyJob& job, const VerificationJobEvents& events) {
+FalsifyJobResult run_falsify_job(const FalsifyJob& job, const VerificationJobEvents& given) {
   job.validate();
-  FalsifyJobResult out{Zone(job.zone), {}};
-  check_outputs({{job.names("csv"), job.csv},
-                 {job.names("counterexamples"), job.counterexamples},
-                 {job.names("paths"), job.paths}},
-                job.zone, job.pictures, job.names("plot"));
-  out.result = falsify_zone(out.zone, job.options, progress_of(events));
+  const VerificationJobEvents events = for_this_rank(given, job.comm);
+  std::optional<Zone> zone;
+  check_on_all_ranks(job.comm, [&] {
+    zone.emplace(job.zone);
+    check_outputs({{job.names("csv"), job.csv},
+                   {job.names("counterexamples"), job.counterexamples},
+                   {job.names("paths"), job.paths}},
+                  job.zone, job.pictures, job.names("plot"));
+  });
+  FalsifyJobResult out{std::move(*zone), {}};
+  out.result = falsify_zone(out.zone, job.options, progress_of(events), job.comm);
   emit_lines(events.message, out.result.summary.report());
-  if (!job.csv.empty()) write_searched_csv(job.csv, out.result);
-  if (!job.counterexamples.empty()) write_counterexamples_csv(job.counterexamples, out.result);
-  if (!job.paths.empty()) write_counterexample_paths_csv(job.paths, out.result);
+  on_rank_zero(job.comm, [&] {
+    if (!job.csv.empty()) write_searched_csv(job.csv, out.result);
+    if (!job.counterexamples.empty()) write_counterexamples_csv(job.counterexamples, out.result);
+    if (!job.paths.empty()) write_counterexample_paths_csv(job.paths, out.result);
+  });
   for (const std::string* file : {&job.csv, &job.counterexamples, &job.paths})
     if (!file->empty()) emit(events.message, fmt::format("wrote {}", *file));
   return out;
@@ -124,36 +156,42 @@ void CalibrationJob::validate() const {
 }
 
 CalibrationJobResult run_calibration_job(const CalibrationJob& job,
-                                         const VerificationJobEvents& events) {
+                                         const VerificationJobEvents& given) {
   job.validate();
-  const ZoneFile zone = read_zone_file(job.zone);
+  const VerificationJobEvents events = for_this_rank(given, job.comm);
+  ZoneFile zone;
   CalibrationJobResult out;
   // The finished rounds go next to the output, so that an interrupted run continues there.
   out.rounds_path = job.out + ".rounds.csv";
-  for (const std::string& p : {job.out, out.rounds_path})
-    if (remove_stale_temporary(p))
-      emit(events.warning, fmt::format("removed {}.tmp, left by an interrupted write", p));
-  check_output_file(job.out, job.names("out"), {job.zone});
-  check_output_file(out.rounds_path, "calibration rounds", {job.zone});
   const std::string identity = calibration_identity(job.zone, job.options);
   CalibrationHooks hooks;
-  if (job.resume && !std::filesystem::exists(out.rounds_path)) {
-    // Interrupted in its first round: nothing was kept, and resuming is starting again.
-    emit(events.message,
-         fmt::format("resuming: no round finished before ({} does not exist); starting at round 1",
-                     out.rounds_path));
-  } else if (job.resume) {
-    hooks.finished = read_calibration_rounds(out.rounds_path, identity);
-    emit(events.message,
-         fmt::format("resuming: {} rounds finished in {}", hooks.finished.size(), out.rounds_path));
-  }
+  check_on_all_ranks(job.comm, [&] {  // what fails on one rank ends them all before round 1
+    zone = read_zone_file(job.zone);
+    if (speaks(job.comm))
+      for (const std::string& p : {job.out, out.rounds_path})
+        if (remove_stale_temporary(p))
+          emit(events.warning, fmt::format("removed {}.tmp, left by an interrupted write", p));
+    check_output_file(job.out, job.names("out"), {job.zone});
+    check_output_file(out.rounds_path, "calibration rounds", {job.zone});
+    if (job.resume && !std::filesystem::exists(out.rounds_path)) {
+      // Interrupted in its first round: nothing was kept, and resuming is starting again.
+      emit(
+          events.message,
+          fmt::format("resuming: no round finished before ({} does not exist); starting at round 1",
+                      out.rounds_path));
+    } else if (job.resume) {
+      hooks.finished = read_calibration_rounds(out.rounds_path, identity);
+      emit(events.message, fmt::format("resuming: {} rounds finished in {}", hooks.finished.size(),
+                                       out.rounds_path));
+    }
+  });
   hooks.keep_going = [&events] {
     return !(events.stop_requested && events.stop_requested->load());
   };
   std::vector<CalibrationRound> rounds = hooks.finished;
   hooks.round_finished = [&](const CalibrationRound& r) {
     rounds.push_back(r);
-    write_calibration_rounds(out.rounds_path, identity, rounds);
+    on_rank_zero(job.comm, [&] { write_calibration_rounds(out.rounds_path, identity, rounds); });
     emit(events.message,
          fmt::format("  round {}: margin {}, {:.0f} s: {} false negatives, {} "
                      "counterexamples",
@@ -164,12 +202,14 @@ CalibrationJobResult run_calibration_job(const CalibrationJob& job,
   emit(events.message,
        fmt::format("{}: calibrating the {}'s value margin (steps of {:.2f} m, at most {} rounds)",
                    job.zone, to_string(d), job.options.step, job.options.max_rounds));
-  out.summary = calibrate_zone(zone, job.options, hooks);
+  out.summary = calibrate_zone(zone, job.options, hooks, job.comm);
   emit(events.message, indented(out.summary.report()));
   if (out.summary.interrupted || !out.summary.found) return out;
   const ValueMargin added{out.summary.margin, job.options.per_clearance};
-  write_calibrated_zone_file(job.out, zone, d, added, out.summary.report());
-  std::filesystem::remove(out.rounds_path);
+  on_rank_zero(job.comm, [&] {
+    write_calibrated_zone_file(job.out, zone, d, added, out.summary.report());
+    std::filesystem::remove(out.rounds_path);
+  });
   out.written = true;
   out.margin = zone.margin(d) + added;
   const std::string key = d == ZoneDataset::Zone ? "value_margin" : "baseline_value_margin";
