@@ -56,6 +56,24 @@ grep "calibrated margin" "$dir/cal3.log" >"$dir/m3" || { cat "$dir/cal3.log"; ex
 cmp "$dir/m1" "$dir/m3"
 h5diff "$dir/cal1.h5" "$dir/cal3.h5" /value /value
 echo "verify, falsify, calibrate: 3 ranks = 1 process"
+# Interrupted on 3 ranks, the finished trials of all of them in the file; resumed on 2: the file
+# of one process.
+"$cli" verify "$zone" --trials 6000 --threads 1 --quiet --csv "$dir/vfull.csv" >/dev/null
+"$mpiexec" --oversubscribe -np 3 "$cli" verify "$zone" --trials 6000 --threads 1 --quiet \
+  --csv "$dir/vpart.csv" >"$dir/int" 2>&1 &
+pid=$!
+sleep 2
+kill -TERM "$pid"
+wait "$pid" || true
+if grep -q "continue with --resume" "$dir/int"; then
+  run 2 "$cli" verify "$zone" --trials 6000 --threads 1 --quiet --csv "$dir/vpart.csv" --resume \
+    >"$dir/res" 2>&1 || { cat "$dir/res"; exit 1; }
+  grep -q "resuming: [1-9]" "$dir/res"
+  cmp "$dir/vfull.csv" "$dir/vpart.csv"
+  echo "verify: interrupted on 3 ranks, resumed on 2 = 1 process"
+else
+  echo "note: the verification finished before SIGTERM; resume not exercised"; cat "$dir/int"
+fi
 
 # SIGTERM (a scheduler's pre-kill) to the job: every rank stops after the same step and leaves
 # its checkpoint; the same 2 ranks resume to the uninterrupted file.
