@@ -194,11 +194,6 @@ void plot_counterexamples(const std::string& dir, const Zone& f, const FalsifyOp
 
 // The job's report lines on standard output, its warnings on standard error, its progress as
 // progress_printer's, and Ctrl-C or SIGTERM as its stop.
-// Whether this process prints: one process, or rank 0 of a distributed job.
-bool speaks(const SlabComm* comm) {
-  return !comm || comm->rank() == 0;
-}
-
 VerificationJobEvents job_events(const char* what, bool quiet) {
   VerificationJobEvents e;
   e.message = [](const std::string& line) {
@@ -217,7 +212,7 @@ int run_verify(const VerifyRequest& req) {
   job.names.prefix = "--";
   const VerifyJobResult r = run_verify_job(job, job_events("verify", req.quiet));
   const VerifySummary& s = r.result.summary;
-  if (!speaks(job.comm)) return s.interrupted ? 130 : (s.verified_nothing() ? 1 : 0);
+  if (!reporting_rank(job.comm)) return s.interrupted ? 130 : (s.verified_nothing() ? 1 : 0);
   if (s.interrupted)
     fmt::print(stderr, "hjzones: interrupted; {}\n",
                job.csv.empty()
@@ -241,7 +236,7 @@ int run_falsify(const FalsifyRequest& req) {
   job.options.dataset = parse_zone_dataset(req.dataset);
   job.names.prefix = "--";
   const FalsifyJobResult r = run_falsify_job(job, job_events("falsify", req.quiet));
-  if (speaks(job.comm) && !job.pictures.empty()) {
+  if (reporting_rank(job.comm) && !job.pictures.empty()) {
     plot_counterexamples(job.pictures, r.zone, job.options, req.plot_count, r.result);
     fmt::print("wrote pictures to {}\n", job.pictures);
   }
@@ -253,7 +248,7 @@ int run_calibrate(const CalibrateRequest& req) {
   job.names.prefix = "--";
   const CalibrationJobResult r = run_calibration_job(job, job_events("calibrate", req.quiet));
   const CalibrationSummary& s = r.summary;
-  if (!speaks(job.comm)) {
+  if (!reporting_rank(job.comm)) {
     const int sig = interrupt_signal();
     return s.interrupted ? 128 + (sig ? sig : SIGINT) : (s.found && s.confirmed() ? 0 : 1);
   }

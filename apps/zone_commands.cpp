@@ -66,7 +66,7 @@ int run_compute(const ComputeRequest& req) {
   if (s.written) return 0;
   const int sig = interrupt_signal();
   const int rc = s.zone.reason == StopReason::Interrupted ? 128 + (sig ? sig : SIGINT) : 1;
-  if (req.job.comm && req.job.comm->rank() != 0) return rc;  // rank 0 says it for all
+  if (!reporting_rank(req.job.comm)) return rc;  // rank 0 says it for all
   fmt::print(stderr, "hjzones: stopped early ({}); {} not written{}\n", to_string(s.zone.reason),
              req.job.out,
              s.checkpoint_written ? "; continue with --resume"

@@ -64,6 +64,11 @@ class SlabComm {
                                    std::int64_t plane_size, int ghost, void* global) = 0;
 };
 
+// Whether this process reports and writes the files: one process (no `comm`), or rank 0.
+inline bool reporting_rank(const SlabComm* comm) {
+  return !comm || comm->rank() == 0;
+}
+
 // What every rank of a distributed computation throws when a check failed on one or more of them
 // (check_on_all_ranks): `here` on the ranks where it failed (what() is their own message), else
 // what() counts the ranks that refused.

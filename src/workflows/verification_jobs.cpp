@@ -60,11 +60,8 @@ void check_outputs(const std::vector<std::pair<std::string, std::string>>& files
 
 // On the ranks of a distributed job rank 0 alone reports and writes the files; the others keep
 // only the stop request (every rank stops on it).
-bool speaks(const SlabComm* comm) {
-  return !comm || comm->rank() == 0;
-}
 VerificationJobEvents for_this_rank(const VerificationJobEvents& e, const SlabComm* comm) {
-  if (speaks(comm)) return e;
+  if (reporting_rank(comm)) return e;
   VerificationJobEvents quiet;
   quiet.stop_requested = e.stop_requested;
   return quiet;
@@ -72,7 +69,7 @@ VerificationJobEvents for_this_rank(const VerificationJobEvents& e, const SlabCo
 // `write` on rank 0, its failure (a full disk) thrown on every rank, so that none goes on alone.
 void on_rank_zero(SlabComm* comm, const std::function<void()>& write) {
   check_on_all_ranks(comm, [&] {
-    if (speaks(comm)) write();
+    if (reporting_rank(comm)) write();
   });
 }
 
@@ -167,7 +164,7 @@ CalibrationJobResult run_calibration_job(const CalibrationJob& job,
   CalibrationHooks hooks;
   check_on_all_ranks(job.comm, [&] {  // what fails on one rank ends them all before round 1
     zone = read_zone_file(job.zone);
-    if (speaks(job.comm))
+    if (reporting_rank(job.comm))
       for (const std::string& p : {job.out, out.rounds_path})
         if (remove_stale_temporary(p))
           emit(events.warning, fmt::format("removed {}.tmp, left by an interrupted write", p));
