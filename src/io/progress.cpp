@@ -56,6 +56,9 @@ extern "C" void on_stop_signal(int sig) {
 const std::atomic<bool>* install_interrupt_handler() {
   struct sigaction sa {};
   sa.sa_handler = on_stop_signal;
+  // A read or write under way (an HDF5 file being opened) goes on after the handler instead of
+  // failing with EINTR: the stop is the flag's, polled where work can stop.
+  sa.sa_flags = SA_RESTART;
   sigemptyset(&sa.sa_mask);
   for (int sig : {SIGINT, SIGTERM}) sigaction(sig, &sa, nullptr);
   return &g_stop;
