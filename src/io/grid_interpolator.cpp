@@ -30,12 +30,9 @@ double corners(const float* v, const std::int64_t* up, const double* w) {
   }
 }
 
-}  // namespace
-
 // On the grid along axis a at t = (z - lower) / h: within max_periodic_wraps periods on a periodic
 // axis, within the reference interpolation's relative tolerance of [0, points - 1]
 // (interpolate.hpp) elsewhere; never a NaN (the comparisons fail for it).
-namespace {
 template <class AxisLookup>
 bool on_axis(const AxisLookup& a, double t) {
   return a.periodic ? std::abs(t) <= max_periodic_wraps * a.points
