@@ -239,15 +239,15 @@ FalsifyResult falsify_maneuver(const Ck& c, const FalsifyOptions& o,
   detail::gather_items(
       ranks, n, finished,
       [&](detail::RecordWriter& w, std::int64_t i) {
-        detail::put(w, r.searched[std::size_t(i)]);
-        w.put(found[std::size_t(i)] ? 1.0 : 0.0);
-        if (found[std::size_t(i)]) detail::put(w, *found[std::size_t(i)]);
+        w.field(r.searched[std::size_t(i)]);
+        w.field(found[std::size_t(i)].has_value());
+        if (found[std::size_t(i)]) w.field(*found[std::size_t(i)]);
       },
       [&](detail::RecordReader& rd) {
-        SearchedState s = detail::take_searched(rd);
+        SearchedState s = rd.record<SearchedState>();
         const std::int64_t i = s.index;
         r.searched[std::size_t(i)] = std::move(s);
-        if (rd.take() != 0) found[std::size_t(i)] = detail::take_counterexample(rd);
+        if (rd.take() != 0) found[std::size_t(i)] = rd.record<Counterexample>();
         return i;
       });
   std::vector<SearchedState> kept;

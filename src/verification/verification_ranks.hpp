@@ -5,13 +5,17 @@
 // on its index alone, so the results are those of one process, whatever K.
 //
 // Records travel as doubles: every field is a double, a flag or an integer below 2^53, so the
-// round trip is exact (NaN and infinities included).
+// round trip is exact (NaN and infinities included). Each record type lists its fields once
+// (fields), for the writer and the reader.
 #pragma once
 
 #include <algorithm>
+#include <array>
+#include <concepts>
 #include <cstdint>
 #include <span>
 #include <stdexcept>
+#include <type_traits>
 #include <vector>
 
 #include "hjzones/slab.hpp"
@@ -56,13 +60,60 @@ inline bool any_rank(SlabComm* comm, bool yes) {
   return n[0] > 0;
 }
 
+// Each record type's fields, listed once for writing (T const) and reading alike; a
+// counterexample without `searched`, which the gathered list renumbers.
+template <class T, class U>
+concept either = std::same_as<std::remove_const_t<T>, U>;
+template <class A, either<TrajectoryValue> T>
+void fields(A& a, T& v) {
+  a.field(v.value), a.field(v.baseline), a.field(v.closest_distance), a.field(v.closest_time);
+  a.field(v.hit_time), a.field(v.contact_time);
+}
+template <class A, either<Pose> T>
+void fields(A& a, T& p) {
+  a.field(p.x), a.field(p.y), a.field(p.heading), a.field(p.speed);
+}
+template <class A, either<WorldRun> T>
+void fields(A& a, T& r) {
+  a.field(r.step), a.field(r.ego), a.field(r.contender), a.field(r.value);
+}
+template <class A, either<Trial> T>
+void fields(A& a, T& t) {
+  a.field(t.index), a.field(t.state), a.field(t.zone_value), a.field(t.observed);
+  a.field(t.profile), a.field(t.steering), a.field(t.value), a.field(t.closest_distance);
+  a.field(t.closest_time), a.field(t.completing_runs), a.field(t.at_box_face);
+  a.field(t.leaving_axis);
+}
+template <class A, either<SearchedState> T>
+void fields(A& a, T& s) {
+  a.field(s.index), a.field(s.state), a.field(s.zone_value), a.field(s.near_boundary);
+  a.field(s.at_box_face), a.field(s.best_value), a.field(s.counterexample), a.field(s.evaluations);
+}
+template <class A, either<Counterexample> T>
+void fields(A& a, T& c) {
+  a.field(c.index), a.field(c.state), a.field(c.zone_value), a.field(c.inputs);
+  a.field(c.piece_seconds), a.field(c.value), a.field(c.leaving_axis), a.field(c.run);
+}
+
+// A number as one double; a vector as its size, then its elements; an array, its elements; a
+// record, its fields.
 struct RecordWriter {
   std::vector<double>& out;
-  void put(double x) { out.push_back(x); }
-  void put(const std::vector<double>& v) {
-    put(double(v.size()));
-    out.insert(out.end(), v.begin(), v.end());
+  template <class T>
+  requires std::is_arithmetic_v<T>
+  void field(T x) { out.push_back(double(x)); }
+  template <class T>
+  void field(const std::vector<T>& v) {
+    field(v.size());
+    for (const T& x : v) field(x);
   }
+  template <class T, std::size_t N>
+  void field(const std::array<T, N>& v) {
+    for (const T& x : v) field(x);
+  }
+  template <class T>
+  requires std::is_class_v<T>
+  void field(const T& record) { fields(*this, record); }
 };
 struct RecordReader {
   std::span<const double> in;
@@ -72,115 +123,27 @@ struct RecordReader {
     if (at >= in.size()) throw std::logic_error("verification ranks: a record cut short");
     return in[at++];
   }
-  std::int64_t take_int() { return std::int64_t(take()); }
-  std::vector<double> take_vector() {
-    std::vector<double> v(static_cast<std::size_t>(take_int()));
-    for (double& x : v) x = take();
-    return v;
+  template <class T>
+  requires std::is_arithmetic_v<T>
+  void field(T& x) { x = T(take()); }
+  template <class T>
+  void field(std::vector<T>& v) {
+    v.resize(static_cast<std::size_t>(take()));
+    for (T& x : v) field(x);
+  }
+  template <class T, std::size_t N>
+  void field(std::array<T, N>& v) {
+    for (T& x : v) field(x);
+  }
+  template <class T>
+  requires std::is_class_v<T>
+  void field(T& record) { fields(*this, record); }
+  template <class T>
+  T record() {
+    T x;
+    field(x);
+    return x;
   }
 };
-
-inline void put(RecordWriter& w, const TrajectoryValue& v) {
-  for (double x :
-       {v.value, v.baseline, v.closest_distance, v.closest_time, v.hit_time, v.contact_time})
-    w.put(x);
-}
-inline TrajectoryValue take_value(RecordReader& r) {
-  TrajectoryValue v;
-  for (double* x :
-       {&v.value, &v.baseline, &v.closest_distance, &v.closest_time, &v.hit_time, &v.contact_time})
-    *x = r.take();
-  return v;
-}
-
-inline void put(RecordWriter& w, const Trial& t) {
-  w.put(double(t.index));
-  w.put(t.state);
-  for (double x : {t.zone_value, double(t.observed), double(t.profile), double(t.steering), t.value,
-                   t.closest_distance, t.closest_time, double(t.completing_runs),
-                   double(t.at_box_face), double(t.leaving_axis)})
-    w.put(x);
-}
-inline Trial take_trial(RecordReader& r) {
-  Trial t;
-  t.index = r.take_int();
-  t.state = r.take_vector();
-  t.zone_value = r.take();
-  t.observed = r.take() != 0;
-  t.profile = int(r.take_int());
-  t.steering = int(r.take_int());
-  t.value = r.take();
-  t.closest_distance = r.take();
-  t.closest_time = r.take();
-  t.completing_runs = int(r.take_int());
-  t.at_box_face = r.take() != 0;
-  t.leaving_axis = int(r.take_int());
-  return t;
-}
-
-inline void put(RecordWriter& w, const SearchedState& s) {
-  w.put(double(s.index));
-  w.put(s.state);
-  for (double x : {s.zone_value, double(s.near_boundary), double(s.at_box_face), s.best_value,
-                   double(s.counterexample), double(s.evaluations)})
-    w.put(x);
-}
-inline SearchedState take_searched(RecordReader& r) {
-  SearchedState s;
-  s.index = r.take_int();
-  s.state = r.take_vector();
-  s.zone_value = r.take();
-  s.near_boundary = r.take() != 0;
-  s.at_box_face = r.take() != 0;
-  s.best_value = r.take();
-  s.counterexample = r.take() != 0;
-  s.evaluations = int(r.take_int());
-  return s;
-}
-
-inline void put(RecordWriter& w, const std::vector<Pose>& path) {
-  w.put(double(path.size()));
-  for (const Pose& p : path)
-    for (double x : {p.x, p.y, p.heading, p.speed}) w.put(x);
-}
-inline std::vector<Pose> take_path(RecordReader& r) {
-  std::vector<Pose> path(static_cast<std::size_t>(r.take_int()));
-  for (Pose& p : path) p = {r.take(), r.take(), r.take(), r.take()};
-  return path;
-}
-
-// Without `searched`, which the gathered list renumbers.
-inline void put(RecordWriter& w, const Counterexample& c) {
-  w.put(double(c.index));
-  w.put(c.state);
-  w.put(c.zone_value);
-  w.put(double(c.inputs.size()));
-  for (const auto& in : c.inputs)
-    for (double x : in) w.put(x);
-  w.put(c.piece_seconds);
-  put(w, c.value);
-  w.put(double(c.leaving_axis));
-  w.put(c.run.step);
-  put(w, c.run.ego);
-  put(w, c.run.contender);
-  put(w, c.run.value);
-}
-inline Counterexample take_counterexample(RecordReader& r) {
-  Counterexample c;
-  c.index = r.take_int();
-  c.state = r.take_vector();
-  c.zone_value = r.take();
-  c.inputs.resize(static_cast<std::size_t>(r.take_int()));
-  for (auto& in : c.inputs)
-    for (double& x : in) x = r.take();
-  c.piece_seconds = r.take();
-  c.value = take_value(r);
-  c.leaving_axis = int(r.take_int());
-  c.run.step = r.take();
-  c.run.ego = take_path(r);
-  c.run.contender = take_path(r);
-  c.run.value = take_value(r);
-  return c;
-}
 
 }  // namespace hjzones::detail

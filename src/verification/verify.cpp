@@ -295,9 +295,9 @@ VerifyResult verify_maneuver(const Ck& c, const VerifyOptions& o,
   if (detail::distributed(ranks)) {
     detail::gather_items(
         ranks, n, finished,
-        [&](detail::RecordWriter& w, std::int64_t i) { detail::put(w, r.trials[std::size_t(i)]); },
+        [&](detail::RecordWriter& w, std::int64_t i) { w.field(r.trials[std::size_t(i)]); },
         [&](detail::RecordReader& rd) {
-          Trial t = detail::take_trial(rd);
+          Trial t = rd.record<Trial>();
           const std::int64_t i = t.index;
           r.trials[std::size_t(i)] = std::move(t);
           return i;
