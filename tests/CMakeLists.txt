@@ -6,6 +6,7 @@ add_executable(hjzones_tests
   plot_test.cpp
   derivatives_test.cpp
   convergence_test.cpp
+  stability_test.cpp
   godunov_test.cpp
   solver_test.cpp
   systems_test.cpp

@@ -125,6 +125,12 @@ expect_error "8 speed 1e9" "step_limit" "$cli" compute "$dir/fast.toml" --quiet 
 printf '[contender]\nsteer_max = 1.5707963267948963\n' | cat "$dir/tiny.toml" - >"$dir/steer.toml"
 expect_error "8 steering pi/2-" "step_limit" "$cli" compute "$dir/steer.toml" --quiet --out "$dir/t.h5"
 expect_error "8 --cfl 1e-300" "step_limit" "$cli" solve air3d --cfl 1e-300 --out "$dir/t.h5"
+expect_error "8 --cfl 0.95" "cfl = 0.95 with scheme = eno2 and rk_order = 2 must be at most 0.9" \
+  "$cli" solve air3d --cfl 0.95 --out "$dir/t.h5"
+expect_error "8 --rk 1" "rk_order = 1 (forward Euler) with scheme = eno2 is unstable" \
+  "$cli" solve air3d --rk 1 --out "$dir/t.h5"
+printf '[solver]\ncfl = 1.0\n' | cat "$dir/tiny.toml" - >"$dir/cfl1.toml"
+expect_error "8 solver.cfl 1" "field 'solver'" "$cli" compute "$dir/cfl1.toml" --quiet --out "$dir/t.h5"
 expect_error "8 --step-limit 5" "more than step_limit = 5" \
   "$cli" compute "$dir/tiny.toml" --quiet --step-limit 5 --out "$dir/t.h5"
 "$cli" compute "$dir/tiny.toml" --quiet --step-limit 1000 --out "$dir/t.h5" >/dev/null ||

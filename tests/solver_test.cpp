@@ -181,7 +181,8 @@ TEST(Solver, TargetInLastStageEqualsASeparatePassAfterEachStep) {
   for (const int rk : {1, 2, 3}) {
     SchemeOptions opt;
     SolveProblem problem;
-    opt.scheme = SpatialScheme::WENO5;
+    // Forward Euler only with upwind1 (validate() refuses it with the higher-order schemes).
+    opt.scheme = rk == 1 ? SpatialScheme::Upwind1 : SpatialScheme::WENO5;
     opt.rk_order = rk;
     problem.horizon = 0.6;
     auto fused = g(0);
@@ -218,7 +219,8 @@ TEST(Solver, ConstraintInLastStageEqualsASeparatePassAfterEachStep) {
   for (const int rk : {1, 2, 3}) {
     SchemeOptions opt;
     SolveProblem problem;
-    opt.scheme = SpatialScheme::ENO2;
+    // Forward Euler only with upwind1 (validate() refuses it with the higher-order schemes).
+    opt.scheme = rk == 1 ? SpatialScheme::Upwind1 : SpatialScheme::ENO2;
     opt.rk_order = rk;
     problem.horizon = 0.6;
     std::vector<double> fused(l.size());
@@ -337,7 +339,12 @@ void expect_matches_reference(const Grid<N>& grid, const Sys& sys, const std::ve
             const auto [rate, alpha] = dissipation_bounds(grid, sys, tab, diss, 1);
             problem.horizon = 0.9 * opt.cfl / rate;  // exactly one (shortened) step
             auto fast = u0;
-            ASSERT_EQ(solve(grid, sys, opt, problem, std::span<double>(fast)).steps, 1);
+            // One Euler stage of every scheme: through the dispatch, since validate() refuses
+            // forward Euler for a whole solve with the higher-order schemes.
+            ASSERT_EQ(detail::dispatch_solve(grid, sys, opt, problem, std::span<double>(fast),
+                                             SolveHooks<double>{}, nullptr)
+                          .steps,
+                      1);
             const auto ref = reference::euler_stage<Sys, double, N>(
                 grid, sys, scheme, diss, boundary, mode, alpha, u0, problem.horizon, bounded);
             for (std::size_t i = 0; i < ref.size(); ++i)
@@ -471,6 +478,7 @@ TEST(Solver, ResumedFromCheckpointMatchesUninterrupted) {
   for (int rk : {1, 2, 3}) {
     SchemeOptions opt;
     SolveProblem problem;
+    if (rk == 1) opt.scheme = SpatialScheme::Upwind1;  // validate() refuses ENO2 + RK1
     opt.rk_order = rk;
     problem.mode = ReachMode::Tube;
     problem.horizon = 0.4;

@@ -35,8 +35,9 @@ int team_size(int threads, std::string_view what);
 // How to solve: the same for every solve of a computation (a scenario's [solver] table).
 struct SchemeOptions {
   SpatialScheme scheme = SpatialScheme::ENO2;
-  int rk_order = 2;   // TVD Runge-Kutta order, 1..3 (Shu & Osher 1988)
-  double cfl = 0.75;  // dt = cfl / max_x sum_i alpha_i(x) / h_i, in (0, 1]
+  int rk_order = 2;  // TVD Runge-Kutta order, 1..3 (Shu & Osher 1988)
+  // dt = cfl / max_x sum_i alpha_i(x) / h_i, in (0, largest_cfl(scheme, rk_order)]
+  double cfl = 0.75;
   Dissipation dissipation = Dissipation::GlobalLF;
   // Ghost values beyond a non-periodic face (boundary.hpp): extrapolated away from zero (the
   // toolboxes' choice, kept for the solver's examples), or the edge's own value (no inflow: the
@@ -76,6 +77,10 @@ struct SolveProblem {
 std::string_view to_string(SpatialScheme s);
 // Number of ghost values per side a scheme needs on a non-periodic axis.
 int ghost_width(SpatialScheme s);
+// The largest CFL number at which `s` with TVD Runge-Kutta of order `rk_order` (1..3) is stable
+// (schemes.hpp says how it was measured); 0 for a pair unstable at every step. Throws
+// std::invalid_argument for an unknown scheme or an order outside 1..3.
+double largest_cfl(SpatialScheme s, int rk_order);
 // The allowed scheme spellings, "upwind1|eno2|weno5".
 std::string_view scheme_names();
 

@@ -45,6 +45,17 @@ int team_size(int threads, std::string_view what) {
 void SchemeOptions::validate() const {
   if (rk_order < 1 || rk_order > 3) fail(fmt::format("rk_order = {} must be 1, 2 or 3", rk_order));
   if (!(cfl > 0.0 && cfl <= 1.0)) fail(fmt::format("cfl = {} must be in (0, 1]", cfl));
+  const double stable = largest_cfl(scheme, rk_order);
+  if (stable == 0)
+    fail(
+        fmt::format("rk_order = 1 (forward Euler) with scheme = {} is unstable at every cfl: "
+                    "use rk_order = 2 or 3 (or scheme = upwind1)",
+                    to_string(scheme)));
+  if (cfl > stable)
+    fail(
+        fmt::format("cfl = {} with scheme = {} and rk_order = {} must be at most {} (above it "
+                    "the solve is unstable)",
+                    cfl, to_string(scheme), rk_order, stable));
   if (threads < 0 || threads > max_threads)
     fail(
         fmt::format("threads = {} must be in [0, {}] (0: OpenMP's default)", threads, max_threads));
@@ -72,6 +83,11 @@ std::string_view to_string(SpatialScheme s) {
 }
 int ghost_width(SpatialScheme s) {
   return with_scheme(s, []<class S>() { return S::ghost_width; });
+}
+double largest_cfl(SpatialScheme s, int rk_order) {
+  if (rk_order < 1 || rk_order > 3)
+    throw std::invalid_argument(fmt::format("rk_order = {} must be 1, 2 or 3", rk_order));
+  return with_scheme(s, [&]<class S>() { return S::largest_cfl[rk_order - 1]; });
 }
 std::string_view scheme_names() {
   static const std::string names = [] {

@@ -19,6 +19,12 @@ struct ENO2 {
   static constexpr SpatialScheme id = SpatialScheme::ENO2;
   static constexpr std::string_view name = "eno2";
   static constexpr int ghost_width = 2;
+  // The largest stable CFL number with TVD Runge-Kutta of order 1, 2, 3 (schemes.hpp). Forward
+  // Euler amplifies the second-order stencil's smooth modes at any step (0: refused). With RK2,
+  // advection blows up from CFL 0.98 on (0.95 stays bounded for 100 periods); 0.9 keeps a
+  // margin. The bounded clamp only hides the blow-up: at CFL 1 its error after ten periods is
+  // 3.4 times CFL 0.75's. RK3 is stable to 1.
+  static constexpr std::array<double, 3> largest_cfl = {0.0, 0.9, 1.0};
 
   // The argument of smaller magnitude (ENO's choice of the smoother divided difference).
   template <class T>

@@ -15,6 +15,9 @@ struct Upwind1 {
   static constexpr SpatialScheme id = SpatialScheme::Upwind1;
   static constexpr std::string_view name = "upwind1";
   static constexpr int ghost_width = 1;
+  // The largest stable CFL number with TVD Runge-Kutta of order 1, 2, 3 (schemes.hpp): monotone
+  // with RK1 up to 1, and the higher orders are convex combinations of its stages.
+  static constexpr std::array<double, 3> largest_cfl = {1.0, 1.0, 1.0};
 
   // (Dm, Dp) for a whole line: lines[j][i] = u_{i + j - 1}, j = 0..2 (the layout schemes.hpp
   // explains). Unit-stride and vectorised.

@@ -24,6 +24,9 @@ struct WENO5 {
   static constexpr SpatialScheme id = SpatialScheme::WENO5;
   static constexpr std::string_view name = "weno5";
   static constexpr int ghost_width = 3;
+  // The largest stable CFL number with TVD Runge-Kutta of order 1, 2, 3 (schemes.hpp). Forward
+  // Euler blows up at CFL 0.75 already (0: refused); RK2 and RK3 stay bounded to 1.
+  static constexpr std::array<double, 3> largest_cfl = {0.0, 1.0, 1.0};
 
   // The WENO5 approximation from the five first differences v1..v5 (already divided by h).
   // Always inlined: only inlined into the line kernel's loop can it be vectorised (left to the
