@@ -50,8 +50,21 @@ class SlabComm {
   virtual int ranks() const = 0;
   // Fills the ghost planes of every rank's stored array `values` (entries of `element_bytes`
   // bytes, 4 or 8: float or double) from the ranks that own them; `ghost` as in slab_of.
-  virtual void exchange_ghosts(void* values, std::size_t element_bytes, int planes,
-                               std::int64_t plane_size, int ghost) = 0;
+  void exchange_ghosts(void* values, std::size_t element_bytes, int planes, std::int64_t plane_size,
+                       int ghost) {
+    start_exchange(values, element_bytes, planes, plane_size, ghost);
+    finish_exchange();
+  }
+  // The exchange in two halves, so that a rank computes while its planes travel. start_exchange
+  // posts the messages and returns: until finish_exchange, the owned planes that other ranks
+  // store as ghosts (those within `ghost` planes of the slab's ends) must keep their values, and
+  // the ghost planes, being written, must not be read. progress_exchange lets the library move
+  // the messages along (call it now and then, from the thread that started them: MPI progresses
+  // most transfers only inside its calls). One exchange at a time.
+  virtual void start_exchange(void* values, std::size_t element_bytes, int planes,
+                              std::int64_t plane_size, int ghost) = 0;
+  virtual void progress_exchange() = 0;
+  virtual void finish_exchange() = 0;
   // Element-wise maximum (sum) over the ranks, in place, the same result on every rank.
   virtual void max_all(std::span<double> values) = 0;
   virtual void sum_all(std::span<std::int64_t> values) = 0;

@@ -209,6 +209,36 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SchemeOptions
   auto exchange = [&](T* a) {
     if (comm) comm->exchange_ghosts(a, sizeof(T), grid.points(0), grid.stride(0), g);
   };
+  // One stage into `out`, then its ghost planes from the neighbours. On several ranks the owned
+  // planes that the neighbours store as ghosts (the g planes at each end facing one) are
+  // computed first and sent while the rest of the slab is: the values do not change, the
+  // exchange's time hides behind the interior's (docs/cluster.md).
+  const bool overlap = comm && comm->ranks() > 1;
+  const std::int64_t plane_lines = N == 1 ? 1 : grid.stride(0) / grid.points(N - 1);
+  const int interior_begin =
+                overlap && slab.rank > 0 ? std::min(slab.end, slab.begin + g) : slab.begin,
+            interior_end = overlap && slab.rank + 1 < slab.ranks
+                               ? std::max(interior_begin, slab.end - g)
+                               : slab.end;
+  const std::function<void()> poll = [&] { comm->progress_exchange(); };
+  auto stage = [&](const T* in, const T* base, T* out, const T* old, StageCoefficients<T> c,
+                   const LineFunction<T>* target, const LineFunction<T>* constraint) {
+    if (!overlap) {
+      const T change = kernel.run(in, base, out, old, c, threads, target, constraint);
+      exchange(out);
+      return change;
+    }
+    auto lines = [&](int plane_begin, int plane_end, const std::function<void()>* p) {
+      return kernel.run_lines(plane_begin * plane_lines, plane_end * plane_lines, in, base, out,
+                              old, c, threads, target, constraint, p);
+    };
+    T change = std::max(lines(slab.begin, interior_begin, nullptr),
+                        lines(interior_end, slab.end, nullptr));
+    comm->start_exchange(out, sizeof(T), grid.points(0), grid.stride(0), g);
+    change = std::max(change, lines(interior_begin, interior_end, &poll));
+    comm->finish_exchange();
+    return change;
+  };
   // Whether any rank's flag is set.
   auto any = [&](bool flag) {
     double f = flag;
@@ -254,24 +284,17 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SchemeOptions
     T change = 0;
     switch (scheme.rk_order) {
       case 1:  // u_new = u + dt F(u); ping-pong between u and b
-        change = kernel.run(u, u, b, u, {0, 1, dt}, threads, target, constraint);
-        exchange(b);
+        change = stage(u, u, b, u, {0, 1, dt}, target, constraint);
         std::swap(u, b);
         break;
       case 2:  // b = u + dt F(u); u = (u + b + dt F(b)) / 2
-        kernel.run(u, u, b, nullptr, {0, 1, dt}, threads);
-        exchange(b);
-        change = kernel.run(b, u, u, u, {T(0.5), T(0.5), dt}, threads, target, constraint);
-        exchange(u);
+        stage(u, u, b, nullptr, {0, 1, dt}, nullptr, nullptr);
+        change = stage(b, u, u, u, {T(0.5), T(0.5), dt}, target, constraint);
         break;
       default:  // b = u + dt F(u); c = (3u + b + dt F(b)) / 4; u = (u + 2 (c + dt F(c))) / 3
-        kernel.run(u, u, b, nullptr, {0, 1, dt}, threads);
-        exchange(b);
-        kernel.run(b, u, cbuf, nullptr, {T(0.75), T(0.25), dt}, threads);
-        exchange(cbuf);
-        change =
-            kernel.run(cbuf, u, u, u, {T(1.0 / 3), T(2.0 / 3), dt}, threads, target, constraint);
-        exchange(u);
+        stage(u, u, b, nullptr, {0, 1, dt}, nullptr, nullptr);
+        stage(b, u, cbuf, nullptr, {T(0.75), T(0.25), dt}, nullptr, nullptr);
+        change = stage(cbuf, u, u, u, {T(1.0 / 3), T(2.0 / 3), dt}, target, constraint);
     }
     sum.stages += scheme.rk_order;
     s = s_next;

@@ -1,4 +1,5 @@
-// SlabComm over MPI: ghost planes with non-blocking point-to-point messages, reductions with
+// SlabComm over MPI: ghost planes with non-blocking point-to-point messages (the requests kept
+// between start_exchange and finish_exchange, tested in between), reductions with
 // MPI_Allreduce, the gather with one message per rank.
 #include "hjzones/mpi_comm.hpp"
 
@@ -7,6 +8,7 @@
 #include <algorithm>
 #include <climits>
 #include <cstdlib>
+#include <memory>
 #include <stdexcept>
 #include <vector>
 
@@ -70,16 +72,19 @@ class MpiSlabComm final : public SlabComm {
   int rank() const override { return rank_; }
   int ranks() const override { return ranks_; }
 
-  void exchange_ghosts(void* values, std::size_t element_bytes, int planes, std::int64_t plane_size,
-                       int ghost) override {
+  void start_exchange(void* values, std::size_t element_bytes, int planes, std::int64_t plane_size,
+                      int ghost) override {
+    if (!pending_.empty())
+      throw std::logic_error("MPI: a ghost exchange started while another is in flight");
     if (ranks_ == 1) return;
-    const PlaneType plane(element_bytes, plane_size);
+    plane_ = std::make_unique<PlaneType>(element_bytes, plane_size);
+    const PlaneType& plane = *plane_;
     const Slab me = slab_of(planes, plane_size, ranks_, rank_, ghost);
     auto* bytes = static_cast<char*>(values);
     auto at = [&](int p) {
       return bytes + std::size_t(p - me.stored_begin) * plane_size * element_bytes;
     };
-    std::vector<MPI_Request> requests;
+    std::vector<MPI_Request>& requests = pending_;
     for (int q = 0; q < ranks_; ++q) {
       if (q == rank_) continue;
       const Slab other = slab_of(planes, plane_size, ranks_, q, ghost);
@@ -101,7 +106,18 @@ class MpiSlabComm final : public SlabComm {
                   &requests.back());
       }
     }
-    MPI_Waitall(int(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+  }
+
+  void progress_exchange() override {
+    if (pending_.empty()) return;
+    int done = 0;
+    MPI_Testall(int(pending_.size()), pending_.data(), &done, MPI_STATUSES_IGNORE);
+  }
+
+  void finish_exchange() override {
+    MPI_Waitall(int(pending_.size()), pending_.data(), MPI_STATUSES_IGNORE);
+    pending_.clear();
+    plane_.reset();
   }
 
   void max_all(std::span<double> v) override {
@@ -146,6 +162,8 @@ class MpiSlabComm final : public SlabComm {
 
  private:
   int rank_ = 0, ranks_ = 1;
+  std::vector<MPI_Request> pending_;  // the exchange in flight
+  std::unique_ptr<PlaneType> plane_;  // its plane type
 };
 
 }  // namespace

@@ -129,19 +129,31 @@ class StageKernel {
   T run(const T* in, const T* base, T* out, const T* old, StageCoefficients<T> c, int threads,
         const LineFunction<T>* target = nullptr,
         const LineFunction<T>* constraint = nullptr) const {
-    const std::int64_t lines = block_.last - block_.first;
+    return run_lines(block_.first, block_.last, in, base, out, old, c, threads, target, constraint);
+  }
+
+  // run() on the grid lines [begin, end) of the kernel's block only (the same values there).
+  // `poll`, if given, is called every 64 lines by the team's first thread, the one that called
+  // run_lines (MPI_THREAD_FUNNELED: a ghost exchange in flight progresses meanwhile).
+  T run_lines(std::int64_t begin, std::int64_t end, const T* in, const T* base, T* out,
+              const T* old, StageCoefficients<T> c, int threads, const LineFunction<T>* target,
+              const LineFunction<T>* constraint,
+              const std::function<void()>* poll = nullptr) const {
+    const std::int64_t lines = end - begin;
     T change = 0;
+    if (lines <= 0) return change;
 #pragma omp parallel num_threads(threads) reduction(max : change)
     {
       std::vector<T> scratch(static_cast<std::size_t>(n_) * (2 * N + 2 * g + 5) + 2 * g);
       // OpenMP's static schedule by hand: one contiguous block of lines per thread, whose line
       // indices advance like an odometer (no division per line).
       const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-      const std::int64_t first = block_.first + lines * t / nt,
-                         last = block_.first + lines * (t + 1) / nt;
+      const std::int64_t first = begin + lines * t / nt, last = begin + lines * (t + 1) / nt;
+      const std::function<void()>* my_poll = t == 0 ? poll : nullptr;
       std::array<int, N> idx{};
       if (first < last) for_line_indices(grid_, first, [&](const auto& i) { idx = i; });
       for (std::int64_t line = first; line < last; ++line) {
+        if (my_poll && (line - first) % 64 == 0) (*my_poll)();
         change = std::max(change, process_line(line, idx, in, base, out, old, c, target, constraint,
                                                scratch.data()));
         for (int k = N - 2; k >= 0 && ++idx[k] == grid_.points(k); --k) idx[k] = 0;
