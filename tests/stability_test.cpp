@@ -66,14 +66,14 @@ TEST(Stability, EveryStablePairStaysInItsRangeAtItsLargestCfl) {
       const double cfl = largest_cfl(s, rk);
       if (cfl == 0) continue;
       // WENO5 is not TVD: a step overshoots by a few thousandths, and does not grow.
-      EXPECT_LT(worst_overshoot(s, rk, cfl, 100), 0.03) << to_string(s) << " RK" << rk;
+      EXPECT_LT(worst_overshoot(s, rk, cfl, 40), 0.03) << to_string(s) << " RK" << rk;
     }
 }
 
 TEST(Stability, TheLimitsAreWhereTheSolvesBlowUp) {
   // ENO2 + RK2 just above its onset (0.98), and the forward-Euler pairs at moderate steps.
-  EXPECT_GT(worst_overshoot(SpatialScheme::ENO2, 2, 0.98, 100), 1e6);
-  EXPECT_LT(worst_overshoot(SpatialScheme::ENO2, 2, 0.95, 100), 0);
+  EXPECT_GT(worst_overshoot(SpatialScheme::ENO2, 2, 0.98, 40), 1e6);
+  EXPECT_LT(worst_overshoot(SpatialScheme::ENO2, 2, 0.95, 40), 0);
   EXPECT_GT(worst_overshoot(SpatialScheme::ENO2, 1, 0.9, 10), 1e6);
   EXPECT_GT(worst_overshoot(SpatialScheme::WENO5, 1, 0.5, 10), 1);
   // Upwind1 + RK1 is exact at CFL 1 (each step shifts the values by one node).

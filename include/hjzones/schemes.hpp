@@ -9,13 +9,15 @@
 //   static constexpr std::array<double, 3> largest_cfl;     // per RK order 1..3; 0: unstable
 //   derivatives_on_line(lines, n, inv_h, dm, dp)            // the solver's line kernel
 //   derivatives_at_point(v, h) -> (Dm, Dp)                  // the reference solver's formula
-// largest_cfl is measured, not derived: up to it, linear advection of a cone, a step and a sine
-// (1D, periodic, 100 nodes, 100 periods, the Godunov flux, no bounded clamp) stays within its
-// initial range; a pair that leaves it at every CFL has 0 (tests/stability_test.cpp).
 // The line kernel reads `lines[j]`, the values of the line displaced by (j - g) nodes along the
 // axis being differentiated, j = 0..2g: lines[j][i] = u_{i + j - g}. The same kernel serves the
 // contiguous axis (lines[j] = extended_line + j) and the slow axes (neighbouring lines), so its
 // loop over i is unit-stride and vectorisable. The point kernel takes v[o + g] = u_{i+o}.
+//
+// largest_cfl is measured, not derived: up to it, linear advection of a cone, a step and a sine
+// (1D, periodic, 100 nodes, 100 periods, the Godunov flux, no bounded clamp) stays within its
+// initial range; a pair that leaves it at every CFL has 0 (tests/stability_test.cpp checks 40
+// periods).
 #pragma once
 
 #include <array>
