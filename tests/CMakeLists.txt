@@ -45,7 +45,7 @@ add_test(NAME cli_bad_input_commands COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/bad_inp
 # tests on 2 ranks. Open MPI refuses to run as root unless told; its library's allocations at
 # exit are not this project's leaks.
 if(HJZONES_MPI_BUILT)
-  add_executable(hjzones_mpi_tests mpi_solve_test.cpp mpi_zones_test.cpp)
+  add_executable(hjzones_mpi_tests mpi_solve_test.cpp mpi_zones_test.cpp mpi_verification_test.cpp)
   target_link_libraries(hjzones_mpi_tests PRIVATE hjzones hjzones_mpi GTest::gtest)
   target_compile_definitions(hjzones_mpi_tests PRIVATE
     HJZONES_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
