@@ -5,7 +5,7 @@
 # checkpoint per rank, from which the same number of ranks resumes to the same file; verify,
 # falsify and calibrate on 3 ranks write the files of one process; a resume on
 # another number of ranks, a command that runs as one process, and more ranks than the first
-# axis has nodes are refused with a message.
+# axes hold are refused with a message.
 set -euo pipefail
 cli="$1"
 mpiexec="$2"
@@ -22,11 +22,21 @@ for demo in lane_change_demo emergency_stop_demo; do
   "$cli" compute "$dir/$demo.toml" --baseline --threads 1 --quiet --out "$dir/one.h5" >/dev/null 2>&1
   run 3 "$cli" compute "$dir/$demo.toml" --baseline --threads 1 --quiet --out "$dir/three.h5" \
     >"$dir/log" 2>&1 || { cat "$dir/log"; exit 1; }
-  grep -q "per rank of 3" "$dir/log"
+  grep -q "per rank of 3 (3 ranges of y_E)" "$dir/log"
   h5diff "$dir/one.h5" "$dir/three.h5" /value /value
   h5diff "$dir/one.h5" "$dir/three.h5" /baseline /baseline
   echo "$demo: 3 ranks = 1 process"
 done
+# y_E of 3 nodes on 4 ranks: y_C is cut too, into 2 x 2 blocks.
+sed 's/^horizon = .*/horizon = 0.15/; /^\[grid.y_E\]/,/^points/ s/^points = .*/points = 3/' \
+  "$scenarios/emergency_stop_demo.toml" >"$dir/short.toml"
+"$cli" compute "$dir/short.toml" --baseline --threads 1 --quiet --out "$dir/one.h5" >/dev/null 2>&1
+run 4 "$cli" compute "$dir/short.toml" --baseline --threads 1 --quiet --out "$dir/four.h5" \
+  >"$dir/log" 2>&1 || { cat "$dir/log"; exit 1; }
+grep -q "per rank of 4 (2 x 2 ranges of y_E x y_C)" "$dir/log" || { cat "$dir/log"; exit 1; }
+h5diff "$dir/one.h5" "$dir/four.h5" /value /value
+h5diff "$dir/one.h5" "$dir/four.h5" /baseline /baseline
+echo "emergency stop with 3 y_E nodes: 2 x 2 ranks = 1 process"
 
 # The instruments on 3 ranks (each simulates every third trial or searched state): the files of
 # one process, byte for byte; a calibration's margin and its file the one process's. The zone:
@@ -116,10 +126,11 @@ if run 2 "$cli" volume "$dir/one.h5" >/dev/null 2>"$dir/err"; then
   echo "expected volume on 2 ranks to be refused"; exit 1
 fi
 grep -q "runs as one process" "$dir/err"
-sed 's/^horizon = .*/horizon = 0.3/' "$scenarios/emergency_stop_demo.toml" >"$dir/stop.toml"
-if run 6 "$cli" compute "$dir/stop.toml" --quiet --out "$dir/six.h5" >"$dir/out" 2>"$dir/err"; then
-  echo "expected 6 ranks on a 5-node first axis to be refused"; exit 1
+sed 's/^horizon = .*/horizon = 0.3/; /^\[grid.y_C\]/,/^points/ s/^points = .*/points = 3/' \
+  "$scenarios/emergency_stop_demo.toml" >"$dir/stop.toml"
+if run 7 "$cli" compute "$dir/stop.toml" --quiet --out "$dir/seven.h5" >"$dir/out" 2>"$dir/err"; then
+  echo "expected 7 ranks on first axes of 5 x 3 nodes to be refused"; exit 1
 fi
-grep -q "fewer than the 6 ranks" "$dir/err"
-test ! -e "$dir/six.h5"
+grep -q "first two axes have 5 x 3 nodes; 7 ranks" "$dir/err" || { cat "$dir/err"; exit 1; }
+test ! -e "$dir/seven.h5"
 echo "cli_mpi_test: ok"

@@ -22,18 +22,20 @@ std::vector<T> sample(const Grid<N>& grid, F&& f) {
   return v;
 }
 
-// The block's planes of a whole grid's dataset (row-major on `axes`): what one rank holds.
+// The block's nodes of a whole grid's dataset (row-major on `axes`), row-major over the block:
+// what one rank holds. Node by node, the definition of GridBlock's layout.
 template <class T>
-std::vector<T> planes_of(const std::vector<T>& all, const std::vector<Axis>& axes,
-                         const GridBlock& b) {
-  std::int64_t outer = 1, inner = 1;
-  for (int k = 0; k < int(axes.size()); ++k)
-    if (k != b.axis) (k < b.axis ? outer : inner) *= axes[std::size_t(k)].points;
-  const std::int64_t n = axes[std::size_t(b.axis)].points;
+std::vector<T> block_of(const std::vector<T>& all, const std::vector<Axis>& axes,
+                        const GridBlock& b) {
+  const std::vector<std::int64_t> stride = row_major_strides(axes);
   std::vector<T> out;
-  for (std::int64_t o = 0; o < outer; ++o)
-    out.insert(out.end(), all.begin() + (o * n + b.begin) * inner,
-               all.begin() + (o * n + b.end) * inner);
+  std::vector<int> idx(b.begin);
+  for (std::int64_t f = 0; f < b.points(axes); ++f) {
+    std::int64_t g = 0;
+    for (std::size_t k = 0; k < axes.size(); ++k) g += idx[k] * stride[k];
+    out.push_back(all[std::size_t(g)]);
+    for (std::size_t k = axes.size(); k-- > 0 && ++idx[k] == b.end[k];) idx[k] = b.begin[k];
+  }
   return out;
 }
 

@@ -1,7 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "hjzones/cell_minimum.hpp"
@@ -80,38 +84,90 @@ TEST(Grid, CellMinimumIsTheMinimumOverEachCoarseCellByCoordinates) {
   }
 }
 
-// The slabs of a distributed solve: every plane owned by exactly one rank, in rank order, the
-// sizes within one plane of each other, the stored planes the owned ones and the g beyond them.
-TEST(Slab, RanksOwnEveryPlaneOnceAndStoreTheirGhostPlanes) {
-  for (int planes : {1, 4, 7, 13})
-    for (int ranks = 1; ranks <= planes && ranks <= 5; ++ranks)
-      for (int ghost : {0, 2, 3}) {
-        int next = 0;
-        for (int r = 0; r < ranks; ++r) {
-          const Slab s = slab_of(planes, 10, ranks, r, ghost);
-          EXPECT_EQ(s.begin, next);
-          EXPECT_TRUE(s.owned_planes() == planes / ranks || s.owned_planes() == planes / ranks + 1);
-          EXPECT_EQ(s.stored_begin, std::max(0, s.begin - ghost));
-          EXPECT_EQ(s.stored_end, std::min(planes, s.end + ghost));
-          EXPECT_EQ(s.origin() + s.owned_offset(), s.begin * 10);
-          EXPECT_EQ(s.stored_size(), (s.stored_end - s.stored_begin) * 10);
-          next = s.end;
+// The slabs of a distributed solve: every node of the first two axes owned by exactly one rank,
+// the ranks a P_0 x P_1 grid in row-major order (P_0 the ranks while the first axis has as many
+// nodes, else the largest divisor of them that fits), the ranges of a cut axis within one node of
+// each other, the stored ranges the owned ones and the g nodes beyond them.
+TEST(Slab, RanksOwnEveryNodeOnceAndStoreTheirGhosts) {
+  for (int planes : {1, 2, 4, 7, 13})
+    for (int rows : {1, 3, 5})
+      for (int ranks = 1; ranks <= 6; ++ranks)
+        for (int ghost : {0, 2, 3}) {
+          const SlabShape shape{planes, rows, 10, ghost};
+          int p0 = std::min(planes, ranks);
+          while (ranks % p0) --p0;
+          if (ranks / p0 > rows) {
+            EXPECT_THROW(slab_of(shape, ranks, 0), std::invalid_argument);
+            continue;
+          }
+          std::vector<int> owner(std::size_t(planes * rows), -1);
+          for (int r = 0; r < ranks; ++r) {
+            const Slab s = slab_of(shape, ranks, r);
+            ASSERT_EQ(s.split[0], p0) << planes << " x " << rows << " on " << ranks;
+            ASSERT_EQ(s.split[1], ranks / p0);
+            const std::array<int, 2> n{planes, rows};
+            for (int a = 0; a < 2; ++a) {
+              const int parts = s.split[a];
+              EXPECT_TRUE(s.owned(a) == n[a] / parts || s.owned(a) == n[a] / parts + 1);
+              EXPECT_EQ(s.stored_begin[a], std::max(0, s.begin[a] - ghost));
+              EXPECT_EQ(s.stored_end[a], std::min(n[a], s.end[a] + ghost));
+            }
+            for (int i = s.begin[0]; i < s.end[0]; ++i)
+              for (int j = s.begin[1]; j < s.end[1]; ++j) {
+                EXPECT_EQ(owner[std::size_t(i * rows + j)], -1) << "node " << i << ", " << j;
+                owner[std::size_t(i * rows + j)] = r;
+              }
+            // Row-major over the stored box, runs of owned rows one per owned plane.
+            EXPECT_EQ(s.stored_size(), std::int64_t(s.stored(0)) * s.stored(1) * 10);
+            EXPECT_EQ(s.owned_size(), s.owned(0) * s.owned_run_size());
+            EXPECT_EQ(s.local(s.stored_begin[0], s.stored_begin[1]), 0);
+            EXPECT_EQ(s.local(s.stored_end[0] - 1, s.stored_end[1] - 1), s.stored_size() - 10);
+            if (s.owned(0) > 1) {
+              EXPECT_EQ(s.owned_run(1) - s.owned_run(0), s.plane_stride());
+            }
+          }
+          // Rank r_0 P_1 + r_1 owns range r_0 of axis 0 and r_1 of axis 1, in order.
+          for (int i = 0; i < planes; ++i)
+            for (int j = 0; j < rows; ++j) {
+              const int r = owner[std::size_t(i * rows + j)];
+              ASSERT_GE(r, 0) << "node " << i << ", " << j << " owned by no rank";
+              const int p1 = ranks / p0;
+              if (i > 0) {
+                EXPECT_GE(r / p1, owner[std::size_t((i - 1) * rows + j)] / p1);
+              }
+              if (j > 0) {
+                EXPECT_GE(r, owner[std::size_t(i * rows + j - 1)]);
+              }
+            }
         }
-        EXPECT_EQ(next, planes);
-      }
 }
 
-TEST(Slab, MoreRanksThanPlanesIsRefusedWithTheLargestCount) {
-  try {
-    slab_of(7, 10, 8, 0, 2);
-    FAIL() << "8 ranks on 7 planes accepted";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("has 7 nodes, fewer than the 8 ranks"), std::string::npos)
-        << e.what();
-    EXPECT_NE(std::string(e.what()).find("at most 7 ranks"), std::string::npos) << e.what();
+// With one plane per rank or more the first axis alone is cut, as before the second could be.
+TEST(Slab, AFirstAxisLongEnoughIsTheOnlyOneCut) {
+  for (int ranks = 1; ranks <= 7; ++ranks) {
+    const Slab s = slab_of(SlabShape{7, 5, 10, 2}, ranks, ranks - 1);
+    EXPECT_EQ(s.split[0], ranks);
+    EXPECT_EQ(s.split[1], 1);
+    EXPECT_EQ(s.stored(1), 5);
   }
-  EXPECT_THROW(slab_of(7, 10, 2, 2, 2), std::invalid_argument);
-  EXPECT_THROW(slab_of(7, 0, 2, 0, 2), std::invalid_argument);
+  // 8 ranks on 7 x 5: 7 does not divide 8, 4 does; 6 ranks on 4 x 5: 3 x 2.
+  EXPECT_EQ(slab_of(SlabShape{7, 5, 10, 2}, 8, 0).split, (std::array<int, 2>{4, 2}));
+  EXPECT_EQ(slab_of(SlabShape{4, 5, 10, 2}, 6, 0).split, (std::array<int, 2>{3, 2}));
+}
+
+TEST(Slab, RanksTheFirstTwoAxesCannotHoldAreRefusedWithTheCountsThatFit) {
+  try {
+    slab_of(SlabShape{2, 3, 10, 2}, 7, 0);
+    FAIL() << "7 ranks on 2 x 3 nodes accepted";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("first two axes have 2 x 3 nodes; 7 ranks"), std::string::npos) << what;
+    EXPECT_NE(what.find("one of 1, 2, 3, 4, 6 ranks"), std::string::npos) << what;
+  }
+  EXPECT_THROW(slab_of(SlabShape{7, 1, 10, 2}, 8, 0), std::invalid_argument);
+  EXPECT_THROW(slab_of(SlabShape{7, 1, 10, 2}, 2, 2), std::invalid_argument);
+  EXPECT_THROW(slab_of(SlabShape{7, 1, 0, 2}, 2, 0), std::invalid_argument);
+  EXPECT_THROW(slab_of(SlabShape{7, 0, 10, 2}, 2, 0), std::invalid_argument);
 }
 
 }  // namespace

@@ -1,10 +1,12 @@
 // The distributed zone computation against the one-process one on the three demo scenarios
 // (shortened horizons, their grids and models as shipped), under mpirun with 1 to 4 ranks: each
-// rank's planes of the zone and the baseline bit for bit, for the fused and the swept
+// rank's block of the zone and the baseline bit for bit, for the fused and the swept
 // convolution, and the zone file the ranks write together equal to the one process's.
 #include <array>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -53,15 +55,14 @@ void expect_same_zone_on_every_rank_count(const Scenario& sc, ConvolutionMethod 
     EXPECT_EQ(parts.summary.zone.steps, single_summary.zone.steps);
     EXPECT_EQ(parts.summary.baseline.steps, single_summary.baseline.steps);
   }
-  // The ranks' blocks tile the grid, each holding only its own planes.
-  std::array<std::int64_t, 2> held{std::int64_t(parts.zone.size()),
-                                   parts.block.end - parts.block.begin};
+  // The ranks' blocks tile the grid, each holding only its own nodes.
+  EXPECT_EQ(std::int64_t(parts.zone.size()), parts.block.points(sc.axes));
+  std::array<std::int64_t, 1> held{std::int64_t(parts.zone.size())};
   test_comm->sum_all(held);
   EXPECT_EQ(held[0], std::int64_t(single.zone.size()));
-  EXPECT_EQ(held[1], sc.axes[std::size_t(parts.block.axis)].points);
-  const std::vector<float> zone = test_fixtures::planes_of(single.zone, sc.axes, parts.block);
+  const std::vector<float> zone = test_fixtures::block_of(single.zone, sc.axes, parts.block);
   const std::vector<float> baseline =
-      test_fixtures::planes_of(single.baseline, sc.axes, parts.block);
+      test_fixtures::block_of(single.baseline, sc.axes, parts.block);
   ASSERT_EQ(parts.zone.size(), zone.size());
   ASSERT_EQ(parts.baseline.size(), baseline.size());
   EXPECT_EQ(0, std::memcmp(parts.zone.data(), zone.data(), 4 * zone.size()));
@@ -97,6 +98,22 @@ TEST(DistributedZones, EmergencyStopDemoSweptMatchesOneProcessBitForBit) {
   Scenario sc = demo("emergency_stop_demo", 0.2);
   sc.sweep_collision_times = 3;
   expect_same_zone_on_every_rank_count(sc, ConvolutionMethod::Sweep, "stop");
+}
+
+// y_E, the first storage axis, of 3 nodes (an axis' fewest): on 4 ranks the second, y_C, is cut
+// too (2 x 2), for the zone and for the baseline lifted onto it.
+TEST(DistributedZones, EmergencyStopDemoWithAShortFirstAxisCutsTheSecondToo) {
+  std::ifstream in(std::string(HJZONES_SCENARIO_DIR) + "/emergency_stop_demo.toml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string y_E = "[grid.y_E]", points = "points = 5";
+  const std::size_t at = text.find(points, text.find(y_E));
+  ASSERT_NE(text.find(y_E), std::string::npos);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, points.size(), "points = 3");  // the file a zone records is this text
+  Scenario sc = parse_scenario(text, "emergency_stop_short.toml");
+  sc.horizon = 0.2;
+  sc.solver.threads = 1;
+  expect_same_zone_on_every_rank_count(sc, ConvolutionMethod::Fused, "stop_short");
 }
 
 // A plan one rank refuses is refused on every rank, before any of them starts (none waits for

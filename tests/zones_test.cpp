@@ -456,9 +456,10 @@ TEST(ZoneFile, ReadsBackWhatWasWrittenAndRefusesALyingFile) {
   std::filesystem::remove(path);
 }
 
-// A distributed computation's ranks each hold a block of planes (GridBlock): the local margin
-// and the face counts on blocks of axis 1 (the axis the turn's ranks split), put together, are
-// those of the whole grid, node by node and face by face.
+// A distributed computation's ranks each hold a block of the grid (GridBlock): the local margin
+// and the face counts on blocks of axis 1 (the axis the turn's ranks split first), and on blocks
+// of axes 1 and 0 (both cut, as when the first is short for the ranks), put together, are those
+// of the whole grid, node by node and face by face.
 TEST(Zones, MarginsAndFaceCountsOnBlocksAddUpToTheWholeGrids) {
   const Scenario s = parse_scenario(std::string(small_turn_file) + R"([collision]
 value_margin = 1.0
@@ -473,24 +474,37 @@ value_margin_per_clearance = 0.1
   const auto faces = boundary_contacts(a, whole, speed_axis_names(s));
   ASSERT_FALSE(faces.empty());
   const int n = a[1].points, cuts[] = {0, 1, n / 2, n};  // one block of a single plane
-  std::int64_t outer = a[0].points, inner = point_count(a) / (outer * n);
-  std::map<std::pair<std::string, bool>, std::int64_t> summed;
-  for (int b = 0; b + 1 < 4; ++b) {
-    const GridBlock block{1, cuts[b], cuts[b + 1]};
-    std::vector<float> mine = test_fixtures::planes_of(whole, a, block);
-    ASSERT_EQ(std::int64_t(mine.size()), block.points(a));
-    for (const BoundaryContact& c : boundary_contacts(a, mine, speed_axis_names(s), {}, block))
-      summed[{c.axis, c.upper}] += c.nodes;
-    lower_by_margin(s, mine, s.zone_margin(), block);
-    for (std::int64_t o = 0, m = 0; o < outer; ++o)
-      for (std::int64_t f = (o * n + block.begin) * inner; f < (o * n + block.end) * inner; ++f)
-        ASSERT_EQ(mine[std::size_t(m++)], lowered[std::size_t(f)]) << f;
+  std::vector<GridBlock> blocks;
+  for (int b = 0; b + 1 < 4; ++b) blocks.push_back(GridBlock::planes(a, 1, cuts[b], cuts[b + 1]));
+  const int split_by_axes = int(blocks.size());
+  for (int b = 0; b + 1 < 4; ++b)
+    for (int c : {0, 1}) {
+      GridBlock both = GridBlock::planes(a, 1, cuts[b], cuts[b + 1]);
+      both.begin[0] = c == 0 ? 0 : a[0].points / 2,
+      both.end[0] = c == 0 ? a[0].points / 2 : a[0].points;
+      blocks.push_back(both);
+    }
+  for (const bool two_axes : {false, true}) {
+    std::map<std::pair<std::string, bool>, std::int64_t> summed;
+    for (std::size_t i = two_axes ? split_by_axes : 0;
+         i < (two_axes ? blocks.size() : split_by_axes); ++i) {
+      const GridBlock& block = blocks[i];
+      std::vector<float> mine = test_fixtures::block_of(whole, a, block);
+      ASSERT_EQ(std::int64_t(mine.size()), block.points(a));
+      for (const BoundaryContact& c : boundary_contacts(a, mine, speed_axis_names(s), {}, block))
+        summed[{c.axis, c.upper}] += c.nodes;
+      lower_by_margin(s, mine, s.zone_margin(), block);
+      ASSERT_EQ(mine, test_fixtures::block_of(lowered, a, block));
+    }
+    ASSERT_EQ(summed.size(), faces.size());
+    for (const BoundaryContact& c : faces)
+      EXPECT_EQ((summed[{c.axis, c.upper}]), c.nodes)
+          << c.axis << (two_axes ? " (2 axes cut)" : "");
   }
-  ASSERT_EQ(summed.size(), faces.size());
-  for (const BoundaryContact& c : faces) EXPECT_EQ((summed[{c.axis, c.upper}]), c.nodes) << c.axis;
-  EXPECT_THROW(lower_by_margin(s, lowered, s.zone_margin(), GridBlock{1, 0, 1}),
+  EXPECT_THROW(lower_by_margin(s, lowered, s.zone_margin(), GridBlock::planes(a, 1, 0, 1)),
                std::invalid_argument);  // a dataset of another size
-  EXPECT_THROW(boundary_contacts(a, whole, {}, {}, GridBlock{1, 2, 2}), std::invalid_argument);
+  EXPECT_THROW(boundary_contacts(a, whole, {}, {}, GridBlock::planes(a, 1, 2, 2)),
+               std::invalid_argument);
 }
 
 TEST(Zones, BoundaryContactsNameTheAxis) {
@@ -526,9 +540,9 @@ TEST(Zones, BoundaryContactsOfADifferenceAreAtOppositeCorners) {
   EXPECT_TRUE(c[1].upper);
   EXPECT_EQ(c[1].nodes, 1);
   std::int64_t upper = 0, lower = 0;
-  for (const GridBlock& b : {GridBlock{0, 0, 1}, GridBlock{0, 1, 3}})
+  for (const GridBlock& b : {GridBlock::planes(axes, 0, 0, 1), GridBlock::planes(axes, 0, 1, 3)})
     for (const BoundaryContact& x :
-         boundary_contacts(axes, test_fixtures::planes_of(v, axes, b), {}, closed, b, y_R))
+         boundary_contacts(axes, test_fixtures::block_of(v, axes, b), {}, closed, b, y_R))
       (x.upper ? upper : lower) += x.nodes;
   EXPECT_EQ(upper, 1);
   EXPECT_EQ(lower, 1);

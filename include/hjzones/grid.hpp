@@ -90,20 +90,23 @@ std::vector<std::int64_t> row_major_strides(const std::vector<Axis>& axes);
 // Rank 1..7, each axis valid (Axis::validate), names unique. Throws std::invalid_argument.
 void validate_axes(const std::vector<Axis>& axes, const std::string& context);
 
-// The planes [begin, end) of axis `axis` of a grid: the part of a dataset that one rank of a
-// distributed computation holds and writes, row-major over the grid with that axis cut to them:
-//   block index of node (i_0, .., i_{N-1}) = sum_k j_k * b_k,  j_axis = i_axis - begin, j_k = i_k
-//   otherwise, b the row-major strides of the points with n_axis replaced by end - begin.
-// The whole grid is the block of all planes of axis 0 (GridBlock::whole).
+// The nodes [begin_k, end_k) of each axis k of a grid: the part of a dataset that one rank of a
+// distributed computation holds and writes, row-major over the block:
+//   block index of node (i_0, .., i_{N-1}) = sum_k (i_k - begin_k) b_k,
+//   b the row-major strides of the extents end_k - begin_k.
+// The whole grid is the block of every node (GridBlock::whole).
 struct GridBlock {
-  int axis = 0;
-  int begin = 0, end = 0;
+  std::vector<int> begin, end;
 
   static GridBlock whole(const std::vector<Axis>& axes);
+  // The whole grid but axis `axis`, cut to its nodes [first, last).
+  static GridBlock planes(const std::vector<Axis>& axes, int axis, int first, int last);
   bool is_whole(const std::vector<Axis>& axes) const;
   std::int64_t points(const std::vector<Axis>& axes) const;  // nodes in the block
-  // Throws std::invalid_argument naming `context` unless 0 <= axis < rank and
-  // 0 <= begin < end <= points of that axis.
+  // The axes with their points cut to the block's extents (for its strides).
+  std::vector<Axis> extents(const std::vector<Axis>& axes) const;
+  // Throws std::invalid_argument naming `context` unless the block has one range per axis and
+  // 0 <= begin_k < end_k <= points of axis k.
   void validate(const std::vector<Axis>& axes, const std::string& context) const;
   bool operator==(const GridBlock&) const = default;
 };

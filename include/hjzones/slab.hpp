@@ -1,17 +1,21 @@
-// A grid split into slabs of its first (slowest) axis, one per rank of a distributed solve, and
-// what such a solve needs from its communicator (without naming MPI; src/distributed/mpi_comm.cpp
-// implements it over MPI).
+// A grid split into slabs, one per rank of a distributed solve, and what such a solve needs from
+// its communicator (without naming MPI; src/distributed/mpi_comm.cpp implements it over MPI).
 //
-// Plane p of a row-major grid (grid.hpp) is the block of flat indices
-//   [p * stride_0, (p + 1) * stride_0),
-// so a slab of planes is one contiguous block. Rank r owns planes [begin, end); it stores them
-// and the g planes on each side that the scheme's stencil reads (its ghost planes, owned by the
-// neighbours; fewer at the grid's faces):
-//   stored planes [stored_begin, stored_end) = [max(0, begin - g), min(n_0, end + g)),
-//   local index of global flat index f = f - stored_begin * stride_0.
-// A slab may be thinner than g planes: its ghost planes then come from several ranks.
+// The grid's first axis is cut into ranges of planes, and when it has fewer nodes than the ranks
+// its second axis too (a slab is then a pencil of the first two axes): the ranks form a grid of
+// P_0 x P_1 (rank r = r_0 P_1 + r_1), rank r owns nodes [begin_a, end_a) of axis a = 0, 1 and all
+// of the others. It stores them and the g nodes on each side along each cut axis that the
+// scheme's stencil reads (its ghosts, owned by the neighbours; fewer at the grid's faces):
+//   stored nodes [stored_begin_a, stored_end_a) = [max(0, begin_a - g), min(n_a, end_a + g)),
+// row-major with the cut extents (a row is the row_size = stride_1 points of one node of axis 1):
+//   local index of node (i_0, i_1, rest) = ((i_0 - stored_begin_0) m_1 + i_1 - stored_begin_1)
+//       * row_size + rest,   m_1 = stored_end_1 - stored_begin_1,
+// which with P_1 = 1 is the global flat index less stored_begin_0 * stride_0. The stencil is one
+// axis at a time, so the corners (ghost along both cut axes) are stored but never exchanged nor
+// read. A slab may be thinner than g nodes: its ghosts then come from several ranks.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -21,26 +25,44 @@
 
 namespace hjzones {
 
-struct Slab {
-  int rank = 0, ranks = 1;
-  int begin = 0, end = 0;                // owned planes
-  int stored_begin = 0, stored_end = 0;  // owned and ghost planes
-  std::int64_t plane_size = 0;           // stride_0: points per plane
-
-  int owned_planes() const { return end - begin; }
-  std::int64_t owned_size() const { return owned_planes() * plane_size; }
-  std::int64_t stored_size() const { return (stored_end - stored_begin) * plane_size; }
-  // Global flat index of the stored array's first entry.
-  std::int64_t origin() const { return stored_begin * plane_size; }
-  // Local index of the first owned entry.
-  std::int64_t owned_offset() const { return (begin - stored_begin) * plane_size; }
+// What a split needs of a grid: the nodes of its first two axes (rows = 1 for a grid of rank 1 or
+// whose second axis is its contiguous one, which is never cut), the points per node of axis 1,
+// and the ghost width.
+struct SlabShape {
+  int planes = 1, rows = 1;
+  std::int64_t row_size = 1;
+  int ghost = 0;
 };
 
-// Rank `rank`'s slab of `planes` planes of `plane_size` points split among `ranks` ranks with
-// `ghost` ghost planes: the first planes % ranks ranks own one plane more than the others.
-// Throws std::invalid_argument when a rank would own no plane (more ranks than planes) or an
-// argument is out of range.
-Slab slab_of(int planes, std::int64_t plane_size, int ranks, int rank, int ghost);
+struct Slab {
+  int rank = 0, ranks = 1;
+  std::array<int, 2> split{1, 1};                   // P_0, P_1
+  std::array<int, 2> begin{}, end{};                // owned nodes of axes 0 and 1
+  std::array<int, 2> stored_begin{}, stored_end{};  // owned and ghost nodes
+  std::int64_t row_size = 0;                        // points per node of axis 1
+
+  int owned(int a) const { return end[a] - begin[a]; }
+  int stored(int a) const { return stored_end[a] - stored_begin[a]; }
+  // Local stride of axis 0: the stored points of one plane.
+  std::int64_t plane_stride() const { return stored(1) * row_size; }
+  std::int64_t owned_size() const { return std::int64_t(owned(0)) * owned(1) * row_size; }
+  std::int64_t stored_size() const { return std::int64_t(stored(0)) * plane_stride(); }
+  // Local index of the first point of node (i0, i1) (both stored).
+  std::int64_t local(int i0, int i1) const {
+    return (std::int64_t(i0 - stored_begin[0]) * stored(1) + (i1 - stored_begin[1])) * row_size;
+  }
+  // The owned points are owned(0) runs of owned(1) * row_size contiguous ones: run p (of plane
+  // begin[0] + p) starts at local index owned_run(p).
+  std::int64_t owned_run(int p) const { return local(begin[0] + p, begin[1]); }
+  std::int64_t owned_run_size() const { return std::int64_t(owned(1)) * row_size; }
+};
+
+// Rank `rank`'s slab of `shape` split among `ranks` ranks: P_0 = ranks when the first axis has at
+// least as many nodes, else the largest divisor of `ranks` that is at most its nodes (with
+// ranks / P_0 at most the second axis'); along each cut axis the first n % P ranges hold one node
+// more than the others. Throws std::invalid_argument when no such split exists (a rank would own
+// no node) or an argument is out of range.
+Slab slab_of(const SlabShape& shape, int ranks, int rank);
 
 // The collective operations of a distributed solve. Every rank calls each one in the same order.
 class SlabComm {
@@ -48,33 +70,31 @@ class SlabComm {
   virtual ~SlabComm() = default;
   virtual int rank() const = 0;
   virtual int ranks() const = 0;
-  // Fills the ghost planes of every rank's stored array `values` (entries of `element_bytes`
-  // bytes, 4 or 8: float or double) from the ranks that own them; `ghost` as in slab_of.
-  void exchange_ghosts(void* values, std::size_t element_bytes, int planes, std::int64_t plane_size,
-                       int ghost) {
-    start_exchange(values, element_bytes, planes, plane_size, ghost);
+  // Fills the ghosts of every rank's stored array `values` (entries of `element_bytes` bytes, 4
+  // or 8: float or double; the slab of `shape`) from the ranks that own them.
+  void exchange_ghosts(void* values, std::size_t element_bytes, const SlabShape& shape) {
+    start_exchange(values, element_bytes, shape);
     finish_exchange();
   }
   // The exchange in two halves, so that a rank computes while its planes travel. start_exchange
-  // posts the messages and returns: until finish_exchange, the owned planes that other ranks
-  // store as ghosts (those within `ghost` planes of the slab's ends) must keep their values, and
-  // the ghost planes, being written, must not be read. progress_exchange lets the library move
+  // posts the messages and returns: until finish_exchange, the owned nodes that other ranks
+  // store as ghosts (those within `ghost` nodes of the slab's faces) must keep their values, and
+  // the ghosts, being written, must not be read. progress_exchange lets the library move
   // the messages along (call it now and then, from the thread that started them: MPI progresses
   // most transfers only inside its calls). One exchange at a time.
-  virtual void start_exchange(void* values, std::size_t element_bytes, int planes,
-                              std::int64_t plane_size, int ghost) = 0;
+  virtual void start_exchange(void* values, std::size_t element_bytes, const SlabShape& shape) = 0;
   virtual void progress_exchange() = 0;
   virtual void finish_exchange() = 0;
   // Element-wise maximum (sum) over the ranks, in place, the same result on every rank.
   virtual void max_all(std::span<double> values) = 0;
   virtual void sum_all(std::span<std::int64_t> values) = 0;
-  // Rank 0 receives every rank's owned planes, in plane order, into `global` (the whole grid's
-  // planes * plane_size entries); the other ranks pass nullptr.
-  virtual void gather_owned(const void* values, std::size_t element_bytes, int planes,
-                            std::int64_t plane_size, int ghost, void* global) = 0;
-  // Every rank receives every rank's owned planes, in plane order, into `global`.
-  virtual void gather_owned_to_all(const void* values, std::size_t element_bytes, int planes,
-                                   std::int64_t plane_size, int ghost, void* global) = 0;
+  // Rank 0 receives every rank's owned nodes into `global`, the whole grid's planes * rows *
+  // row_size entries, row-major; the other ranks pass nullptr.
+  virtual void gather_owned(const void* values, std::size_t element_bytes, const SlabShape& shape,
+                            void* global) = 0;
+  // Every rank receives every rank's owned nodes into `global`.
+  virtual void gather_owned_to_all(const void* values, std::size_t element_bytes,
+                                   const SlabShape& shape, void* global) = 0;
 };
 
 // Whether this process reports and writes the files: one process (no `comm`), or rank 0.

@@ -57,16 +57,37 @@ struct SolveHooks {
   double checkpoint_every_seconds = 0;
 };
 
-// The grid lines whose planes `slab` owns, in its stored array (a grid of rank 1 is one line: its
+// What a split of `grid` needs (slab.hpp): its first two axes, unless the second is the
+// contiguous one (never cut), with `ghost` ghost nodes.
+template <int N>
+SlabShape slab_shape(const Grid<N>& grid, int ghost) {
+  if constexpr (N >= 3)
+    return {grid.points(0), grid.points(1), grid.stride(1), ghost};
+  else
+    return {grid.points(0), 1, grid.stride(0), ghost};
+}
+
+// The grid lines whose nodes `slab` owns, in its stored array (a grid of rank 1 is one line: its
 // first axis is its contiguous one, which a slab cannot split).
 template <int N>
-detail::LineBlock slab_lines(const Grid<N>& grid, const Slab& slab) {
-  if constexpr (N == 1) {
-    return {0, 1, 0};
-  } else {
-    const std::int64_t lines_per_plane = grid.stride(0) / grid.points(N - 1);
-    return {slab.begin * lines_per_plane, slab.end * lines_per_plane, slab.origin()};
+detail::LineBox<N> slab_lines(const Grid<N>& grid, const Slab& slab) {
+  detail::LineBox<N> box = detail::LineBox<N>::whole(grid);
+  if constexpr (N > 1) {
+    for (int a = 0; a < 2 && a + 1 < N; ++a)
+      box.lo[a] = slab.begin[a], box.hi[a] = slab.end[a], box.stored_lo[a] = slab.stored_begin[a];
+    box.stride[0] = slab.plane_stride();
   }
+  return box;
+}
+
+// Every grid line `slab` stores (owned and ghost), numbered as its stored array holds them:
+// line l starts at local index l * n, n the contiguous axis' points.
+template <int N>
+detail::LineBox<N> slab_stored_lines(const Grid<N>& grid, const Slab& slab) {
+  detail::LineBox<N> box = slab_lines(grid, slab);
+  for (int a = 0; a < 2 && a + 1 < N; ++a)
+    box.lo[a] = slab.stored_begin[a], box.hi[a] = slab.stored_end[a];
+  return box;
 }
 
 // Largest sum_k alpha_k(x) / h_k over the grid (local LF, Godunov) or sum_k max_x alpha_k(x) / h_k
@@ -79,8 +100,8 @@ std::pair<double, std::array<T, N>> dissipation_bounds(const Grid<N>& grid, cons
                                                        int threads, const Slab* slab = nullptr,
                                                        SlabComm* comm = nullptr) {
   const int n = grid.points(N - 1);
-  const detail::LineBlock block = slab ? slab_lines(grid, *slab) : detail::LineBlock{};
-  const std::int64_t first = block.first, last = slab ? block.last : grid.size() / n;
+  const detail::LineBox<N> box = slab ? slab_lines(grid, *slab) : detail::LineBox<N>::whole(grid);
+  const std::int64_t lines = box.lines();
   std::array<T, N> amax{};
   double local_max = 0;
 #pragma omp parallel num_threads(threads)
@@ -88,11 +109,10 @@ std::pair<double, std::array<T, N>> dissipation_bounds(const Grid<N>& grid, cons
     std::array<T, N> mine{};
     double local = 0;
 #pragma omp for schedule(static) nowait
-    for (std::int64_t line = first; line < last; ++line) {
+    for (std::int64_t line = 0; line < lines; ++line) {
       Point<T, N> pt{};
-      detail::for_line_indices(grid, line, [&](const std::array<int, N>& idx) {
-        for (int k = 0; k + 1 < N; ++k) tab.fill(pt, k, idx[k]);
-      });
+      const std::array<int, N> idx = box.indices(line);
+      for (int k = 0; k + 1 < N; ++k) tab.fill(pt, k, idx[k]);
       for (int i = 0; i < n; ++i) {
         tab.fill(pt, N - 1, i);
         const std::array<T, N> a = sys.template partial_bounds<T>(pt);
@@ -189,14 +209,16 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SchemeOptions
   constexpr int g = Scheme::ghost_width;
   const auto start = std::chrono::steady_clock::now();
   const int threads = team_size(scheme.threads, "solve");
-  const Slab slab = comm ? slab_of(grid.points(0), grid.stride(0), comm->ranks(), comm->rank(), g)
-                         : slab_of(grid.points(0), grid.stride(0), 1, 0, g);
+  const SlabShape shape = slab_shape(grid, g);
+  const Slab slab = slab_of(shape, comm ? comm->ranks() : 1, comm ? comm->rank() : 0);
   const AxisTables<T, N> tab(grid);
   const auto [rate, alpha] = dissipation_bounds(grid, sys, tab, D, threads, &slab, comm);
   const double cfl_dt = rate > 0 ? scheme.cfl / rate : problem.horizon;
   check_step_limit(scheme, problem, cfl_dt, "solve");
-  std::int64_t bad = count_non_finite(
-      std::span<const T>(values.data() + slab.owned_offset(), slab.owned_size()), threads);
+  std::int64_t bad = 0;
+  for (int p = 0; p < slab.owned(0); ++p)
+    bad += count_non_finite(
+        std::span<const T>(values.data() + slab.owned_run(p), slab.owned_run_size()), threads);
   if (comm) comm->sum_all(std::span<std::int64_t>(&bad, 1));
   if (bad)
     throw std::invalid_argument(fmt::format(
@@ -205,21 +227,29 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SchemeOptions
         bad, grid.size()));
   const StageKernel<Scheme, D, Sys, T, N> kernel(
       grid, sys, tab, alpha, problem.mode, scheme.boundary, scheme.bounded, slab_lines(grid, slab));
-  // The ghost planes of `a`, from the ranks that own them.
+  // The ghosts of `a`, from the ranks that own them.
   auto exchange = [&](T* a) {
-    if (comm) comm->exchange_ghosts(a, sizeof(T), grid.points(0), grid.stride(0), g);
+    if (comm) comm->exchange_ghosts(a, sizeof(T), shape);
   };
-  // One stage into `out`, then its ghost planes from the neighbours. On several ranks the owned
-  // planes that the neighbours store as ghosts (the g planes at each end facing one) are
-  // computed first and sent while the rest of the slab is: the values do not change, the
+  // One stage into `out`, then its ghosts from the neighbours. On several ranks the owned nodes
+  // that the neighbours store as ghosts (the g nodes at each face of a cut axis that faces one)
+  // are computed first and sent while the rest of the slab is: the values do not change, the
   // exchange's time hides behind the interior's (docs/cluster.md).
   const bool overlap = comm && comm->ranks() > 1;
-  const std::int64_t plane_lines = N == 1 ? 1 : grid.stride(0) / grid.points(N - 1);
-  const int interior_begin =
-                overlap && slab.rank > 0 ? std::min(slab.end, slab.begin + g) : slab.begin,
-            interior_end = overlap && slab.rank + 1 < slab.ranks
-                               ? std::max(interior_begin, slab.end - g)
-                               : slab.end;
+  const detail::LineBox<N>& owned = kernel.box();
+  // The interior [inner_begin_a, inner_end_a) of cut axis a = 0, 1: g nodes in from a face with
+  // a neighbour.
+  std::array<int, 2> inner_begin = slab.begin, inner_end = slab.end;
+  const std::array<int, 2> nodes{shape.planes, shape.rows};
+  for (int a = 0; a < 2 && overlap; ++a) {
+    if (slab.begin[a] > 0) inner_begin[a] = std::min(slab.end[a], slab.begin[a] + g);
+    inner_end[a] = slab.end[a] < nodes[a] ? std::max(inner_begin[a], slab.end[a] - g) : slab.end[a];
+  }
+  const detail::LineBox<N> middle = owned.cut(0, inner_begin[0], inner_end[0]);
+  const std::array<detail::LineBox<N>, 4> faces{
+      owned.cut(0, slab.begin[0], inner_begin[0]), owned.cut(0, inner_end[0], slab.end[0]),
+      middle.cut(1, slab.begin[1], inner_begin[1]), middle.cut(1, inner_end[1], slab.end[1])};
+  const detail::LineBox<N> interior = middle.cut(1, inner_begin[1], inner_end[1]);
   const std::function<void()> poll = [&] { comm->progress_exchange(); };
   auto stage = [&](const T* in, const T* base, T* out, const T* old, StageCoefficients<T> c,
                    const LineFunction<T>* target, const LineFunction<T>* constraint) {
@@ -228,14 +258,13 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SchemeOptions
       exchange(out);
       return change;
     }
-    auto lines = [&](int plane_begin, int plane_end, const std::function<void()>* p) {
-      return kernel.run_lines(plane_begin * plane_lines, plane_end * plane_lines, in, base, out,
-                              old, c, threads, target, constraint, p);
+    auto lines = [&](const detail::LineBox<N>& part, const std::function<void()>* p) {
+      return kernel.run_lines(part, in, base, out, old, c, threads, target, constraint, p);
     };
-    T change = std::max(lines(slab.begin, interior_begin, nullptr),
-                        lines(interior_end, slab.end, nullptr));
-    comm->start_exchange(out, sizeof(T), grid.points(0), grid.stride(0), g);
-    change = std::max(change, lines(interior_begin, interior_end, &poll));
+    T change = 0;
+    for (const detail::LineBox<N>& face : faces) change = std::max(change, lines(face, nullptr));
+    comm->start_exchange(out, sizeof(T), shape);
+    change = std::max(change, lines(interior, &poll));
     comm->finish_exchange();
     return change;
   };
@@ -381,20 +410,30 @@ requires System<Sys, T> &&(Sys::dimension == N) SolveSummary
 }
 
 // The slab of `grid` (slab.hpp) that rank `rank` of `ranks` stores in a distributed solve with
-// `scheme`: its ghost planes are the scheme's ghost width.
+// `scheme`: its ghosts are the scheme's ghost width. Throws std::invalid_argument when the ranks
+// do not fit the grid (slab_of) or would cut a periodic axis (its ghosts would wrap around to
+// another rank's far face).
 template <int N>
 Slab solve_slab(const Grid<N>& grid, const SchemeOptions& scheme, int ranks, int rank) {
-  return slab_of(grid.points(0), grid.stride(0), ranks, rank, ghost_width(scheme.scheme));
+  const Slab slab = slab_of(slab_shape(grid, ghost_width(scheme.scheme)), ranks, rank);
+  for (int a = 0; a < 2 && a + 1 < N; ++a)
+    if (slab.split[a] > 1 && grid.axis(a).periodic)
+      throw std::invalid_argument(fmt::format(
+          "solve: {} ranks cut the grid's axis {} ({}) into {} ranges, and it is periodic; a "
+          "distributed solve cuts its first axis, and its second when the first has fewer nodes "
+          "than the ranks, which must not be periodic",
+          ranks, a, grid.axis(a).name, slab.split[a]));
+  return slab;
 }
 
-// solve() with the grid split among the ranks of `comm` along its first axis: every rank calls
-// it with the same arguments but `values`, its stored slab (solve_slab(grid, scheme,
-// comm.ranks(), comm.rank()): the target on its owned and ghost planes on entry, V on return).
-// The owned planes come out bit for bit as one process computes them (the same per-node
-// arithmetic; every reduction a maximum or an integer sum). The hooks run on every rank, with
-// global grid indices (target_line, constraint_line) and the rank's stored slab (on_snapshot,
-// on_checkpoint, both on every rank at once); a stop requested on any rank stops them all. The
-// first axis may not be periodic, nor the grid of rank 1, when there are several ranks.
+// solve() with the grid split among the ranks of `comm` along its first axis (and its second when
+// the first is short, slab.hpp): every rank calls it with the same arguments but `values`, its
+// stored slab (solve_slab(grid, scheme, comm.ranks(), comm.rank()): the target on its owned and
+// ghost nodes on entry, V on return). The owned nodes come out bit for bit as one process computes
+// them (the same per-node arithmetic; every reduction a maximum or an integer sum). The hooks run
+// on every rank, with global grid indices (target_line, constraint_line) and the rank's stored slab
+// (on_snapshot, on_checkpoint, both on every rank at once); a stop requested on any rank stops them
+// all. A cut axis may not be periodic, nor the grid of rank 1, when there are several ranks.
 template <class Sys, class T, int N>
 requires System<Sys, T> &&(Sys::dimension == N) SolveSummary
     solve_distributed(const Grid<N>& grid, const Sys& sys, const SchemeOptions& scheme,
@@ -406,18 +445,13 @@ requires System<Sys, T> &&(Sys::dimension == N) SolveSummary
     throw std::invalid_argument(
         "solve: a distributed solve splits the grid's first axis into slabs of grid lines; a "
         "grid of rank 1 is a single line");
-  if (comm.ranks() > 1 && grid.axis(0).periodic)
-    throw std::invalid_argument(fmt::format(
-        "solve: the grid's first axis {} is periodic; a distributed solve splits the first axis "
-        "into slabs, which needs a non-periodic one",
-        grid.axis(0).name));
   const Slab slab = solve_slab(grid, scheme, comm.ranks(), comm.rank());
   if (values.size() != static_cast<std::size_t>(slab.stored_size()))
     throw std::invalid_argument(fmt::format(
-        "solve: values has {} entries, rank {}'s slab of the grid (planes {} to {} of axis {} "
-        "with its ghost planes) has {}",
-        values.size(), comm.rank(), slab.stored_begin, slab.stored_end - 1, grid.axis(0).name,
-        slab.stored_size()));
+        "solve: values has {} entries, rank {}'s slab of the grid (nodes {} to {} of axis {} "
+        "and {} to {} of the next, with its ghosts) has {}",
+        values.size(), comm.rank(), slab.stored_begin[0], slab.stored_end[0] - 1, grid.axis(0).name,
+        slab.stored_begin[1], slab.stored_end[1] - 1, slab.stored_size()));
   return detail::dispatch_solve(grid, sys, scheme, problem, values, hooks, &comm);
 }
 

@@ -70,10 +70,11 @@ const std::vector<std::string>& reserved_value_file_attributes();
 void write_value_file(const std::string& path, const ValueFileContents& header,
                       const std::vector<std::pair<std::string, std::span<const float>>>& arrays);
 // The same, written by every rank of `comm` (slab.hpp) together, each passing its block of every
-// dataset (grid.hpp; the ranks' blocks, in rank order, tile the planes of one axis): the ranks
-// write `path + ".tmp"` one after the other (rank 0 creates it), and the last renames it onto
-// `path`, so that no rank holds more than its block. The datasets' chunks then span one plane of
-// the block axis (no chunk is written by two ranks); the values are those one process writes.
+// dataset (grid.hpp; the ranks' blocks tile the grid, checked): the ranks write
+// `path + ".tmp"` one after the other (rank 0 creates it), and the last renames it onto `path`,
+// so that no rank holds more than its block. The datasets' chunks then span one node of each axis
+// rank 0's block cuts (no chunk is written by two ranks, the ranks' blocks being cut alike); the
+// values are those one process writes.
 // A failure on any rank throws RanksRefused on all of them, and the temporary is removed. Without
 // `comm`, or with one rank, the function above (`block` then the whole grid).
 void write_value_file(const std::string& path, const ValueFileContents& header,

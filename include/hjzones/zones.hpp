@@ -53,7 +53,7 @@ struct ZoneOptions {
   double memory_per_rank_bytes = 0;
   // A distributed computation (slab.hpp; mpi_comm.hpp over MPI): every rank of `comm` calls
   // compute_zone with the same scenario and options, solves its slab of the joint grid (the ego
-  // on every rank) and returns its own planes of the results (ZoneValues::block), which
+  // on every rank) and returns its own block of the results (ZoneValues::block), which
   // write_zone_file writes rank by rank: no rank holds the whole grid. Checkpoints then hold each
   // rank's slab. Null: one process.
   SlabComm* comm = nullptr;
@@ -75,8 +75,9 @@ struct ZoneValues {
   std::vector<float> zone;      // V: zone = {V <= 0}
   std::vector<float> baseline;  // empty unless requested
   // The nodes zone and baseline hold (grid.hpp), in the joint model's axis order: the whole grid
-  // for one process; this rank's planes of the axis the solve is split along for a distributed
-  // computation (the joint system's first stored axis).
+  // for one process; this rank's nodes of the axes the solve is split along for a distributed
+  // computation (the joint system's first stored axis, and its second when the first is short
+  // for the ranks; slab.hpp).
   GridBlock block;
   ZoneSummary summary;
 };
@@ -90,6 +91,9 @@ struct ZonePlan {
   double baseline_steps = 0;  // 0 without a baseline
   double peak_bytes = 0;      // upper bound of the arrays held at once (this rank's)
   int ranks = 1;              // of a distributed computation (ZoneOptions::comm)
+  // How the ranks cut the joint grid (slab.hpp), e.g. "2 x 2 ranges of y_E x y_C"; empty for one
+  // process.
+  std::string split;
 
   // One line: the steps of each phase, the joint step, and the peak memory (the arrays plus what
   // the process holds already) against the memory available now.

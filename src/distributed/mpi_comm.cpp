@@ -1,15 +1,19 @@
-// SlabComm over MPI: ghost planes with non-blocking point-to-point messages (the requests kept
-// between start_exchange and finish_exchange, tested in between), reductions with
-// MPI_Allreduce, the gather with one message per rank.
+// SlabComm over MPI: ghosts with non-blocking point-to-point messages, one per box of a
+// neighbour's ghosts, described by subarray datatypes so that a strided face of the second axis
+// needs no packing by hand (the requests kept between start_exchange and finish_exchange,
+// tested in between); reductions with MPI_Allreduce; the gathers with one message per rank.
 #include "hjzones/mpi_comm.hpp"
 
 #include <mpi.h>
 
 #include <algorithm>
+#include <array>
 #include <climits>
 #include <cstdlib>
+#include <deque>
 #include <memory>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include <fmt/format.h>
@@ -31,37 +35,85 @@ MpiSession::~MpiSession() {
 
 namespace {
 
-// Planes [begin, end) (empty if end <= begin).
-struct PlaneRange {
-  int begin = 0, end = 0;
-  bool empty() const { return end <= begin; }
+// Nodes [begin_a, end_a) of axes 0 and 1 (empty if either range is).
+struct Box {
+  std::array<int, 2> begin{}, end{};
+  bool empty() const { return end[0] <= begin[0] || end[1] <= begin[1]; }
 };
 
-PlaneRange intersect(int b0, int e0, int b1, int e1) {
-  return {std::max(b0, b1), std::min(e0, e1)};
+Box intersect(const Box& a, const Box& b) {
+  Box r;
+  for (int k = 0; k < 2; ++k)
+    r.begin[k] = std::max(a.begin[k], b.begin[k]), r.end[k] = std::min(a.end[k], b.end[k]);
+  return r;
 }
 
-// One plane as an MPI datatype, so that message counts are plane counts.
-class PlaneType {
+Box owned_box(const Slab& s) {
+  return {s.begin, s.end};
+}
+
+// The four ghost boxes of a slab, the corners left out (slab.hpp): below and above its owned
+// nodes along axis 0 (over its owned rows), then along axis 1 (over its owned planes).
+std::array<Box, 4> ghost_boxes(const Slab& s) {
+  return {Box{{s.stored_begin[0], s.begin[1]}, {s.begin[0], s.end[1]}},
+          Box{{s.end[0], s.begin[1]}, {s.stored_end[0], s.end[1]}},
+          Box{{s.begin[0], s.stored_begin[1]}, {s.end[0], s.begin[1]}},
+          Box{{s.begin[0], s.end[1]}, {s.end[0], s.stored_end[1]}}};
+}
+
+MPI_Datatype element_type(std::size_t element_bytes) {
+  if (element_bytes != 4 && element_bytes != 8)
+    throw std::invalid_argument(fmt::format("MPI: entries of {} bytes", element_bytes));
+  return element_bytes == 8 ? MPI_DOUBLE : MPI_FLOAT;
+}
+
+// A committed MPI datatype, freed on destruction.
+class Datatype {
  public:
-  PlaneType(std::size_t element_bytes, std::int64_t plane_size) {
-    if (plane_size > INT_MAX)
-      throw std::invalid_argument(fmt::format(
-          "MPI: a plane of {} points exceeds a message's {} entries", plane_size, INT_MAX));
-    if (element_bytes != 4 && element_bytes != 8)
-      throw std::invalid_argument(fmt::format("MPI: entries of {} bytes", element_bytes));
-    const MPI_Datatype element = element_bytes == 8 ? MPI_DOUBLE : MPI_FLOAT;
-    MPI_Type_contiguous(int(plane_size), element, &type_);
-    MPI_Type_commit(&type_);
+  Datatype() = default;
+  explicit Datatype(MPI_Datatype t) : type_(t) { MPI_Type_commit(&type_); }
+  ~Datatype() {
+    if (type_ != MPI_DATATYPE_NULL) MPI_Type_free(&type_);
   }
-  ~PlaneType() { MPI_Type_free(&type_); }
-  PlaneType(const PlaneType&) = delete;
-  PlaneType& operator=(const PlaneType&) = delete;
+  Datatype(Datatype&& o) noexcept : type_(std::exchange(o.type_, MPI_DATATYPE_NULL)) {}
+  Datatype& operator=(Datatype&& o) noexcept {
+    std::swap(type_, o.type_);
+    return *this;
+  }
   MPI_Datatype get() const { return type_; }
 
  private:
-  MPI_Datatype type_{};
+  MPI_Datatype type_ = MPI_DATATYPE_NULL;
 };
+
+// One row (the row_size points of a node of axis 1) as an MPI datatype.
+Datatype row_type(std::size_t element_bytes, std::int64_t row_size) {
+  if (row_size > INT_MAX)
+    throw std::invalid_argument(
+        fmt::format("MPI: a row of {} points exceeds a message's {} entries", row_size, INT_MAX));
+  MPI_Datatype t{};
+  MPI_Type_contiguous(int(row_size), element_type(element_bytes), &t);
+  return Datatype(t);
+}
+
+// Box `b` of an array of rows that holds the nodes [origin_a, origin_a + extent_a) of axes 0, 1.
+Datatype box_type(const Datatype& row, const Box& b, std::array<int, 2> origin,
+                  std::array<int, 2> extent) {
+  const int sizes[2] = {extent[0], extent[1]};
+  const int subsizes[2] = {b.end[0] - b.begin[0], b.end[1] - b.begin[1]};
+  const int starts[2] = {b.begin[0] - origin[0], b.begin[1] - origin[1]};
+  MPI_Datatype t{};
+  MPI_Type_create_subarray(2, sizes, subsizes, starts, MPI_ORDER_C, row.get(), &t);
+  return Datatype(t);
+}
+
+// Box `b` of a slab's stored array, and of the whole grid's.
+Datatype stored_box(const Datatype& row, const Box& b, const Slab& s) {
+  return box_type(row, b, s.stored_begin, {s.stored(0), s.stored(1)});
+}
+Datatype global_box(const Datatype& row, const Box& b, const SlabShape& shape) {
+  return box_type(row, b, {0, 0}, {shape.planes, shape.rows});
+}
 
 class MpiSlabComm final : public SlabComm {
  public:
@@ -72,38 +124,32 @@ class MpiSlabComm final : public SlabComm {
   int rank() const override { return rank_; }
   int ranks() const override { return ranks_; }
 
-  void start_exchange(void* values, std::size_t element_bytes, int planes, std::int64_t plane_size,
-                      int ghost) override {
+  // Rank q sends rank p the part of its owned box in p's ghost box j, tagged j, which p receives:
+  // both compute the same intersection.
+  void start_exchange(void* values, std::size_t element_bytes, const SlabShape& shape) override {
     if (!pending_.empty())
       throw std::logic_error("MPI: a ghost exchange started while another is in flight");
     if (ranks_ == 1) return;
-    plane_ = std::make_unique<PlaneType>(element_bytes, plane_size);
-    const PlaneType& plane = *plane_;
-    const Slab me = slab_of(planes, plane_size, ranks_, rank_, ghost);
-    auto* bytes = static_cast<char*>(values);
-    auto at = [&](int p) {
-      return bytes + std::size_t(p - me.stored_begin) * plane_size * element_bytes;
-    };
-    std::vector<MPI_Request>& requests = pending_;
+    const Slab me = slab_of(shape, ranks_, rank_);
+    const Datatype row = row_type(element_bytes, shape.row_size);
+    const std::array<Box, 4> mine = ghost_boxes(me);
     for (int q = 0; q < ranks_; ++q) {
       if (q == rank_) continue;
-      const Slab other = slab_of(planes, plane_size, ranks_, q, ghost);
-      // A lower rank's owned planes can only be ghosts above this rank's, and the other way.
-      const PlaneRange send = q > rank_
-                                  ? intersect(me.begin, me.end, other.stored_begin, other.begin)
-                                  : intersect(me.begin, me.end, other.end, other.stored_end);
-      const PlaneRange recv = q > rank_
-                                  ? intersect(other.begin, other.end, me.end, me.stored_end)
-                                  : intersect(other.begin, other.end, me.stored_begin, me.begin);
-      if (!recv.empty()) {
-        requests.emplace_back();
-        MPI_Irecv(at(recv.begin), recv.end - recv.begin, plane.get(), q, 0, MPI_COMM_WORLD,
-                  &requests.back());
-      }
-      if (!send.empty()) {
-        requests.emplace_back();
-        MPI_Isend(at(send.begin), send.end - send.begin, plane.get(), q, 0, MPI_COMM_WORLD,
-                  &requests.back());
+      const Slab other = slab_of(shape, ranks_, q);
+      const std::array<Box, 4> theirs = ghost_boxes(other);
+      for (int j = 0; j < 4; ++j) {
+        const Box recv = intersect(mine[std::size_t(j)], owned_box(other));
+        if (!recv.empty()) {
+          types_.push_back(stored_box(row, recv, me));
+          pending_.emplace_back();
+          MPI_Irecv(values, 1, types_.back().get(), q, j, MPI_COMM_WORLD, &pending_.back());
+        }
+        const Box send = intersect(theirs[std::size_t(j)], owned_box(me));
+        if (!send.empty()) {
+          types_.push_back(stored_box(row, send, me));
+          pending_.emplace_back();
+          MPI_Isend(values, 1, types_.back().get(), q, j, MPI_COMM_WORLD, &pending_.back());
+        }
       }
     }
   }
@@ -117,7 +163,7 @@ class MpiSlabComm final : public SlabComm {
   void finish_exchange() override {
     MPI_Waitall(int(pending_.size()), pending_.data(), MPI_STATUSES_IGNORE);
     pending_.clear();
-    plane_.reset();
+    types_.clear();
   }
 
   void max_all(std::span<double> v) override {
@@ -127,43 +173,46 @@ class MpiSlabComm final : public SlabComm {
     MPI_Allreduce(MPI_IN_PLACE, v.data(), int(v.size()), MPI_INT64_T, MPI_SUM, MPI_COMM_WORLD);
   }
 
-  void gather_owned(const void* values, std::size_t element_bytes, int planes,
-                    std::int64_t plane_size, int ghost, void* global) override {
-    const PlaneType plane(element_bytes, plane_size);
-    const Slab me = slab_of(planes, plane_size, ranks_, rank_, ghost);
-    const auto* mine = static_cast<const char*>(values) + me.owned_offset() * element_bytes;
+  void gather_owned(const void* values, std::size_t element_bytes, const SlabShape& shape,
+                    void* global) override {
+    const Datatype row = row_type(element_bytes, shape.row_size);
+    const Slab me = slab_of(shape, ranks_, rank_);
+    const Datatype mine = stored_box(row, owned_box(me), me);
     if (rank_ != 0) {
-      MPI_Send(mine, me.owned_planes(), plane.get(), 0, 1, MPI_COMM_WORLD);
+      MPI_Send(values, 1, mine.get(), 0, 1, MPI_COMM_WORLD);
       return;
     }
-    auto* out = static_cast<char*>(global);
-    std::copy_n(mine, me.owned_size() * element_bytes, out);
-    for (int q = 1; q < ranks_; ++q) {
-      const Slab other = slab_of(planes, plane_size, ranks_, q, ghost);
-      MPI_Recv(out + other.begin * plane_size * element_bytes, other.owned_planes(), plane.get(), q,
-               1, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    for (int q = 0; q < ranks_; ++q) {
+      const Datatype there = global_box(row, owned_box(slab_of(shape, ranks_, q)), shape);
+      if (q == 0)
+        MPI_Sendrecv(values, 1, mine.get(), 0, 1, global, 1, there.get(), 0, 1, MPI_COMM_WORLD,
+                     MPI_STATUS_IGNORE);
+      else
+        MPI_Recv(global, 1, there.get(), q, 1, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     }
   }
 
-  void gather_owned_to_all(const void* values, std::size_t element_bytes, int planes,
-                           std::int64_t plane_size, int ghost, void* global) override {
-    const PlaneType plane(element_bytes, plane_size);
-    const Slab me = slab_of(planes, plane_size, ranks_, rank_, ghost);
-    const auto n = std::size_t(ranks_);
-    std::vector<int> counts(n), starts(n);
-    for (int q = 0; q < ranks_; ++q) {
-      const Slab other = slab_of(planes, plane_size, ranks_, q, ghost);
-      counts[std::size_t(q)] = other.owned_planes(), starts[std::size_t(q)] = other.begin;
+  // Each rank's owned box broadcast from it in turn, straight into its place in `global`.
+  void gather_owned_to_all(const void* values, std::size_t element_bytes, const SlabShape& shape,
+                           void* global) override {
+    const Datatype row = row_type(element_bytes, shape.row_size);
+    const Slab me = slab_of(shape, ranks_, rank_);
+    {
+      const Datatype mine = stored_box(row, owned_box(me), me);
+      const Datatype there = global_box(row, owned_box(me), shape);
+      MPI_Sendrecv(values, 1, mine.get(), rank_, 2, global, 1, there.get(), rank_, 2,
+                   MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     }
-    MPI_Allgatherv(static_cast<const char*>(values) + me.owned_offset() * element_bytes,
-                   me.owned_planes(), plane.get(), global, counts.data(), starts.data(),
-                   plane.get(), MPI_COMM_WORLD);
+    for (int q = 0; q < ranks_; ++q) {
+      const Datatype there = global_box(row, owned_box(slab_of(shape, ranks_, q)), shape);
+      MPI_Bcast(global, 1, there.get(), q, MPI_COMM_WORLD);
+    }
   }
 
  private:
   int rank_ = 0, ranks_ = 1;
   std::vector<MPI_Request> pending_;  // the exchange in flight
-  std::unique_ptr<PlaneType> plane_;  // its plane type
+  std::deque<Datatype> types_;        // its messages' datatypes
 };
 
 }  // namespace

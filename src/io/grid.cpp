@@ -85,26 +85,46 @@ std::vector<std::int64_t> row_major_strides(const std::vector<Axis>& axes) {
 }
 
 GridBlock GridBlock::whole(const std::vector<Axis>& axes) {
-  return {0, 0, axes.empty() ? 0 : axes[0].points};
+  GridBlock b;
+  for (const Axis& a : axes) b.begin.push_back(0), b.end.push_back(a.points);
+  return b;
+}
+
+GridBlock GridBlock::planes(const std::vector<Axis>& axes, int axis, int first, int last) {
+  GridBlock b = whole(axes);
+  if (axis >= 0 && axis < int(axes.size()))
+    b.begin[std::size_t(axis)] = first, b.end[std::size_t(axis)] = last;
+  return b;
 }
 
 bool GridBlock::is_whole(const std::vector<Axis>& axes) const {
-  return begin == 0 && end == axes[std::size_t(axis)].points;
+  return *this == whole(axes);
 }
 
 std::int64_t GridBlock::points(const std::vector<Axis>& axes) const {
-  return point_count(axes) / axes[std::size_t(axis)].points * (end - begin);
+  std::int64_t n = 1;
+  for (std::size_t k = 0; k < axes.size() && k < begin.size() && k < end.size(); ++k)
+    n *= end[k] - begin[k];
+  return n;
+}
+
+std::vector<Axis> GridBlock::extents(const std::vector<Axis>& axes) const {
+  std::vector<Axis> out = axes;
+  for (std::size_t k = 0; k < out.size(); ++k) out[k].points = end[k] - begin[k];
+  return out;
 }
 
 void GridBlock::validate(const std::vector<Axis>& axes, const std::string& context) const {
-  if (axis < 0 || axis >= int(axes.size()))
-    throw std::invalid_argument(
-        fmt::format("{}: block axis {} is outside 0..{}", context, axis, int(axes.size()) - 1));
-  const int n = axes[std::size_t(axis)].points;
-  if (!(begin >= 0 && begin < end && end <= n))
-    throw std::invalid_argument(
-        fmt::format("{}: block planes [{}, {}) of axis '{}' are not within [0, {}) or empty",
-                    context, begin, end, axes[std::size_t(axis)].name, n));
+  if (begin.size() != axes.size() || end.size() != axes.size())
+    throw std::invalid_argument(fmt::format("{}: a block of {} ranges on a grid of rank {}",
+                                            context, begin.size(), axes.size()));
+  for (std::size_t k = 0; k < axes.size(); ++k) {
+    const int n = axes[k].points;
+    if (!(begin[k] >= 0 && begin[k] < end[k] && end[k] <= n))
+      throw std::invalid_argument(
+          fmt::format("{}: block nodes [{}, {}) of axis '{}' are not within [0, {}) or empty",
+                      context, begin[k], end[k], axes[k].name, n));
+  }
 }
 
 void validate_axes(const std::vector<Axis>& axes, const std::string& context) {

@@ -118,16 +118,16 @@ bool deflate_available() {
 }
 
 // Chunks of at most ~kChunkBytes: the fast axes are kept whole as long as they fit, the first
-// axis that does not fit is cut, and the slower ones get chunk length 1. Axis `one_plane` (-1:
-// none) gets chunk length 1 too: a file written in blocks of its planes, so that no chunk is
-// written twice (a compressed chunk rewritten takes new space in the file).
+// axis that does not fit is cut, and the slower ones get chunk length 1. The axes `one_node`
+// marks (none: empty) get chunk length 1 too: a file written in blocks cut along them, so that no
+// chunk is written twice (a compressed chunk rewritten takes new space in the file).
 std::vector<hsize_t> chunk_dims(const std::vector<hsize_t>& dims, hsize_t element_bytes,
-                                int one_plane) {
+                                const std::vector<bool>& one_node) {
   const hsize_t budget = std::max<hsize_t>(1, kChunkBytes / element_bytes);
   std::vector<hsize_t> chunk(dims.size(), 1);
   hsize_t product = 1;
   for (std::size_t k = dims.size(); k-- > 0;) {
-    if (int(k) == one_plane) continue;
+    if (k < one_node.size() && one_node[k]) continue;
     chunk[k] = std::min(dims[k], std::max<hsize_t>(1, budget / product));
     product *= chunk[k];
     if (chunk[k] < dims[k]) break;
@@ -148,14 +148,14 @@ void check_io(herr_t status, const std::string& what, const WriteErrors& errors)
 // Writes `array`, the block's values, into its part of dataset `dset` of shape `dims`.
 void write_block(hid_t dset, const std::vector<hsize_t>& dims, const ArrayRef& array,
                  const GridBlock& block, const std::string& what, const WriteErrors& errors) {
-  if (block.begin == 0 && hsize_t(block.end) == dims[std::size_t(block.axis)]) {
+  std::vector<hsize_t> start(dims.size(), 0), count = dims;
+  for (std::size_t k = 0; k < dims.size(); ++k)
+    start[k] = hsize_t(block.begin[k]), count[k] = hsize_t(block.end[k] - block.begin[k]);
+  if (count == dims) {
     check_io(H5Dwrite(dset, array.mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, array.data),
              what + ": cannot write data", errors);
     return;
   }
-  std::vector<hsize_t> start(dims.size(), 0), count = dims;
-  start[std::size_t(block.axis)] = hsize_t(block.begin);
-  count[std::size_t(block.axis)] = hsize_t(block.end - block.begin);
   Handle file_space(check(H5Dget_space(dset), what + ": H5Dget_space failed"), H5Sclose);
   check_status(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr,
                                    count.data(), nullptr),
@@ -176,8 +176,10 @@ void write_dataset(hid_t file, const std::vector<hsize_t>& dims, const ArrayRef&
                      what + ": cannot create dataspace"),
                H5Sclose);
   Handle dcpl(check(H5Pcreate(H5P_DATASET_CREATE), what + ": H5Pcreate failed"), H5Pclose);
-  const std::vector<hsize_t> chunk =
-      chunk_dims(dims, array.element_bytes, in_blocks ? block.axis : -1);
+  std::vector<bool> cut(dims.size(), false);
+  for (std::size_t k = 0; k < dims.size() && in_blocks; ++k)
+    cut[k] = hsize_t(block.end[k] - block.begin[k]) != dims[k];
+  const std::vector<hsize_t> chunk = chunk_dims(dims, array.element_bytes, cut);
   check_status(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()),
                what + ": cannot set chunking");
   // Byte shuffle before deflate: on a 50 M-point zone, 143 MB instead of 178 MB, and faster.
@@ -326,30 +328,53 @@ void write_value_file_impl(const std::string& path, const ValueFileContents& hea
   }
 }
 
-// The ranks' blocks, in rank order, must tile the planes of one axis.
+// The ranks' blocks must tile the grid: each within it, none overlapping another, their points
+// the grid's.
 void check_blocks(const std::string& path, const ValueFileContents& header, const GridBlock& block,
                   SlabComm& comm) {
   const int ranks = comm.ranks(), rank = comm.rank();
-  std::vector<std::int64_t> all(std::size_t(3 * ranks), 0);
-  const std::size_t mine = std::size_t(3 * rank);
-  all[mine] = block.axis;
-  all[mine + 1] = block.begin;
-  all[mine + 2] = block.end;
+  const std::size_t n = header.axes.size();
+  std::vector<std::int64_t> all(std::size_t(ranks) * 2 * n, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    all[(std::size_t(rank) * 2) * n + k] = block.begin[k];
+    all[(std::size_t(rank) * 2 + 1) * n + k] = block.end[k];
+  }
   comm.sum_all(all);
   check_on_all_ranks(&comm, [&] {
-    int next = 0;
+    auto range = [&](int r, std::size_t k) {
+      return std::pair{all[(std::size_t(r) * 2) * n + k], all[(std::size_t(r) * 2 + 1) * n + k]};
+    };
+    auto describe = [&](int r) {
+      std::string d;
+      for (std::size_t k = 0; k < n; ++k)
+        d += fmt::format("{}[{}, {})", k ? " x " : "", range(r, k).first, range(r, k).second);
+      return d;
+    };
+    std::int64_t total = 0;
     for (int r = 0; r < ranks; ++r) {
-      const std::int64_t axis = all[std::size_t(3 * r)], begin = all[std::size_t(3 * r + 1)],
-                         end = all[std::size_t(3 * r + 2)];
-      if (axis != block.axis || begin != next)
-        throw std::invalid_argument(fmt::format(
-            "{}: rank {}'s block (planes [{}, {}) of axis {}) does not follow rank {}'s", path, r,
-            begin, end, axis, r - 1));
-      next = int(end);
+      std::int64_t points = 1;
+      for (std::size_t k = 0; k < n; ++k) {
+        const auto [b, e] = range(r, k);
+        if (!(0 <= b && b < e && e <= header.axes[k].points))
+          throw std::invalid_argument(
+              fmt::format("{}: rank {}'s block {} is not within the grid", path, r, describe(r)));
+        points *= e - b;
+      }
+      total += points;
+      for (int q = 0; q < r; ++q) {
+        bool overlap = true;
+        for (std::size_t k = 0; k < n; ++k)
+          overlap = overlap && range(q, k).first < range(r, k).second &&
+                    range(r, k).first < range(q, k).second;
+        if (overlap)
+          throw std::invalid_argument(fmt::format("{}: rank {}'s block {} overlaps rank {}'s {}",
+                                                  path, r, describe(r), q, describe(q)));
+      }
     }
-    if (next != header.axes[std::size_t(block.axis)].points)
-      throw std::invalid_argument(fmt::format("{}: the ranks' blocks end at plane {} of {}", path,
-                                              next, header.axes[std::size_t(block.axis)].points));
+    if (total != point_count(header.axes))
+      throw std::invalid_argument(
+          fmt::format("{}: the ranks' blocks hold {} of the grid's {} points", path, total,
+                      point_count(header.axes)));
   });
 }
 

@@ -38,12 +38,12 @@ inline std::vector<double> gather_to_all(SlabComm* comm, const std::vector<doubl
   std::vector<std::int64_t> sizes(std::size_t(k), 0);
   sizes[std::size_t(comm->rank())] = std::int64_t(mine.size());
   comm->sum_all(sizes);
-  // One plane per rank, as long as the longest record list (slab_of: K planes on K ranks).
+  // One plane per rank, as long as the longest record list (slab_of: K planes on K ranks, uncut).
   const std::int64_t longest =
       std::max<std::int64_t>(1, *std::max_element(sizes.begin(), sizes.end()));
   std::vector<double> plane(std::size_t(longest), 0.0), all(std::size_t(k * longest));
   std::copy(mine.begin(), mine.end(), plane.begin());
-  comm->gather_owned_to_all(plane.data(), sizeof(double), k, longest, 0, all.data());
+  comm->gather_owned_to_all(plane.data(), sizeof(double), SlabShape{k, 1, longest, 0}, all.data());
   std::vector<double> out;
   for (int r = 0; r < k; ++r) {
     const auto first = all.begin() + std::ptrdiff_t(r * longest);

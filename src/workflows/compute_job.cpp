@@ -180,7 +180,7 @@ ComputeJobSummary run_compute_job(const ComputeJob& job, const ComputeJobEvents&
   out.zone = z.summary;
   if (z.summary.reason != StopReason::ReachedHorizon) return out;
   emit(events.message, indented(z.summary.report()));
-  // Each rank holds its planes of the results (z.block); they count the faces together, and
+  // Each rank holds its block of the results (z.block); they count the faces together, and
   // write the file together, one after the other.
   if (job.warn_boundary) {
     if (auto w = boundary_warning(sc, z.zone, z.block, comm, "zone", closed_faces(sc)))

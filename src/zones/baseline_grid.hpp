@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "hjzones/detail/line_box.hpp"
 #include "hjzones/grid.hpp"
 
 namespace hjzones::detail {
@@ -116,23 +117,23 @@ class BaselineLift {
       throw std::logic_error("BaselineLift: the baseline's grid lines are not the zone's");
   }
 
-  // Whether the first storage axes coincide: then a rank's slab of the baseline holds the planes
-  // its zone slab needs (no gather).
-  bool first_axis_copied() const { return rules_[0].copy_from == 0; }
+  // Whether storage axis a of the baseline copies the zone's axis a: then a rank's slab of the
+  // baseline, cut alike, holds the nodes of that axis its zone slab needs (no gather).
+  bool axis_copied(int a) const { return a + 1 < NB && rules_[std::size_t(a)].copy_from == a; }
 
   // The lifted values of one zone grid line (global indices `idx` of axes 0..NJ-2) into `o`;
-  // `base` holds the baseline grid's values from flat index `base_origin` on.
-  void lift_line(std::span<const float> base, std::int64_t base_origin,
+  // `base` holds the baseline grid's values as `layout` stores them (all of them, or a slab's).
+  void lift_line(std::span<const float> base, const LineBox<NB>& layout,
                  const std::array<int, NJ>& idx, float* o) const {
     const int n = zone_.points(NJ - 1);
-    std::int64_t offset = -base_origin;
+    std::int64_t offset = 0;
     std::array<std::int64_t, 2> up{};
     std::array<float, 2> w{};
     int m = 0;
     for (int b = 0; b + 1 < NB; ++b) {
       const Rule& r = rules_[b];
       if (r.copy_from >= 0) {
-        offset += idx[r.copy_from] * base_.stride(b);
+        offset += (idx[r.copy_from] - layout.stored_lo[b]) * layout.stride[b];
         continue;
       }
       const Axis& a = base_.axis(b);
@@ -151,8 +152,8 @@ class BaselineLift {
         below = std::min(int(std::floor(tc)), a.points - 2), above = below + 1;
         w[m] = float(tc - below);
       }
-      offset += below * base_.stride(b);
-      up[m++] = (above - below) * base_.stride(b);
+      offset += (below - layout.stored_lo[b]) * layout.stride[b];
+      up[m++] = (above - below) * layout.stride[b];
     }
     const float* v = base.data() + offset;
     if (m == 0) {

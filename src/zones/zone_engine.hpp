@@ -18,7 +18,10 @@
 #include <cstdint>
 #include <limits>
 #include <span>
+#include <string>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "baseline_grid.hpp"
 #include "baseline_model.hpp"
@@ -30,18 +33,17 @@
 
 namespace hjzones::detail {
 
-// Calls f(line of the stored array, global indices of axes 0..N-2) for every grid line of the
-// planes a slab stores (owned and ghost), lines shared among `threads` OpenMP threads.
+// Calls f(line of the stored array, global indices of axes 0..N-2) for every grid line a slab
+// stores (owned and ghost), lines shared among `threads` OpenMP threads.
 template <int N, class F>
 void for_each_stored_line(const Grid<N>& grid, const Slab& slab, int threads, F&& f) {
-  const std::int64_t per_plane = grid.stride(0) / grid.points(N - 1);
-  const std::int64_t first = slab.stored_begin * per_plane, last = slab.stored_end * per_plane;
+  const LineBox<N> box = slab_stored_lines(grid, slab);
+  const std::int64_t lines = box.lines();
 #pragma omp parallel for schedule(static) num_threads(threads)
-  for (std::int64_t line = first; line < last; ++line)
-    for_line_indices(grid, line, [&](const std::array<int, N>& idx) { f(line - first, idx); });
+  for (std::int64_t line = 0; line < lines; ++line) f(line, box.indices(line));
 }
 
-// Fills values[f] = level(point f) over the planes a slab stores, line by line, in parallel.
+// Fills values[f] = level(point f) over the nodes a slab stores, line by line, in parallel.
 template <int N, class F>
 void fill_grid(const Grid<N>& grid, const Slab& slab, const AxisTables<float, N>& tab, int threads,
                F&& level, std::span<float> values) {
@@ -127,9 +129,11 @@ class ZoneEngine {
         tab_(grid_),
         base_tab_(base_grid_),
         ego_tab_(ego_grid_),
-        slab_(slab_of_grid(grid_)),
-        base_slab_(slab_of_grid(base_grid_)),
-        ego_slab_(slab_of(ego_grid_.points(0), ego_grid_.stride(0), 1, 0, 0)),
+        slab_(slab_of_grid(grid_, "the zone's joint grid")),
+        // Without a baseline its grid is never split (nor may refuse the ranks).
+        base_slab_(opt.baseline ? slab_of_grid(base_grid_, "the baseline's grid")
+                                : slab_of(slab_shape(base_grid_, 0), 1, 0)),
+        ego_slab_(slab_of(slab_shape(ego_grid_, 0), 1, 0)),
         lift_(grid_, order, base_grid_, base_order, BaseReduction::matrix) {
     threads_ = team_size(sc_.solver.threads, "zone computation");
     if constexpr (path_capable) path_ = model.path_constrained();
@@ -143,6 +147,11 @@ class ZoneEngine {
     ZonePlan p;
     p.joint_points = grid_.size();
     p.ranks = opt_.comm ? opt_.comm->ranks() : 1;
+    if (p.ranks > 1)
+      p.split = slab_.split[1] > 1
+                    ? fmt::format("{} x {} ranges of {} x {}", slab_.split[0], slab_.split[1],
+                                  grid_.axis(0).name, grid_.axis(1).name)
+                    : fmt::format("{} ranges of {}", slab_.split[0], grid_.axis(0).name);
     p.ego_points = ego_grid_.size();
     const StepEstimate ego = estimate_steps(ego_grid_, model_.ego, sc_.solver, ego_problem());
     p.ego_steps = ego.steps;
@@ -209,8 +218,10 @@ class ZoneEngine {
       to_system_order(out.zone);
       to_system_order(out.baseline);
     }
-    out.block = GridBlock{opt_.comm ? order[0] : 0, opt_.comm ? slab_.begin : 0,
-                          opt_.comm ? slab_.end : system_grid_.points(0)};
+    out.block = GridBlock::whole(system_grid_.axis_list());
+    for (int a = 0; a < 2 && a + 1 < NJ; ++a)
+      out.block.begin[std::size_t(order[a])] = slab_.begin[a],
+      out.block.end[std::size_t(order[a])] = slab_.end[a];
     out.summary.wall_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return out;
@@ -224,14 +235,25 @@ class ZoneEngine {
     if constexpr (Base::free) heading = Solved::ego_heading_axis;
     return baseline_axes(joint, BaseReduction::matrix, Solved::axis_names, heading);
   }
-  // Whether each rank gathers the whole baseline to lift it onto its zone planes.
-  bool gathers() const { return opt_.comm && opt_.comm->ranks() > 1 && !lift_.first_axis_copied(); }
+  // Whether each rank gathers the whole baseline to lift it onto its zone slab: unless the
+  // baseline's slab holds the same nodes of the cut axes, which it copies from the zone's.
+  bool gathers() const {
+    if (!opt_.comm || opt_.comm->ranks() == 1) return false;
+    bool same = base_slab_.split == slab_.split;
+    for (int a = 0; a < 2; ++a) same = same && (slab_.split[a] == 1 || lift_.axis_copied(a));
+    return !same;
+  }
 
-  // The part of a grid this rank stores: all of it for one process, else its slab.
+  // The part of a grid this rank stores: all of it for one process, else its slab (a refusal
+  // names the grid, `what`).
   template <int R>
-  Slab slab_of_grid(const Grid<R>& g) const {
-    return opt_.comm ? solve_slab(g, sc_.solver, opt_.comm->ranks(), opt_.comm->rank())
-                     : slab_of(g.points(0), g.stride(0), 1, 0, 0);
+  Slab slab_of_grid(const Grid<R>& g, const char* what) const {
+    if (!opt_.comm) return slab_of(slab_shape(g, 0), 1, 0);
+    try {
+      return solve_slab(g, sc_.solver, opt_.comm->ranks(), opt_.comm->rank());
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(fmt::format("{}: {}", what, e.what()));
+    }
   }
 
   // solve() on this rank's slab.
@@ -251,31 +273,29 @@ class ZoneEngine {
     return a;
   }
 
-  // This rank's stored slab (storage_order, ghost planes included) -> its owned planes in the
-  // joint model's axis order (ZoneValues::block: the planes of system axis order[0]; the whole
-  // grid for one process): index sum_k idx_k * s_{order[k]}, s the row-major strides of the
-  // system grid's points with axis order[0] cut to the owned planes.
+  // This rank's stored slab (storage_order, ghosts included) -> its owned nodes in the joint
+  // model's axis order (ZoneValues::block: system axes order[0] and order[1] cut to the slab's
+  // owned nodes; the whole grid for one process): index sum_k (idx_k - begin_k) * s_{order[k]},
+  // s the row-major strides of the block's extents in the system's order.
   void to_system_order(std::vector<float>& v) const {
     if (v.empty()) return;
-    const int planes = slab_.owned_planes(), n = grid_.points(NJ - 1);
+    const int n = grid_.points(NJ - 1);
     std::array<std::int64_t, NJ> cut{}, s{};
     for (int k = 0; k < NJ; ++k) cut[k] = system_grid_.points(k);
-    cut[order[0]] = planes;
+    for (int a = 0; a < 2 && a + 1 < NJ; ++a) cut[order[a]] = slab_.owned(a);
     s[NJ - 1] = 1;
     for (int k = NJ - 2; k >= 0; --k) s[k] = s[k + 1] * cut[k + 1];
     std::vector<float> out(std::size_t(slab_.owned_size()));
-    const float* owned = v.data() + slab_.owned_offset();
-    const std::int64_t lines = slab_.owned_size() / n;
+    const LineBox<NJ> owned = slab_lines(grid_, slab_);
+    const std::int64_t lines = owned.lines();
 #pragma omp parallel for schedule(static) num_threads(threads_)
     for (std::int64_t line = 0; line < lines; ++line) {
-      std::int64_t f = 0, rest = line;  // line = sum_k idx_k (prod_{j > k, j < NJ - 1} n_j)
-      for (int k = NJ - 2; k >= 0; --k) {
-        const int nk = k == 0 ? planes : grid_.points(k);
-        f += (rest % nk) * s[order[k]];
-        rest /= nk;
-      }
+      const std::array<int, NJ> idx = owned.indices(line);
+      std::int64_t f = 0;
+      for (int k = 0; k + 1 < NJ; ++k) f += (idx[k] - owned.lo[k]) * s[order[k]];
       const std::int64_t last = s[order[NJ - 1]];
-      for (int i = 0; i < n; ++i) out[f + i * last] = owned[line * n + i];
+      const float* in = v.data() + owned.offset(idx);
+      for (int i = 0; i < n; ++i) out[f + i * last] = in[i];
     }
     v.swap(out);
   }
@@ -317,19 +337,20 @@ class ZoneEngine {
     return h;
   }
 
-  // The nodes of the arrays a phase's checkpoint holds: the phase's grid, its first axis cut to
-  // the planes this rank stores.
+  // The nodes of the arrays a phase's checkpoint holds: the phase's grid, its cut axes cut to
+  // the nodes this rank stores.
   std::vector<Axis> checkpoint_axes(const std::string& phase) const {
     return phase == "baseline" ? stored_part(base_grid_, base_slab_) : stored_part(grid_, slab_);
   }
   template <int R>
   static std::vector<Axis> stored_part(const Grid<R>& g, const Slab& s) {
     std::vector<Axis> axes = g.axis_list();
-    Axis& first = axes[0];
-    const double lower = first.coordinate(s.stored_begin),
-                 upper = first.coordinate(s.stored_end - 1);
-    if (s.stored_end - s.stored_begin < first.points)
-      first.lower = lower, first.upper = upper, first.points = s.stored_end - s.stored_begin;
+    for (int a = 0; a < 2 && a + 1 < R; ++a) {
+      Axis& cut = axes[std::size_t(a)];
+      const double lower = cut.coordinate(s.stored_begin[a]),
+                   upper = cut.coordinate(s.stored_end[a] - 1);
+      if (s.stored(a) < cut.points) cut.lower = lower, cut.upper = upper, cut.points = s.stored(a);
+    }
     return axes;
   }
 
@@ -598,7 +619,7 @@ class ZoneEngine {
   }
 
   // The free baseline `v` (this rank's slab of base_grid_) at the zone's stored nodes
-  // (baseline_grid.hpp), from the whole baseline gathered on every rank where the slabs' planes
+  // (baseline_grid.hpp), from the whole baseline gathered on every rank where the slabs' nodes
   // differ. A tube never lies above its target; the lift of a reduced baseline would, where it
   // interpolates a reduced coordinate across the target's minimum (the centre distance's, at
   // y_R = 0: on the lane change demo between the y_R nodes at -0.6 and 0.6 m, -4.82 m where the
@@ -607,17 +628,18 @@ class ZoneEngine {
     std::vector<float> all;
     if (gathers()) {
       all.resize(std::size_t(base_grid_.size()));
-      opt_.comm->gather_owned_to_all(v.data(), sizeof(float), base_grid_.points(0),
-                                     base_grid_.stride(0), ghost_width(sc_.solver.scheme),
+      opt_.comm->gather_owned_to_all(v.data(), sizeof(float),
+                                     slab_shape(base_grid_, ghost_width(sc_.solver.scheme)),
                                      all.data());
     }
     const std::span<const float> base = gathers() ? std::span<const float>(all) : v;
-    const std::int64_t origin = gathers() ? 0 : base_slab_.origin();
+    const LineBox<NB> layout =
+        gathers() ? LineBox<NB>::whole(base_grid_) : slab_stored_lines(base_grid_, base_slab_);
     const int n = grid_.points(NJ - 1);
     std::vector<float> out(std::size_t(slab_.stored_size()));
     for_each_stored_line(grid_, slab_, threads_, [&](std::int64_t line, const auto& idx) {
       float* o = out.data() + line * n;
-      lift_.lift_line(base, origin, idx, o);
+      lift_.lift_line(base, layout, idx, o);
       if constexpr (reduced) {
         Point<float, NJ> pt{};
         for (int k = 0; k + 1 < NJ; ++k) tab_.fill(pt, k, idx[k]);

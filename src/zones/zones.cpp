@@ -119,7 +119,7 @@ std::string ZonePlan::report() const {
       "plan: {} steps (joint dt {:.4g} s); peak memory at most {:.1f} MiB{} of {:.0f} MiB "
       "available",
       steps, joint_dt, planned_peak(*this) / mib,
-      ranks > 1 ? fmt::format(" per rank of {}", ranks) : "",
+      ranks > 1 ? fmt::format(" per rank of {} ({})", ranks, split) : "",
       double(available_memory_bytes()) / mib);
 }
 
@@ -179,8 +179,8 @@ void shift_by_margin(const Scenario& s, std::span<float> values, const ValueMarg
       }
     // The block's nodes: first[k] + node[k], node[k] in [0, count[k]).
     std::array<int, N> first{}, count{};
-    for (int k = 0; k < N; ++k) count[std::size_t(k)] = axes[std::size_t(k)].points;
-    first[std::size_t(b.axis)] = b.begin, count[std::size_t(b.axis)] = b.end - b.begin;
+    for (std::size_t k = 0; k < std::size_t(N); ++k)
+      first[k] = b.begin[k], count[k] = b.end[k] - b.begin[k];
     const std::int64_t outer = count[0], inner = points / outer;
 #pragma omp parallel for schedule(static)
     for (std::int64_t o = 0; o < outer; ++o) {
@@ -301,8 +301,7 @@ std::vector<BoundaryContact> boundary_contacts(const std::vector<Axis>& axes,
   if (std::int64_t(values.size()) != b.points(axes))
     throw std::invalid_argument(fmt::format("boundary contacts: {} values on a block of {} nodes",
                                             values.size(), b.points(axes)));
-  std::vector<Axis> block_axes = axes;  // for the block's points and strides
-  block_axes[std::size_t(b.axis)].points = b.end - b.begin;
+  const std::vector<Axis> block_axes = b.extents(axes);  // for the block's points and strides
   const std::vector<std::int64_t> stride = row_major_strides(block_axes);
   std::vector<BoundaryContact> out;
   for (std::size_t k = 0; k < axes.size(); ++k) {
@@ -310,7 +309,7 @@ std::vector<BoundaryContact> boundary_contacts(const std::vector<Axis>& axes,
         std::find(physical.begin(), physical.end(), axes[k].name) != physical.end())
       continue;
     std::int64_t lo = 0, hi = 0;
-    const int first = int(k) == b.axis ? b.begin : 0;
+    const int first = b.begin[k];
     for (std::size_t f = 0; f < values.size(); ++f) {
       const std::int64_t i = first + std::int64_t(f) / stride[k] % block_axes[k].points;
       if (values[f] > 0) continue;
@@ -330,7 +329,7 @@ std::vector<BoundaryContact> boundary_contacts(const std::vector<Axis>& axes,
   };
   for (const DifferenceAxis& d : differences) {
     const std::size_t p = index_of(d.plus), m = index_of(d.minus);
-    const int first_p = int(p) == b.axis ? b.begin : 0, first_m = int(m) == b.axis ? b.begin : 0;
+    const int first_p = b.begin[p], first_m = b.begin[m];
     const int last_p = axes[p].points - 1, last_m = axes[m].points - 1;
     std::int64_t lo = 0, hi = 0;
     for (std::size_t f = 0; f < values.size(); ++f) {

@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <span>
 #include <utility>
 #include <vector>
@@ -32,6 +33,7 @@
 
 #include "hjzones/axis_tables.hpp"
 #include "hjzones/boundary.hpp"
+#include "hjzones/detail/line_box.hpp"
 #include "hjzones/godunov.hpp"
 #include "hjzones/grid.hpp"
 #include "hjzones/line_function.hpp"
@@ -61,12 +63,6 @@ void for_each_line(const Grid<N>& grid, int threads, F&& f) {
   for (std::int64_t line = 0; line < lines; ++line)
     for_line_indices(grid, line, [&](const std::array<int, N>& idx) { f(line, idx); });
 }
-
-// Grid lines [first, last) of arrays whose entry 0 is the grid's flat index `origin` (a slab's
-// stored planes, slab.hpp); last = 0: every line, arrays that hold the whole grid.
-struct LineBlock {
-  std::int64_t first = 0, last = 0, origin = 0;
-};
 
 template <class T>
 struct StageCoefficients {
@@ -102,11 +98,11 @@ class StageKernel {
   static constexpr int w = 2 * g + 1;
 
  public:
-  // `lines`: the grid lines this kernel updates, and where its arrays start (a slab's, slab.hpp;
-  // by default every line of arrays that hold the whole grid).
+  // `lines`: the grid lines this kernel updates and how its arrays store them (a slab's,
+  // slab.hpp; by default every line of arrays that hold the whole grid).
   StageKernel(const Grid<N>& grid, const Sys& sys, const AxisTables<T, N>& tables,
               const std::array<T, N>& alpha, ReachMode mode, Boundary boundary, bool bounded,
-              LineBlock lines = {})
+              std::optional<LineBox<N>> lines = std::nullopt)
       : grid_(grid),
         sys_(sys),
         tab_(tables),
@@ -114,7 +110,7 @@ class StageKernel {
         cap_(mode == ReachMode::Tube ? T(0) : std::numeric_limits<T>::infinity()),
         n_(grid.points(N - 1)),
         bounded_(bounded),
-        block_(lines.last > 0 ? lines : LineBlock{0, grid.size() / n_, 0}) {
+        box_(lines ? *lines : LineBox<N>::whole(grid)) {
     for (int k = 0; k < N; ++k) inv_h_[k] = T(1.0 / grid.spacing(k));
     for (int k = 0; k + 1 < N; ++k) sources_[k] = stencil_sources(grid.axis(k), g, boundary);
     for (int m = 1; m <= g; ++m) {
@@ -129,17 +125,18 @@ class StageKernel {
   T run(const T* in, const T* base, T* out, const T* old, StageCoefficients<T> c, int threads,
         const LineFunction<T>* target = nullptr,
         const LineFunction<T>* constraint = nullptr) const {
-    return run_lines(block_.first, block_.last, in, base, out, old, c, threads, target, constraint);
+    return run_lines(box_, in, base, out, old, c, threads, target, constraint);
   }
+  const LineBox<N>& box() const { return box_; }
 
-  // run() on the grid lines [begin, end) of the kernel's block only (the same values there).
-  // `poll`, if given, is called every 64 lines by the team's first thread, the one that called
-  // run_lines (MPI_THREAD_FUNNELED: a ghost exchange in flight progresses meanwhile).
-  T run_lines(std::int64_t begin, std::int64_t end, const T* in, const T* base, T* out,
-              const T* old, StageCoefficients<T> c, int threads, const LineFunction<T>* target,
+  // run() on the lines of `part`, a part of the kernel's box (box().cut(..)), only (the same
+  // values there). `poll`, if given, is called every 64 lines by the team's first thread, the one
+  // that called run_lines (MPI_THREAD_FUNNELED: a ghost exchange in flight progresses meanwhile).
+  T run_lines(const LineBox<N>& part, const T* in, const T* base, T* out, const T* old,
+              StageCoefficients<T> c, int threads, const LineFunction<T>* target,
               const LineFunction<T>* constraint,
               const std::function<void()>* poll = nullptr) const {
-    const std::int64_t lines = end - begin;
+    const std::int64_t lines = part.lines();
     T change = 0;
     if (lines <= 0) return change;
 #pragma omp parallel num_threads(threads) reduction(max : change)
@@ -148,23 +145,22 @@ class StageKernel {
       // OpenMP's static schedule by hand: one contiguous block of lines per thread, whose line
       // indices advance like an odometer (no division per line).
       const int t = omp_get_thread_num(), nt = omp_get_num_threads();
-      const std::int64_t first = begin + lines * t / nt, last = begin + lines * (t + 1) / nt;
+      const std::int64_t first = lines * t / nt, last = lines * (t + 1) / nt;
       const std::function<void()>* my_poll = t == 0 ? poll : nullptr;
-      std::array<int, N> idx{};
-      if (first < last) for_line_indices(grid_, first, [&](const auto& i) { idx = i; });
+      std::array<int, N> idx = first < last ? part.indices(first) : std::array<int, N>{};
       for (std::int64_t line = first; line < last; ++line) {
         if (my_poll && (line - first) % 64 == 0) (*my_poll)();
-        change = std::max(change, process_line(line, idx, in, base, out, old, c, target, constraint,
-                                               scratch.data()));
-        for (int k = N - 2; k >= 0 && ++idx[k] == grid_.points(k); --k) idx[k] = 0;
+        change = std::max(
+            change, process_line(idx, in, base, out, old, c, target, constraint, scratch.data()));
+        part.advance(idx);
       }
     }
     return change;
   }
 
  private:
-  T process_line(std::int64_t line, const std::array<int, N>& idx, const T* in, const T* base,
-                 T* out, const T* old, StageCoefficients<T> c, const LineFunction<T>* target,
+  T process_line(const std::array<int, N>& idx, const T* in, const T* base, T* out, const T* old,
+                 StageCoefficients<T> c, const LineFunction<T>* target,
                  const LineFunction<T>* constraint, T* scratch) const {
     const int n = n_;
     T* dm = scratch;                  // dm[k * n + i]
@@ -173,14 +169,14 @@ class StageKernel {
     T* ext = ghosts + 2 * g * n;      // the contiguous line with g ghosts at each end
     T* lo = ext + 3 * n + 2 * g;      // after r and the target's line
     T* hi = lo + n;
-    const std::int64_t off = line * n - block_.origin;
+    const std::int64_t off = box_.offset(idx);
     const T* u = in + off;
     if (bounded_) std::copy_n(u, n, lo), std::copy_n(u, n, hi);
     Point<T, N> pt{};
     const T* lines[w];
     for (int k = 0; k + 1 < N; ++k) {
       tab_.fill(pt, k, idx[k]);
-      const std::int64_t sk = grid_.stride(k);
+      const std::int64_t sk = box_.stride[k];
       const StencilSource* src = sources_[k].data() + std::size_t(idx[k]) * w;
       int used_ghosts = 0;
       for (int j = 0; j < w; ++j) {
@@ -307,7 +303,7 @@ class StageKernel {
   std::array<T, N> inv_h_{};
   int n_;
   bool bounded_;
-  LineBlock block_;
+  LineBox<N> box_;
   std::array<std::vector<StencilSource>, N> sources_;  // axes 0..N-2
   // The contiguous axis' ghosts m = 1..g: [2 (m - 1)] below node 0, [2 (m - 1) + 1] above n - 1.
   std::array<BoundarySource, 2 * g> ghost_sources_;
