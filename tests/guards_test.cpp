@@ -182,5 +182,31 @@ TEST(Guards, GridsThatCannotFitAreRefusedBeforeAllocating) {
   EXPECT_LE(available_memory_bytes(), physical_memory_bytes());
 }
 
+// Ranks that share a machine: each fitting its memory alone is not enough, their plans together
+// must (the figures plan_zone sums over them under MPI; tests/mpi_zones_test.cpp).
+TEST(Guards, RanksThatShareAMachineMustFitItsMemoryTogether) {
+  const Scenario s = small_turn();
+  const double physical = double(physical_memory_bytes());
+  ZonePlan p;
+  p.joint_points = 1000;
+  p.ranks = 4;
+  p.peak_bytes = 0.4 * physical;  // each rank alone fits
+  p.machine_ranks = 4;
+  p.machine_peak_bytes = 4 * 0.4 * physical;
+  const std::string m = message_of([&] { check_zone_plan(p, s, {}); });
+  EXPECT_NE(m.find("on the 4 ranks that share this machine together, more than its"),
+            std::string::npos)
+      << m;
+  EXPECT_TRUE(p.exceeds_available_memory());
+  p.machine_ranks = 2;  // two machines of two ranks
+  p.machine_peak_bytes = 2 * 0.4 * physical;
+  EXPECT_NO_THROW(check_zone_plan(p, s, {}));
+  p.machine_ranks = 1;  // one rank per machine: its own figure, the machine sum unused
+  p.machine_peak_bytes = 0;
+  EXPECT_NO_THROW(check_zone_plan(p, s, {}));
+  EXPECT_NE(p.report().find("per rank of 4"), std::string::npos) << p.report();
+  EXPECT_EQ(p.report().find("on this machine"), std::string::npos) << p.report();
+}
+
 }  // namespace
 }  // namespace hjzones

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "grid_samples.hpp"
@@ -148,6 +149,30 @@ TEST(DistributedZones, APlanOverThePerRankLimitInOneProcessRunsOnSeveralRanks) {
     EXPECT_NE(std::string(e.what()).find("more than the limit"), std::string::npos) << e.what();
   }
   EXPECT_EQ(compute_zone(sc, split).summary.reason, StopReason::ReachedHorizon);
+}
+
+// The ranks' plans summed over their machine (mpirun here starts every rank on this one): its
+// ranks counted, and the sum between the ranks' arrays summed and those plus what each process
+// holds (the check on the sum: tests/guards_test.cpp).
+TEST(DistributedZones, ThePlanSumsTheRanksThatShareTheMachine) {
+  const Scenario sc = demo("turn90_demo", 0.1);
+  ZoneOptions split;
+  split.comm = test_comm;
+  const ZonePlan p = plan_zone(sc, split);
+  std::array<double, 1> resident{double(peak_resident_bytes())};  // the largest rank's
+  test_comm->max_all(resident);
+  std::array<std::int64_t, 1> arrays{std::int64_t(p.peak_bytes)};
+  test_comm->sum_all(arrays);
+  if (test_comm->ranks() == 1) {
+    EXPECT_EQ(p.machine_ranks, 1);
+    return;
+  }
+  EXPECT_EQ(p.machine_ranks, test_comm->ranks());
+  EXPECT_GE(p.machine_peak_bytes, double(arrays[0]));
+  EXPECT_LE(p.machine_peak_bytes, double(arrays[0]) + test_comm->ranks() * (resident[0] + 1));
+  EXPECT_NE(p.report().find(fmt::format("for the {} on this machine", test_comm->ranks())),
+            std::string::npos)
+      << p.report();
 }
 
 }  // namespace

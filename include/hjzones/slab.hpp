@@ -88,6 +88,10 @@ class SlabComm {
   // Element-wise maximum (sum) over the ranks, in place, the same result on every rank.
   virtual void max_all(std::span<double> values) = 0;
   virtual void sum_all(std::span<std::int64_t> values) = 0;
+  // Element-wise sum over the ranks that share this rank's machine (its memory), in place; the
+  // number of those ranks, this one included.
+  virtual void sum_on_machine(std::span<double> values) = 0;
+  virtual int ranks_on_machine() const = 0;
   // Rank 0 receives every rank's owned nodes into `global`, the whole grid's planes * rows *
   // row_size entries, row-major; the other ranks pass nullptr.
   virtual void gather_owned(const void* values, std::size_t element_bytes, const SlabShape& shape,

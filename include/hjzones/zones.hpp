@@ -91,21 +91,28 @@ struct ZonePlan {
   double baseline_steps = 0;  // 0 without a baseline
   double peak_bytes = 0;      // upper bound of the arrays held at once (this rank's)
   int ranks = 1;              // of a distributed computation (ZoneOptions::comm)
+  // The ranks that share this rank's machine (1 for one process) and their planned peaks (the
+  // arrays plus what each process holds already) summed: what the machine's memory must hold.
+  int machine_ranks = 1;
+  double machine_peak_bytes = 0;
   // How the ranks cut the joint grid (slab.hpp), e.g. "2 x 2 ranges of y_E x y_C"; empty for one
   // process.
   std::string split;
 
   // One line: the steps of each phase, the joint step, and the peak memory (the arrays plus what
-  // the process holds already) against the memory available now.
+  // the process holds already; with several ranks on this machine, theirs together) against the
+  // memory available now.
   std::string report() const;
-  // Whether that peak exceeds the memory available now (the computation may swap).
+  // Whether that peak (this machine's ranks' together) exceeds the memory available now (the
+  // computation may swap).
   bool exceeds_available_memory() const;
 };
-// Throws std::invalid_argument naming the field for invalid scenario or options.
+// Throws std::invalid_argument naming the field for invalid scenario or options. Collective with
+// options.comm: every rank calls it (the machine's figures are summed over its ranks).
 ZonePlan plan_zone(const Scenario& scenario, const ZoneOptions& options);
 // Throws std::invalid_argument with the figures when the plan needs more memory than the machine
-// has or than options.memory_per_rank_bytes, or more steps in a phase than the scenario's
-// solver.step_limit.
+// has (this rank's, or the ranks' on this machine together) or than
+// options.memory_per_rank_bytes, or more steps in a phase than the scenario's solver.step_limit.
 void check_zone_plan(const ZonePlan& plan, const Scenario& scenario, const ZoneOptions& options);
 
 // Computes the zone of a scenario on its grid (scenario.axes, joint order), its values lowered by

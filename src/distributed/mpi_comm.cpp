@@ -1,7 +1,8 @@
 // SlabComm over MPI: ghosts with non-blocking point-to-point messages, one per box of a
 // neighbour's ghosts, described by subarray datatypes so that a strided face of the second axis
 // needs no packing by hand (the requests kept between start_exchange and finish_exchange,
-// tested in between); reductions with MPI_Allreduce; the gathers with one message per rank.
+// tested in between); reductions with MPI_Allreduce (over one machine's ranks on the communicator
+// MPI_Comm_split_type gives); the gathers with one message per rank.
 #include "hjzones/mpi_comm.hpp"
 
 #include <mpi.h>
@@ -117,10 +118,21 @@ Datatype global_box(const Datatype& row, const Box& b, const SlabShape& shape) {
 
 class MpiSlabComm final : public SlabComm {
  public:
+  // The ranks of one machine: MPI's shared-memory split (one communicator per node).
   MpiSlabComm() {
     MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
     MPI_Comm_size(MPI_COMM_WORLD, &ranks_);
+    MPI_Comm_split_type(MPI_COMM_WORLD, MPI_COMM_TYPE_SHARED, rank_, MPI_INFO_NULL, &machine_);
+    MPI_Comm_size(machine_, &machine_ranks_);
   }
+  // Freed unless MPI has ended already (a comm outliving its MpiSession: MPI frees it then).
+  ~MpiSlabComm() override {
+    int finalized = 0;
+    MPI_Finalized(&finalized);
+    if (!finalized) MPI_Comm_free(&machine_);
+  }
+  MpiSlabComm(const MpiSlabComm&) = delete;
+  MpiSlabComm& operator=(const MpiSlabComm&) = delete;
   int rank() const override { return rank_; }
   int ranks() const override { return ranks_; }
 
@@ -172,6 +184,10 @@ class MpiSlabComm final : public SlabComm {
   void sum_all(std::span<std::int64_t> v) override {
     MPI_Allreduce(MPI_IN_PLACE, v.data(), int(v.size()), MPI_INT64_T, MPI_SUM, MPI_COMM_WORLD);
   }
+  void sum_on_machine(std::span<double> v) override {
+    MPI_Allreduce(MPI_IN_PLACE, v.data(), int(v.size()), MPI_DOUBLE, MPI_SUM, machine_);
+  }
+  int ranks_on_machine() const override { return machine_ranks_; }
 
   void gather_owned(const void* values, std::size_t element_bytes, const SlabShape& shape,
                     void* global) override {
@@ -211,6 +227,8 @@ class MpiSlabComm final : public SlabComm {
 
  private:
   int rank_ = 0, ranks_ = 1;
+  MPI_Comm machine_ = MPI_COMM_NULL;
+  int machine_ranks_ = 1;
   std::vector<MPI_Request> pending_;  // the exchange in flight
   std::deque<Datatype> types_;        // its messages' datatypes
 };

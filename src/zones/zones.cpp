@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <span>
 #include <stdexcept>
 #include <type_traits>
 #include <variant>
@@ -33,6 +34,10 @@ constexpr double mib = 1048576.0;
 double planned_peak(const ZonePlan& p) {
   return p.peak_bytes + double(peak_resident_bytes());
 }
+// What the machine's memory must hold: this process's planned peak, or its ranks' together.
+double machine_peak(const ZonePlan& p) {
+  return p.machine_ranks > 1 ? p.machine_peak_bytes : planned_peak(p);
+}
 }  // namespace
 
 void ZoneOptions::validate() const {
@@ -49,6 +54,13 @@ void check_zone_plan(const ZonePlan& p, const Scenario& s, const ZoneOptions& o)
   check_fits_in_memory(p.peak_bytes, fmt::format("the zone computation on {} joint and {} ego "
                                                  "grid points",
                                                  p.joint_points, p.ego_points));
+  if (p.machine_ranks > 1 && !(p.machine_peak_bytes <= double(physical_memory_bytes())))
+    throw std::invalid_argument(fmt::format(
+        "the zone computation on {} joint grid points needs {:.1f} MiB on the {} ranks that share "
+        "this machine together, more than its {:.1f} MiB; run fewer ranks on each machine (more "
+        "machines, or more threads per rank)",
+        p.joint_points, p.machine_peak_bytes / mib, p.machine_ranks,
+        double(physical_memory_bytes()) / mib));
   if (o.memory_per_rank_bytes > 0 && planned_peak(p) > o.memory_per_rank_bytes)
     throw std::invalid_argument(fmt::format(
         "the zone computation on {} joint grid points needs {:.1f} MiB {}, more than the limit of "
@@ -98,13 +110,33 @@ auto with_engine(const Scenario& scenario, const ZoneOptions& options, F&& f) {
 
 }  // namespace
 
+namespace {
+
+// The engine's plan with the machine's figures: every rank's planned peak summed over the ranks
+// that share its machine (collective; nothing here throws, so no rank leaves the others waiting).
+template <class Engine>
+ZonePlan machine_plan(const Engine& engine, SlabComm* comm) {
+  ZonePlan p = engine.plan();
+  if (comm && comm->ranks() > 1) {
+    double peak = planned_peak(p);
+    comm->sum_on_machine(std::span<double>(&peak, 1));
+    p.machine_ranks = comm->ranks_on_machine();
+    p.machine_peak_bytes = peak;
+  }
+  return p;
+}
+
+}  // namespace
+
 ZonePlan plan_zone(const Scenario& scenario, const ZoneOptions& options) {
-  return with_engine(scenario, options, [](const auto& engine) { return engine.plan(); });
+  return with_engine(scenario, options,
+                     [&](const auto& engine) { return machine_plan(engine, options.comm); });
 }
 
 ZoneValues compute_zone(const Scenario& scenario, const ZoneOptions& options) {
   return with_engine(scenario, options, [&](auto& engine) {
-    check_on_all_ranks(options.comm, [&] { check_zone_plan(engine.plan(), scenario, options); });
+    const ZonePlan plan = machine_plan(engine, options.comm);
+    check_on_all_ranks(options.comm, [&] { check_zone_plan(plan, scenario, options); });
     ZoneValues z = engine.run();
     if (z.summary.reason == StopReason::ReachedHorizon && !z.zone.empty())
       lower_values(scenario, z, scenario.zone_margin(), scenario.baseline_margin());
@@ -116,15 +148,18 @@ std::string ZonePlan::report() const {
   std::string steps = fmt::format("ego {:.0f}, zone {:.0f}", ego_steps, zone_steps);
   if (baseline_steps > 0) steps += fmt::format(", baseline {:.0f}", baseline_steps);
   return fmt::format(
-      "plan: {} steps (joint dt {:.4g} s); peak memory at most {:.1f} MiB{} of {:.0f} MiB "
+      "plan: {} steps (joint dt {:.4g} s); peak memory at most {:.1f} MiB{}{} of {:.0f} MiB "
       "available",
       steps, joint_dt, planned_peak(*this) / mib,
       ranks > 1 ? fmt::format(" per rank of {} ({})", ranks, split) : "",
+      machine_ranks > 1 ? fmt::format(", {:.1f} MiB for the {} on this machine",
+                                      machine_peak_bytes / mib, machine_ranks)
+                        : "",
       double(available_memory_bytes()) / mib);
 }
 
 bool ZonePlan::exceeds_available_memory() const {
-  return planned_peak(*this) > double(available_memory_bytes());
+  return machine_peak(*this) > double(available_memory_bytes());
 }
 
 std::string ZoneSummary::report() const {
