@@ -21,6 +21,7 @@
 #include "hjzones/solve.hpp"
 #include "hjzones/systems/air3d.hpp"
 #include "hjzones/systems/rail.hpp"
+#include "hjzones/systems/single_integrator.hpp"
 
 namespace hjzones {
 namespace {
@@ -156,6 +157,31 @@ TEST(DistributedSolve, Air3DTubeWithExtrapolatedFacesMatchesOneProcess) {
     if (comm->rank() == 0) {
       EXPECT_EQ(0, std::memcmp(all.data(), one.data(), one.size() * sizeof(double)));
     }
+  }
+}
+
+// A grid of rank 2 (its second axis the contiguous one, never cut): the first axis alone.
+TEST(DistributedSolve, SingleIntegratorOnAGridOfRankTwoMatchesOneProcess) {
+  const Grid<2> grid(
+      std::array<Axis, 2>{Axis{"x", "m", -2, 2, 23, false}, Axis{"y", "m", -2, 2, 19, false}});
+  const systems::SingleIntegrator sys;
+  const auto l = sample<float>(grid, [](auto x) { return std::hypot(x[0], x[1]) - 0.5; });
+  SchemeOptions opt;
+  opt.scheme = SpatialScheme::WENO5;
+  opt.rk_order = 3;
+  opt.threads = 1;
+  SolveProblem problem;
+  problem.mode = ReachMode::Tube;
+  problem.horizon = 0.5;
+  auto one = l;
+  solve(grid, sys, opt, problem, std::span<float>(one));
+  const Slab slab = solve_slab(grid, opt, comm->ranks(), comm->rank());
+  EXPECT_EQ(slab.split[1], 1);
+  auto mine = stored_part(l, grid, slab);
+  solve_distributed(grid, sys, opt, problem, std::span<float>(mine), *comm);
+  const auto all = gathered(grid, opt, mine);
+  if (comm->rank() == 0) {
+    EXPECT_EQ(0, std::memcmp(all.data(), one.data(), one.size() * sizeof(float)));
   }
 }
 

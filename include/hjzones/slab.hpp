@@ -76,7 +76,7 @@ class SlabComm {
     start_exchange(values, element_bytes, shape);
     finish_exchange();
   }
-  // The exchange in two halves, so that a rank computes while its planes travel. start_exchange
+  // The exchange in two halves, so that a rank computes while its ghosts travel. start_exchange
   // posts the messages and returns: until finish_exchange, the owned nodes that other ranks
   // store as ghosts (those within `ghost` nodes of the slab's faces) must keep their values, and
   // the ghosts, being written, must not be read. progress_exchange lets the library move

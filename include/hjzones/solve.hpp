@@ -200,7 +200,7 @@ std::int64_t count_non_finite(std::span<const T> v, int threads = 0) {
 namespace detail {
 
 // With `comm` (a distributed solve), `values` is this rank's stored slab (slab.hpp): its owned
-// planes are updated, its ghost planes refreshed from the neighbours after every stage, and every
+// nodes are updated, its ghosts refreshed from the neighbours after every stage, and every
 // decision (the step, stopping, a checkpoint, the change) is taken alike on all ranks.
 template <class Scheme, Dissipation D, class Sys, class T, int N>
 SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SchemeOptions& scheme,
@@ -238,18 +238,24 @@ SolveSummary solve_with(const Grid<N>& grid, const Sys& sys, const SchemeOptions
   const bool overlap = comm && comm->ranks() > 1;
   const detail::LineBox<N>& owned = kernel.box();
   // The interior [inner_begin_a, inner_end_a) of cut axis a = 0, 1: g nodes in from a face with
-  // a neighbour.
+  // a neighbour (axis 1 a line axis only from rank 3 on: a grid of rank 2 is cut along axis 0).
+  constexpr int cut_axes = N >= 3 ? 2 : 1;
   std::array<int, 2> inner_begin = slab.begin, inner_end = slab.end;
   const std::array<int, 2> nodes{shape.planes, shape.rows};
-  for (int a = 0; a < 2 && overlap; ++a) {
+  for (int a = 0; a < cut_axes && overlap; ++a) {
     if (slab.begin[a] > 0) inner_begin[a] = std::min(slab.end[a], slab.begin[a] + g);
     inner_end[a] = slab.end[a] < nodes[a] ? std::max(inner_begin[a], slab.end[a] - g) : slab.end[a];
   }
   const detail::LineBox<N> middle = owned.cut(0, inner_begin[0], inner_end[0]);
+  // The nodes [begin, end) of axis 1 within the middle; nothing when it is not a line axis.
+  auto along_1 = [&](int begin, int end) {
+    return cut_axes == 2 ? middle.cut(1, begin, end) : owned.cut(0, 0, 0);
+  };
   const std::array<detail::LineBox<N>, 4> faces{
       owned.cut(0, slab.begin[0], inner_begin[0]), owned.cut(0, inner_end[0], slab.end[0]),
-      middle.cut(1, slab.begin[1], inner_begin[1]), middle.cut(1, inner_end[1], slab.end[1])};
-  const detail::LineBox<N> interior = middle.cut(1, inner_begin[1], inner_end[1]);
+      along_1(slab.begin[1], inner_begin[1]), along_1(inner_end[1], slab.end[1])};
+  const detail::LineBox<N> interior =
+      cut_axes == 2 ? middle.cut(1, inner_begin[1], inner_end[1]) : middle;
   const std::function<void()> poll = [&] { comm->progress_exchange(); };
   auto stage = [&](const T* in, const T* base, T* out, const T* old, StageCoefficients<T> c,
                    const LineFunction<T>* target, const LineFunction<T>* constraint) {

@@ -176,7 +176,7 @@ class ZoneEngine {
     // J and B: this rank's stored part (the whole grid for one process).
     const double J = 4.0 * double(slab_.stored_size()), E = 4.0 * double(p.ego_points);
     const double B = 4.0 * double(base_slab_.stored_size());  // the baseline's own grid
-    // Each rank gathers the whole baseline to lift it when its slab is not the zone's planes.
+    // Each rank gathers the whole baseline to lift it when its slab does not hold the zone's nodes.
     const double gathered = gathers() ? 4.0 * double(base_grid_.size()) : 0;
     const double work = sc_.solver.rk_order == 3 ? 2 : 1, copies = opt_.on_checkpoint ? 1 : 0;
     const double ego_phase = E * (2 + work);
@@ -188,7 +188,7 @@ class ZoneEngine {
     const double baseline_phase = opt_.baseline ? std::max(B * (1 + work + copies), B + gathered) +
                                                       J * (1 + copies + (Base::free ? 1 : 0))
                                                 : 0;
-    // Every rank reorders its own planes of the results (the whole grid for one process).
+    // Every rank reorders its own block of the results (the whole grid for one process).
     const double datasets = opt_.baseline ? 2 : 1;
     const double reorder = J * (datasets + 1);
     // A resumed computation holds the checkpoint it continues from throughout.
@@ -499,7 +499,7 @@ class ZoneEngine {
       fill([&](int i) { return ego[i * last]; });
   }
 
-  // v = max(V_E lifted, G_col) over the planes this rank stores.
+  // v = max(V_E lifted, G_col) over the nodes this rank stores.
   void assign_target(std::span<const float> ve, std::span<float> v) const {
     const int n = grid_.points(NJ - 1);
     for_each_stored_line(grid_, slab_, threads_, [&](std::int64_t line, const auto& idx) {

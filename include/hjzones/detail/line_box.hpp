@@ -30,7 +30,8 @@ struct LineBox {
     for (int k = 0; k + 1 < N; ++k) n *= std::max(0, hi[k] - lo[k]);
     return n;
   }
-  // The same storage, axis k's nodes cut to [begin, end).
+  // The same storage, axis k's nodes cut to [begin, end) (k < N - 1: the contiguous axis is
+  // always whole).
   LineBox cut(int k, int begin, int end) const {
     LineBox b = *this;
     b.lo[k] = begin, b.hi[k] = end;
