@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # hjzones compute under mpirun: the lane change and emergency stop demos (a shortened horizon,
 # their grids as shipped; the turn's zone is compared on 2 and 4 ranks in mpi_zones_test.cpp) on
-# 3 ranks write the zone and baseline of one process bit for bit; SIGTERM to the job leaves one
-# checkpoint per rank, from which the same number of ranks resumes to the same file; verify,
-# falsify and calibrate on 3 ranks write the files of one process; a resume on
-# another number of ranks, a command that runs as one process, and more ranks than the first
-# axes hold are refused with a message.
+# 3 ranks write the zone and baseline of one process bit for bit, and so does the emergency stop
+# with a short first axis on 4 ranks (2 x 2 blocks); SIGTERM to the job leaves one checkpoint per
+# rank, from which the same number of ranks resumes to the same file (on 2 and on 2 x 2 ranks);
+# verify, falsify and calibrate on 3 ranks write the files of one process; a resume on another
+# number of ranks, a command that runs as one process, and more ranks than the first two axes
+# hold are refused with a message.
 set -euo pipefail
 cli="$1"
 mpiexec="$2"
@@ -120,6 +121,29 @@ else
   echo "note: the job finished before SIGTERM (rc $rc); resume not exercised"; cat "$dir/int"
 fi
 h5diff "$dir/long_one.h5" "$dir/long.h5" /value /value
+# The same on 4 ranks cutting two axes (y_E of 3 nodes: 2 x 2 blocks), the baseline too.
+sed 's/^horizon = .*/horizon = 4.0/' "$dir/short.toml" >"$dir/long_short.toml"
+"$cli" compute "$dir/long_short.toml" --baseline --threads 1 --quiet --out "$dir/ls_one.h5" \
+  >/dev/null 2>&1
+"$mpiexec" --oversubscribe -np 4 "$cli" compute "$dir/long_short.toml" --baseline --threads 1 \
+  --quiet --checkpoint-every 0 --out "$dir/ls.h5" >"$dir/int" 2>&1 &
+pid=$!
+wait_for_start "$dir/int"
+sleep 2
+kill -TERM "$pid"
+rc=0
+wait "$pid" || rc=$?
+if [ "$rc" -ne 0 ] && [ ! -e "$dir/ls.h5" ]; then
+  for r in 0 1 2 3; do test -s "$dir/ls.h5.checkpoint.rank${r}of4"; done
+  run 4 "$cli" compute "$dir/long_short.toml" --baseline --threads 1 --quiet --resume \
+    --out "$dir/ls.h5" >"$dir/res" 2>&1 || { cat "$dir/res"; exit 1; }
+  grep -q "resuming from" "$dir/res"
+  echo "compute: interrupted on 2 x 2 ranks, resumed = 1 process"
+else
+  echo "note: the 2 x 2 job finished before SIGTERM (rc $rc); resume not exercised"; cat "$dir/int"
+fi
+h5diff "$dir/ls_one.h5" "$dir/ls.h5" /value /value
+h5diff "$dir/ls_one.h5" "$dir/ls.h5" /baseline /baseline
 
 # Refusals, each on every rank at once (the job ends, none waits for another).
 if run 2 "$cli" volume "$dir/one.h5" >/dev/null 2>"$dir/err"; then
