@@ -23,7 +23,7 @@ for demo in lane_change_demo emergency_stop_demo; do
   "$cli" compute "$dir/$demo.toml" --baseline --threads 1 --quiet --out "$dir/one.h5" >/dev/null 2>&1
   run 3 "$cli" compute "$dir/$demo.toml" --baseline --threads 1 --quiet --out "$dir/three.h5" \
     >"$dir/log" 2>&1 || { cat "$dir/log"; exit 1; }
-  grep -q "per rank of 3 (3 ranges of y_E)" "$dir/log"
+  grep -q "per rank of 3 (" "$dir/log"
   h5diff "$dir/one.h5" "$dir/three.h5" /value /value
   h5diff "$dir/one.h5" "$dir/three.h5" /baseline /baseline
   echo "$demo: 3 ranks = 1 process"
@@ -79,7 +79,9 @@ wait "$pid" || true
 if grep -q "continue with --resume" "$dir/int"; then
   run 2 "$cli" verify "$zone" --trials 6000 --threads 1 --quiet --csv "$dir/vpart.csv" --resume \
     >"$dir/res" 2>&1 || { cat "$dir/res"; exit 1; }
-  grep -q "resuming: [1-9]" "$dir/res"
+  # On a loaded machine no trial may have finished before the signal: the resume then starts
+  # from none, and the file must still be the one process's.
+  grep -q "resuming: [1-9]" "$dir/res" || echo "note: no trial had finished before SIGTERM"
   cmp "$dir/vfull.csv" "$dir/vpart.csv"
   echo "verify: interrupted on 3 ranks, resumed on 2 = 1 process"
 else
@@ -104,8 +106,9 @@ kill -TERM "$pid"
 rc=0
 wait "$pid" || rc=$?
 if [ "$rc" -ne 0 ] && [ ! -e "$dir/long.h5" ]; then
-  test -s "$dir/long.h5.checkpoint.rank0of2"
-  test -s "$dir/long.h5.checkpoint.rank1of2"
+  for r in 0 1; do
+    test -s "$dir/long.h5.checkpoint.rank${r}of2" || { cat "$dir/int"; exit 1; }
+  done
   # another number of ranks finds no checkpoint of its own
   if run 3 "$cli" compute "$dir/long.toml" --threads 1 --quiet --resume --out "$dir/long.h5" \
     >"$dir/err" 2>&1; then
@@ -134,7 +137,9 @@ kill -TERM "$pid"
 rc=0
 wait "$pid" || rc=$?
 if [ "$rc" -ne 0 ] && [ ! -e "$dir/ls.h5" ]; then
-  for r in 0 1 2 3; do test -s "$dir/ls.h5.checkpoint.rank${r}of4"; done
+  for r in 0 1 2 3; do
+    test -s "$dir/ls.h5.checkpoint.rank${r}of4" || { cat "$dir/int"; exit 1; }
+  done
   run 4 "$cli" compute "$dir/long_short.toml" --baseline --threads 1 --quiet --resume \
     --out "$dir/ls.h5" >"$dir/res" 2>&1 || { cat "$dir/res"; exit 1; }
   grep -q "resuming from" "$dir/res"

@@ -85,26 +85,45 @@ TEST(Grid, CellMinimumIsTheMinimumOverEachCoarseCellByCoordinates) {
 }
 
 // The slabs of a distributed solve: every node of the first two axes owned by exactly one rank,
-// the ranks a P_0 x P_1 grid in row-major order (P_0 the ranks while the first axis has as many
-// nodes, else the largest divisor of them that fits), the ranges of a cut axis within one node of
-// each other, the stored ranges the owned ones and the g nodes beyond them.
+// the ranks a P_0 x P_1 grid in row-major order, P_0 x P_1 the feasible factorisation whose
+// largest rank stores the fewest nodes (found here by building every one), the ranges of a cut
+// axis within one node of each other, the stored ranges the owned ones and the g nodes beyond.
 TEST(Slab, RanksOwnEveryNodeOnceAndStoreTheirGhosts) {
   for (int planes : {1, 2, 4, 7, 13})
     for (int rows : {1, 3, 5})
       for (int ranks = 1; ranks <= 6; ++ranks)
         for (int ghost : {0, 2, 3}) {
           const SlabShape shape{planes, rows, 10, ghost};
-          int p0 = std::min(planes, ranks);
-          while (ranks % p0) --p0;
-          if (ranks / p0 > rows) {
+          // The largest rank's stored points of each feasible split, built rank by rank.
+          std::int64_t fewest = -1;
+          int best_p0 = 0;
+          for (int p0 = 1; p0 <= ranks; ++p0) {
+            if (ranks % p0 != 0 || p0 > planes || ranks / p0 > rows) continue;
+            const int p1 = ranks / p0;
+            std::int64_t most = 0;
+            for (int r = 0; r < ranks; ++r) {
+              const std::array<int, 2> n{planes, rows}, part{r / p1, r % p1}, p{p0, p1};
+              std::int64_t stored = 10;
+              for (int a = 0; a < 2; ++a) {
+                const int b = n[a] / p[a] * part[a] + std::min(part[a], n[a] % p[a]);
+                const int e = b + n[a] / p[a] + (part[a] < n[a] % p[a] ? 1 : 0);
+                stored *= std::min(n[a], e + ghost) - std::max(0, b - ghost);
+              }
+              most = std::max(most, stored);
+            }
+            if (fewest < 0 || most <= fewest) fewest = most, best_p0 = p0;
+          }
+          if (best_p0 == 0) {
             EXPECT_THROW(slab_of(shape, ranks, 0), std::invalid_argument);
             continue;
           }
           std::vector<int> owner(std::size_t(planes * rows), -1);
+          std::int64_t most = 0;
           for (int r = 0; r < ranks; ++r) {
             const Slab s = slab_of(shape, ranks, r);
-            ASSERT_EQ(s.split[0], p0) << planes << " x " << rows << " on " << ranks;
-            ASSERT_EQ(s.split[1], ranks / p0);
+            ASSERT_EQ(s.split[0], best_p0) << planes << " x " << rows << " on " << ranks;
+            ASSERT_EQ(s.split[1], ranks / best_p0);
+            most = std::max(most, s.stored_size());
             const std::array<int, 2> n{planes, rows};
             for (int a = 0; a < 2; ++a) {
               const int parts = s.split[a];
@@ -126,12 +145,13 @@ TEST(Slab, RanksOwnEveryNodeOnceAndStoreTheirGhosts) {
               EXPECT_EQ(s.owned_run(1) - s.owned_run(0), s.plane_stride());
             }
           }
+          EXPECT_EQ(most, fewest);
           // Rank r_0 P_1 + r_1 owns range r_0 of axis 0 and r_1 of axis 1, in order.
+          const int p1 = ranks / best_p0;
           for (int i = 0; i < planes; ++i)
             for (int j = 0; j < rows; ++j) {
               const int r = owner[std::size_t(i * rows + j)];
               ASSERT_GE(r, 0) << "node " << i << ", " << j << " owned by no rank";
-              const int p1 = ranks / p0;
               if (i > 0) {
                 EXPECT_GE(r / p1, owner[std::size_t((i - 1) * rows + j)] / p1);
               }
@@ -142,17 +162,18 @@ TEST(Slab, RanksOwnEveryNodeOnceAndStoreTheirGhosts) {
         }
 }
 
-// With one plane per rank or more the first axis alone is cut, as before the second could be.
-TEST(Slab, AFirstAxisLongEnoughIsTheOnlyOneCut) {
-  for (int ranks = 1; ranks <= 7; ++ranks) {
-    const Slab s = slab_of(SlabShape{7, 5, 10, 2}, ranks, ranks - 1);
-    EXPECT_EQ(s.split[0], ranks);
-    EXPECT_EQ(s.split[1], 1);
-    EXPECT_EQ(s.stored(1), 5);
-  }
-  // 8 ranks on 7 x 5: 7 does not divide 8, 4 does; 6 ranks on 4 x 5: 3 x 2.
-  EXPECT_EQ(slab_of(SlabShape{7, 5, 10, 2}, 8, 0).split, (std::array<int, 2>{4, 2}));
-  EXPECT_EQ(slab_of(SlabShape{4, 5, 10, 2}, 6, 0).split, (std::array<int, 2>{3, 2}));
+// The full lane change's y_E x y_C (15 x 23 nodes, ENO2's 2 ghosts): 4 ranks store 10 x 14 nodes
+// each as 2 x 2 (8 x 23 as 4 slabs of planes), 8 ranks 10 x 10 as 2 x 4; equal splits go to the
+// larger P_0; a periodic axis is never cut; K planes of one row on K ranks (the instruments'
+// gather) stay K slabs.
+TEST(Slab, TheSplitStoresTheFewestNodesOnItsLargestRank) {
+  const SlabShape lane{15, 23, 10, 2};
+  EXPECT_EQ(slab_of(lane, 4, 0).split, (std::array<int, 2>{2, 2}));
+  EXPECT_EQ(slab_of(lane, 8, 0).split, (std::array<int, 2>{2, 4}));
+  EXPECT_EQ(slab_of(SlabShape{4, 4, 10, 0}, 2, 0).split, (std::array<int, 2>{2, 1}));
+  EXPECT_EQ(slab_of(SlabShape{7, 5, 10, 0, {true, false}}, 5, 0).split, (std::array<int, 2>{1, 5}));
+  EXPECT_EQ(slab_of(SlabShape{7, 5, 10, 0, {false, true}}, 5, 0).split, (std::array<int, 2>{5, 1}));
+  EXPECT_EQ(slab_of(SlabShape{9, 1, 100, 0}, 9, 3).split, (std::array<int, 2>{9, 1}));
 }
 
 TEST(Slab, RanksTheFirstTwoAxesCannotHoldAreRefusedWithTheCountsThatFit) {
@@ -165,6 +186,13 @@ TEST(Slab, RanksTheFirstTwoAxesCannotHoldAreRefusedWithTheCountsThatFit) {
     EXPECT_NE(what.find("one of 1, 2, 3, 4, 6 ranks"), std::string::npos) << what;
   }
   EXPECT_THROW(slab_of(SlabShape{7, 1, 10, 2}, 8, 0), std::invalid_argument);
+  try {
+    slab_of(SlabShape{7, 5, 10, 2, {true, false}}, 6, 0);
+    FAIL() << "a periodic first axis cut";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("7 (periodic: never cut) x 5 nodes"), std::string::npos)
+        << e.what();
+  }
   EXPECT_THROW(slab_of(SlabShape{7, 1, 10, 2}, 2, 2), std::invalid_argument);
   EXPECT_THROW(slab_of(SlabShape{7, 1, 0, 2}, 2, 0), std::invalid_argument);
   EXPECT_THROW(slab_of(SlabShape{7, 0, 10, 2}, 2, 0), std::invalid_argument);

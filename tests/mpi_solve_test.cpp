@@ -61,13 +61,14 @@ std::vector<T> gathered(const Grid<N>& grid, const SchemeOptions& opt, const std
 }
 
 // A zone's joint system, stored permuted, with the first axis y_R split into slabs of 1 or 2
-// planes on 4 ranks (thinner than every scheme's ghost width but upwind1's).
+// planes on 4 ranks (thinner than every scheme's ghost width but upwind1's, whose 4 ranks store
+// least as 2 x 2 with psi_E).
 const Grid<6> rail_grid(std::array<Axis, 6>{
     Axis{"y_R", "m", -8, 8, 7, false}, Axis{"psi_E", "rad", -0.4, 2.0, 4, false},
     Axis{"psi_C", "rad", -pi, pi, 6, true}, Axis{"v_E", "m/s", 0, 10, 3, false},
     Axis{"v_C", "m/s", 0, 10, 4, false}, Axis{"x_R", "m", -10, 10, 9, false}});
 // The same with y_R of 3 nodes (an axis' fewest): on 4 ranks psi_E is cut too (2 x 2 ranges of 1
-// or 2 nodes).
+// or 2 nodes), for upwind1 on 2 and 3 ranks psi_E alone.
 const Grid<6> rail_grid_short(std::array<Axis, 6>{
     Axis{"y_R", "m", -8, 8, 3, false}, Axis{"psi_E", "rad", -0.4, 2.0, 4, false},
     Axis{"psi_C", "rad", -pi, pi, 6, true}, Axis{"v_E", "m/s", 0, 10, 3, false},
@@ -186,7 +187,7 @@ TEST(DistributedSolve, SingleIntegratorOnAGridOfRankTwoMatchesOneProcess) {
 }
 
 // Every stored entry holds its global flat index after the exchange, ghosts included, for slabs
-// thinner than the ghost width, along the first axis and, when it is short for the ranks, along
+// thinner than the ghost width, along the first axis and, when the split cuts it too, along
 // the second too (where the corners, ghosts along both, stay as they were: no stencil reads them).
 TEST(DistributedSolve, GhostExchangeFillsEveryStoredNodeFromItsOwner) {
   const double untouched = -1;
@@ -264,9 +265,7 @@ TEST(DistributedSolve, StopOnOneRankStopsAllAndTheirCheckpointsResumeBitForBit) 
   }
 }
 
-// The message names the axis; a first axis too short for the ranks gets its second cut, which
-// must not be periodic either.
-TEST(DistributedSolve, RefusesAPeriodicCutAxisAndAValuesArrayOfTheWrongSize) {
+TEST(DistributedSolve, RefusesAValuesArrayOfTheWrongSize) {
   SchemeOptions opt;
   SolveProblem problem;
   problem.horizon = 0.1;
@@ -277,26 +276,51 @@ TEST(DistributedSolve, RefusesAPeriodicCutAxisAndAValuesArrayOfTheWrongSize) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("slab of the grid"), std::string::npos) << e.what();
   }
-  if (comm->ranks() == 1) return;
+}
+
+// A periodic axis is never cut (its ghosts would wrap around to another rank's far face): with
+// a periodic first axis the ranks cut the second alone, with a periodic second the first alone,
+// bit for bit as one process; where the other axis' 3 nodes cannot hold them (4 ranks), they are
+// refused with the axes named.
+TEST(DistributedSolve, APeriodicAxisIsNeverCut) {
   const Axis psi{"psi", "rad", 0, 2 * pi, 16, true}, x{"x", "m", -6, 20, 3, false},
       y{"y", "m", -10, 10, 5, false};
   const Grid<3> periodic_first(std::array<Axis, 3>{psi, x, y}),
       periodic_second(std::array<Axis, 3>{x, psi, y});
-  auto refusal = [&](const Grid<3>& grid) {
-    std::vector<float> w(grid.size());
-    try {
-      solve_distributed(grid, systems::Air3D{}, opt, problem, std::span<float>(w), *comm);
-    } catch (const std::invalid_argument& e) {
-      return std::string(e.what());
+  SchemeOptions opt;
+  opt.threads = 1;
+  SolveProblem problem;
+  problem.horizon = 0.2;
+  for (const Grid<3>* grid : {&periodic_first, &periodic_second}) {
+    const bool first = grid == &periodic_first;
+    const auto l = sample<float>(
+        *grid, [](auto p) { return std::hypot(p[1], p[2]) - 4 + 0.5 * std::sin(p[0]); });
+    if (comm->ranks() > 3) {
+      std::vector<float> w(grid->size());
+      try {
+        solve_distributed(*grid, systems::Air3D{}, opt, problem, std::span<float>(w), *comm);
+        ADD_FAILURE() << "4 ranks accepted";
+      } catch (const std::invalid_argument& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find(first ? "16 (periodic: never cut) x 3 nodes; 4 ranks"
+                               : "3 x 16 (periodic: never cut) nodes; 4 ranks"),
+                  std::string::npos)
+            << m;
+        EXPECT_NE(m.find(first ? "psi, x" : "x, psi"), std::string::npos) << m;
+      }
+      continue;
     }
-    return std::string("accepted");
-  };
-  std::string m = refusal(periodic_first);
-  EXPECT_NE(m.find("cut the grid's axis 0 (psi) into"), std::string::npos) << m;
-  EXPECT_NE(m.find("periodic"), std::string::npos) << m;
-  if (slab_of(slab_shape(periodic_second, 0), comm->ranks(), 0).split[1] > 1) {  // 4 ranks: 2 x 2
-    m = refusal(periodic_second);
-    EXPECT_NE(m.find("cut the grid's axis 1 (psi) into"), std::string::npos) << m;
+    const Slab slab = solve_slab(*grid, opt, comm->ranks(), comm->rank());
+    EXPECT_EQ(slab.split[first ? 0 : 1], 1);
+    auto one = l;
+    solve(*grid, systems::Air3D{}, opt, problem, std::span<float>(one));
+    auto mine = stored_part(l, *grid, slab);
+    solve_distributed(*grid, systems::Air3D{}, opt, problem, std::span<float>(mine), *comm);
+    const auto all = gathered(*grid, opt, mine);
+    if (comm->rank() == 0) {
+      EXPECT_EQ(0, std::memcmp(all.data(), one.data(), one.size() * sizeof(float)))
+          << (first ? "periodic first axis" : "periodic second axis");
+    }
   }
 }
 

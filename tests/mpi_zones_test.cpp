@@ -101,8 +101,8 @@ TEST(DistributedZones, EmergencyStopDemoSweptMatchesOneProcessBitForBit) {
   expect_same_zone_on_every_rank_count(sc, ConvolutionMethod::Sweep, "stop");
 }
 
-// y_E, the first storage axis, of 3 nodes (an axis' fewest): on 4 ranks the second, y_C, is cut
-// too (2 x 2), for the zone and for the baseline lifted onto it.
+// y_E, the first storage axis, of 3 nodes (an axis' fewest): on 2 ranks the second, y_C, alone is
+// cut, on 4 both (2 x 2), for the zone and for the baseline lifted onto it.
 TEST(DistributedZones, EmergencyStopDemoWithAShortFirstAxisCutsTheSecondToo) {
   std::ifstream in(std::string(HJZONES_SCENARIO_DIR) + "/emergency_stop_demo.toml");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -458,7 +458,7 @@ TEST(ZoneFile, ReadsBackWhatWasWrittenAndRefusesALyingFile) {
 
 // A distributed computation's ranks each hold a block of the grid (GridBlock): the local margin
 // and the face counts on blocks of axis 1 (the axis the turn's ranks split first), and on blocks
-// of axes 1 and 0 (both cut, as when the first is short for the ranks), put together, are those
+// of axes 1 and 0 (both cut, as a split into pencils does), put together, are those
 // of the whole grid, node by node and face by face.
 TEST(Zones, MarginsAndFaceCountsOnBlocksAddUpToTheWholeGrids) {
   const Scenario s = parse_scenario(std::string(small_turn_file) + R"([collision]

@@ -1,11 +1,12 @@
 // A grid split into slabs, one per rank of a distributed solve, and what such a solve needs from
 // its communicator (without naming MPI; src/distributed/mpi_comm.cpp implements it over MPI).
 //
-// The grid's first axis is cut into ranges of planes, and when it has fewer nodes than the ranks
-// its second axis too (a slab is then a pencil of the first two axes): the ranks form a grid of
-// P_0 x P_1 (rank r = r_0 P_1 + r_1), rank r owns nodes [begin_a, end_a) of axis a = 0, 1 and all
-// of the others. It stores them and the g nodes on each side along each cut axis that the
-// scheme's stencil reads (its ghosts, owned by the neighbours; fewer at the grid's faces):
+// The grid's first two axes are cut into ranges: the ranks form a grid of P_0 x P_1 (rank
+// r = r_0 P_1 + r_1), rank r owns nodes [begin_a, end_a) of axis a = 0, 1 and all of the others
+// (a slab of planes when P_1 = 1, else a pencil). P_0 x P_1 is the factorisation of the ranks
+// whose largest rank stores the fewest nodes (ghosts included), cutting no periodic axis. It stores
+// them and the g nodes on each side along each cut axis that the scheme's stencil reads (its
+// ghosts, owned by the neighbours; fewer at the grid's faces):
 //   stored nodes [stored_begin_a, stored_end_a) = [max(0, begin_a - g), min(n_a, end_a + g)),
 // row-major with the cut extents (a row is the row_size = stride_1 points of one node of axis 1):
 //   local index of node (i_0, i_1, rest) = ((i_0 - stored_begin_0) m_1 + i_1 - stored_begin_1)
@@ -27,11 +28,13 @@ namespace hjzones {
 
 // What a split needs of a grid: the nodes of its first two axes (rows = 1 for a grid of rank 1 or
 // whose second axis is its contiguous one, which is never cut), the points per node of axis 1,
-// and the ghost width.
+// the ghost width, and which of the two axes are periodic (never cut: their ghosts would wrap
+// around to another rank's far face).
 struct SlabShape {
   int planes = 1, rows = 1;
   std::int64_t row_size = 1;
   int ghost = 0;
+  std::array<bool, 2> periodic{false, false};
 };
 
 struct Slab {
@@ -57,11 +60,12 @@ struct Slab {
   std::int64_t owned_run_size() const { return std::int64_t(owned(1)) * row_size; }
 };
 
-// Rank `rank`'s slab of `shape` split among `ranks` ranks: P_0 = ranks when the first axis has at
-// least as many nodes, else the largest divisor of `ranks` that is at most its nodes (with
-// ranks / P_0 at most the second axis'); along each cut axis the first n % P ranges hold one node
-// more than the others. Throws std::invalid_argument when no such split exists (a rank would own
-// no node) or an argument is out of range.
+// Rank `rank`'s slab of `shape` split among `ranks` ranks: among the P_0 x P_1 = ranks with
+// P_a at most axis a's nodes (1 for a periodic axis), the one whose largest rank stores the
+// fewest nodes, the larger P_0 among equals (fewer strided faces); along each cut axis the first
+// n % P ranges hold one node more than the others. Throws std::invalid_argument, with the rank
+// counts that fit, when no such split exists (a rank would own no node) or an argument is out of
+// range.
 Slab slab_of(const SlabShape& shape, int ranks, int rank);
 
 // The collective operations of a distributed solve. Every rank calls each one in the same order.

@@ -62,9 +62,13 @@ struct SolveHooks {
 template <int N>
 SlabShape slab_shape(const Grid<N>& grid, int ghost) {
   if constexpr (N >= 3)
-    return {grid.points(0), grid.points(1), grid.stride(1), ghost};
+    return {grid.points(0),
+            grid.points(1),
+            grid.stride(1),
+            ghost,
+            {grid.axis(0).periodic, grid.axis(1).periodic}};
   else
-    return {grid.points(0), 1, grid.stride(0), ghost};
+    return {grid.points(0), 1, grid.stride(0), ghost, {grid.axis(0).periodic, false}};
 }
 
 // The grid lines whose nodes `slab` owns, in its stored array (a grid of rank 1 is one line: its
@@ -416,30 +420,27 @@ requires System<Sys, T> &&(Sys::dimension == N) SolveSummary
 }
 
 // The slab of `grid` (slab.hpp) that rank `rank` of `ranks` stores in a distributed solve with
-// `scheme`: its ghosts are the scheme's ghost width. Throws std::invalid_argument when the ranks
-// do not fit the grid (slab_of) or would cut a periodic axis (its ghosts would wrap around to
-// another rank's far face).
+// `scheme`: its ghosts are the scheme's ghost width. Throws std::invalid_argument, naming the
+// axes, when the ranks do not fit the grid (slab_of; a periodic axis is never cut).
 template <int N>
 Slab solve_slab(const Grid<N>& grid, const SchemeOptions& scheme, int ranks, int rank) {
-  const Slab slab = slab_of(slab_shape(grid, ghost_width(scheme.scheme)), ranks, rank);
-  for (int a = 0; a < 2 && a + 1 < N; ++a)
-    if (slab.split[a] > 1 && grid.axis(a).periodic)
-      throw std::invalid_argument(fmt::format(
-          "solve: {} ranks cut the grid's axis {} ({}) into {} ranges, and it is periodic; a "
-          "distributed solve cuts its first axis, and its second when the first has fewer nodes "
-          "than the ranks, which must not be periodic",
-          ranks, a, grid.axis(a).name, slab.split[a]));
-  return slab;
+  try {
+    return slab_of(slab_shape(grid, ghost_width(scheme.scheme)), ranks, rank);
+  } catch (const std::invalid_argument& e) {
+    std::string axes = grid.axis(0).name;
+    if constexpr (N >= 3) axes += ", " + grid.axis(1).name;
+    throw std::invalid_argument(fmt::format("solve: {} (the first two axes: {})", e.what(), axes));
+  }
 }
 
-// solve() with the grid split among the ranks of `comm` along its first axis (and its second when
-// the first is short, slab.hpp): every rank calls it with the same arguments but `values`, its
+// solve() with the grid split among the ranks of `comm` along its first two axes (slab.hpp):
+// every rank calls it with the same arguments but `values`, its
 // stored slab (solve_slab(grid, scheme, comm.ranks(), comm.rank()): the target on its owned and
 // ghost nodes on entry, V on return). The owned nodes come out bit for bit as one process computes
 // them (the same per-node arithmetic; every reduction a maximum or an integer sum). The hooks run
 // on every rank, with global grid indices (target_line, constraint_line) and the rank's stored slab
 // (on_snapshot, on_checkpoint, both on every rank at once); a stop requested on any rank stops them
-// all. A cut axis may not be periodic, nor the grid of rank 1, when there are several ranks.
+// all. A periodic axis is never cut, and a grid of rank 1 not at all (one rank only).
 template <class Sys, class T, int N>
 requires System<Sys, T> &&(Sys::dimension == N) SolveSummary
     solve_distributed(const Grid<N>& grid, const Sys& sys, const SchemeOptions& scheme,

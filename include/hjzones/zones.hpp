@@ -76,8 +76,7 @@ struct ZoneValues {
   std::vector<float> baseline;  // empty unless requested
   // The nodes zone and baseline hold (grid.hpp), in the joint model's axis order: the whole grid
   // for one process; this rank's nodes of the axes the solve is split along for a distributed
-  // computation (the joint system's first stored axis, and its second when the first is short
-  // for the ranks; slab.hpp).
+  // computation (a block of the joint system's first two stored axes; slab.hpp).
   GridBlock block;
   ZoneSummary summary;
 };

@@ -1,6 +1,8 @@
 #include "hjzones/slab.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -19,6 +21,33 @@ void cut(int n, int parts, int part, int ghost, int& begin, int& end, int& store
   stored_end = std::min(n, end + ghost);
 }
 
+// The most nodes a range of an axis of n nodes cut into `parts` stores (its ghosts included).
+int largest_stored(int n, int parts, int ghost) {
+  int most = 0;
+  for (int part = 0; part < parts; ++part) {
+    int begin = 0, end = 0, stored_begin = 0, stored_end = 0;
+    cut(n, parts, part, ghost, begin, end, stored_begin, stored_end);
+    most = std::max(most, stored_end - stored_begin);
+  }
+  return most;
+}
+
+// The split P_0 x P_1 of `ranks` that stores the fewest nodes on its largest rank, the one with
+// the larger P_0 among equals; {0, 0} when none fits.
+std::array<int, 2> best_split(const SlabShape& shape, int ranks) {
+  std::array<int, 2> best{0, 0};
+  std::int64_t fewest = 0;
+  for (int p0 = 1; p0 <= ranks; ++p0) {
+    const int p1 = ranks / p0;
+    if (ranks % p0 != 0 || p0 > shape.planes || p1 > shape.rows) continue;
+    if ((p0 > 1 && shape.periodic[0]) || (p1 > 1 && shape.periodic[1])) continue;
+    const std::int64_t stored = std::int64_t(largest_stored(shape.planes, p0, shape.ghost)) *
+                                largest_stored(shape.rows, p1, shape.ghost);
+    if (best[0] == 0 || stored <= fewest) best = {p0, p1}, fewest = stored;
+  }
+  return best;
+}
+
 }  // namespace
 
 Slab slab_of(const SlabShape& shape, int ranks, int rank) {
@@ -29,31 +58,30 @@ Slab slab_of(const SlabShape& shape, int ranks, int rank) {
         fmt::format("slab_of: planes {}, rows {} and row_size {} must be positive, ghost {} not "
                     "negative",
                     shape.planes, shape.rows, shape.row_size, shape.ghost));
-  int p0 = std::min(ranks, shape.planes);
-  while (ranks % p0 != 0) --p0;
-  if (ranks / p0 > shape.rows) {
+  const std::array<int, 2> split = best_split(shape, ranks);
+  if (split[0] == 0) {
     std::string fits;
-    for (int k = 1; k <= 64 && k <= shape.planes * shape.rows; ++k) {
-      int d = std::min(k, shape.planes);
-      while (k % d != 0) --d;
-      if (k / d <= shape.rows) fits += (fits.empty() ? "" : ", ") + std::to_string(k);
-    }
+    for (int k = 1; k <= 64; ++k)
+      if (best_split(shape, k)[0] > 0) fits += (fits.empty() ? "" : ", ") + std::to_string(k);
+    auto nodes = [&](int a) {
+      return fmt::format("{}{}", a == 0 ? shape.planes : shape.rows,
+                         shape.periodic[std::size_t(a)] ? " (periodic: never cut)" : "");
+    };
     throw std::invalid_argument(fmt::format(
         "the grid's first two axes have {} x {} nodes; {} ranks would leave a rank without a "
-        "node: the first axis is cut into at most {} ranges and {} ranks need {} ranges of the "
-        "second (run with one of {}{} ranks)",
-        shape.planes, shape.rows, ranks, shape.planes, ranks, ranks / p0, fits,
-        shape.planes * shape.rows > 64 ? ", ..." : ""));
+        "node (a split of the ranks into P_0 x P_1 ranges of them; run with one of {}{} ranks)",
+        nodes(0), nodes(1), ranks, fits,
+        std::int64_t(shape.planes) * shape.rows > 64 ? ", ..." : ""));
   }
   Slab s;
   s.rank = rank;
   s.ranks = ranks;
-  s.split = {p0, ranks / p0};
+  s.split = split;
   s.row_size = shape.row_size;
-  cut(shape.planes, p0, rank / s.split[1], shape.ghost, s.begin[0], s.end[0], s.stored_begin[0],
+  cut(shape.planes, split[0], rank / split[1], shape.ghost, s.begin[0], s.end[0], s.stored_begin[0],
       s.stored_end[0]);
-  cut(shape.rows, s.split[1], rank % s.split[1], shape.ghost, s.begin[1], s.end[1],
-      s.stored_begin[1], s.stored_end[1]);
+  cut(shape.rows, split[1], rank % split[1], shape.ghost, s.begin[1], s.end[1], s.stored_begin[1],
+      s.stored_end[1]);
   return s;
 }
 
