@@ -94,21 +94,32 @@ wait_for_start() {  # up to 2 minutes: the set-up is slow on a loaded machine
   for _ in $(seq 1200); do grep -q "plan:" "$1" 2>/dev/null && return 0; sleep 0.1; done
   echo "the solve did not start"; cat "$1"; exit 1
 }
+# interrupted_compute K SECONDS OUT ARGS...: `compute ARGS --out OUT` on K ranks, SIGTERM SECONDS
+# after its plan line; succeeds when the job stopped with every rank's checkpoint and no OUT,
+# fails (with a note) when it finished first.
+interrupted_compute() {
+  local ranks=$1 after=$2 out=$3 rc=0
+  shift 3
+  # mpiexec itself in the background (not the function run: $! would be a subshell's).
+  "$mpiexec" --oversubscribe -np "$ranks" "$cli" compute "$@" --checkpoint-every 0 --out "$out" \
+    >"$dir/int" 2>&1 &
+  local pid=$!
+  wait_for_start "$dir/int"
+  sleep "$after"
+  kill -TERM "$pid"
+  wait "$pid" || rc=$?
+  if [ "$rc" -eq 0 ] || [ -e "$out" ]; then
+    echo "note: the job on $ranks ranks finished before SIGTERM (rc $rc); resume not exercised"
+    cat "$dir/int"
+    return 1
+  fi
+  for ((r = 0; r < ranks; r++)); do
+    test -s "$out.checkpoint.rank${r}of$ranks" || { cat "$dir/int"; exit 1; }
+  done
+}
 sed 's/^horizon = .*/horizon = 4.0/' "$scenarios/lane_change_demo.toml" >"$dir/long.toml"
 "$cli" compute "$dir/long.toml" --threads 1 --quiet --out "$dir/long_one.h5" >/dev/null 2>&1
-# mpiexec itself in the background (not the function: $! would be a subshell's).
-"$mpiexec" --oversubscribe -np 2 "$cli" compute "$dir/long.toml" --threads 1 --quiet \
-  --checkpoint-every 0 --out "$dir/long.h5" >"$dir/int" 2>&1 &
-pid=$!
-wait_for_start "$dir/int"
-sleep 1
-kill -TERM "$pid"
-rc=0
-wait "$pid" || rc=$?
-if [ "$rc" -ne 0 ] && [ ! -e "$dir/long.h5" ]; then
-  for r in 0 1; do
-    test -s "$dir/long.h5.checkpoint.rank${r}of2" || { cat "$dir/int"; exit 1; }
-  done
+if interrupted_compute 2 1 "$dir/long.h5" "$dir/long.toml" --threads 1 --quiet; then
   # another number of ranks finds no checkpoint of its own
   if run 3 "$cli" compute "$dir/long.toml" --threads 1 --quiet --resume --out "$dir/long.h5" \
     >"$dir/err" 2>&1; then
@@ -120,32 +131,17 @@ if [ "$rc" -ne 0 ] && [ ! -e "$dir/long.h5" ]; then
   grep -q "resuming from" "$dir/res"
   test ! -e "$dir/long.h5.checkpoint.rank0of2"
   test ! -e "$dir/long.h5.checkpoint.rank1of2"
-else
-  echo "note: the job finished before SIGTERM (rc $rc); resume not exercised"; cat "$dir/int"
 fi
 h5diff "$dir/long_one.h5" "$dir/long.h5" /value /value
 # The same on 4 ranks cutting two axes (y_E of 3 nodes: 2 x 2 blocks), the baseline too.
 sed 's/^horizon = .*/horizon = 4.0/' "$dir/short.toml" >"$dir/long_short.toml"
 "$cli" compute "$dir/long_short.toml" --baseline --threads 1 --quiet --out "$dir/ls_one.h5" \
   >/dev/null 2>&1
-"$mpiexec" --oversubscribe -np 4 "$cli" compute "$dir/long_short.toml" --baseline --threads 1 \
-  --quiet --checkpoint-every 0 --out "$dir/ls.h5" >"$dir/int" 2>&1 &
-pid=$!
-wait_for_start "$dir/int"
-sleep 2
-kill -TERM "$pid"
-rc=0
-wait "$pid" || rc=$?
-if [ "$rc" -ne 0 ] && [ ! -e "$dir/ls.h5" ]; then
-  for r in 0 1 2 3; do
-    test -s "$dir/ls.h5.checkpoint.rank${r}of4" || { cat "$dir/int"; exit 1; }
-  done
+if interrupted_compute 4 2 "$dir/ls.h5" "$dir/long_short.toml" --baseline --threads 1 --quiet; then
   run 4 "$cli" compute "$dir/long_short.toml" --baseline --threads 1 --quiet --resume \
     --out "$dir/ls.h5" >"$dir/res" 2>&1 || { cat "$dir/res"; exit 1; }
   grep -q "resuming from" "$dir/res"
   echo "compute: interrupted on 2 x 2 ranks, resumed = 1 process"
-else
-  echo "note: the 2 x 2 job finished before SIGTERM (rc $rc); resume not exercised"; cat "$dir/int"
 fi
 h5diff "$dir/ls_one.h5" "$dir/ls.h5" /value /value
 h5diff "$dir/ls_one.h5" "$dir/ls.h5" /baseline /baseline
