@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "hjzones/boundary.hpp"
+#include "hjzones/detail/whole_vectors.hpp"
 #include "hjzones/schemes.hpp"
 
 namespace hjzones {
@@ -169,6 +170,42 @@ void expect_line_kernels_match_point_kernels(T tol) {
 TEST(Derivatives, LineKernelsMatchPointKernels) {
   expect_line_kernels_match_point_kernels<double>(1e-13);
   expect_line_kernels_match_point_kernels<float>(2e-5f);
+}
+
+// The line kernels run in whole vectors, the last block moved back over the one before it
+// (detail/whole_vectors.hpp): on every line length, from shorter than one block to several
+// blocks and a remainder, each point gets its point kernel's value, and from one block on the
+// very bits it gets on a longer line (a point's value does not depend on where its line ends).
+TEST(Derivatives, LineKernelsCoverEveryPointOfEveryLineLength) {
+  Schemes::for_each([]<class S>() {
+    constexpr int g = S::ghost_width;
+    const auto d = random_line(80 + 2 * g, 11 + g);
+    const std::vector<float> u(d.begin(), d.end());
+    const float h = 0.05f;
+    const auto line_kernel = [&](int first, int n) {
+      const float* lines[2 * g + 1];
+      for (int j = 0; j <= 2 * g; ++j) lines[j] = u.data() + first + j;
+      std::vector<float> dm(n, NAN), dp(n, NAN);
+      S::derivatives_on_line(lines, n, 1 / h, dm.data(), dp.data());
+      return std::pair{dm, dp};
+    };
+    const auto [all_m, all_p] = line_kernel(0, 80);
+    for (int n = 1; n <= 40; ++n) {
+      const int first = 40 - n / 2;  // the line's nodes first .. first + n - 1 of the long one
+      const auto [dm, dp] = line_kernel(first, n);
+      for (int i = 0; i < n; ++i) {
+        std::array<float, 2 * g + 1> v;
+        std::copy_n(u.begin() + first + i, 2 * g + 1, v.begin());
+        const auto [pm, pp] = S::derivatives_at_point(v, h);
+        EXPECT_NEAR(dm[i], pm, 2e-5f / h) << S::name << " n = " << n << ", point " << i;
+        EXPECT_NEAR(dp[i], pp, 2e-5f / h) << S::name << " n = " << n << ", point " << i;
+        if (n >= detail::whole_vector_block) {
+          EXPECT_EQ(dm[i], all_m[first + i]) << S::name << " n = " << n << ", point " << i;
+          EXPECT_EQ(dp[i], all_p[first + i]) << S::name << " n = " << n << ", point " << i;
+        }
+      }
+    }
+  });
 }
 
 TEST(Derivatives, GhostExtrapolationGrowsAwayFromZero) {

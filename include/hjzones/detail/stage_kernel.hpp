@@ -34,6 +34,7 @@
 #include "hjzones/axis_tables.hpp"
 #include "hjzones/boundary.hpp"
 #include "hjzones/detail/line_box.hpp"
+#include "hjzones/detail/whole_vectors.hpp"
 #include "hjzones/godunov.hpp"
 #include "hjzones/grid.hpp"
 #include "hjzones/line_function.hpp"
@@ -206,42 +207,42 @@ class StageKernel {
     if (bounded_) widen_bounds(ext + g - 1, ext + g + 1, lo, hi);
 
     // The Hamiltonian and dissipation for the whole line, in a branch-free loop the compiler
-    // vectorises (the per-point Point is a copy, so iterations are independent).
+    // vectorises (the per-point Point is a copy, so iterations are independent), in whole
+    // vectors (r is no input).
     T* r = ext + n + 2 * g;
     const T *tx = tab_.x[N - 1].data(), *ts = tab_.sin[N - 1].data(), *tc = tab_.cos[N - 1].data();
-#if !defined(__clang__)  // clang has no ivdep (it reads the `GCC unroll` pragmas below)
-#pragma GCC ivdep
-#endif
-    for (int i = 0; i < n; ++i) {
-      Point<T, N> q;
+    for_each_point_in_whole_vectors(
+        n, [&](int i) __attribute__((always_inline)) {
+          Point<T, N> q;
 #pragma GCC unroll 8
-      for (int k = 0; k + 1 < N; ++k) q.x[k] = pt.x[k], q.sin[k] = pt.sin[k], q.cos[k] = pt.cos[k];
-      q.x[N - 1] = tx[i];
-      q.sin[N - 1] = ts[i];
-      q.cos[N - 1] = tc[i];
-      T rhs = 0;
-      if constexpr (D == Dissipation::Godunov) {
-        const std::array<RateRange<T>, N> rate = sys_.template rate_ranges<T>(q);
-        [&]<int... K>(std::integer_sequence<int, K...>) {
-          ((rhs += axis_flux<Sys, K>(rate[K], dm[K * n + i], dp[K * n + i])), ...);
-        }
-        (std::make_integer_sequence<int, N>{});
-      } else {
-        std::array<T, N> p;
+          for (int k = 0; k + 1 < N; ++k)
+            q.x[k] = pt.x[k], q.sin[k] = pt.sin[k], q.cos[k] = pt.cos[k];
+          q.x[N - 1] = tx[i];
+          q.sin[N - 1] = ts[i];
+          q.cos[N - 1] = tc[i];
+          T rhs = 0;
+          if constexpr (D == Dissipation::Godunov) {
+            const std::array<RateRange<T>, N> rate = sys_.template rate_ranges<T>(q);
+            [&]<int... K>(std::integer_sequence<int, K...>) {
+              ((rhs += axis_flux<Sys, K>(rate[K], dm[K * n + i], dp[K * n + i])), ...);
+            }
+            (std::make_integer_sequence<int, N>{});
+          } else {
+            std::array<T, N> p;
 #pragma GCC unroll 8
-        for (int k = 0; k < N; ++k) p[k] = T(0.5) * (dm[k * n + i] + dp[k * n + i]);
-        rhs = sys_.template hamiltonian<T>(q, p);
-      }
-      if constexpr (D == Dissipation::GlobalLF) {
+            for (int k = 0; k < N; ++k) p[k] = T(0.5) * (dm[k * n + i] + dp[k * n + i]);
+            rhs = sys_.template hamiltonian<T>(q, p);
+          }
+          if constexpr (D == Dissipation::GlobalLF) {
 #pragma GCC unroll 8
-        for (int k = 0; k < N; ++k) rhs += alpha_[k] * T(0.5) * (dp[k * n + i] - dm[k * n + i]);
-      } else if constexpr (D == Dissipation::LocalLF) {
-        const std::array<T, N> a = sys_.template partial_bounds<T>(q);
+            for (int k = 0; k < N; ++k) rhs += alpha_[k] * T(0.5) * (dp[k * n + i] - dm[k * n + i]);
+          } else if constexpr (D == Dissipation::LocalLF) {
+            const std::array<T, N> a = sys_.template partial_bounds<T>(q);
 #pragma GCC unroll 8
-        for (int k = 0; k < N; ++k) rhs += a[k] * T(0.5) * (dp[k * n + i] - dm[k * n + i]);
-      }
-      r[i] = std::min(rhs, cap_);
-    }
+            for (int k = 0; k < N; ++k) rhs += a[k] * T(0.5) * (dp[k * n + i] - dm[k * n + i]);
+          }
+          r[i] = std::min(rhs, cap_);
+        });
     // The Runge-Kutta combination, in r; `out` may be `base` or `old` (in place), never `in`,
     // so it is written last.
     const T* b = base + off;

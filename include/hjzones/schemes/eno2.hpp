@@ -11,6 +11,7 @@
 #include <string_view>
 #include <utility>
 
+#include "hjzones/detail/whole_vectors.hpp"
 #include "hjzones/solver_options.hpp"
 
 namespace hjzones::schemes {
@@ -33,20 +34,20 @@ struct ENO2 {
   }
 
   // (Dm, Dp) for a whole line: lines[j][i] = u_{i + j - 2}, j = 0..4 (the layout schemes.hpp
-  // explains). Unit-stride and vectorised.
+  // explains). Unit-stride, in whole vectors (detail/whole_vectors.hpp).
   template <class T>
   static void derivatives_on_line(const T* const* lines, int n, T inv_h, T* __restrict dm,
                                   T* __restrict dp) {
     const T *um2 = lines[0], *um1 = lines[1], *u0 = lines[2], *up1 = lines[3], *up2 = lines[4];
     const T half = T(0.5) * inv_h;
-#pragma omp simd
-    for (int i = 0; i < n; ++i) {
-      const T qm = u0[i] - 2 * um1[i] + um2[i];  // Q_{i-1}
-      const T q0 = up1[i] - 2 * u0[i] + um1[i];  // Q_i
-      const T qp = up2[i] - 2 * up1[i] + u0[i];  // Q_{i+1}
-      dm[i] = (u0[i] - um1[i]) * inv_h + minmod_abs(qm, q0) * half;
-      dp[i] = (up1[i] - u0[i]) * inv_h - minmod_abs(q0, qp) * half;
-    }
+    detail::for_each_point_in_whole_vectors(
+        n, [&](int i) __attribute__((always_inline)) {
+          const T qm = u0[i] - 2 * um1[i] + um2[i];  // Q_{i-1}
+          const T q0 = up1[i] - 2 * u0[i] + um1[i];  // Q_i
+          const T qp = up2[i] - 2 * up1[i] + u0[i];  // Q_{i+1}
+          dm[i] = (u0[i] - um1[i]) * inv_h + minmod_abs(qm, q0) * half;
+          dp[i] = (up1[i] - u0[i]) * inv_h - minmod_abs(q0, qp) * half;
+        });
   }
 
   // (Dm, Dp) at one point from v[o + 2] = u_{i+o}, o = -2..2: the plain formula.

@@ -16,6 +16,7 @@
 #include <string_view>
 #include <utility>
 
+#include "hjzones/detail/whole_vectors.hpp"
 #include "hjzones/solver_options.hpp"
 
 namespace hjzones::schemes {
@@ -52,20 +53,20 @@ struct WENO5 {
   }
 
   // (Dm, Dp) for a whole line: lines[j][i] = u_{i + j - 3}, j = 0..6 (the layout schemes.hpp
-  // explains). Unit-stride and vectorised.
+  // explains). Unit-stride, in whole vectors (detail/whole_vectors.hpp).
   template <class T>
   static void derivatives_on_line(const T* const* lines, int n, T inv_h, T* __restrict dm,
                                   T* __restrict dp) {
     const T *um3 = lines[0], *um2 = lines[1], *um1 = lines[2], *u0 = lines[3];
     const T *up1 = lines[4], *up2 = lines[5], *up3 = lines[6];
-#pragma omp simd
-    for (int i = 0; i < n; ++i) {
-      const T d1 = (um2[i] - um3[i]) * inv_h, d2 = (um1[i] - um2[i]) * inv_h;
-      const T d3 = (u0[i] - um1[i]) * inv_h, d4 = (up1[i] - u0[i]) * inv_h;
-      const T d5 = (up2[i] - up1[i]) * inv_h, d6 = (up3[i] - up2[i]) * inv_h;
-      dm[i] = approximation(d1, d2, d3, d4, d5);
-      dp[i] = approximation(d6, d5, d4, d3, d2);
-    }
+    detail::for_each_point_in_whole_vectors(
+        n, [&](int i) __attribute__((always_inline)) {
+          const T d1 = (um2[i] - um3[i]) * inv_h, d2 = (um1[i] - um2[i]) * inv_h;
+          const T d3 = (u0[i] - um1[i]) * inv_h, d4 = (up1[i] - u0[i]) * inv_h;
+          const T d5 = (up2[i] - up1[i]) * inv_h, d6 = (up3[i] - up2[i]) * inv_h;
+          dm[i] = approximation(d1, d2, d3, d4, d5);
+          dp[i] = approximation(d6, d5, d4, d3, d2);
+        });
   }
 
   // (Dm, Dp) at one point from v[o + 3] = u_{i+o}, o = -3..3: the plain formula.
