@@ -11,8 +11,13 @@
 
 namespace hjzones::detail {
 
-// 16 floats: one AVX-512 vector, two AVX2 vectors.
+// One vector of floats: 16 with AVX-512, else 8 (AVX2; two SSE vectors). A block of two AVX2
+// vectors would compute 64 points for a 52-node line where 8 compute 56.
+#if defined(__AVX512F__)
 inline constexpr int whole_vector_block = 16;
+#else
+inline constexpr int whole_vector_block = 8;
+#endif
 
 template <class Body>
 [[gnu::always_inline]] inline void for_each_point_in_whole_vectors(int n, Body&& body) {
