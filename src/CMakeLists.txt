@@ -26,6 +26,7 @@ endfunction()
 hjzones_room(hjzones_io
   io/aligned_array.cpp
   io/arguments.cpp
+  io/chunk_filters.cpp
   io/grid.cpp
   io/grid_interpolator.cpp
   io/hdf5_write_driver.cpp
@@ -41,7 +42,7 @@ hjzones_room(hjzones_io
   io/value_margin.cpp
 )
 target_include_directories(hjzones_io SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
-target_link_libraries(hjzones_io PUBLIC OpenMP::OpenMP_CXX fmt::fmt ${HDF5_C_LIBRARIES})
+target_link_libraries(hjzones_io PUBLIC OpenMP::OpenMP_CXX fmt::fmt ${HDF5_C_LIBRARIES} PRIVATE ZLIB::ZLIB)
 target_compile_definitions(hjzones_io PUBLIC HJZONES_VERSION="${PROJECT_VERSION}")
 
 hjzones_room(hjzones_solver solver/solve_summary.cpp)

@@ -1,6 +1,7 @@
 #include "hjzones/value_file.hpp"
 
 #include <hdf5.h>
+#include <omp.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -356,6 +357,77 @@ TEST_F(ValueFileTest, LargeArrayIsChunkedAndCompressed) {
   H5Pclose(dcpl);
   H5Dclose(d);
   H5Fclose(f);
+}
+
+// Every stored chunk of `dataset` in `path`: its offset and its filtered bytes, as HDF5 reads
+// them raw (H5Dread_chunk, no filter undone).
+std::map<std::vector<hsize_t>, std::vector<unsigned char>> raw_chunks(const std::string& path,
+                                                                      const char* dataset) {
+  std::map<std::vector<hsize_t>, std::vector<unsigned char>> out;
+  const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  const hid_t d = H5Dopen2(f, dataset, H5P_DEFAULT);
+  const hid_t space = H5Dget_space(d);
+  const int rank = H5Sget_simple_extent_ndims(space);
+  hsize_t chunks = 0;
+  EXPECT_GE(H5Dget_num_chunks(d, space, &chunks), 0);
+  for (hsize_t i = 0; i < chunks; ++i) {
+    std::vector<hsize_t> offset(std::size_t(rank), 0);
+    unsigned mask = 0;
+    haddr_t addr = 0;
+    hsize_t size = 0;
+    EXPECT_GE(H5Dget_chunk_info(d, space, i, offset.data(), &mask, &addr, &size), 0);
+    std::vector<unsigned char> bytes(size);
+    uint32_t read_mask = 0;
+    EXPECT_GE(H5Dread_chunk(d, H5P_DEFAULT, offset.data(), &read_mask, bytes.data()), 0);
+    EXPECT_EQ(read_mask, 0u);  // every filter applied
+    out[offset] = std::move(bytes);
+  }
+  H5Sclose(space);
+  H5Dclose(d);
+  H5Fclose(f);
+  return out;
+}
+
+// The writer filters the chunks of a whole dataset itself, on every thread, and hands them to
+// HDF5 as they are stored: each chunk must be the bytes HDF5's own shuffle, deflate and Fletcher32
+// make of it (a file written with H5Dwrite and the same creation properties), for chunks that
+// hold a run of the slowest axis (a partial last one included) or of the second, with 1 and 2
+// threads; and the values must read back through HDF5's filters, which check the checksum.
+TEST_F(ValueFileTest, ChunksAreTheBytesHdf5sFiltersMake) {
+  const std::vector<std::vector<int>> shapes = {{70, 60, 70}, {3, 200, 1000}};
+  for (const std::vector<int>& shape : shapes) {
+    ValueFileContents h;
+    h.axes = {Axis{"a", "", 0, 1, shape[0], false}, Axis{"b", "", 0, 1, shape[1], false},
+              Axis{"c", "", 0, 1, shape[2], false}};
+    std::vector<float> v(static_cast<std::size_t>(shape[0]) * shape[1] * shape[2]);
+    for (std::size_t i = 0; i < v.size(); ++i)
+      v[i] = std::sin(0.0007f * static_cast<float>(i)) * 30.0f + static_cast<float>(i % 7);
+    std::map<std::vector<hsize_t>, std::vector<unsigned char>> first;
+    for (int threads : {1, 2}) {
+      const int before = omp_get_max_threads();
+      omp_set_num_threads(threads);
+      const std::string path = file("chunks.h5");
+      hjzones::write_value_file(path, h, FloatArrays{{"value", v}});
+      omp_set_num_threads(before);
+      EXPECT_EQ(hjzones::read_value_dataset(path, "value"), v);
+      const auto ours = raw_chunks(path, "value");
+      if (threads == 1) first = ours;
+      EXPECT_EQ(ours, first) << "threads " << threads;
+
+      // The same array through H5Dwrite, with the creation properties of our dataset.
+      const std::string ref = file("chunks_hdf5.h5");
+      const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+      const hid_t d = H5Dopen2(f, "value", H5P_DEFAULT);
+      const hid_t dcpl = H5Dget_create_plist(d), space = H5Dget_space(d);
+      const hid_t g = H5Fcreate(ref.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+      const hid_t e = H5Dcreate2(g, "value", H5T_IEEE_F32LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+      ASSERT_GE(H5Dwrite(e, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()), 0);
+      H5Dclose(e), H5Fclose(g), H5Sclose(space), H5Pclose(dcpl), H5Dclose(d), H5Fclose(f);
+      const auto theirs = raw_chunks(ref, "value");
+      ASSERT_GE(theirs.size(), 2u) << "the test needs more than one chunk";
+      EXPECT_EQ(ours, theirs) << shape[0] << " x " << shape[1] << " x " << shape[2];
+    }
+  }
 }
 
 TEST_F(ValueFileTest, ReadableWithH5py) {

@@ -16,6 +16,7 @@
 
 #include <fmt/format.h>
 
+#include "chunk_filters.hpp"
 #include "hdf5_support.hpp"
 #include "hdf5_write_driver.hpp"
 #include "hjzones/output_file.hpp"
@@ -195,7 +196,17 @@ void write_dataset(hid_t file, const std::vector<hsize_t>& dims, const ArrayRef&
                                dcpl.get(), H5P_DEFAULT),
                     what + ": cannot create dataset"),
               H5Dclose);
-  write_block(dset.get(), dims, array, block, what, errors);
+  // The whole dataset at once: its chunks filtered by all threads (chunk_filters.hpp), HDF5's
+  // own filters otherwise (a rank's block, a type to convert).
+  bool whole = true;
+  for (std::size_t k = 0; k < dims.size(); ++k)
+    whole = whole && hsize_t(block.end[k] - block.begin[k]) == dims[k];
+  if (whole && chunks_are_contiguous(dims, chunk) && H5Tequal(array.mem_type, array.file_type) > 0)
+    check_io(write_filtered_chunks(dset.get(), dims, chunk, array.data, array.element_bytes,
+                                   deflate_available()),
+             what + ": cannot write data", errors);
+  else
+    write_block(dset.get(), dims, array, block, what, errors);
   if (const QuantisedDataset* q = array.quantised) {
     write_numbers(dset.get(), quantisation_offset_attribute, std::vector<double>{q->offset}, true,
                   H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, what);
