@@ -91,9 +91,10 @@ herr_t write_filtered_chunks(hid_t dset, const std::vector<hsize_t>& dims,
   const auto* bytes = static_cast<const unsigned char*>(data);
 
   // std::thread, not OpenMP: a forked child (a test's, a Python worker's) can start threads, but
-  // not always use the OpenMP team its parent left behind.
-  const hsize_t threads = hsize_t(std::max(1, omp_get_max_threads()));
-  const hsize_t batch = 4 * threads;
+  // not always use the OpenMP team its parent left behind. At most 8 threads (more outrun a disk)
+  // and 2 chunks each a batch: buffers of at most 32 MiB (the zone plan counts them).
+  const hsize_t threads = hsize_t(std::clamp(omp_get_max_threads(), 1, 8));
+  const hsize_t batch = 2 * threads;
   std::vector<std::vector<unsigned char>> filtered(batch);
   std::vector<std::string> errors(threads);
   for (hsize_t first = 0; first < chunks; first += batch) {

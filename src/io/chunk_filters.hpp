@@ -32,10 +32,9 @@ bool chunks_are_contiguous(const std::vector<hsize_t>& dims, const std::vector<h
 
 // Writes the row-major array `data` (every element of dataset `dset` of shape `dims`, chunked as
 // `chunk` with chunks_are_contiguous, elements of `element_bytes` bytes as in the file) chunk by
-// chunk: batches filtered by as many threads as OpenMP would use, then written in order with
-// H5Dwrite_chunk. The
-// file is the same for any thread count. Returns the first H5Dwrite_chunk status below 0, else 0;
-// throws std::runtime_error if zlib fails.
+// chunk: batches filtered by as many threads as OpenMP would use (at most 8), then written in order
+// with H5Dwrite_chunk. The file is the same for any thread count. Returns the first H5Dwrite_chunk
+// status below 0, else 0; throws std::runtime_error if zlib fails.
 herr_t write_filtered_chunks(hid_t dset, const std::vector<hsize_t>& dims,
                              const std::vector<hsize_t>& chunk, const void* data,
                              std::size_t element_bytes, bool deflate);

@@ -194,7 +194,8 @@ class ZoneEngine {
     // A resumed computation holds the checkpoint it continues from throughout.
     const double resumed =
         opt_.resume ? 4.0 * double(opt_.resume->current.size() + opt_.resume->zone.size()) : 0;
-    // HDF5's chunk, conversion and deflate buffers while a checkpoint is written (1 MiB chunks).
+    // The writer's chunk buffers while a checkpoint is written (src/io/chunk_filters.cpp; HDF5's
+    // own for a rank's block): 1 MiB chunks, at most 32 of them.
     const double writer = opt_.on_checkpoint ? 32.0 * 1048576 : 0;
     p.peak_bytes = E * sc_.ego_snapshots + resumed + writer +
                    std::max({ego_phase, zone_phase, baseline_phase, reorder});
