@@ -3,8 +3,8 @@
 // (docs/numerics.md: the sign convention, the schemes, the boundaries).
 //
 // Memory: the caller's value array plus 1 work array (RK1, RK2) or 2 (RK3) of its size (the grid,
-// or in a distributed solve the rank's slab, slab.hpp); per thread (2 N + 2 g + 3) lines of the
-// contiguous axis. Nothing else is grid-sized.
+// or in a distributed solve the rank's slab, slab.hpp); per thread (2 N + 2 g (N - 1) + 3) lines of
+// the contiguous axis. Nothing else is grid-sized.
 #pragma once
 
 #include <atomic>

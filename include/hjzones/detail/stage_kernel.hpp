@@ -6,16 +6,17 @@
 // per-axis Godunov flux F = sum_i F_i(Dm_i, Dp_i) (godunov.hpp); clamped to min(F, 0) for a tube.
 // Every grid line needs only its own 2g + 1 neighbour lines per axis; ghost values beyond
 // non-periodic boundaries are computed for the line being processed (never for the whole array).
-// Scratch per thread: (2 N + 2 g
-// + 5) lines + 2 g values. An optional time-varying target g and state constraint c are imposed in
-// the same pass: out = max(min(out, g), c). With `bounded`, the Euler part in + dt F(in) is held
-// within [lo, hi], the smallest and largest of `in` at the node and its 2 N axis neighbours
-// (boundary values included): the discrete maximum principle that the first-order upwind scheme
-// satisfies by itself (its update is a convex combination of those values under the CFL step),
-// imposed on the higher-order schemes, whose ENO/WENO reconstructions otherwise overshoot. The
-// exact solution keeps it too: under the CFL step the upwind point x + f ds moves at most one
-// spacing in the sum over axes of |dx_k| / h_k, where a linear function changes by no more than
-// along one axis.
+// Scratch per thread: (2 N + 2 g (N - 1) + 3) lines + 2 g values. An optional time-varying target g
+// and state constraint c are imposed in the same pass: out = max(min(out, g), c). With `bounded`,
+// the Euler part in + dt F(in) is held within [lo, hi], the smallest and largest of `in` at the
+// node and its 2 N axis neighbours (boundary values included): the discrete maximum principle that
+// the first-order upwind scheme satisfies by itself (its update is a convex combination of those
+// values under the CFL step), imposed on the higher-order schemes, whose ENO/WENO reconstructions
+// otherwise overshoot. The exact solution keeps it too: under the CFL step the upwind point x + f
+// ds moves at most one spacing in the sum over axes of |dx_k| / h_k, where a linear function
+// changes by no more than along one axis. The bounds are taken in the Runge-Kutta combination's
+// loop, from the 2 N neighbour lines while they are still in L1 (a pass per axis, loading and
+// storing two lines of bounds, took 12 % of the 7D ENO2 stage).
 #pragma once
 
 #include <algorithm>
@@ -145,7 +146,7 @@ class StageKernel {
     if (lines <= 0) return change;
 #pragma omp parallel num_threads(threads) reduction(max : change)
     {
-      std::vector<T> scratch(static_cast<std::size_t>(n_) * (2 * N + 2 * g + 5) + 2 * g);
+      std::vector<T> scratch(static_cast<std::size_t>(n_) * (2 * N + 2 * g * (N - 1) + 3) + 2 * g);
       // OpenMP's static schedule by hand: one contiguous block of lines per thread, whose line
       // indices advance like an odometer (no division per line).
       const int t = omp_get_thread_num(), nt = omp_get_num_threads();
@@ -169,15 +170,14 @@ class StageKernel {
     const int n = n_;
     T* dm = scratch;                  // dm[k * n + i]
     T* dp = scratch + N * n;          // dp[k * n + i]
-    T* ghosts = scratch + 2 * N * n;  // up to 2g ghost lines
-    T* ext = ghosts + 2 * g * n;      // the contiguous line with g ghosts at each end
-    T* lo = ext + 3 * n + 2 * g;      // after r and the target's line
-    T* hi = lo + n;
+    T* ghosts = scratch + 2 * N * n;  // up to 2g ghost lines per slow axis, kept for the bounds
+    T* ext = ghosts + 2 * g * (N - 1) * n;  // the contiguous line with g ghosts at each end
     const std::int64_t off = box_.offset(idx);
     const T* u = in + off;
-    if (bounded_) std::copy_n(u, n, lo), std::copy_n(u, n, hi);
     Point<T, N> pt{};
     const T* lines[w];
+    // The lines one node below and above along each axis (ghosts included): the bounded clamp's.
+    std::array<const T*, N> below, above;
     for (int k = 0; k + 1 < N; ++k) {
       tab_.fill(pt, k, idx[k]);
       const std::int64_t sk = box_.stride[k];
@@ -190,13 +190,13 @@ class StageKernel {
           lines[j] = e;
         } else {
           const T* q = in + off + src[j].inner * sk;
-          T* gl = ghosts + (used_ghosts++) * n;
+          T* gl = ghosts + (2 * g * k + used_ghosts++) * n;
           for (int i = 0; i < n; ++i) gl[i] = extrapolate_away_from_zero(e[i], q[i], src[j].dist);
           lines[j] = gl;
         }
       }
       Scheme::derivatives_on_line(lines, n, inv_h_[k], dm + k * n, dp + k * n);
-      if (bounded_) widen_bounds(lines[g - 1], lines[g + 1], lo, hi);
+      below[k] = lines[g - 1], above[k] = lines[g + 1];
     }
 
     // Contiguous axis: copy the line once into `ext` with its ghost values.
@@ -208,7 +208,7 @@ class StageKernel {
     }
     for (int j = 0; j < w; ++j) lines[j] = ext + j;
     Scheme::derivatives_on_line(lines, n, inv_h_[N - 1], dm + (N - 1) * n, dp + (N - 1) * n);
-    if (bounded_) widen_bounds(ext + g - 1, ext + g + 1, lo, hi);
+    below[N - 1] = ext + g - 1, above[N - 1] = ext + g + 1;
 
     // The Hamiltonian and dissipation for the whole line, in a branch-free loop the compiler
     // vectorises (the per-point Point is a copy, so iterations are independent), in whole
@@ -251,12 +251,20 @@ class StageKernel {
     // so it is written last.
     const T* b = base + off;
     if (bounded_) {
-      // The clamp as selects on values: std::clamp's (and std::min's) references to lo[i] and
-      // hi[i] become a load through a selected pointer, which GCC does not vectorise. The same
-      // result as std::clamp, NaN included (it passes through).
+      // The bounds over the axes in order 0..N-1, each min(lo, min(below, above)) (the order fixes
+      // which zero's sign a tie keeps). The clamp as selects on values: std::clamp's references
+      // become a load through a selected pointer, which GCC does not vectorise. The same result
+      // as std::clamp, NaN included (it passes through).
 #pragma omp simd
       for (int i = 0; i < n; ++i) {
-        const T x = u[i] + c.dt * r[i], l = lo[i], h = hi[i];
+        T l = u[i], h = u[i];
+#pragma GCC unroll 8
+        for (int k = 0; k < N; ++k) {
+          const T a = below[k][i], z = above[k][i];
+          l = std::min(l, std::min(a, z));
+          h = std::max(h, std::max(a, z));
+        }
+        const T x = u[i] + c.dt * r[i];
         const T clamped = x < l ? l : (h < x ? h : x);
         r[i] = c.c0 * b[i] + c.c1 * clamped;
       }
@@ -300,15 +308,6 @@ class StageKernel {
         reinterpret_cast<std::uintptr_t>(line) + std::uintptr_t(n_) * sizeof(T);
     for (std::uintptr_t b = 0; b < std::uintptr_t(n_) * sizeof(T); b += 64)
       __builtin_prefetch(reinterpret_cast<const void*>(next + b));
-  }
-
-  // lo, hi <- the smallest and largest of (lo, hi, below, above), point by point.
-  void widen_bounds(const T* below, const T* above, T* lo, T* hi) const {
-#pragma omp simd
-    for (int i = 0; i < n_; ++i) {
-      lo[i] = std::min(lo[i], std::min(below[i], above[i]));
-      hi[i] = std::max(hi[i], std::max(below[i], above[i]));
-    }
   }
 
   const Grid<N>& grid_;
