@@ -3,6 +3,8 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -11,6 +13,11 @@
 
 namespace hjzones::h5 {
 
+namespace {
+
+// HDF5's Fletcher32 (H5Z_FILTER_FLETCHER32): Fletcher's checksum of the bytes read as big-endian
+// 16-bit words (an odd last byte as the high byte of a word), both sums starting at 0 and folded
+// to 16 bits at least every 360 words.
 std::uint32_t fletcher32(std::span<const unsigned char> bytes) {
   std::uint32_t sum1 = 0, sum2 = 0;
   auto fold = [](std::uint32_t s) { return (s & 0xffff) + (s >> 16); };
@@ -33,6 +40,9 @@ std::uint32_t fletcher32(std::span<const unsigned char> bytes) {
   return (sum2 << 16) | sum1;
 }
 
+// The stored bytes of one chunk: `raw` (elements of `element_bytes` bytes) byte-shuffled and
+// deflated (zlib's compress2 at level 1, as H5Z_FILTER_DEFLATE calls it) if `deflate`, then the
+// Fletcher32 checksum of those bytes appended, little-endian.
 std::vector<unsigned char> filter_chunk(std::span<const unsigned char> raw,
                                         std::size_t element_bytes, bool deflate) {
   std::vector<unsigned char> out;
@@ -57,8 +67,6 @@ std::vector<unsigned char> filter_chunk(std::span<const unsigned char> raw,
   for (int b = 0; b < 4; ++b) out.push_back(static_cast<unsigned char>(sum >> (8 * b)));
   return out;
 }
-
-namespace {
 
 // The axis whose nodes a chunk holds a run of: the first of a chunk length above 1, else the last.
 std::size_t run_axis(const std::vector<hsize_t>& chunk) {

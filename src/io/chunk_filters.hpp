@@ -9,22 +9,9 @@
 #include <hdf5.h>
 
 #include <cstddef>
-#include <cstdint>
-#include <span>
 #include <vector>
 
 namespace hjzones::h5 {
-
-// HDF5's Fletcher32 (H5Z_FILTER_FLETCHER32): Fletcher's checksum of the bytes read as big-endian
-// 16-bit words (an odd last byte as the high byte of a word), both sums starting at 0 and folded
-// to 16 bits at least every 360 words.
-std::uint32_t fletcher32(std::span<const unsigned char> bytes);
-
-// The stored bytes of one chunk: `raw` (elements of `element_bytes` bytes) byte-shuffled and
-// deflated (zlib's compress2 at level 1, as H5Z_FILTER_DEFLATE calls it) if `deflate`, then the
-// Fletcher32 checksum of those bytes appended, little-endian.
-std::vector<unsigned char> filter_chunk(std::span<const unsigned char> raw,
-                                        std::size_t element_bytes, bool deflate);
 
 // Whether every chunk of a dataset of `dims` with chunks of `chunk` is one contiguous run of the
 // row-major array: the axes before some axis c have chunk length 1 and those after it are whole.

@@ -146,17 +146,24 @@ void check_io(herr_t status, const std::string& what, const WriteErrors& errors)
   check_status(status, what);
 }
 
+// Whether `block` is the whole of a dataset of shape `dims`.
+bool block_is_whole(const std::vector<hsize_t>& dims, const GridBlock& block) {
+  for (std::size_t k = 0; k < dims.size(); ++k)
+    if (hsize_t(block.end[k] - block.begin[k]) != dims[k]) return false;
+  return true;
+}
+
 // Writes `array`, the block's values, into its part of dataset `dset` of shape `dims`.
 void write_block(hid_t dset, const std::vector<hsize_t>& dims, const ArrayRef& array,
                  const GridBlock& block, const std::string& what, const WriteErrors& errors) {
-  std::vector<hsize_t> start(dims.size(), 0), count = dims;
-  for (std::size_t k = 0; k < dims.size(); ++k)
-    start[k] = hsize_t(block.begin[k]), count[k] = hsize_t(block.end[k] - block.begin[k]);
-  if (count == dims) {
+  if (block_is_whole(dims, block)) {
     check_io(H5Dwrite(dset, array.mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, array.data),
              what + ": cannot write data", errors);
     return;
   }
+  std::vector<hsize_t> start(dims.size(), 0), count = dims;
+  for (std::size_t k = 0; k < dims.size(); ++k)
+    start[k] = hsize_t(block.begin[k]), count[k] = hsize_t(block.end[k] - block.begin[k]);
   Handle file_space(check(H5Dget_space(dset), what + ": H5Dget_space failed"), H5Sclose);
   check_status(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr,
                                    count.data(), nullptr),
@@ -198,10 +205,8 @@ void write_dataset(hid_t file, const std::vector<hsize_t>& dims, const ArrayRef&
               H5Dclose);
   // The whole dataset at once: its chunks filtered by all threads (chunk_filters.hpp), HDF5's
   // own filters otherwise (a rank's block, a type to convert).
-  bool whole = true;
-  for (std::size_t k = 0; k < dims.size(); ++k)
-    whole = whole && hsize_t(block.end[k] - block.begin[k]) == dims[k];
-  if (whole && chunks_are_contiguous(dims, chunk) && H5Tequal(array.mem_type, array.file_type) > 0)
+  if (block_is_whole(dims, block) && chunks_are_contiguous(dims, chunk) &&
+      H5Tequal(array.mem_type, array.file_type) > 0)
     check_io(write_filtered_chunks(dset.get(), dims, chunk, array.data, array.element_bytes,
                                    deflate_available()),
              what + ": cannot write data", errors);
