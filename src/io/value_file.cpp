@@ -191,7 +191,8 @@ void write_dataset(hid_t file, const std::vector<hsize_t>& dims, const ArrayRef&
   check_status(H5Pset_chunk(dcpl.get(), static_cast<int>(chunk.size()), chunk.data()),
                what + ": cannot set chunking");
   // Byte shuffle before deflate: on a 50 M-point zone, 143 MB instead of 178 MB, and faster.
-  if (deflate_available()) {
+  const bool deflate = deflate_available();
+  if (deflate) {
     check_status(H5Pset_shuffle(dcpl.get()), what + ": cannot set shuffle");
     check_status(H5Pset_deflate(dcpl.get(), 1), what + ": cannot set deflate");
   }
@@ -207,9 +208,9 @@ void write_dataset(hid_t file, const std::vector<hsize_t>& dims, const ArrayRef&
   // own filters otherwise (a rank's block, a type to convert).
   if (block_is_whole(dims, block) && chunks_are_contiguous(dims, chunk) &&
       H5Tequal(array.mem_type, array.file_type) > 0)
-    check_io(write_filtered_chunks(dset.get(), dims, chunk, array.data, array.element_bytes,
-                                   deflate_available()),
-             what + ": cannot write data", errors);
+    check_io(
+        write_filtered_chunks(dset.get(), dims, chunk, array.data, array.element_bytes, deflate),
+        what + ": cannot write data", errors);
   else
     write_block(dset.get(), dims, array, block, what, errors);
   if (const QuantisedDataset* q = array.quantised) {
