@@ -64,8 +64,8 @@ int main(int argc, char** argv) {
                "discard what hjzones prints)\n");
     return 2;
   }
-  // Under an MPI launcher, the ranks of a distributed `compute`, `verify`, `falsify` or
-  // `calibrate`; otherwise MPI is never started.
+  // Under an MPI launcher, the ranks of a distributed `compute`, `verify`, `falsify`,
+  // `tightness` or `calibrate`; otherwise MPI is never started.
   std::unique_ptr<SlabComm> ranks;
 #ifdef HJZONES_WITH_MPI
   std::unique_ptr<MpiSession> mpi;
@@ -94,7 +94,8 @@ int main(int argc, char** argv) {
                                               cli::add_bench_command(app),
                                               cli::add_verify_command(app, ranks.get()),
                                               cli::add_calibrate_command(app, ranks.get()),
-                                              cli::add_falsify_command(app, ranks.get())};
+                                              cli::add_falsify_command(app, ranks.get()),
+                                              cli::add_tightness_command(app, ranks.get())};
 
   try {
     check_subcommand(app, argc, argv);
@@ -113,10 +114,10 @@ int main(int argc, char** argv) {
         // Every rank knows this alike: rank 0 says it, and they all end without MPI_Abort.
         const std::string name = c.app->get_name();
         if (several && name != "compute" && name != "verify" && name != "falsify" &&
-            name != "calibrate")
+            name != "tightness" && name != "calibrate")
           throw RanksRefused(fmt::format("hjzones {} runs as one process; of the commands only "
-                                         "compute, verify, falsify and calibrate run on several "
-                                         "ranks (mpirun -np K hjzones compute ...)",
+                                         "compute, verify, falsify, tightness and calibrate run "
+                                         "on several ranks (mpirun -np K hjzones compute ...)",
                                          name),
                              rank == 0);
         return c.run();

@@ -243,6 +243,13 @@ int run_falsify(const FalsifyRequest& req) {
   return r.result.summary.interrupted ? 130 : 0;
 }
 
+int run_tightness(const TightnessRequest& req) {
+  TightnessJob job = req.job;
+  job.options.dataset = parse_zone_dataset(req.dataset);
+  job.names.prefix = "--";
+  return run_tightness_job(job, job_events("tightness", req.quiet)).summary.interrupted ? 130 : 0;
+}
+
 int run_calibrate(const CalibrateRequest& req) {
   CalibrationJob job = req.job;
   job.names.prefix = "--";
@@ -282,15 +289,28 @@ int run_calibrate(const CalibrateRequest& req) {
 namespace hjzones::cli {
 namespace {
 
-// The flags verify and falsify share.
+// The flags verify, falsify and tightness share; `plot` (nullptr: none) the pictures' folder.
 void add_check_flags(CLI::App* app, std::string& zone, std::string& dataset, bool& buffer,
-                     int& threads, std::string& plot, bool& quiet) {
+                     int& threads, std::string* plot, bool& quiet) {
   app->add_option("ZONE", zone, "zone file (HDF5)")->required();
   app->add_option("--dataset", dataset, "zone (default) | baseline");
   app->add_flag("--with-buffer", buffer, "collide at collision_radius + safety_buffer");
   app->add_option("--threads", threads, "threads (0: all)")->check(threads_check());
-  app->add_option("--plot", plot, "folder for pictures (PNG and SVG)");
+  if (plot) app->add_option("--plot", *plot, "folder for pictures (PNG and SVG)");
   app->add_flag("--quiet", quiet, "no progress");
+}
+
+// The flags of the two-player search from each state (falsify, tightness).
+void add_search_flags(CLI::App* app, int& states, PlanSearchOptions& o, std::uint64_t& seed,
+                      bool& at_start) {
+  app->add_option("--states", states, "states searched (default 2000)")
+      ->check(CLI::Range(1, 100000000));
+  app->add_flag("--at-start", at_start, "states at the maneuver's start (psi_E = 0, y_E = 0)");
+  app->add_option("--pieces", o.pieces, "constant input pieces (default 4)")
+      ->check(CLI::Range(1, 16));
+  app->add_option("--evaluations", o.evaluations, "simulations per state (default 2000)")
+      ->check(CLI::Range(100, 100000000));
+  app->add_option("--seed", seed, "the states' random seed (default 1)");
 }
 
 }  // namespace
@@ -302,7 +322,7 @@ Command add_verify_command(CLI::App& app, SlabComm* ranks) {
   VerifyOptions& o = job.options;
   CLI::App* verify = app.add_subcommand(
       "verify", "the paper's completeness protocol on a zone file (Table I: TP/TN/FP/FN)");
-  add_check_flags(verify, job.zone, ver->dataset, o.safety_buffer, o.threads, job.pictures,
+  add_check_flags(verify, job.zone, ver->dataset, o.safety_buffer, o.threads, &job.pictures,
                   ver->quiet);
   verify->add_option("--trials", o.trials, "initial states (default 22944)")
       ->check(CLI::Range(1, 100000000));
@@ -374,23 +394,15 @@ Command add_falsify_command(CLI::App& app, SlabComm* ranks) {
   FalsifyOptions& o = job.options;
   CLI::App* falsify = app.add_subcommand(
       "falsify", "search both vehicles' inputs for collisions from states outside a zone");
-  add_check_flags(falsify, job.zone, fal->dataset, o.safety_buffer, o.threads, job.pictures,
+  add_check_flags(falsify, job.zone, fal->dataset, o.safety_buffer, o.threads, &job.pictures,
                   fal->quiet);
-  falsify->add_option("--states", o.states, "states searched (default 2000)")
-      ->check(CLI::Range(1, 100000000));
+  add_search_flags(falsify, o.states, o.search, o.seed, o.at_start);
   falsify->add_option("--band", o.band, "near the boundary: 0 < V <= band (default 3)")
       ->check(number_check("--band", 0, true));
   falsify
       ->add_option("--random-share", o.random_share,
                    "share of states drawn anywhere outside (default 0.2)")
       ->check(CLI::Range(0.0, 1.0));
-  falsify->add_flag("--at-start", o.at_start,
-                    "states at the maneuver's start (psi_E = 0, y_E = 0)");
-  falsify->add_option("--pieces", o.pieces, "constant input pieces (default 4)")
-      ->check(CLI::Range(1, 16));
-  falsify->add_option("--evaluations", o.evaluations, "simulations per state (default 2000)")
-      ->check(CLI::Range(100, 100000000));
-  falsify->add_option("--seed", o.seed, "the states' random seed (default 1)");
   falsify->add_option("--csv", job.csv, "every searched state to this CSV file");
   falsify->add_option("--counterexamples", job.counterexamples,
                       "the counterexamples and their inputs to this CSV file");
@@ -398,6 +410,22 @@ Command add_falsify_command(CLI::App& app, SlabComm* ranks) {
   falsify->add_option("--plot-count", fal->plot_count, "counterexamples drawn (default 12)")
       ->check(CLI::Range(0, 100000));
   return {falsify, [fal] { return run_falsify(*fal); }};
+}
+
+Command add_tightness_command(CLI::App& app, SlabComm* ranks) {
+  auto req = std::make_shared<TightnessRequest>();
+  req->job.comm = ranks;
+  TightnessJob& job = req->job;
+  TightnessOptions& o = job.options;
+  CLI::App* tightness = app.add_subcommand(
+      "tightness",
+      "search both vehicles' inputs for collisions from states inside a zone: how much of it a "
+      "collision is shown to be possible from");
+  add_check_flags(tightness, job.zone, req->dataset, o.safety_buffer, o.threads, nullptr,
+                  req->quiet);
+  add_search_flags(tightness, o.states, o.search, o.seed, o.at_start);
+  tightness->add_option("--csv", job.csv, "every drawn state to this CSV file");
+  return {tightness, [req] { return run_tightness(*req); }};
 }
 
 }  // namespace hjzones::cli

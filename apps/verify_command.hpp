@@ -24,16 +24,24 @@ struct FalsifyRequest {
 };
 int run_falsify(const FalsifyRequest& req);
 
+struct TightnessRequest {
+  TightnessJob job;
+  std::string dataset = "zone";
+  bool quiet = false;
+};
+int run_tightness(const TightnessRequest& req);
+
 struct CalibrateRequest {
   CalibrationJob job;
   bool quiet = false;
 };
 int run_calibrate(const CalibrateRequest& req);
 
-// `hjzones verify`, `calibrate` and `falsify`; `ranks`: under mpirun, the job's ranks (the
+// `hjzones verify`, `calibrate`, `falsify` and `tightness`; `ranks`: under mpirun, the job's ranks (the
 // trials and searched states split among them, rank 0 printing and writing), else nullptr.
 Command add_verify_command(CLI::App& app, SlabComm* ranks);
 Command add_calibrate_command(CLI::App& app, SlabComm* ranks);
 Command add_falsify_command(CLI::App& app, SlabComm* ranks);
+Command add_tightness_command(CLI::App& app, SlabComm* ranks);
 
 }  // namespace hjzones::cli

@@ -15,6 +15,7 @@
 #include "hjzones/progress.hpp"
 #include "hjzones/quantise.hpp"
 #include "hjzones/solve.hpp"
+#include "hjzones/tightness.hpp"
 #include "hjzones/verification.hpp"
 #include "hjzones/zone.hpp"
 #include "hjzones/zone_file.hpp"
@@ -142,6 +143,8 @@ int run_volume(const std::vector<std::string>& files) {
 
 // Trials of the demo's verification line: about 10 s per demo zone on two cores.
 constexpr int demo_verification_trials = 2000;
+// States of the demo's tightness line: about 3 s per demo zone on two cores.
+constexpr int demo_tightness_states = 300;
 
 int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, int threads,
                   bool quiet) {
@@ -206,6 +209,24 @@ int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, i
                    : fmt::format("{} ({:.2f} m at contact, {:.2f} m at the box's farthest corner)",
                                  zone.value_margin.describe(), zone.value_margin.uniform,
                                  zone.value_margin.at(largest_clearance(zone.scenario))));
+  }
+  fmt::print("\n");
+  // And how much of each zone a collision is shown to be possible from (hjzones tightness).
+  TightnessOptions inside;
+  inside.states = demo_tightness_states;
+  inside.threads = threads;
+  fmt::print(
+      "tightness, the two-player search from {} states drawn inside each zone (a collision "
+      "found along a path inside the box: the state belongs in any complete zone):\n",
+      inside.states);
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const TightnessSummary t = measure_tightness(zones[i], inside).summary;
+    const double added = t.zone_fraction - t.raw_fraction;
+    fmt::print("  {:<36} a collision from {} of {} ({:.1f} %, at least {:.1f} %); the margin "
+               "adds {:.1f} points, at least {:.1f} of them needed\n",
+               files[i], t.witnessed, t.states, 100 * t.witnessed_share(),
+               100 * t.witnessed_lower_bound(), 100 * added,
+               t.margin_states ? 100 * added * t.margin_lower_bound() : 0.0);
   }
   fmt::print("\n");
   for (Item it : items) {

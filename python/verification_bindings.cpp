@@ -1,4 +1,5 @@
-// The module's verification functions: hjzones.verify, falsify and calibrate run the command
+// The module's verification functions: hjzones.verify, falsify, tightness and calibrate run the
+// command
 // line's jobs (verification_jobs.hpp: the same checks before the first trial, resume, files),
 // with progress(done, total) and log(line) callbacks; Ctrl-C stops them (KeyboardInterrupt,
 // python_job.hpp), and a calibration keeps its finished rounds for resume=True.
@@ -75,6 +76,24 @@ py::dict falsify(const std::string& zone, int states, std::uint64_t seed,
                   "report"_a = s.report());
 }
 
+py::dict tightness(const std::string& zone, int states, std::uint64_t seed,
+                   const std::string& dataset, const std::string& csv, int threads,
+                   const Progress& progress, const Log& log) {
+  TightnessJob job;
+  job.zone = zone, job.csv = csv;
+  job.options.states = states, job.options.seed = seed, job.options.threads = threads;
+  job.options.dataset = parse_zone_dataset(dataset);
+  PythonJob py_job;
+  const TightnessResult r = py_job.run(
+      "hjzones.tightness", [&] { return run_tightness_job(job, events(py_job, progress, log)); });
+  const TightnessSummary& s = r.summary;
+  return py::dict("states"_a = s.states, "witnessed"_a = s.witnessed, "leaving"_a = s.leaving,
+                  "witnessed_lower_bound"_a = s.witnessed_lower_bound(),
+                  "zone_fraction"_a = s.zone_fraction, "raw_fraction"_a = s.raw_fraction,
+                  "margin_states"_a = s.margin_states, "margin_witnessed"_a = s.margin_witnessed,
+                  "report"_a = s.report());
+}
+
 py::dict calibrate(const std::string& zone, const std::string& out, int trials, int states,
                    std::uint64_t fit_seed, std::uint64_t confirm_seed, const std::string& dataset,
                    double per_clearance, bool resume, int threads, const Progress& progress,
@@ -111,6 +130,10 @@ void bind_verification(py::module_& m) {
         "counterexamples"_a = "", "csv"_a = "", "threads"_a = 0, "progress"_a = nullptr,
         "log"_a = nullptr,
         "the two-player counterexample search on a zone file (hjzones falsify), as a dict");
+  m.def("tightness", &tightness, "zone"_a, "states"_a = 2000, "seed"_a = 1, "dataset"_a = "zone",
+        "csv"_a = "", "threads"_a = 0, "progress"_a = nullptr, "log"_a = nullptr,
+        "the two-player search from states inside a zone file (hjzones tightness): how much of it "
+        "a collision is shown to be possible from, as a dict");
   m.def("calibrate", &calibrate, "zone"_a, "out"_a, "trials"_a = 22944, "states"_a = 2000,
         "fit_seed"_a = 1, "confirm_seed"_a = 2, "dataset"_a = "zone", "per_clearance"_a = 0.0,
         "resume"_a = false, "threads"_a = 0, "progress"_a = nullptr, "log"_a = nullptr,

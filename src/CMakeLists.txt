@@ -8,9 +8,9 @@
 #   pictures      Cairo output: slice pictures, charts, contours                    -> io
 #   queries       Zone (a zone file opened for queries: the one interpolator), query CSV,
 #                 compact export                                                    -> zones
-#   verification  the protocol, the search, their CSV files, the calibration        -> queries
+#   verification  the protocol, the searches, their CSV files, the calibration      -> queries
 #   scenes        CommonRoad scenes, roads, perception metrics                      -> queries, pictures
-#   workflows     the compute, verify, falsify and calibration jobs                 -> verification
+#   workflows     the compute, verify, falsify, tightness and calibration jobs      -> verification
 #   hjzones       all of them: what the command line, the Python module and the tests link
 #
 # Private headers live in their room's folder and are included as "room/name.hpp" from another.
@@ -74,6 +74,7 @@ hjzones_room(hjzones_verification
   verification/adversary.cpp
   verification/calibrate.cpp
   verification/falsify.cpp
+  verification/tightness.cpp
   verification/trial_lattice.cpp
   verification/verification_csv.cpp
   verification/verify.cpp

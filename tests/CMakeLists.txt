@@ -24,6 +24,7 @@ add_executable(hjzones_tests
   perception_test.cpp
   quantise_test.cpp
   value_margin_test.cpp
+  tightness_test.cpp
 )
 target_link_libraries(hjzones_tests PRIVATE hjzones GTest::gtest_main PkgConfig::CAIRO ZLIB::ZLIB)
 target_compile_definitions(hjzones_tests PRIVATE

@@ -4,7 +4,7 @@
 # 3 ranks write the zone and baseline of one process bit for bit, and so does the emergency stop
 # with a short first axis on 4 ranks (2 x 2 blocks); SIGTERM to the job leaves one checkpoint per
 # rank, from which the same number of ranks resumes to the same file (on 2 and on 2 x 2 ranks);
-# verify, falsify and calibrate on 3 ranks write the files of one process; a resume on another
+# verify, falsify, tightness and calibrate on 3 ranks write the files of one process; a resume on another
 # number of ranks, a command that runs as one process, and more ranks than the first two axes
 # hold are refused with a message.
 set -euo pipefail
@@ -58,6 +58,10 @@ test "$(wc -l <"$dir/c1.csv")" -gt 1  # counterexamples to gather
 run 3 "$cli" falsify "$zone" "${falsify[@]}" --csv "$dir/f3.csv" --counterexamples "$dir/c3.csv" \
   --paths "$dir/p3.csv" >"$dir/log" 2>&1 || { cat "$dir/log"; exit 1; }
 for f in f c p; do cmp "$dir/${f}1.csv" "$dir/${f}3.csv"; done
+"$cli" tightness "$zone" "${falsify[@]}" --csv "$dir/t1.csv" >/dev/null
+run 3 "$cli" tightness "$zone" "${falsify[@]}" --csv "$dir/t3.csv" >"$dir/log" 2>&1 ||
+  { cat "$dir/log"; exit 1; }
+cmp "$dir/t1.csv" "$dir/t3.csv"
 calibrate=(--trials 120 --states 6 --threads 1 --quiet)
 "$cli" calibrate "$zone" "${calibrate[@]}" --out "$dir/cal1.h5" >"$dir/cal1.log" 2>&1 || true
 run 3 "$cli" calibrate "$zone" "${calibrate[@]}" --out "$dir/cal3.h5" >"$dir/cal3.log" 2>&1 || true
@@ -66,7 +70,7 @@ grep -q "round 2" "$dir/cal1.log" || { cat "$dir/cal1.log"; exit 1; }  # a margi
 grep "calibrated margin" "$dir/cal3.log" >"$dir/m3" || { cat "$dir/cal3.log"; exit 1; }
 cmp "$dir/m1" "$dir/m3"
 h5diff "$dir/cal1.h5" "$dir/cal3.h5" /value /value
-echo "verify, falsify, calibrate: 3 ranks = 1 process"
+echo "verify, falsify, tightness, calibrate: 3 ranks = 1 process"
 # Interrupted on 3 ranks, the finished trials of all of them in the file; resumed on 2: the file
 # of one process.
 "$cli" verify "$zone" --trials 6000 --threads 1 --quiet --csv "$dir/vfull.csv" >/dev/null

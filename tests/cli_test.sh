@@ -58,6 +58,12 @@ test -s "$dir/vplots/slice_1.png" && test -s "$dir/vplots/slice_1.svg"
 grep -q "6 states searched" "$dir/fal"
 test "$(wc -l <"$dir/states.csv")" -eq 7
 head -1 "$dir/ce.csv" | grep -q "^state,x_R,y_R,psi_E,psi_C,v_E,v_C,zone_value,value,"
+"$cli" tightness "$dir/tiny.h5" --dataset baseline --states 5 --evaluations 200 --quiet \
+  --csv "$dir/inside.csv" >"$dir/tight"
+grep -q "5 states drawn from the baseline" "$dir/tight"
+grep -q "a collision found along a path inside the grid's box from [0-9]* of 5 (" "$dir/tight"
+test "$(wc -l <"$dir/inside.csv")" -eq 6
+head -1 "$dir/inside.csv" | grep -q "^state,x_R,y_R,psi_E,psi_C,v_E,v_C,zone_value,raw_value,witnessed,"
 # query: values and verdicts at the states of a CSV, the columns found by name.
 printf 'v_C,v_E,psi_C,psi_E,y_R,x_R\n3,4,0.5,0.2,1,2\n3,4,0.5,0.2,1,900\n' >"$dir/states.csv"
 "$cli" query "$dir/tiny.h5" "$dir/states.csv" --dataset both >"$dir/answers.csv"

@@ -249,7 +249,7 @@ FalsifyOptions far_ahead_search(ZoneDataset dataset) {
   o.band = 1.0;
   o.random_share = 0;
   o.at_start = true;
-  o.evaluations = 300;
+  o.search.evaluations = 300;
   o.dataset = dataset;
   o.threads = 2;
   return o;
@@ -302,7 +302,7 @@ TEST(FreeEgoFalsify, FindsCollisionsOffTheRailThatReallyHappenAndTheZoneKeepsIts
 TEST(FreeEgoFalsify, TheFreeEgosHeadingIsNoFaceOfTheBox) {
   const ZoneFile f = raised_turn(0.5f);
   FalsifyOptions o;
-  o.states = 24, o.band = 1.0, o.random_share = 0, o.evaluations = 200, o.threads = 2;
+  o.states = 24, o.band = 1.0, o.random_share = 0, o.search.evaluations = 200, o.threads = 2;
   o.dataset = ZoneDataset::Baseline;
   const FalsifyResult base = falsify_zone(Zone(f), o);
   o.dataset = ZoneDataset::Zone;

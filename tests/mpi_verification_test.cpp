@@ -79,7 +79,7 @@ TEST(DistributedZones, TheSearchOnTheRanksReturnsTheOneProcessCounterexamples) {
   const Zone zone = zone_with_misses();
   FalsifyOptions options;
   options.states = 40;
-  options.evaluations = 200;
+  options.search.evaluations = 200;
   options.threads = 1;
   const FalsifyResult split = falsify_zone(zone, options, {}, test_comm);
   if (test_comm->rank() != 0) return;

@@ -360,7 +360,7 @@ FalsifyOptions few_states() {
   o.states = 12;
   o.band = 1.0;
   o.random_share = 0;
-  o.evaluations = 400;
+  o.search.evaluations = 400;
   o.threads = 2;
   return o;
 }
@@ -492,7 +492,7 @@ CalibrationOptions small_calibration() {
   o.verify = few_trials(16, 1, 1);
   o.falsify.states = 6;
   o.falsify.random_share = 0;
-  o.falsify.evaluations = 200;
+  o.falsify.search.evaluations = 200;
   o.step = 0.25;
   return o;
 }

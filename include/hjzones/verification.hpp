@@ -123,24 +123,33 @@ struct WorldRun {
 WorldRun verify_run(const Zone& zone, const VerifyOptions& options,
                     const std::vector<double>& state, int profile, int steering = -1);
 
-// The two-player search. States: outside the zone (V > 0), the first (1 - random_share) of them
-// near its boundary (V <= band), the rest anywhere in the grid's box; at the maneuver's start
-// if at_start. For each, both vehicles' inputs, `pieces` constant pieces over the horizon each,
-// are optimised for J <= -margin: the constant bang-bang plans first, then NLopt's BOBYQA from
-// the best two, then its MLSL (multi-level single linkage on a low-discrepancy sequence, with
-// BOBYQA as the local search), within `evaluations` simulations at `search_step`. A plan found
-// is re-simulated at the reference step (0.01 s); if J <= 0 there, it is a counterexample. Each
-// dataset is simulated on the model it was solved on: the ego's steering is searched too where
-// that model lets it steer (the lane frame; the turn's baseline, off its rail).
+// The two-player search for a collision from one state (falsify_zone, and measure_tightness in
+// tightness.hpp): both vehicles' inputs, `pieces` constant pieces over the horizon each, are
+// optimised for J <= -margin: the constant bang-bang plans first, then NLopt's BOBYQA from the
+// best two, then its MLSL (multi-level single linkage on a low-discrepancy sequence, with BOBYQA
+// as the local search), within `evaluations` simulations at `search_step`. A plan found is
+// re-simulated at the reference step (0.01 s); if J <= 0 there, a collision is possible from the
+// state. Each dataset is simulated on the model it was solved on: the ego's steering is searched
+// too where that model lets it steer (the lane frame; the turn's baseline, off its rail).
+struct PlanSearchOptions {
+  int pieces = 4;             // 1..16
+  int evaluations = 2000;     // >= 100
+  double search_step = 0.05;  // s, in (0, 0.25]
+  double margin = 0.05;       // >= 0
+
+  // Throws std::invalid_argument naming `owner`.field and the violated constraint.
+  void validate(std::string_view owner) const;
+};
+
+// The counterexample search. States: outside the zone (V > 0), the first (1 - random_share) of
+// them near its boundary (V <= band), the rest anywhere in the grid's box; at the maneuver's
+// start if at_start. A collision found from one of them is a counterexample.
 struct FalsifyOptions {
   int states = 2000;
   double band = 3.0;          // > 0
   double random_share = 0.2;  // in [0, 1]
   bool at_start = false;
-  int pieces = 4;             // 1..16
-  int evaluations = 2000;     // >= 100
-  double search_step = 0.05;  // s, in (0, 0.25]
-  double margin = 0.05;       // >= 0
+  PlanSearchOptions search;
   std::uint64_t seed = 1;
   ZoneDataset dataset = ZoneDataset::Zone;
   bool safety_buffer = false;

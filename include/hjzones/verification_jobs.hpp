@@ -1,5 +1,6 @@
-// Verifying, falsifying and calibrating a zone file: the workflows behind `hjzones verify`,
-// `falsify` and `calibrate` and Python's hjzones.verify, falsify and calibrate. Each checks its
+// Verifying, falsifying, measuring the tightness of and calibrating a zone file: the workflows
+// behind `hjzones verify`, `falsify`, `tightness` and `calibrate` and Python's hjzones.verify,
+// falsify, tightness and calibrate. Each checks its
 // options and outputs before the first trial (no output is the zone file, none is named twice,
 // none lies in the caller's pictures folder), reports progress, stops on request, writes its
 // files atomically, and verify and calibrate resume from what an interrupted run wrote.
@@ -12,6 +13,7 @@
 
 #include "hjzones/calibration.hpp"
 #include "hjzones/slab.hpp"
+#include "hjzones/tightness.hpp"
 #include "hjzones/verification.hpp"
 #include "hjzones/zone.hpp"
 #include "hjzones/zone_file.hpp"
@@ -75,6 +77,19 @@ struct FalsifyJobResult {
   FalsifyResult result;
 };
 FalsifyJobResult run_falsify_job(const FalsifyJob& job, const VerificationJobEvents& events = {});
+
+struct TightnessJob {
+  std::string zone;
+  TightnessOptions options;
+  std::string csv;  // every drawn state; "": none
+  // The ranks of a distributed job (slab.hpp), each calling with the same job: the items are
+  // split among them, and rank 0 reports and writes the files. nullptr: one process.
+  SlabComm* comm = nullptr;
+  OutputNames names;
+  void validate() const;
+};
+TightnessResult run_tightness_job(const TightnessJob& job,
+                                  const VerificationJobEvents& events = {});
 
 struct CalibrationJob {
   std::string zone;  // the zone file

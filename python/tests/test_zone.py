@@ -175,10 +175,10 @@ def test_compute_is_the_command_lines_job(tiny, tmp_path):
         hjzones.compute(str(tmp_path / "tiny.toml"), out, memory_per_rank_mib=1.0)
 
 
-def test_verify_falsify_calibrate_are_the_command_lines_jobs(tmp_path):
-    """verify, falsify and calibrate on a coarse 4 s turn (the tiny one's 1 s are too short for
-    the turn to complete), against `hjzones verify` and `hjzones falsify` on the same file, seed
-    and options: the same counts; verify resumed from its CSV gives them again; the calibrated
+def test_verify_falsify_tightness_calibrate_are_the_command_lines_jobs(tmp_path):
+    """verify, falsify, tightness and calibrate on a coarse 4 s turn (the tiny one's 1 s are too
+    short for the turn to complete), against `hjzones verify`, `falsify` and `tightness` on the
+    same file, seed and options: the same counts; verify resumed from its CSV gives them again; the calibrated
     file holds the margin it reports, uniform or local; bad input is refused before any trial."""
     coarse = (TINY.replace("horizon = 1.0", "horizon = 4.0").replace("points = 9", "points = 5")
               .replace("points = 6", "points = 4"))
@@ -206,6 +206,12 @@ def test_verify_falsify_calibrate_are_the_command_lines_jobs(tmp_path):
     searched = subprocess.run([cli, "falsify", zone_path, "--states", "6", "--quiet"],
                               check=True, capture_output=True, text=True).stdout
     assert f["report"].split("\n", 1)[1] in searched
+    t = hjzones.tightness(zone_path, states=6, threads=1, csv=str(tmp_path / "inside.csv"))
+    assert t["states"] == 6 and 0 <= t["witnessed"] + t["leaving"] <= 6
+    assert 0 <= t["witnessed_lower_bound"] <= t["witnessed"] / 6
+    inside = subprocess.run([cli, "tightness", zone_path, "--states", "6", "--quiet"],
+                            check=True, capture_output=True, text=True).stdout
+    assert t["report"].split("\n", 1)[1] in inside
     out = str(tmp_path / "cal.h5")
     c = hjzones.calibrate(zone_path, out, trials=96, states=6, threads=1)
     assert c["written"] and c["rounds"] >= 1

@@ -1,7 +1,5 @@
 // The two-player counterexample search (verification.hpp).
 
-#include <nlopt.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -13,11 +11,22 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "hjzones/trial_lattice.hpp"
 #include "hjzones/verification.hpp"
-#include "verification_engine.hpp"
+#include "plan_search.hpp"
 
 namespace hjzones {
+
+void PlanSearchOptions::validate(std::string_view owner) const {
+  auto fail = [&](const char* field, const std::string& why) {
+    throw std::invalid_argument(fmt::format("{}.{} {}", owner, field, why));
+  };
+  if (pieces < 1 || pieces > 16) fail("pieces", fmt::format("must be in 1..16, got {}", pieces));
+  if (evaluations < 100) fail("evaluations", fmt::format("must be >= 100, got {}", evaluations));
+  if (!(search_step > 0 && search_step <= 0.25))
+    fail("search_step", fmt::format("must be in (0, 0.25] s, got {}", search_step));
+  if (!(margin >= 0 && std::isfinite(margin)))
+    fail("margin", fmt::format("must be >= 0, got {}", margin));
+}
 
 void FalsifyOptions::validate() const {
   auto fail = [](const char* field, const std::string& why) {
@@ -27,12 +36,7 @@ void FalsifyOptions::validate() const {
   if (!(band > 0 && std::isfinite(band))) fail("band", fmt::format("must be > 0, got {}", band));
   if (!(random_share >= 0 && random_share <= 1))
     fail("random_share", fmt::format("must be in [0, 1], got {}", random_share));
-  if (pieces < 1 || pieces > 16) fail("pieces", fmt::format("must be in 1..16, got {}", pieces));
-  if (evaluations < 100) fail("evaluations", fmt::format("must be >= 100, got {}", evaluations));
-  if (!(search_step > 0 && search_step <= 0.25))
-    fail("search_step", fmt::format("must be in (0, 0.25] s, got {}", search_step));
-  if (!(margin >= 0 && std::isfinite(margin)))
-    fail("margin", fmt::format("must be >= 0, got {}", margin));
+  search.validate("FalsifyOptions.search");
   if (threads < 0 || threads > max_threads)
     fail("threads", fmt::format("must be in [0, {}], got {}", max_threads, threads));
 }
@@ -40,158 +44,6 @@ void FalsifyOptions::validate() const {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr int max_draws = 200000;  // per state, to find one in the band
-
-// The search on checker Ck's model: the ego's steering is searched where that model lets it
-// steer (the lane frame, the turn's free baseline), the rail's otherwise.
-template <class Ck>
-class Search {
-  using Joint = typename Ck::Joint;
-  using State = typename Ck::State;
-  static constexpr int inputs_per_piece = Joint::ego_steers ? 4 : 3;
-
- public:
-  Search(const Ck& c, const FalsifyOptions& o) : c_(c), o_(o) {}
-
-  // State `index` of the search: drawn, then searched.
-  SearchedState draw(int index, bool near) const {
-    std::mt19937_64 rng(item_seed(o_.seed, std::uint64_t(index)));
-    std::uniform_real_distribution<double> unit(0.0, 1.0);
-    for (int d = 0; d < max_draws; ++d) {
-      State z;
-      for (int k = 0; k < Ck::NJ; ++k) {
-        const Axis& a = c_.axes[std::size_t(k)];
-        const double hi = a.periodic ? a.upper : a.coordinate(a.points - 1);
-        z[std::size_t(k)] = a.lower + unit(rng) * (hi - a.lower);
-      }
-      if (o_.at_start)
-        for (int k : Joint::ego_axes)
-          if (k != Joint::ego_speed_axis) z[std::size_t(k)] = 0;
-      const double v = c_.zone_value(z);
-      if (v > 0 && (!near || v <= o_.band)) {
-        SearchedState s;
-        s.index = index;
-        s.state.assign(z.begin(), z.end());
-        s.zone_value = v;
-        s.near_boundary = near;
-        s.at_box_face = c_.at_box_face(z);
-        return s;
-      }
-    }
-    throw std::runtime_error(
-        fmt::format("no state with 0 < V{} found in {} random draws: the zone fills its grid",
-                    near ? fmt::format(" <= {}", o_.band) : "", max_draws));
-  }
-
-  // The inputs of plan x at piece p.
-  systems::JointInputs<double> inputs(const double* x, int p) const {
-    const double* u = x + p * inputs_per_piece;
-    const Joint& j = c_.joint();
-    systems::JointInputs<double> in;
-    in.ego.accel = accel_from_unit(j.ego, u[0]);
-    if constexpr (Joint::ego_steers)
-      in.ego.steer = u[1] * j.ego.steer_max, u += 1;
-    else
-      in.ego.steer = j.rail_steer;
-    in.contender = {accel_from_unit(j.contender, u[1]), u[2] * j.contender.steer_max};
-    return in;
-  }
-
-  // J of plan x simulated at step h (and the trajectory, if wanted).
-  TrajectoryValue evaluate(const double* x, double h,
-                           JointTrajectory<Ck::NJ>* keep = nullptr) const {
-    const int steps = std::max(1, int(std::ceil(c_.scenario.horizon / h - 1e-9)));
-    const double step = c_.scenario.horizon / steps;
-    auto tr = simulate_joint(
-        c_.joint(), z0_, steps, step,
-        [&](int k, const State&) {
-          return inputs(x, std::min(o_.pieces - 1, k * o_.pieces / steps));
-        },
-        [](int, const State&) { return false; });
-    std::vector<typename Ck::EgoState> ego;
-    ego.reserve(tr.states.size());
-    for (const State& z : tr.states) ego.push_back(ego_part<Joint>(z));
-    const std::vector<double> e = c_.completion(std::span<const typename Ck::EgoState>(ego));
-    const TrajectoryValue v = trajectory_value(c_.model, std::span<const State>(tr.states),
-                                               std::span<const double>(e), step);
-    if (keep) *keep = std::move(tr);
-    return v;
-  }
-  double cost(const double* x) {
-    ++evaluations_;
-    return evaluate(x, o_.search_step).value;
-  }
-
-  // Searches from state s; fills s's results and returns the best plan.
-  std::vector<double> search(SearchedState& s) {
-    z0_ = Ck::to_state(s.state);
-    evaluations_ = 0;
-    const int n = o_.pieces * inputs_per_piece;
-    const double goal = -o_.margin;
-    std::vector<double> best(std::size_t(n), 0.0);
-    double best_f = std::numeric_limits<double>::infinity();
-    // Constant bang-bang plans: every input at -1, 0 or 1 throughout.
-    std::vector<std::pair<double, std::vector<double>>> starts;
-    int combos = 1;
-    for (int k = 0; k < inputs_per_piece; ++k) combos *= 3;
-    std::vector<double> x(static_cast<std::size_t>(n));
-    for (int code = 0; code < combos; ++code) {
-      int rest = code;
-      for (int k = 0; k < inputs_per_piece; ++k, rest /= 3)
-        for (int p = 0; p < o_.pieces; ++p)
-          x[std::size_t(p * inputs_per_piece + k)] = rest % 3 - 1.0;
-      starts.emplace_back(cost(x.data()), x);
-      if (starts.back().first < best_f) best_f = starts.back().first, best = x;
-      if (best_f <= goal) break;
-    }
-    auto optimise = [&](nlopt::opt& opt, std::vector<double> start, int budget) {
-      const int left = std::min(budget, o_.evaluations - evaluations_);
-      if (left <= n + 2 || best_f <= goal) return;
-      opt.set_lower_bounds(std::vector<double>(std::size_t(n), -1.0));
-      opt.set_upper_bounds(std::vector<double>(std::size_t(n), 1.0));
-      opt.set_min_objective([](unsigned, const double* v, double*,
-                               void* self) { return static_cast<Search*>(self)->cost(v); },
-                            this);
-      opt.set_stopval(goal);
-      opt.set_maxeval(left);
-      double f = 0;
-      try {
-        opt.optimize(start, f);
-      } catch (const nlopt::roundoff_limited&) {
-      }
-      if (f < best_f) best_f = f, best = start;
-    };
-    std::sort(starts.begin(), starts.end(),
-              [](const auto& a, const auto& b) { return a.first < b.first; });
-    for (std::size_t k = 0; k < std::min<std::size_t>(2, starts.size()); ++k) {
-      nlopt::opt local(nlopt::LN_BOBYQA, unsigned(n));
-      local.set_xtol_abs(1e-3);
-      local.set_initial_step(0.5);
-      optimise(local, starts[k].second, o_.evaluations / 4);
-    }
-    {
-      nlopt::opt global(nlopt::G_MLSL_LDS, unsigned(n));
-      nlopt::opt local(nlopt::LN_BOBYQA, unsigned(n));
-      local.set_xtol_abs(1e-3);
-      local.set_maxeval(150);
-      local.set_stopval(goal);
-      global.set_local_optimizer(local);
-      optimise(global, best, o_.evaluations);
-    }
-    s.best_value = best_f;
-    s.evaluations = evaluations_;
-    return best;
-  }
-
-  const Ck& checker() const { return c_; }
-  static constexpr int per_piece() { return inputs_per_piece; }
-
- private:
-  const Ck& c_;
-  const FalsifyOptions& o_;
-  State z0_{};
-  int evaluations_ = 0;
-};
 
 template <class Ck>
 FalsifyResult falsify_maneuver(const Ck& c, const FalsifyOptions& o,
@@ -208,24 +60,36 @@ FalsifyResult falsify_maneuver(const Ck& c, const FalsifyOptions& o,
   const bool stop = detail::for_each_item(
       n, o.threads, finished, progress,
       [&](std::int64_t i) {
-        Search<Ck> search(c, o);
-        SearchedState s = search.draw(int(i), i < near);
-        const std::vector<double> plan = search.search(s);
+        // Outside the zone, near its boundary for the first `near` states.
+        const bool near_boundary = i < near;
+        const auto drawn = detail::draw_state(c, o.seed, i, o.at_start, [&](double v) {
+          return v > 0 && (!near_boundary || v <= o.band);
+        });
+        if (!drawn)
+          throw std::runtime_error(fmt::format(
+              "no state with 0 < V{} found in {} random draws: the zone fills its grid",
+              near_boundary ? fmt::format(" <= {}", o.band) : "", detail::max_draws));
+        SearchedState s;
+        s.index = i;
+        s.state.assign(drawn->first.begin(), drawn->first.end());
+        s.zone_value = drawn->second;
+        s.near_boundary = near_boundary;
+        s.at_box_face = c.at_box_face(drawn->first);
+        detail::PlanSearch<Ck> search(c, o.search);
+        const auto best = search.search(drawn->first);
+        s.best_value = best.value;
+        s.evaluations = best.evaluations;
         if (s.best_value <= 0) {
           JointTrajectory<Ck::NJ> tr;
-          const TrajectoryValue fine = search.evaluate(plan.data(), reference_step, &tr);
+          const TrajectoryValue fine = search.evaluate(best.plan.data(), reference_step, &tr);
           if (fine.value <= 0) {  // J_baseline for the baseline (no completion asked)
             s.counterexample = true;
             Counterexample ce;
             ce.index = i;
             ce.state = s.state;
             ce.zone_value = s.zone_value;
-            ce.piece_seconds = c.scenario.horizon / o.pieces;
-            for (int p = 0; p < o.pieces; ++p) {
-              const auto in = search.inputs(plan.data(), p);
-              ce.inputs.push_back(
-                  {in.ego.accel, in.ego.steer, in.contender.accel, in.contender.steer});
-            }
+            ce.piece_seconds = c.scenario.horizon / o.search.pieces;
+            ce.inputs = search.piece_inputs(best.plan);
             ce.value = fine;
             const double hit = c.zone ? fine.hit_time : fine.contact_time;
             ce.leaving_axis = c.leaving_axis(tr.states, std::size_t(std::lround(hit / tr.step)));

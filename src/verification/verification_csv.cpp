@@ -1,4 +1,4 @@
-// CSV files of the verification results (verification.hpp).
+// CSV files of the verification results (verification.hpp, tightness.hpp).
 #include <algorithm>
 #include <cstdio>
 #include <stdexcept>
@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include "hjzones/tightness.hpp"
 #include "hjzones/verification.hpp"
 #include "io/text_file.hpp"
 
@@ -106,6 +107,18 @@ void write_searched_csv(const std::string& path, const FalsifyResult& r) {
                  int(s.near_boundary), int(s.at_box_face), s.best_value, int(s.counterexample),
                  s.evaluations);
     }
+  });
+}
+
+void write_tightness_csv(const std::string& path, const TightnessResult& r) {
+  detail::write_text_atomically(path, [&](std::FILE* f) {
+    fmt::print(f, "state,{}zone_value,raw_value,witnessed,best_value,leaving_axis,evaluations\n",
+               state_header(r.axis_names));
+    for (const TightnessState& s : r.states)
+      fmt::print(f, "{},{}{:.6g},{:.6g},{},{:.6g},{},{}\n", s.index, state_row(s.state),
+                 s.zone_value, s.raw_value, int(s.witnessed), s.best_value,
+                 s.leaving_axis >= 0 ? r.axis_names[std::size_t(s.leaving_axis)] : "",
+                 s.evaluations);
   });
 }
 

@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "hjzones/slab.hpp"
+#include "hjzones/tightness.hpp"
 #include "hjzones/verification.hpp"
 
 namespace hjzones::detail {
@@ -88,6 +89,11 @@ template <class A, either<SearchedState> T>
 void fields(A& a, T& s) {
   a.field(s.index), a.field(s.state), a.field(s.zone_value), a.field(s.near_boundary);
   a.field(s.at_box_face), a.field(s.best_value), a.field(s.counterexample), a.field(s.evaluations);
+}
+template <class A, either<TightnessState> T>
+void fields(A& a, T& s) {
+  a.field(s.index), a.field(s.state), a.field(s.zone_value), a.field(s.raw_value);
+  a.field(s.witnessed), a.field(s.best_value), a.field(s.leaving_axis), a.field(s.evaluations);
 }
 template <class A, either<Counterexample> T>
 void fields(A& a, T& c) {

@@ -145,6 +145,28 @@ FalsifyJobResult run_falsify_job(const FalsifyJob& job, const VerificationJobEve
   return out;
 }
 
+void TightnessJob::validate() const {
+  require_zone(zone, "TightnessJob");
+  options.validate();
+}
+
+TightnessResult run_tightness_job(const TightnessJob& job, const VerificationJobEvents& given) {
+  job.validate();
+  const VerificationJobEvents events = for_this_rank(given, job.comm);
+  std::optional<Zone> zone;
+  check_on_all_ranks(job.comm, [&] {
+    zone.emplace(job.zone);
+    check_outputs({{job.names("csv"), job.csv}}, job.zone, "", "");
+  });
+  TightnessResult out = measure_tightness(*zone, job.options, progress_of(events), job.comm);
+  emit_lines(events.message, out.summary.report());
+  if (!job.csv.empty()) {
+    on_rank_zero(job.comm, [&] { write_tightness_csv(job.csv, out); });
+    emit(events.message, fmt::format("wrote {} ({} states)", job.csv, out.states.size()));
+  }
+  return out;
+}
+
 void CalibrationJob::validate() const {
   require_zone(zone, "CalibrationJob");
   if (out.empty())
