@@ -112,7 +112,10 @@ class PlanSearch {
   }
 
   // Searches from state z0: the best plan found, its J at the search step and the simulations
-  // spent.
+  // spent. A collision found only along a path that leaves the modelling box before it is
+  // searched for once more with such paths penalised, for one inside the box: the zone's model
+  // holds no path that leaves it, so the instruments count only those inside (a miss hidden
+  // behind a path that leaves the box would otherwise go unreported).
   struct Found {
     std::vector<double> plan;
     double value = std::numeric_limits<double>::infinity();
@@ -120,6 +123,39 @@ class PlanSearch {
   };
   Found search(const State& z0) {
     z0_ = z0;
+    Found any = search_once(false);
+    if (!(any.value <= 0) || !leaves_box(any.plan)) return any;
+    Found inside = search_once(true);
+    inside.evaluations += any.evaluations;
+    if (inside.value <= 0) return inside;  // its penalised cost is its J
+    any.evaluations = inside.evaluations;
+    return any;
+  }
+
+ private:
+  std::size_t hit_index(const TrajectoryValue& v, double step) const {
+    return std::size_t(std::lround((c_.zone ? v.hit_time : v.contact_time) / step));
+  }
+  bool leaves_box(const std::vector<double>& plan) const {
+    JointTrajectory<Ck::NJ> tr;
+    const TrajectoryValue v = evaluate(plan.data(), o_.search_step, &tr);
+    return v.value <= 0 && c_.box_excess(tr.states, hit_index(v, tr.step)) > 0;
+  }
+  // A plan's cost: J at the search step; with `inside_only_`, a collision along a path that leaves
+  // the box costs 1 plus how far it goes beyond it (in grid spacings), so that none is a goal and
+  // the search is led back inside.
+  double cost(const double* x) {
+    ++evaluations_;
+    if (!inside_only_) return evaluate(x, o_.search_step).value;
+    JointTrajectory<Ck::NJ> tr;
+    const TrajectoryValue v = evaluate(x, o_.search_step, &tr);
+    if (!(v.value <= 0)) return v.value;
+    const double excess = c_.box_excess(tr.states, hit_index(v, tr.step));
+    return excess > 0 ? 1 + excess : v.value;
+  }
+
+  Found search_once(bool inside_only) {
+    inside_only_ = inside_only;
     evaluations_ = 0;
     const int n = o_.pieces * inputs_per_piece;
     const double goal = -o_.margin;
@@ -176,16 +212,11 @@ class PlanSearch {
     return {std::move(best), best_f, evaluations_};
   }
 
- private:
-  double cost(const double* x) {
-    ++evaluations_;
-    return evaluate(x, o_.search_step).value;
-  }
-
   const Ck& c_;
   const PlanSearchOptions& o_;
   State z0_{};
   int evaluations_ = 0;
+  bool inside_only_ = false;
 };
 
 }  // namespace hjzones::detail

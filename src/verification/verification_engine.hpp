@@ -172,6 +172,17 @@ struct Checker {
       }
     return -1;
   }
+  // How far the trajectory goes beyond the modelling box at a state up to and including `last`:
+  // the largest excess over a box range, in its grid spacings; 0 if it stays inside.
+  double box_excess(const std::vector<State>& states, std::size_t last) const {
+    double out = 0;
+    for (std::size_t i = 0; i <= last && i < states.size(); ++i)
+      for (const BoxRange& b : box) {
+        const double x = b.coordinate(states[i]);
+        out = std::max(out, std::max(b.lower - x, x - b.upper) / b.spacing);
+      }
+    return out;
+  }
   // Within one grid spacing of a face of the modelling box: a box axis (a non-periodic axis that is
   // not a speed, whose bounds are model limits, not the box's), and, for the zone, not a closed
   // face (closed_faces: there the zone's model is not cut off but complete).
