@@ -37,8 +37,8 @@ struct CalibrateRequest {
 };
 int run_calibrate(const CalibrateRequest& req);
 
-// `hjzones verify`, `calibrate`, `falsify` and `tightness`; `ranks`: under mpirun, the job's ranks (the
-// trials and searched states split among them, rank 0 printing and writing), else nullptr.
+// `hjzones verify`, `calibrate`, `falsify` and `tightness`; `ranks`: under mpirun, the job's ranks
+// (the trials and searched states split among them, rank 0 printing and writing), else nullptr.
 Command add_verify_command(CLI::App& app, SlabComm* ranks);
 Command add_calibrate_command(CLI::App& app, SlabComm* ranks);
 Command add_falsify_command(CLI::App& app, SlabComm* ranks);

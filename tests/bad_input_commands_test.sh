@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Bad input to the commands that read zones, scenes and frames or check zones (query, export,
-# scene, frames, filter, verify, falsify, calibrate), by the classes of docs/reliability.md's
-# second table: the same rules as bad_input_test.sh (a message naming what is wrong, a non-zero
+# scene, frames, filter, verify, falsify, tightness, calibrate), by the classes of
+# docs/reliability.md's second table: the same rules as bad_input_test.sh (a message naming what is wrong, a non-zero
 # exit that is not a crash, every existing file as it was).
 set -euo pipefail
 cli="$1"
@@ -80,6 +80,10 @@ test ! -e "$dir/compact.h5.tmp" || fail "3 export left its temporary file"
 expect_error "3 falsify, one file twice" "name the same file" \
   "$cli" falsify "$dir/t4.h5" --states 6 --evaluations 200 --quiet --csv "$dir/x.csv" \
   --counterexamples "$dir/x.csv"
+record "$dir/t4.h5"
+expect_error "3 tightness --csv = the zone file" "is the input file" \
+  "$cli" tightness "$dir/t4.h5" --states 6 --evaluations 200 --quiet --csv "$dir/t4.h5"
+unchanged "3 tightness"
 mkdir -p "$dir/pictures"
 expect_error "3 verify --csv in the --plot folder" "lies in the --plot folder" \
   "$cli" verify "$dir/t4.h5" "${lattice[@]}" --csv "$dir/pictures/slice_1.png" --plot "$dir/pictures"

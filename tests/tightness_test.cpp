@@ -53,7 +53,9 @@ Scenario short_turn() {
   s.horizon = 1.0;
   return s;
 }
-double distance(const std::vector<double>& z) { return std::hypot(z[0], z[1]); }  // x_R, y_R
+double distance(const std::vector<double>& z) {
+  return std::hypot(z[0], z[1]);
+}  // x_R, y_R
 
 TightnessOptions few_states() {
   TightnessOptions o;

@@ -36,8 +36,8 @@ struct TightnessOptions {
 struct TightnessState {
   std::int64_t index = 0;  // its draw: the state depends on the seed and this only
   std::vector<double> state;
-  double zone_value = 0;  // V <= 0
-  double raw_value = 0;   // V + m(z): before the file's value margin (value_margin.hpp)
+  double zone_value = 0;   // V <= 0
+  double raw_value = 0;    // V + m(z): before the file's value margin (value_margin.hpp)
   bool witnessed = false;  // a collision found, J <= 0 at the reference step
   double best_value = 0;   // the smallest J found (at search_step)
   // The witness's path first leaves the modelling box along this axis (Counterexample's

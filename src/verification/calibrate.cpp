@@ -245,8 +245,8 @@ std::string calibration_identity(const std::string& zone_path, const Calibration
       "dataset {}{}",
       zone_path, v.trials, v.headings, v.ego_speeds, v.contender_speeds, profiles,
       int(v.safety_buffer), f.states, f.band, f.random_share, int(f.at_start), f.search.pieces,
-      f.search.evaluations, f.search.search_step, f.search.margin, o.fit_seed, o.confirm_seed, o.step,
-      to_string(o.dataset),
+      f.search.evaluations, f.search.search_step, f.search.margin, o.fit_seed, o.confirm_seed,
+      o.step, to_string(o.dataset),
       o.per_clearance == 0 ? std::string() : fmt::format("; per clearance {}", o.per_clearance));
 }
 

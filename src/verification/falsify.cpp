@@ -65,9 +65,9 @@ FalsifyResult falsify_maneuver(const Ck& c, const FalsifyOptions& o,
           return v > 0 && (!near_boundary || v <= o.band);
         });
         if (!drawn)
-          throw std::runtime_error(fmt::format(
-              "no state with 0 < V{} found in {} random draws: the zone fills its grid",
-              near_boundary ? fmt::format(" <= {}", o.band) : "", detail::max_draws));
+          throw std::runtime_error(
+              fmt::format("no state with 0 < V{} found in {} random draws: the zone fills its grid",
+                          near_boundary ? fmt::format(" <= {}", o.band) : "", detail::max_draws));
         SearchedState s;
         s.index = i;
         s.state.assign(drawn->first.begin(), drawn->first.end());

@@ -35,8 +35,8 @@ inline constexpr int max_draws = 200000;
 // state depends on (seed, index) alone.
 template <class Ck, class Accept>
 std::optional<std::pair<typename Ck::State, double>> draw_state(const Ck& c, std::uint64_t seed,
-                                                                std::int64_t index,
-                                                                bool at_start, Accept accept) {
+                                                                std::int64_t index, bool at_start,
+                                                                Accept accept) {
   using Joint = typename Ck::Joint;
   std::mt19937_64 rng(item_seed(seed, std::uint64_t(index)));
   std::uniform_real_distribution<double> unit(0.0, 1.0);

@@ -75,9 +75,10 @@ std::string TightnessSummary::report() const {
   // "w of n (share, at least its bound); k more leaving the box first"
   auto part = [](std::int64_t w, std::int64_t n, std::int64_t leave) {
     if (n == 0) return std::string("none drawn");
-    return fmt::format("{} of {} ({:.1f} %, at least {:.1f} % at 95 % confidence; {} more "
-                       "leaving the box first)",
-                       w, n, 100 * double(w) / double(n), 100 * binomial_lower_bound(w, n), leave);
+    return fmt::format(
+        "{} of {} ({:.1f} %, at least {:.1f} % at 95 % confidence; {} more "
+        "leaving the box first)",
+        w, n, 100 * double(w) / double(n), 100 * binomial_lower_bound(w, n), leave);
   };
   const double low = witnessed_lower_bound();
   out += fmt::format("  a collision found along a path inside the grid's box from {}\n",
@@ -124,9 +125,8 @@ TightnessResult tightness_of(const Ck& c, const TightnessOptions& o, const Value
         s.index = i;
         s.state.assign(drawn->first.begin(), drawn->first.end());
         s.zone_value = drawn->second;
-        s.raw_value =
-            s.zone_value +
-            margin.at(margin.per_clearance == 0 ? 0.0 : clearance(c.scenario, s.state));
+        s.raw_value = s.zone_value +
+                      margin.at(margin.per_clearance == 0 ? 0.0 : clearance(c.scenario, s.state));
         detail::PlanSearch<Ck> search(c, o.search);
         const auto best = search.search(drawn->first);
         s.best_value = best.value;
@@ -188,8 +188,8 @@ TightnessResult measure_tightness(const Zone& zone, const TightnessOptions& opti
                                   const VerificationProgress& progress, SlabComm* ranks) {
   options.validate();
   const auto start = Clock::now();
-  const ValueMargin& margin = options.dataset == ZoneDataset::Zone ? zone.value_margin()
-                                                                   : zone.baseline_value_margin();
+  const ValueMargin& margin =
+      options.dataset == ZoneDataset::Zone ? zone.value_margin() : zone.baseline_value_margin();
   return detail::visit_checker(zone, options.dataset, options.safety_buffer, [&](const auto& c) {
     return tightness_of(c, options, margin, progress, start, ranks);
   });
