@@ -221,12 +221,11 @@ int run_zone_demo(const std::string& scenario_dir, const std::string& out_dir, i
       inside.states);
   for (std::size_t i = 0; i < files.size(); ++i) {
     const TightnessSummary t = measure_tightness(zones[i], inside).summary;
-    const double added = t.zone_fraction - t.raw_fraction;
     fmt::print(
         "  {:<36} a collision from {} of {} ({:.1f} %, at least {:.1f} %); the margin "
         "adds {:.1f} points, at least {:.1f} of them needed\n",
         files[i], t.witnessed, t.states, 100 * t.witnessed_share(), 100 * t.witnessed_lower_bound(),
-        100 * added, t.margin_states ? 100 * added * t.margin_lower_bound() : 0.0);
+        100 * t.margin_added(), 100 * t.margin_needed());
   }
   fmt::print("\n");
   for (Item it : items) {

@@ -69,6 +69,10 @@ struct TightnessSummary {
   double witnessed_lower_bound() const;
   // The same for the states the margin added (NaN without any).
   double margin_lower_bound() const;
+  // What the margin adds to the solve's set, and the part of it any complete zone adds at least
+  // (its lower bound times that; 0 without a state drawn there): fractions of the grid.
+  double margin_added() const { return zone_fraction - raw_fraction; }
+  double margin_needed() const;
   std::string report() const;
 };
 

@@ -66,6 +66,10 @@ double TightnessSummary::margin_lower_bound() const {
                        : std::numeric_limits<double>::quiet_NaN();
 }
 
+double TightnessSummary::margin_needed() const {
+  return margin_states ? margin_added() * margin_lower_bound() : 0.0;
+}
+
 std::string TightnessSummary::report() const {
   std::string out = fmt::format(
       "{} {}: {} states drawn from the {} ({:.2f} % of the grid) and searched in {:.1f} s{}\n",
@@ -90,12 +94,11 @@ std::string TightnessSummary::report() const {
   if (margin == ValueMargin{}) return out;
   out += fmt::format("  inside the set the solve gave (V + m <= 0, {:.2f} % of the grid): {}\n",
                      100 * raw_fraction, part(raw_witnessed, raw_states, raw_leaving));
-  const double added = zone_fraction - raw_fraction;
   out += fmt::format("  added by the value margin {} ({:.2f} points): {}\n", margin.describe(),
-                     100 * added, part(margin_witnessed, margin_states, margin_leaving));
+                     100 * margin_added(), part(margin_witnessed, margin_states, margin_leaving));
   if (margin_states)
     out += fmt::format("  so any complete zone adds at least {:.2f} points to the solve's set\n",
-                       100 * margin_lower_bound() * added);
+                       100 * margin_needed());
   return out;
 }
 
