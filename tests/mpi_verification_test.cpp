@@ -4,6 +4,7 @@
 // for field. Run under mpirun on 2 and 4 ranks with the zone tests; the one process's run is
 // rank 0's, which compares.
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@
 #include "hjzones/resources.hpp"
 #include "hjzones/slab.hpp"
 #include "hjzones/verification.hpp"
+#include "hjzones/verification_jobs.hpp"
 #include "hjzones/zone.hpp"
 #include "hjzones/zone_file.hpp"
 #include "hjzones/zones.hpp"
@@ -22,10 +24,10 @@ extern SlabComm* test_comm;
 
 namespace {
 
-// The emergency stop demo at 1.5 s without its margin, written by rank 0 and opened by every
-// rank: a zone with misses, so that every trial class and counterexamples occur.
-Zone zone_with_misses() {
-  const std::string path = ::testing::TempDir() + "/hjzones_mpi_verification_np" +
+// The emergency stop demo at 1.5 s without its margin, written by rank 0 (under `name`) and
+// opened by every rank: a zone with misses, so that every trial class and counterexamples occur.
+std::string zone_file_with_misses(const std::string& name) {
+  const std::string path = ::testing::TempDir() + "/hjzones_mpi_" + name + "_np" +
                            std::to_string(test_comm->ranks()) + ".h5";
   if (test_comm->rank() == 0) {
     Scenario sc = load_scenario(std::string(HJZONES_SCENARIO_DIR) + "/emergency_stop_demo.toml");
@@ -37,6 +39,10 @@ Zone zone_with_misses() {
     write_zone_file(path, sc, "emergency_stop", options, compute_zone(sc, options));
   }
   check_on_all_ranks(test_comm, [] {});  // the file is written before any rank opens it
+  return path;
+}
+Zone zone_with_misses() {
+  const std::string path = zone_file_with_misses("verification");
   Zone zone(path);
   check_on_all_ranks(test_comm, [] {});  // every rank has read it
   if (test_comm->rank() == 0) std::remove(path.c_str());
@@ -103,6 +109,42 @@ TEST(DistributedZones, TheSearchOnTheRanksReturnsTheOneProcessCounterexamples) {
     ASSERT_EQ(a.value.value, b.value.value);
   }
   EXPECT_GT(one.counterexamples.size(), 0u);
+}
+
+// Rank 0 writes a job's files, so it alone checks their paths: every rank probing the same
+// OUT.tmp at once found another's probe there now and then ("File exists"). Here the other ranks
+// are handed paths in a folder that does not exist, which they would refuse.
+TEST(DistributedZones, TheJobsOutputsAreCheckedAndWrittenByRankZeroAlone) {
+  const std::string zone = zone_file_with_misses("outputs");
+  const bool zero = test_comm->rank() == 0;
+  const std::string dir = zero ? ::testing::TempDir() : ::testing::TempDir() + "/no such folder";
+  const std::string tag = "/hjzones_mpi_outputs_np" + std::to_string(test_comm->ranks());
+  VerifyJob verify;
+  verify.zone = zone, verify.csv = dir + tag + ".trials.csv", verify.comm = test_comm;
+  verify.options.trials = 24;
+  verify.options.threads = 1;
+  EXPECT_NO_THROW(run_verify_job(verify));
+  FalsifyJob falsify;
+  falsify.zone = zone, falsify.csv = dir + tag + ".searched.csv", falsify.comm = test_comm;
+  falsify.options.states = 4;
+  falsify.options.search.evaluations = 100;
+  falsify.options.threads = 1;
+  EXPECT_NO_THROW(run_falsify_job(falsify));
+  CalibrationJob calibrate;
+  calibrate.zone = zone, calibrate.out = dir + tag + ".calibrated.h5", calibrate.comm = test_comm;
+  calibrate.options.verify = verify.options;
+  calibrate.options.falsify = falsify.options;
+  calibrate.options.max_rounds = 2;
+  EXPECT_NO_THROW(run_calibration_job(calibrate));
+  check_on_all_ranks(test_comm, [] {});  // every rank is done with the files
+  if (!zero) return;
+  for (const std::string& file : {verify.csv, falsify.csv}) {
+    EXPECT_TRUE(std::filesystem::exists(file)) << file;
+    std::remove(file.c_str());
+  }
+  for (const std::string& file : {calibrate.out, calibrate.out + ".rounds.csv"})
+    std::remove(file.c_str());
+  std::remove(zone.c_str());
 }
 
 }  // namespace

@@ -35,10 +35,14 @@ VerificationProgress progress_of(const VerificationJobEvents& e) {
 }
 
 // The (name, path) outputs of one job: each writable and not the zone file, no two the same,
-// and none in the pictures folder, whose files the pictures are (their names are theirs).
-void check_outputs(const std::vector<std::pair<std::string, std::string>>& files,
+// and none in the pictures folder, whose files the pictures are (their names are theirs). On the
+// ranks of a distributed job rank 0 alone, which writes them: every rank probing the same
+// PATH.tmp at once would find another's probe there.
+void check_outputs(const SlabComm* comm,
+                   const std::vector<std::pair<std::string, std::string>>& files,
                    const std::string& zone, const std::string& pictures,
                    const std::string& pictures_name) {
+  if (!reporting_rank(comm)) return;
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::path folder =
@@ -104,7 +108,8 @@ VerifyJobResult run_verify_job(const VerifyJob& job, const VerificationJobEvents
       emit(events.message,
            fmt::format("resuming: {} trials finished in {}", finished.size(), job.csv));
     }
-    check_outputs({{job.names("csv"), job.csv}}, job.zone, job.pictures, job.names("plot"));
+    check_outputs(job.comm, {{job.names("csv"), job.csv}}, job.zone, job.pictures,
+                  job.names("plot"));
   });
   VerifyJobResult out{std::move(*zone), {}};
   out.result = verify_zone(out.zone, job.options, progress_of(events), finished, job.comm);
@@ -127,7 +132,8 @@ FalsifyJobResult run_falsify_job(const FalsifyJob& job, const VerificationJobEve
   std::optional<Zone> zone;
   check_on_all_ranks(job.comm, [&] {
     zone.emplace(job.zone);
-    check_outputs({{job.names("csv"), job.csv},
+    check_outputs(job.comm,
+                  {{job.names("csv"), job.csv},
                    {job.names("counterexamples"), job.counterexamples},
                    {job.names("paths"), job.paths}},
                   job.zone, job.pictures, job.names("plot"));
@@ -156,7 +162,7 @@ TightnessResult run_tightness_job(const TightnessJob& job, const VerificationJob
   std::optional<Zone> zone;
   check_on_all_ranks(job.comm, [&] {
     zone.emplace(job.zone);
-    check_outputs({{job.names("csv"), job.csv}}, job.zone, "", "");
+    check_outputs(job.comm, {{job.names("csv"), job.csv}}, job.zone, "", "");
   });
   TightnessResult out = measure_tightness(*zone, job.options, progress_of(events), job.comm);
   emit_lines(events.message, out.summary.report());
@@ -186,12 +192,13 @@ CalibrationJobResult run_calibration_job(const CalibrationJob& job,
   CalibrationHooks hooks;
   check_on_all_ranks(job.comm, [&] {  // what fails on one rank ends them all before round 1
     zone = read_zone_file(job.zone);
-    if (reporting_rank(job.comm))
+    if (reporting_rank(job.comm)) {  // which writes both files (check_outputs says why)
       for (const std::string& p : {job.out, out.rounds_path})
         if (remove_stale_temporary(p))
           emit(events.warning, fmt::format("removed {}.tmp, left by an interrupted write", p));
-    check_output_file(job.out, job.names("out"), {job.zone});
-    check_output_file(out.rounds_path, "calibration rounds", {job.zone});
+      check_output_file(job.out, job.names("out"), {job.zone});
+      check_output_file(out.rounds_path, "calibration rounds", {job.zone});
+    }
     if (job.resume && !std::filesystem::exists(out.rounds_path)) {
       // Interrupted in its first round: nothing was kept, and resuming is starting again.
       emit(
