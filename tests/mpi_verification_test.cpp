@@ -130,6 +130,12 @@ TEST(DistributedZones, TheJobsOutputsAreCheckedAndWrittenByRankZeroAlone) {
   falsify.options.search.evaluations = 100;
   falsify.options.threads = 1;
   EXPECT_NO_THROW(run_falsify_job(falsify));
+  TightnessJob tightness;
+  tightness.zone = zone, tightness.csv = dir + tag + ".drawn.csv", tightness.comm = test_comm;
+  tightness.options.states = 4;
+  tightness.options.search.evaluations = 100;
+  tightness.options.threads = 1;
+  EXPECT_NO_THROW(run_tightness_job(tightness));
   CalibrationJob calibrate;
   calibrate.zone = zone, calibrate.out = dir + tag + ".calibrated.h5", calibrate.comm = test_comm;
   calibrate.options.verify = verify.options;
@@ -138,7 +144,7 @@ TEST(DistributedZones, TheJobsOutputsAreCheckedAndWrittenByRankZeroAlone) {
   EXPECT_NO_THROW(run_calibration_job(calibrate));
   check_on_all_ranks(test_comm, [] {});  // every rank is done with the files
   if (!zero) return;
-  for (const std::string& file : {verify.csv, falsify.csv}) {
+  for (const std::string& file : {verify.csv, falsify.csv, tightness.csv}) {
     EXPECT_TRUE(std::filesystem::exists(file)) << file;
     std::remove(file.c_str());
   }
