@@ -364,6 +364,11 @@ Command add_calibrate_command(CLI::App& app, SlabComm* ranks) {
   calibrate->add_option("--fit-seed", o.fit_seed, "seed of the fitting set (default 1)");
   calibrate->add_option("--confirm-seed", o.confirm_seed, "seed of the confirming set (default 2)");
   calibrate
+      ->add_option("--confirm-states", o.confirm_states,
+                   "states the confirmation searches (default 5000: clean, they bound the rate "
+                   "of missed states at 3 / 5000)")
+      ->check(CLI::Range(1, 100000000));
+  calibrate
       ->add_option("--per-clearance", o.per_clearance,
                    "a local margin: m(z) = a + B c(z), B m more per m of clearance c between the "
                    "vehicles, held; the rounds find a (default 0: uniform)")

@@ -95,14 +95,14 @@ py::dict tightness(const std::string& zone, int states, std::uint64_t seed,
 }
 
 py::dict calibrate(const std::string& zone, const std::string& out, int trials, int states,
-                   std::uint64_t fit_seed, std::uint64_t confirm_seed, const std::string& dataset,
-                   double per_clearance, bool resume, int threads, const Progress& progress,
-                   const Log& log) {
+                   std::uint64_t fit_seed, std::uint64_t confirm_seed, int confirm_states,
+                   const std::string& dataset, double per_clearance, bool resume, int threads,
+                   const Progress& progress, const Log& log) {
   CalibrationJob job;
   job.zone = zone, job.out = out, job.resume = resume;
   CalibrationOptions& o = job.options;
   o.verify.trials = trials, o.falsify.states = states;
-  o.fit_seed = fit_seed, o.confirm_seed = confirm_seed;
+  o.fit_seed = fit_seed, o.confirm_seed = confirm_seed, o.confirm_states = confirm_states;
   o.per_clearance = per_clearance;
   o.verify.threads = o.falsify.threads = threads;
   o.dataset = parse_zone_dataset(dataset);
@@ -135,8 +135,9 @@ void bind_verification(py::module_& m) {
         "the two-player search from states inside a zone file (hjzones tightness): how much of it "
         "a collision is shown to be possible from, as a dict");
   m.def("calibrate", &calibrate, "zone"_a, "out"_a, "trials"_a = 22944, "states"_a = 2000,
-        "fit_seed"_a = 1, "confirm_seed"_a = 2, "dataset"_a = "zone", "per_clearance"_a = 0.0,
-        "resume"_a = false, "threads"_a = 0, "progress"_a = nullptr, "log"_a = nullptr,
+        "fit_seed"_a = 1, "confirm_seed"_a = 2, "confirm_states"_a = 5000, "dataset"_a = "zone",
+        "per_clearance"_a = 0.0, "resume"_a = false, "threads"_a = 0, "progress"_a = nullptr,
+        "log"_a = nullptr,
         "the smallest value margin with no miss, confirmed on a disjoint set (hjzones "
         "calibrate); writes `out` and returns the margin and verdict as a dict");
 }

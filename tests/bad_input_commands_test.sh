@@ -133,8 +133,8 @@ if [ "$sanitized" != 1 ]; then
   test "$rc" -eq 143 || fail "6 calibrate SIGTERM: exit $rc"
   grep -q "interrupted in the first round; no round finished" "$dir/cal.err" ||
     fail "6 calibrate SIGTERM: $(cat "$dir/cal.err")"
-  "$cli" calibrate "$dir/t4.h5" --out "$dir/term.h5" --trials 24 --states 6 --max-rounds 1 --quiet \
-    --resume >"$dir/cal" 2>&1 || true
+  "$cli" calibrate "$dir/t4.h5" --out "$dir/term.h5" --trials 24 --states 6 --confirm-states 6 \
+    --max-rounds 1 --quiet --resume >"$dir/cal" 2>&1 || true
   grep -q "no round finished before" "$dir/cal" || fail "6 calibrate --resume: $(cat "$dir/cal")"
 fi
 

@@ -62,7 +62,7 @@ for f in f c p; do cmp "$dir/${f}1.csv" "$dir/${f}3.csv"; done
 run 3 "$cli" tightness "$zone" "${falsify[@]}" --csv "$dir/t3.csv" >"$dir/log" 2>&1 ||
   { cat "$dir/log"; exit 1; }
 cmp "$dir/t1.csv" "$dir/t3.csv"
-calibrate=(--trials 120 --states 6 --threads 1 --quiet)
+calibrate=(--trials 120 --states 6 --confirm-states 6 --threads 1 --quiet)
 "$cli" calibrate "$zone" "${calibrate[@]}" --out "$dir/cal1.h5" >"$dir/cal1.log" 2>&1 || true
 run 3 "$cli" calibrate "$zone" "${calibrate[@]}" --out "$dir/cal3.h5" >"$dir/cal3.log" 2>&1 || true
 grep "calibrated margin" "$dir/cal1.log" >"$dir/m1" || { cat "$dir/cal1.log"; exit 1; }

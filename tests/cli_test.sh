@@ -124,8 +124,8 @@ grep -q "bad.jsonl:2: time: is missing" "$dir/err"
 # under the sanitizers: 50 s there, and tests/verification_test.cpp runs the same calibration
 # code under them).
 if [ "$sanitized" != 1 ]; then
-  "$cli" calibrate "$dir/done.h5" --out "$dir/tiny_cal.h5" --trials 24 --states 6 --quiet \
-    >"$dir/cal" || test $? -eq 1  # 1: not confirmed on the disjoint set (a verdict, not a failure)
+  "$cli" calibrate "$dir/done.h5" --out "$dir/tiny_cal.h5" --trials 24 --states 6 --confirm-states 6 \
+    --quiet >"$dir/cal" || test $? -eq 1  # 1: not confirmed on the disjoint set (a verdict, not a failure)
   grep -q "round 1: margin 0.00 m" "$dir/cal"
   if grep -q "calibrated margin" "$dir/cal"; then
     test ! -e "$dir/tiny_cal.h5.rounds.csv"  # the finished rounds are dropped once written
@@ -135,7 +135,7 @@ if [ "$sanitized" != 1 ]; then
   fi
   # the baseline's own margin: its attribute, the zone's values untouched
   "$cli" calibrate "$dir/done.h5" --dataset baseline --out "$dir/tiny_calb.h5" --trials 24 \
-    --states 6 --quiet >"$dir/calb" || test $? -eq 1
+    --states 6 --confirm-states 6 --quiet >"$dir/calb" || test $? -eq 1
   grep -q "calibrating the baseline's value margin" "$dir/calb"
   if grep -q "calibrated margin" "$dir/calb"; then
     h5diff "$dir/done.h5" "$dir/tiny_calb.h5" /value /value
@@ -147,8 +147,8 @@ if "$cli" calibrate "$dir/tiny.h5" --out "$dir/x.h5" --fit-seed 3 --confirm-seed
 fi
 grep -q "confirm_seed" "$dir/err"
 # --resume with no round finished before starts at round 1 (and says so).
-"$cli" calibrate "$dir/done.h5" --out "$dir/y.h5" --trials 24 --states 6 --max-rounds 1 --quiet \
-  --resume >"$dir/res" 2>&1 || true
+"$cli" calibrate "$dir/done.h5" --out "$dir/y.h5" --trials 24 --states 6 --confirm-states 6 \
+  --max-rounds 1 --quiet --resume >"$dir/res" 2>&1 || true
 grep -q "no round finished before" "$dir/res"
 if "$cli" verify "$dir/tiny_sweep.h5" --dataset baseline --quiet 2>"$dir/err"; then
   echo "expected failure for a missing baseline"; exit 1

@@ -491,6 +491,7 @@ CalibrationOptions small_calibration() {
   CalibrationOptions o;
   o.verify = few_trials(16, 1, 1);
   o.falsify.states = 6;
+  o.confirm_states = 9;
   o.falsify.random_share = 0;
   o.falsify.search.evaluations = 200;
   o.step = 0.25;
@@ -587,6 +588,15 @@ TEST(Calibration, FindsTheMarginOfAUniformlyRaisedZoneAndWritesIt) {
         }
       },
       std::invalid_argument);
+  bad = o;
+  bad.confirm_states = 0;
+  try {
+    calibrate_zone(f, bad);
+    ADD_FAILURE() << "confirm_states = 0 accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("CalibrationOptions.confirm_states"), std::string::npos)
+        << e.what();
+  }
 }
 
 // A local margin's growth held fixed: the rounds find its uniform part, which the growth only
@@ -600,6 +610,7 @@ TEST(Calibration, FindsTheUniformPartOfALocalMargin) {
   const CalibrationSummary s = calibrate_zone(f, o);
   ASSERT_TRUE(s.confirmed()) << s.report();
   EXPECT_LE(s.margin, uniform.margin);
+
   const std::string path = ::testing::TempDir() + "/hjzones_calibrated_local.h5";
   ZoneFile in = f;
   in.header.attributes = {{zone_file::scenario_attribute, "[scenario]\nmaneuver = \"turn\"\n"},
@@ -627,6 +638,28 @@ TEST(Calibration, FindsTheUniformPartOfALocalMargin) {
     EXPECT_NE(std::string(e.what()).find("CalibrationOptions.per_clearance"), std::string::npos)
         << e.what();
   }
+}
+
+// A complete zone: inside up to 70 m ahead, outside from 75 m, where the vehicles (at most 10
+// m/s each) cannot close to the collision radius within the 3 s horizon. The first round is clean
+// at 0 m, and the confirmation searches its own number of states, outside the zone; clean, the
+// report bounds the miss rates by the rule of three.
+TEST(Calibration, ConfirmsACompleteZoneOnItsOwnNumberOfSearchedStates) {
+  ZoneFile f = raised_zone(LaneChange{}, -1.0f);
+  const Axis& x = f.scenario.axes[0];
+  ASSERT_EQ(x.name, "x_R");
+  const std::int64_t plane = row_major_strides(f.scenario.axes)[0];
+  for (std::size_t n = 0; n < f.zone.size(); ++n)
+    if (x.coordinate(int(std::int64_t(n) / plane)) >= 72.5) f.zone[n] = 1.0f;
+  const CalibrationOptions o = small_calibration();
+  const CalibrationSummary s = calibrate_zone(f, o);
+  ASSERT_TRUE(s.confirmed()) << s.report();
+  ASSERT_EQ(s.rounds.size(), 1u);
+  EXPECT_EQ(s.margin, 0.0);
+  EXPECT_EQ(s.rounds[0].fit.states, o.falsify.states);
+  EXPECT_EQ(s.confirm.states, o.confirm_states);
+  EXPECT_NE(s.report().find("per trial, 3.3e-01 per searched state)"), std::string::npos)
+      << s.report();
 }
 
 // An interrupted calibration keeps its finished rounds (in the rounds file) and, resumed from

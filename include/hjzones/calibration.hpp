@@ -42,9 +42,13 @@ struct CalibrationOptions {
   double per_clearance = 0;
   std::uint64_t fit_seed = 1;
   std::uint64_t confirm_seed = 2;  // != fit_seed
-  double step = 0.05;              // m, > 0: margin increments are whole multiples of it
-  int max_rounds = 12;             // 1..100
-  double max_margin = 20;          // m, > 0: give up beyond it
+  // >= 1: the states the confirmation searches (each round searches falsify.states). Clean, N of
+  // them bound the rate of missed states at 3 / N with 95 % confidence (the report says so):
+  // 6e-4 at the default, where the rounds' 2,000 bound only 1.5e-3.
+  int confirm_states = 5000;
+  double step = 0.05;      // m, > 0: margin increments are whole multiples of it
+  int max_rounds = 12;     // 1..100
+  double max_margin = 20;  // m, > 0: give up beyond it
 
   // Throws std::invalid_argument naming the field and the violated constraint.
   void validate() const;

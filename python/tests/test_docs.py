@@ -32,7 +32,7 @@ def test_queries_tour_runs(tmp_path):
         ("trials=2000", "trials=96"),
         ("states=500", "states=6"),
         ('hjzones.calibrate("turn.h5", "calibrated.h5")',
-         'hjzones.calibrate("turn.h5", "calibrated.h5", trials=96, states=6)'),
+         'hjzones.calibrate("turn.h5", "calibrated.h5", trials=96, states=6, confirm_states=6)'),
     ]:
         assert text in code, f"docs/queries.md's Python tour no longer holds {text!r}"
         code = code.replace(text, small)

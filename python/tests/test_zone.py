@@ -213,13 +213,14 @@ def test_verify_falsify_tightness_calibrate_are_the_command_lines_jobs(tmp_path)
                             check=True, capture_output=True, text=True).stdout
     assert t["report"].split("\n", 1)[1] in inside
     out = str(tmp_path / "cal.h5")
-    c = hjzones.calibrate(zone_path, out, trials=96, states=6, threads=1)
+    c = hjzones.calibrate(zone_path, out, trials=96, states=6, confirm_states=6, threads=1)
     assert c["written"] and c["rounds"] >= 1
     assert hjzones.Zone(out).value_margin == pytest.approx(c["margin"], abs=1e-12)
     assert hjzones.Zone(out).value_margin_per_clearance == c["margin_per_clearance"] == 0
     assert not os.path.exists(out + ".rounds.csv")
     local = str(tmp_path / "local.h5")  # a local margin: its growth held, its uniform part found
-    c = hjzones.calibrate(zone_path, local, trials=96, states=6, threads=1, per_clearance=0.02)
+    c = hjzones.calibrate(zone_path, local, trials=96, states=6, confirm_states=6, threads=1,
+                          per_clearance=0.02)
     assert c["written"] and c["margin_per_clearance"] == 0.02
     assert hjzones.Zone(local).value_margin_per_clearance == 0.02
     with pytest.raises(ValueError, match="needs csv FILE"):

@@ -26,6 +26,8 @@ void CalibrationOptions::validate() const {
   falsify.validate();
   if (fit_seed == confirm_seed)
     fail("confirm_seed", fmt::format("must differ from fit_seed, both are {}", fit_seed));
+  if (confirm_states < 1)
+    fail("confirm_states", fmt::format("must be >= 1, got {}", confirm_states));
   if (!(step > 0 && std::isfinite(step))) fail("step", fmt::format("must be > 0 m, got {}", step));
   if (max_rounds < 1 || max_rounds > 100)
     fail("max_rounds", fmt::format("must be in [1, 100], got {}", max_rounds));
@@ -56,11 +58,11 @@ const std::vector<float>& values_of(const ZoneFile& zone, ZoneDataset d) {
   return d == ZoneDataset::Zone ? zone.zone : zone.baseline;
 }
 
-// Both instruments on `zone` (its values already lowered), with `seed`; nothing if `keep_going`
-// stopped them.
+// Both instruments on `zone` (its values already lowered), with `seed`, the search from `states`
+// states; nothing if `keep_going` stopped them.
 std::optional<CalibrationCheck> check(const Zone& zone, const CalibrationOptions& o,
-                                      std::uint64_t seed, const std::function<bool()>& keep_going,
-                                      SlabComm* ranks) {
+                                      std::uint64_t seed, int states,
+                                      const std::function<bool()>& keep_going, SlabComm* ranks) {
   const VerificationProgress progress = [&](std::int64_t, std::int64_t) {
     return !keep_going || keep_going();
   };
@@ -85,6 +87,7 @@ std::optional<CalibrationCheck> check(const Zone& zone, const CalibrationOptions
   if (std::none_of(values.begin(), values.end(), [](float x) { return x > 0; })) return c;
   FalsifyOptions fo = o.falsify;
   fo.seed = seed;
+  fo.states = states;
   fo.dataset = o.dataset;
   const FalsifyResult r = falsify_zone(zone, fo, progress, ranks);
   if (r.summary.interrupted) return std::nullopt;
@@ -160,8 +163,13 @@ std::string CalibrationSummary::report() const {
            fmt::format("no margin up to {} removed the misses ({})", with_growth(margin), limit);
   s += fmt::format("calibrated margin {}; confirmation: {}\n", with_growth(margin),
                    confirm.report());
-  return s + (confirmed() ? "confirmed: no miss on the disjoint set"
-                          : "NOT confirmed: the disjoint set still has misses");
+  if (!confirmed()) return s + "NOT confirmed: the disjoint set still has misses";
+  // Clean: the rule of three, the 95 % upper bound on a miss's rate after N clean draws.
+  auto bound = [](std::int64_t n) { return n > 0 ? fmt::format("{:.1e}", 3.0 / double(n)) : "-"; };
+  return s + fmt::format(
+                 "confirmed: no miss on the disjoint set (95 % upper bounds on the miss rates: {} "
+                 "per trial, {} per searched state)",
+                 bound(confirm.trials), bound(confirm.states));
 }
 
 CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions& options,
@@ -189,8 +197,9 @@ CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions
       out.margin = last.margin;
       if (last.fit.clean()) {
         out.found = true;
-        const auto confirm = check(Zone(lowered(zone, last.margin, options)), options,
-                                   options.confirm_seed, hooks.keep_going, ranks);
+        const auto confirm =
+            check(Zone(lowered(zone, last.margin, options)), options, options.confirm_seed,
+                  options.confirm_states, hooks.keep_going, ranks);
         if (!confirm) return finish(true);
         out.confirm = *confirm;
         return finish(false);
@@ -210,7 +219,8 @@ CalibrationSummary calibrate_zone(const ZoneFile& zone, const CalibrationOptions
     CalibrationRound round;
     round.margin = margin;
     round.zone_fraction = zone_fraction(z.values(options.dataset));
-    const auto fit = check(z, options, options.fit_seed, hooks.keep_going, ranks);
+    const auto fit =
+        check(z, options, options.fit_seed, options.falsify.states, hooks.keep_going, ranks);
     if (!fit) return finish(true);
     round.fit = *fit;
     round.seconds = std::chrono::duration<double>(Clock::now() - round_start).count();
