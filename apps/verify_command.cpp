@@ -276,11 +276,13 @@ int run_calibrate(const CalibrateRequest& req) {
                s.limit);
     return 1;
   }
+  // The search's states depend on their count: the fit searches the confirmation's very states.
   if (!s.confirmed())
     fmt::print(
         "  the disjoint set has misses: calibrate {} further, fitting on them and confirming on "
-        "fresh ones (--fit-seed {} --confirm-seed {})\n",
-        job.out, job.options.confirm_seed, job.options.confirm_seed + 1);
+        "fresh ones (--fit-seed {} --states {} --confirm-seed {})\n",
+        job.out, job.options.confirm_seed, job.options.confirm_states,
+        job.options.confirm_seed + 1);
   return s.confirmed() ? 0 : 1;
 }
 
