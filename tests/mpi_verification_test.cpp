@@ -119,6 +119,11 @@ TEST(DistributedZones, TheJobsOutputsAreCheckedAndWrittenByRankZeroAlone) {
   const bool zero = test_comm->rank() == 0;
   const std::string dir = zero ? ::testing::TempDir() : ::testing::TempDir() + "/no such folder";
   const std::string tag = "/hjzones_mpi_outputs_np" + std::to_string(test_comm->ranks());
+  auto few_states = [](auto& options) {  // falsify's and tightness's options alike
+    options.states = 4;
+    options.search.evaluations = 100;
+    options.threads = 1;
+  };
   VerifyJob verify;
   verify.zone = zone, verify.csv = dir + tag + ".trials.csv", verify.comm = test_comm;
   verify.options.trials = 24;
@@ -126,20 +131,17 @@ TEST(DistributedZones, TheJobsOutputsAreCheckedAndWrittenByRankZeroAlone) {
   EXPECT_NO_THROW(run_verify_job(verify));
   FalsifyJob falsify;
   falsify.zone = zone, falsify.csv = dir + tag + ".searched.csv", falsify.comm = test_comm;
-  falsify.options.states = 4;
-  falsify.options.search.evaluations = 100;
-  falsify.options.threads = 1;
+  few_states(falsify.options);
   EXPECT_NO_THROW(run_falsify_job(falsify));
   TightnessJob tightness;
   tightness.zone = zone, tightness.csv = dir + tag + ".drawn.csv", tightness.comm = test_comm;
-  tightness.options.states = 4;
-  tightness.options.search.evaluations = 100;
-  tightness.options.threads = 1;
+  few_states(tightness.options);
   EXPECT_NO_THROW(run_tightness_job(tightness));
   CalibrationJob calibrate;
   calibrate.zone = zone, calibrate.out = dir + tag + ".calibrated.h5", calibrate.comm = test_comm;
   calibrate.options.verify = verify.options;
   calibrate.options.falsify = falsify.options;
+  calibrate.options.confirm_states = falsify.options.states;
   calibrate.options.max_rounds = 2;
   EXPECT_NO_THROW(run_calibration_job(calibrate));
   check_on_all_ranks(test_comm, [] {});  // every rank is done with the files

@@ -192,13 +192,12 @@ CalibrationJobResult run_calibration_job(const CalibrationJob& job,
   CalibrationHooks hooks;
   check_on_all_ranks(job.comm, [&] {  // what fails on one rank ends them all before round 1
     zone = read_zone_file(job.zone);
-    if (reporting_rank(job.comm)) {  // which writes both files (check_outputs says why)
+    if (reporting_rank(job.comm))  // which writes both files (check_outputs says why)
       for (const std::string& p : {job.out, out.rounds_path})
         if (remove_stale_temporary(p))
           emit(events.warning, fmt::format("removed {}.tmp, left by an interrupted write", p));
-      check_output_file(job.out, job.names("out"), {job.zone});
-      check_output_file(out.rounds_path, "calibration rounds", {job.zone});
-    }
+    check_outputs(job.comm, {{job.names("out"), job.out}, {"calibration rounds", out.rounds_path}},
+                  job.zone, "", "");
     if (job.resume && !std::filesystem::exists(out.rounds_path)) {
       // Interrupted in its first round: nothing was kept, and resuming is starting again.
       emit(
